@@ -17,6 +17,7 @@
 #include "isohyp/carto.h"
 #include "isohyp/dem.h"
 #include "isohyp/error.h"
+#include "isohyp/method.h"
 #include "isohyp/smooth.h"
 #include "isohyp/wmm.h"
 
@@ -24,12 +25,14 @@
 extern "C" {
 #endif
 
-typedef enum ih_method { IH_METHOD_RAW = 0, IH_METHOD_SMOOTH = 1 } ih_method;
-
 typedef struct ih_map_options {
   ih_dem_options dem;          /* the DEM stage (res, classes, polygon, crs, threads) */
   ih_method method;            /* default smooth */
-  ih_smooth_options smooth;    /* the smoothing method's options */
+  ih_smooth_options smooth;    /* the smoothing method's options (also the start of naive
+                                  and optimize) */
+  ih_naive_options naive;      /* method naive (method.h) */
+  ih_optimize_options optimize;/* method optimize (method.h) */
+  double lambda;               /* λ of the S_λ that naive and optimize use (default 0.01) */
   double interval;             /* contour interval, metres (default 5) */
   double base;                 /* levels are base + k·interval (default 0) */
   double simplify;             /* RDP tolerance, metres (default 0.1) */

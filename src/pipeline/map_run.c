@@ -25,7 +25,12 @@ void ih_map_options_default(ih_map_options *o) {
   memset(o, 0, sizeof *o);
   ih_dem_options_default(&o->dem);
   o->method = IH_METHOD_SMOOTH;
-  ih_smooth_options_default(&o->smooth);
+  ih_method_options mo;
+  ih_method_options_default(&mo);
+  o->smooth = mo.smooth;
+  o->naive = mo.naive;
+  o->optimize = mo.optimize;
+  o->lambda = mo.score.lambda;
   o->interval = 5.0;
   o->base = 0.0;
   o->simplify = 0.1;
@@ -363,7 +368,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   if (st) goto out;
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
-           n_inputs > 1 ? " and more" : "", o->interval, o->method == IH_METHOD_SMOOTH ? "smooth" : "raw");
+           n_inputs > 1 ? " and more" : "", o->interval, ih_method_name(o->method));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
   if ((st = ih_omap_write(o->out_omap, map, &oo, err))) goto out;
   if (o->out_geojson && (st = write_geojson(o->out_geojson, &cs, s->dem.crs_wkt, err))) goto out;

@@ -1,0 +1,146 @@
+/* isohyp/method.h: the contour methods. A method turns the true DEM T into a DEM A whose
+ * isolines are the contour set (the thesis's framework, ../shared/seed/thesis.txt ch. 4,
+ * figure 4.1: an initialisation, then updates), so every method's output is a DEM and
+ * every later stage (marching squares, cartography, the score) is the same for all.
+ *
+ *   raw       A = T: the isolines of T.
+ *   smooth    normal-field smoothing (smooth.h; §2.1.1, §4.1.1).
+ *   naive     §4.1.3: from T or from the smoothed DEM, `steps` times
+ *                 A ← A + w_k · mean_{r_k}(T − I(C(A)))
+ *             with the box mean over a (2 r_k + 1)² window (ih_box_mean) and both r_k and
+ *             w_k shrinking geometrically: the large structural errors first, the small
+ *             local ones later and weaker. I is the score's Sibson Z1 re-interpolation
+ *             (score.h). It ignores the energy term, as in the thesis.
+ *   optimize  isohyp's own: a deterministic descent on the full S_λ (src/method/optimize.c
+ *             and docs/optimize.md say how and what was tried).
+ *
+ * Tiles and seams (§4.1.2, figure 4.2). ih_method_tile() runs a method on one tile and can
+ * be told to keep part of it fixed: frozen[c] holds values of already finished neighbours
+ * and weight[c] in [0, 1] how strongly cell c is pinned to them. After the
+ * initialisation and after every update the method sets
+ *     A[c] = weight[c] · frozen[c] + (1 − weight[c]) · A[c],
+ * so where weight is 1 the tile's A equals its neighbours' and their contours meet.
+ * ih_method_mosaic() does the whole of a large DEM that way (see there).
+ *
+ * NaN cells of T are missing data: they are NaN in A too. All functions are thread-safe
+ * on distinct outputs; the library never prints.
+ */
+#ifndef ISOHYP_METHOD_H
+#define ISOHYP_METHOD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "isohyp/error.h"
+#include "isohyp/parallel.h"
+#include "isohyp/raster.h"
+#include "isohyp/score.h"
+#include "isohyp/smooth.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum ih_method {
+  IH_METHOD_RAW = 0,
+  IH_METHOD_SMOOTH = 1,
+  IH_METHOD_NAIVE = 2,
+  IH_METHOD_OPTIMIZE = 3
+} ih_method;
+
+/* "raw", "smooth", "naive", "optimize". */
+const char *ih_method_name(ih_method m);
+/* 0 and *m set when name is one of the above, -1 otherwise. */
+int ih_method_parse(const char *name, ih_method *m);
+
+typedef struct ih_naive_options {
+  int steps;           /* updates, >= 0 (default 4) */
+  int init_smooth;     /* 1: start from the smoothed DEM (default), 0: from T */
+  double radius;       /* r_0, the first averaging radius in map units, >= 0 (default 8 m) */
+  double radius_decay; /* r_{k+1} = r_k · radius_decay, in (0, 1] (default 0.5) */
+  double weight;       /* w_0, the first amplitude, > 0 (default 1) */
+  double weight_decay; /* w_{k+1} = w_k · weight_decay, in (0, 1] (default 0.7) */
+} ih_naive_options;
+
+typedef struct ih_optimize_options {
+  int rounds;          /* passes over the tile, >= 1 (default 3) */
+  int max_evaluations; /* score evaluations per tile, >= 1 (default 600) */
+  double time_limit;   /* seconds per tile; <= 0: none (default 0). A limit that is hit
+                        * makes the result depend on the machine's speed */
+  uint64_t seed;       /* for the order of ties and the random part of the moves (default 1) */
+} ih_optimize_options;
+
+typedef struct ih_method_options {
+  ih_method method;            /* default smooth */
+  ih_smooth_options smooth;    /* smooth, and the start of naive and optimize */
+  ih_naive_options naive;
+  ih_optimize_options optimize;
+  ih_score_options score;      /* interval, base, λ, ... of the S_λ that naive and optimize
+                                * use (their I, their target); also the contour levels */
+} ih_method_options;
+
+void ih_method_options_default(ih_method_options *o);
+/* IH_ERR_ARG naming the first option out of range. */
+ih_status ih_method_options_check(const ih_method_options *o, ih_error *err);
+
+typedef struct ih_method_stats {
+  ih_score start;       /* S_λ of the initial A (naive, optimize; zero otherwise) */
+  ih_score end;         /* S_λ of the result (naive, optimize; zero otherwise) */
+  int steps;            /* updates done (naive) or moves accepted (optimize) */
+  int evaluations;      /* score evaluations */
+  double seconds;
+} ih_method_stats;
+
+/* One tile: T (raster, square pixels) → A (T->nx * T->ny floats, caller's). frozen and
+ * weight: both NULL, or both nx*ny floats (see above; weight 0 leaves a cell free).
+ * stats may be NULL. Fails with IH_ERR_ARG, IH_ERR_NOMEM, or the score's errors; A is
+ * then undefined. A tile whose T has no valid cell comes back all NaN. */
+ih_status ih_method_tile(const ih_raster *T, const ih_method_options *o, const float *frozen,
+                         const float *weight, float *A, ih_method_stats *stats, ih_error *err);
+
+/* ---- Whole DEMs in tiles, seamlessly (§4.1.2) ---------------------------------------- */
+
+typedef struct ih_mosaic_tile {
+  size_t index, count;      /* this tile's place in the processing order, of all tiles */
+  size_t col0, row0;        /* the tile's window of the mosaic (overlap included) */
+  size_t nx, ny;
+  size_t core_col0, core_row0, core_nx, core_ny; /* the part of the window it owns */
+  const float *A;           /* the tile's own result, nx * ny, row-major; valid during
+                             * the call */
+  ih_method_stats stats;
+} ih_mosaic_tile;
+
+typedef struct ih_mosaic_options {
+  int tile;      /* window side in cells, >= 16 (default 256, the thesis's tile) */
+  int overlap;   /* cells shared by neighbouring windows, even, >= 2, < tile / 2
+                  * (default 32: 16 m at 0.5 m) */
+  int blend;     /* cells of smooth-step blend beyond the frozen overlap, >= 0 (default 16) */
+  int threads;   /* tiles run at once; <= 0: all cores */
+  ih_progress progress; /* tiles done of all; returning non-zero cancels */
+  /* Called once per finished tile, in processing order, from the calling thread;
+   * returning non-zero cancels. May be NULL. */
+  int (*on_tile)(void *user, const ih_mosaic_tile *tile);
+  void *on_tile_user;
+} ih_mosaic_options;
+
+void ih_mosaic_options_default(ih_mosaic_options *o);
+
+/* Run the method over T (any size) in windows of tile x tile cells that overlap by
+ * `overlap`, starting from the window nearest the centre and working outward in rings of
+ * growing Manhattan distance (figure 4.2). A window's cells that lie in an earlier
+ * window are frozen to that window's values (weight 1); the weight then falls with a
+ * smooth step (3t² − 2t³) to 0 over `blend` more cells. The windows of one ring never
+ * share a cell that is not frozen for both, so they run in parallel and the result does
+ * not depend on the thread count. A (T->nx * T->ny, caller's) gets, in each window's core
+ * (the window less half the overlap on sides that have a neighbour), that window's
+ * values; where windows overlap the values agree exactly, so C(A) has no seam.
+ * raw and smooth need no freezing: raw is T, and smooth is computed on the whole of T at
+ * once (its tiles with enough overlap would give exactly the same values, smooth.h).
+ * Fails as ih_method_tile (naming the tile), or IH_ERR_CANCELLED. */
+ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
+                           const ih_mosaic_options *mo, float *A, ih_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

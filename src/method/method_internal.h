@@ -1,0 +1,28 @@
+/* src/method/method_internal.h: what the contour methods share inside src/method/. */
+#ifndef ISOHYP_METHOD_INTERNAL_H
+#define ISOHYP_METHOD_INTERNAL_H
+
+#include "isohyp/method.h"
+
+/* A[c] = weight[c] * frozen[c] + (1 - weight[c]) * A[c] over n cells (no-op when frozen
+ * is NULL); cells missing in T (mask 0) are set to NaN. */
+void ih_method_pin(float *A, const float *frozen, const float *weight, const unsigned char *valid,
+                   size_t n);
+
+/* The smoothed start of smooth, naive and optimize: A = smooth(T) (T's missing cells
+ * NaN), on one thread (the mosaic runs tiles in parallel). */
+ih_status ih_method_smooth_start(const ih_raster *T, const ih_method_options *o, float *A,
+                                 ih_error *err);
+
+/* naive.c and optimize.c. valid: 1 where T has a value. A holds the start (pinned). */
+ih_status ih_method_naive_run(const ih_raster *T, const ih_method_options *o, const float *frozen,
+                              const float *weight, const unsigned char *valid, float *A,
+                              ih_method_stats *st, ih_error *err);
+ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
+                                 const float *frozen, const float *weight,
+                                 const unsigned char *valid, float *A, ih_method_stats *st,
+                                 ih_error *err);
+
+double ih_method_now(void);
+
+#endif
