@@ -148,6 +148,13 @@ ih_status ih_scorer_score(ih_scorer *s, const float *A, ih_score *out, ih_error 
 ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t row0, size_t cols,
                             size_t rows, ih_score *out, ih_error *err);
 
+/* Back to the state before the last ih_scorer_rescore (A, contours, I, score), for an
+ * optimiser that rejects the change: much cheaper than re-scoring the old A. Only the
+ * last re-score can be undone, once; after ih_scorer_score, an undo, or a re-score that
+ * changed no sample there is nothing to undo (IH_ERR_ARG). out (may be NULL) receives the
+ * restored score. */
+ih_status ih_scorer_undo(ih_scorer *s, ih_score *out, ih_error *err);
+
 /* The current I (nx*ny doubles, owned by the scorer, valid until its next call), and the
  * contour set of the current A (owned by the scorer). */
 const double *ih_scorer_interpolation(const ih_scorer *s);

@@ -43,15 +43,37 @@ struct ih_scorer {
   uint8_t *mask;
   size_t updated;
   ih_score last;
+  /* the state before the last re-score, for ih_scorer_undo */
+  int can_undo;
+  sc_lines L_prev;
+  sc_sites S_prev;
+  size_t box_prev[4]; /* i0, j0, i1, j1 of the samples that changed */
+  float *A_prev;      /* their old values, box-sized */
+  double *I_prev, *e2_prev; /* old values of the re-evaluated cells (mask) */
+  ih_score last_prev;
+  size_t updated_prev;
+  int local_prev;
 };
+
+static void drop_undo(ih_scorer *s) {
+  sc_lines_free(&s->L_prev); /* also a copy left by a re-score that failed */
+  if (!s->can_undo) return;
+  sc_sites_free(&s->S_prev);
+  memset(&s->S_prev, 0, sizeof s->S_prev);
+  s->can_undo = 0;
+}
 
 void ih_scorer_free(ih_scorer *s) {
   if (!s) return;
   ih_raster_free(&s->T);
   free(s->A);
   free(s->scratch);
+  drop_undo(s);
   sc_lines_free(&s->L);
   sc_sites_free(&s->S);
+  free(s->A_prev);
+  free(s->I_prev);
+  free(s->e2_prev);
   free(s->I);
   free(s->e2);
   free(s->mask);
@@ -85,7 +107,11 @@ ih_status ih_scorer_new(const ih_raster *T, const ih_score_options *opt, ih_scor
   s->I = malloc(s->nc * sizeof *s->I);
   s->e2 = malloc(s->nc * sizeof *s->e2);
   s->mask = malloc(s->nc);
-  if (!s->A || !s->scratch || !s->I || !s->e2 || !s->mask) {
+  s->A_prev = malloc(s->nc * sizeof *s->A_prev);
+  s->I_prev = malloc(s->nc * sizeof *s->I_prev);
+  s->e2_prev = malloc(s->nc * sizeof *s->e2_prev);
+  if (!s->A || !s->scratch || !s->I || !s->e2 || !s->mask || !s->A_prev || !s->I_prev ||
+      !s->e2_prev) {
     ih_scorer_free(s);
     return ih_fail(err, IH_ERR_NOMEM, "scorer: out of memory (%zu cells)", T->nx * T->ny);
   }
@@ -132,6 +158,7 @@ static ih_status finish(ih_scorer *s, const uint8_t *mask, ih_score *out, size_t
 }
 
 ih_status ih_scorer_score(ih_scorer *s, const float *A, ih_score *out, ih_error *err) {
+  drop_undo(s);
   memcpy(s->A, A, s->nc * sizeof *s->A);
   s->have = 0;
   s->local = 0;
@@ -281,6 +308,7 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
   if (col0 > nx || row0 > ny || cols > nx - col0 || rows > ny - row0)
     return ih_fail(err, IH_ERR_ARG, "scorer: window %zu+%zu x %zu+%zu outside the %zu x %zu grid",
                    col0, cols, row0, rows, nx, ny);
+  drop_undo(s);
   if (!s->have) {
     /* no previous A: the window's values over the scorer's copy is not defined; the caller
      * promised A differs only there, so A is whole */
@@ -292,7 +320,6 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
     for (size_t i = col0; i < col0 + cols; i++) {
       float a = A[j * nx + i], b = s->A[j * nx + i];
       if (a == b || (isnan(a) && isnan(b))) continue;
-      s->A[j * nx + i] = a;
       if (i < i0) i0 = i;
       if (i > i1) i1 = i;
       if (j < j0) j0 = j;
@@ -304,6 +331,17 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
     if (out) *out = s->last;
     return IH_OK;
   }
+  /* keep what an undo needs: the old samples of the box, lines, sites (below), I, e2 */
+  size_t bw = i1 - i0 + 1;
+  for (size_t j = j0; j <= j1; j++) {
+    memcpy(s->A_prev + (j - j0) * bw, s->A + j * nx + i0, bw * sizeof *s->A);
+    memcpy(s->A + j * nx + i0, A + j * nx + i0, bw * sizeof *s->A);
+  }
+  s->box_prev[0] = i0, s->box_prev[1] = j0, s->box_prev[2] = i1, s->box_prev[3] = j1;
+  int undo_ok = sc_lines_copy(&s->L_prev, &s->L) == 0;
+  s->last_prev = s->last;
+  s->updated_prev = s->updated;
+  s->local_prev = s->local;
   ih_status st = IH_OK;
   int rc = sc_lines_update(&s->L, &s->T, s->A, s->scratch, i0, j0, i1, j1, &s->o, &st, err);
   s->local = rc == 1;
@@ -323,15 +361,51 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
     s->have = 0;
     return ih_fail(err, IH_ERR_NOMEM, "scorer: out of memory");
   }
-  sc_sites_free(&s->S);
+  if (undo_ok) {
+    s->S_prev = s->S;
+    s->can_undo = 1;
+  } else {
+    sc_sites_free(&s->S);
+  }
   s->S = N;
   size_t fb = 0, upd = 0;
-  for (size_t c = 0; c < s->nc; c++) upd += s->mask[c];
+  for (size_t c = 0; c < s->nc; c++)
+    if (s->mask[c]) {
+      upd++;
+      s->I_prev[c] = s->I[c];
+      s->e2_prev[c] = s->e2[c];
+    }
   st = sc_interp_grid(&s->S, 0, s->mask, s->I, &fb, err);
   if (st) {
     s->have = 0;
     return st;
   }
   s->updated = upd;
-  return finish(s, s->mask, out, fb, err);
+  st = finish(s, s->mask, out, fb, err);
+  if (st) drop_undo(s);
+  return st;
+}
+
+ih_status ih_scorer_undo(ih_scorer *s, ih_score *out, ih_error *err) {
+  if (!s->can_undo)
+    return ih_fail(err, IH_ERR_ARG, "scorer: nothing to undo (no re-score since the last "
+                                    "score or undo, or it changed nothing)");
+  size_t nx = s->T.nx, i0 = s->box_prev[0], j0 = s->box_prev[1], i1 = s->box_prev[2],
+         j1 = s->box_prev[3], bw = i1 - i0 + 1;
+  for (size_t j = j0; j <= j1; j++)
+    memcpy(s->A + j * nx + i0, s->A_prev + (j - j0) * bw, bw * sizeof *s->A);
+  sc_lines_free(&s->L);
+  s->L = s->L_prev;
+  memset(&s->L_prev, 0, sizeof s->L_prev);
+  sc_sites_free(&s->S);
+  s->S = s->S_prev;
+  memset(&s->S_prev, 0, sizeof s->S_prev);
+  for (size_t c = 0; c < s->nc; c++)
+    if (s->mask[c]) s->I[c] = s->I_prev[c], s->e2[c] = s->e2_prev[c];
+  s->last = s->last_prev;
+  s->updated = s->updated_prev;
+  s->local = s->local_prev;
+  s->can_undo = 0;
+  if (out) *out = s->last;
+  return IH_OK;
 }

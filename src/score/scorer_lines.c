@@ -98,6 +98,26 @@ static int rebuild_view(sc_lines *L, double interval, double base) {
   return 0;
 }
 
+int sc_lines_copy(sc_lines *dst, const sc_lines *src) {
+  memset(dst, 0, sizeof *dst);
+  if (reserve(dst, src->n ? src->n : 1)) goto fail;
+  for (size_t i = 0; i < src->n; i++) {
+    const sc_line *r = &src->raw[i], *m = &src->simp[i];
+    ih_polyline pr = {r->level, r->closed, r->n, r->xy}, pm = {m->level, m->closed, m->n, m->xy};
+    if (copy_line(&dst->raw[i], &pr)) goto fail;
+    if (copy_line(&dst->simp[i], &pm)) {
+      free(dst->raw[i].xy);
+      goto fail;
+    }
+    dst->n = i + 1;
+  }
+  if (rebuild_view(dst, src->view.interval, src->view.base)) goto fail;
+  return 0;
+fail:
+  sc_lines_free(dst);
+  return -1;
+}
+
 static ih_contour_options contour_opts(const ih_score_options *o) {
   ih_contour_options co;
   ih_contour_options_default(&co);

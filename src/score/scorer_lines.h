@@ -24,6 +24,9 @@ typedef struct sc_lines {
                           sorted by level */
 } sc_lines;
 
+/* A deep copy of src into dst (zeroed first). 0, or -1 when out of memory (dst empty). */
+int sc_lines_copy(sc_lines *dst, const sc_lines *src);
+
 /* C(A) from scratch (A on T's grid). */
 ih_status sc_lines_full(sc_lines *L, const ih_raster *T, const float *A, const ih_score_options *o,
                         ih_error *err);

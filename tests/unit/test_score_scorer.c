@@ -108,6 +108,25 @@ int main(void) {
       CHECK(ih_contours_extract(&RA, &co, &F, &err) == IH_OK);
       CHECK(ih_contours_simplify(&F, o.simplify, NULL, &err) == IH_OK);
       CHECK_MSG(same_lines(ih_scorer_contours(sc), &F), "re-score %d: contours differ", k);
+      if (k % 3 == 0) {
+        /* a rejected change: the undo gives back exactly this state (and the next
+         * re-score, checked against the one-shot score, starts from it) */
+        double *J0 = malloc(nc * sizeof *J0);
+        float *A2 = malloc(nc * sizeof *A2);
+        memcpy(J0, J, nc * sizeof *J0);
+        memcpy(A2, A, nc * sizeof *A2);
+        size_t di = 9 + (size_t)(urand() * (nx - 18)), dj = 9 + (size_t)(urand() * (ny - 18));
+        for (size_t j = dj - 8; j <= dj + 8; j++)
+          for (size_t i = di - 8; i <= di + 8; i++) A2[j * nx + i] += 0.7f;
+        ih_score c2, u;
+        CHECK(ih_scorer_rescore(sc, A2, di - 8, dj - 8, 17, 17, &c2, &err) == IH_OK);
+        CHECK(ih_scorer_undo(sc, &u, &err) == IH_OK);
+        CHECK(u.S == a.S && u.mse == a.mse && u.energy == a.energy && u.lines == a.lines);
+        CHECK(!memcmp(J0, ih_scorer_interpolation(sc), nc * sizeof *J0));
+        CHECK_MSG(same_lines(ih_scorer_contours(sc), &F), "undo %d: contours differ", k);
+        CHECK(ih_scorer_undo(sc, NULL, &err) == IH_ERR_ARG); /* once */
+        free(J0), free(A2);
+      }
       ih_contour_set_free(&F);
     }
     size_t u = ih_scorer_cells_updated(sc);
