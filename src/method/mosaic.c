@@ -1,0 +1,383 @@
+/* src/method/mosaic.c: ih_method_mosaic(), a contour method over a whole DEM in
+ * overlapping windows without seams (include/isohyp/method.h), after the thesis §4.1.2 and
+ * figure 4.2: start from the central window and work outward, each window's overlap with
+ * finished windows frozen to their values, a smooth step blending into the free interior.
+ * Written here because it is the thesis's own scheme; nothing in a library does it.
+ *
+ * Windows. Window (i, j) covers columns [i·s, i·s + tile) and rows [j·s, j·s + tile) with
+ * the step s = tile − overlap, clipped to the DEM; there are 1 + ⌈(nx − tile) / s⌉ of them
+ * across (1 when nx <= tile), so the last one is at least overlap + 1 wide. Its core is the
+ * window less overlap/2 on every side that has a neighbour: the cores tile the DEM.
+ *
+ * Order. The centre window is the one whose core holds the DEM's centre cell; ring(W) =
+ * |i − ci| + |j − cj|; windows run ring by ring, inside a ring in row-major order.
+ *
+ * Freezing. A cell of W is frozen (weight 1, value = the mosaic A) when it lies in a
+ * window of an earlier ring; those cells are the union of W ∩ E over the (at most 8)
+ * neighbours E of W with ring(E) < ring(W). The weight of the other cells is the smooth
+ * step 3u² − 2u³ of u = 1 − d / (blend + 1), d the Euclidean distance in cells to the
+ * nearest frozen rectangle (0 when d > blend). Every cell of A is written once, by the
+ * first window (in ring order) that covers it, and every later window that covers it
+ * is frozen to that value; ih_method_tile() sets weight-1 cells to the frozen value
+ * exactly, so all windows covering a cell hold the same value (test_method_mosaic.c
+ * checks every window's own A against the mosaic over the whole window).
+ *
+ * Why the windows of one ring can run in parallel. Two windows overlap only when they
+ * are 8-neighbours (overlap < tile / 2: windows two apart are disjoint). 4-neighbours
+ * differ in ring by exactly 1, so two windows of one ring that overlap are diagonal,
+ * say (i, j) and (i + 1, j ± 1). Their shared cells are also covered by the two other
+ * windows of that 2 x 2 block, (i + 1, j) and (i, j ± 1); going from (i, j) to
+ * (i + 1, j ± 1) changes |i − ci| by a = ±1 and |j − cj| by b = ±1 with a + b = 0, so one
+ * of them is −1 and the matching one of those two windows is in ring − 1. So the windows
+ * of one ring share only cells frozen for all of them, they read A only at cells of
+ * earlier rings (finished before the ring starts) and they write only cells no other
+ * window of the ring writes. Their results do not depend on which runs first, or on
+ * the thread count. (Clipping to the DEM only shrinks the intersections.)
+ *
+ * Memory (beyond T and A, the caller's): per worker thread a crop of T, frozen values and
+ * weights (3 · tile² floats) plus what ih_method_tile() allocates for one tile; per
+ * batch of windows in flight (4 · threads at most) their results (tile² floats each).
+ * Independent of the DEM's size. raw and smooth run on the whole DEM instead (smooth:
+ * ih_smooth_normals' ~100 bytes per cell, plus a NaN copy of T when T has a nodata
+ * marker). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "method/method_internal.h"
+
+void ih_mosaic_options_default(ih_mosaic_options *o) {
+  memset(o, 0, sizeof *o);
+  o->tile = 256;
+  o->overlap = 32;
+  o->blend = 16;
+  o->threads = 0;
+}
+
+typedef struct win {
+  size_t i, j;        /* grid position */
+  size_t ring;
+  size_t x0, y0, nx, ny;             /* window */
+  size_t cx0, cy0, cnx, cny;         /* core */
+} win;
+
+typedef struct rect {
+  size_t x0, y0, x1, y1; /* window-local, half-open */
+} rect;
+
+typedef struct mosaic_job {
+  const ih_raster *T;
+  const ih_method_options *o;
+  const ih_mosaic_options *mo;
+  float *A;
+  win *wins;        /* grid order: wins[j * nwx + i] */
+  size_t nwx, nwy;
+  size_t *order;    /* processing order -> index into wins */
+  /* the batch in flight */
+  size_t batch0, batch_n;
+  float **out;      /* batch slot -> tile² floats */
+  ih_status *st;    /* per slot */
+  ih_error *errs;   /* per slot */
+  ih_method_stats *stats;
+  /* per worker */
+  float **crop, **frozen, **weight;
+} mosaic_job;
+
+static size_t count_windows(size_t n, size_t t, size_t step) {
+  return n <= t ? 1 : 1 + (n - t + step - 1) / step;
+}
+
+/* The frozen rectangles of w (window-local), at most 8; returns their number. */
+static int frozen_rects(const mosaic_job *J, const win *w, rect *r) {
+  int n = 0;
+  for (int dj = -1; dj <= 1; dj++)
+    for (int di = -1; di <= 1; di++) {
+      if (!di && !dj) continue;
+      if ((di < 0 && w->i == 0) || (dj < 0 && w->j == 0)) continue;
+      size_t i = w->i + (size_t)(ptrdiff_t)di, j = w->j + (size_t)(ptrdiff_t)dj;
+      if (i >= J->nwx || j >= J->nwy) continue;
+      const win *e = &J->wins[j * J->nwx + i];
+      if (e->ring >= w->ring) continue;
+      size_t x0 = e->x0 > w->x0 ? e->x0 : w->x0, y0 = e->y0 > w->y0 ? e->y0 : w->y0;
+      size_t x1 = e->x0 + e->nx < w->x0 + w->nx ? e->x0 + e->nx : w->x0 + w->nx;
+      size_t y1 = e->y0 + e->ny < w->y0 + w->ny ? e->y0 + e->ny : w->y0 + w->ny;
+      if (x0 >= x1 || y0 >= y1) continue;
+      r[n++] = (rect){x0 - w->x0, y0 - w->y0, x1 - w->x0, y1 - w->y0};
+    }
+  return n;
+}
+
+/* Squared distance in cells from (x, y) to the rectangle; 0 inside. */
+static double rect_d2(const rect *r, size_t x, size_t y) {
+  double dx = x < r->x0 ? (double)(r->x0 - x) : x >= r->x1 ? (double)(x - r->x1 + 1) : 0;
+  double dy = y < r->y0 ? (double)(r->y0 - y) : y >= r->y1 ? (double)(y - r->y1 + 1) : 0;
+  return dx * dx + dy * dy;
+}
+
+static int run_window(void *ctx, size_t item, int worker) {
+  mosaic_job *J = ctx;
+  size_t slot = item;
+  const win *w = &J->wins[J->order[J->batch0 + item]];
+  const ih_raster *T = J->T;
+  float *crop = J->crop[worker], *out = J->out[slot];
+  size_t n = w->nx * w->ny, nvalid = 0;
+  for (size_t y = 0; y < w->ny; y++) {
+    const float *src = T->z + (w->y0 + y) * T->nx + w->x0;
+    memcpy(crop + y * w->nx, src, w->nx * sizeof *crop);
+    for (size_t x = 0; x < w->nx; x++) nvalid += !ih_raster_missing(T, src[x]);
+  }
+  memset(&J->stats[slot], 0, sizeof J->stats[slot]);
+  J->st[slot] = IH_OK;
+  if (nvalid == 0) { /* nothing to do: skipped cheaply */
+    for (size_t c = 0; c < n; c++) out[c] = NAN;
+    return 0;
+  }
+  rect r[8];
+  int nr = frozen_rects(J, w, r);
+  float *frozen = NULL, *weight = NULL;
+  if (nr > 0) {
+    frozen = J->frozen[worker];
+    weight = J->weight[worker];
+    double b1 = (double)J->mo->blend + 1;
+    for (size_t y = 0; y < w->ny; y++)
+      for (size_t x = 0; x < w->nx; x++) {
+        size_t c = y * w->nx + x;
+        double d2 = INFINITY;
+        for (int k = 0; k < nr; k++) {
+          double e = rect_d2(&r[k], x, y);
+          if (e < d2) d2 = e;
+        }
+        if (d2 == 0) {
+          frozen[c] = J->A[(w->y0 + y) * T->nx + w->x0 + x];
+          weight[c] = 1;
+        } else {
+          double u = 1 - sqrt(d2) / b1;
+          frozen[c] = u > 0 ? J->A[(w->y0 + y) * T->nx + w->x0 + x] : NAN;
+          weight[c] = u > 0 ? (float)(u * u * (3 - 2 * u)) : 0;
+        }
+      }
+  }
+  ih_raster tile = *T;
+  tile.nx = w->nx;
+  tile.ny = w->ny;
+  tile.x0 = T->x0 + (double)w->x0 * T->dx;
+  tile.y0 = T->y0 - (double)w->y0 * T->dy;
+  tile.z = crop;
+  tile.crs_wkt = NULL;
+  J->st[slot] = ih_method_tile(&tile, J->o, frozen, weight, out, &J->stats[slot], &J->errs[slot]);
+  return 0; /* errors are reported in processing order by the caller */
+}
+
+static int report(const ih_mosaic_options *mo, size_t done, size_t total) {
+  return mo->progress.fn ? mo->progress.fn(mo->progress.user, done, total) : 0;
+}
+
+static ih_status fail_tile(ih_error *err, const win *w, size_t index, size_t count) {
+  return ih_error_prefix(err, "tile %zu of %zu (columns %zu..%zu, rows %zu..%zu): ", index + 1,
+                         count, w->x0, w->x0 + w->nx - 1, w->y0, w->y0 + w->ny - 1);
+}
+
+static ih_status tile_done(const ih_mosaic_options *mo, const win *w, size_t index, size_t count,
+                           const float *tileA, const ih_method_stats *stats, ih_error *err) {
+  if (mo->on_tile) {
+    ih_mosaic_tile t = {.index = index, .count = count, .col0 = w->x0, .row0 = w->y0,
+                        .nx = w->nx, .ny = w->ny, .core_col0 = w->cx0, .core_row0 = w->cy0,
+                        .core_nx = w->cnx, .core_ny = w->cny, .A = tileA};
+    if (stats) t.stats = *stats;
+    if (mo->on_tile(mo->on_tile_user, &t))
+      return ih_fail(err, IH_ERR_CANCELLED, "contour method: cancelled after tile %zu of %zu",
+                     index + 1, count);
+  }
+  if (report(mo, index + 1, count))
+    return ih_fail(err, IH_ERR_CANCELLED, "contour method: cancelled after tile %zu of %zu",
+                   index + 1, count);
+  return IH_OK;
+}
+
+/* The processing order: by (ring, row, column), a unique key, so the order is the same
+ * whatever the sort (a Shell sort here: qsort has no context argument in C11). */
+static void sort_order(size_t *order, const win *wins, size_t n) {
+  for (size_t gap = n / 2; gap > 0; gap /= 2)
+    for (size_t a = gap; a < n; a++) {
+      size_t v = order[a], b = a;
+      while (b >= gap) {
+        const win *p = &wins[order[b - gap]], *q = &wins[v];
+        int greater = p->ring != q->ring ? p->ring > q->ring
+                      : p->j != q->j     ? p->j > q->j
+                                         : p->i > q->i;
+        if (!greater) break;
+        order[b] = order[b - gap];
+        b -= gap;
+      }
+      order[b] = v;
+    }
+}
+
+static ih_status whole_dem(const ih_raster *T, const ih_method_options *o,
+                           const ih_mosaic_options *mo, float *A, ih_error *err) {
+  size_t n = T->nx * T->ny;
+  if (o->method == IH_METHOD_RAW) {
+    for (size_t c = 0; c < n; c++) A[c] = ih_raster_missing(T, T->z[c]) ? NAN : T->z[c];
+    return IH_OK;
+  }
+  const float *in = T->z;
+  float *copy = NULL;
+  if (T->has_nodata) {
+    copy = malloc(n * sizeof *copy);
+    if (!copy)
+      return ih_fail(err, IH_ERR_NOMEM, "smoothing: out of memory for a %zu x %zu DEM", T->nx,
+                     T->ny);
+    for (size_t c = 0; c < n; c++) copy[c] = ih_raster_missing(T, T->z[c]) ? NAN : T->z[c];
+    in = copy;
+  }
+  ih_smooth_options so = o->smooth;
+  so.threads = mo->threads;
+  ih_status rc = ih_smooth_normals(in, T->nx, T->ny, T->dx, &so, A, err);
+  free(copy);
+  return rc;
+}
+
+ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
+                           const ih_mosaic_options *mo_in, float *A, ih_error *err) {
+  ih_mosaic_options mo_def;
+  if (!mo_in) {
+    ih_mosaic_options_default(&mo_def);
+    mo_in = &mo_def;
+  }
+  const ih_mosaic_options *mo = mo_in;
+  ih_status rc = ih_method_options_check(o, err);
+  if (rc) return rc;
+  if (mo->tile < 16 || mo->tile > 65536)
+    return ih_fail(err, IH_ERR_ARG, "mosaic: tile %d out of range 16..65536", mo->tile);
+  if (mo->overlap < 2 || mo->overlap % 2 || 2 * mo->overlap >= mo->tile)
+    return ih_fail(err, IH_ERR_ARG, "mosaic: overlap %d: wants an even number >= 2 below tile/2 (%d)",
+                   mo->overlap, mo->tile / 2);
+  if (mo->blend < 0 || mo->blend > mo->tile)
+    return ih_fail(err, IH_ERR_ARG, "mosaic: blend %d out of range 0..%d", mo->blend, mo->tile);
+  if (!T || !T->z || T->nx < 1 || T->ny < 1 || !(T->dx > 0) ||
+      fabs(T->dx - T->dy) > 1e-9 * T->dx)
+    return ih_fail(err, IH_ERR_ARG, "contour method: wants a raster with square pixels");
+
+  size_t t = (size_t)mo->tile, ov = (size_t)mo->overlap, step = t - ov;
+  size_t nwx = count_windows(T->nx, t, step), nwy = count_windows(T->ny, t, step);
+  size_t count = nwx * nwy;
+  win *wins = calloc(count, sizeof *wins);
+  size_t *order = malloc(count * sizeof *order);
+  if (!wins || !order) {
+    free(wins);
+    free(order);
+    return ih_fail(err, IH_ERR_NOMEM, "mosaic: out of memory for %zu tiles", count);
+  }
+  size_t ci = 0, cj = 0;
+  for (size_t j = 0; j < nwy; j++)
+    for (size_t i = 0; i < nwx; i++) {
+      win *w = &wins[j * nwx + i];
+      w->i = i;
+      w->j = j;
+      w->x0 = i * step;
+      w->y0 = j * step;
+      w->nx = (w->x0 + t < T->nx ? w->x0 + t : T->nx) - w->x0;
+      w->ny = (w->y0 + t < T->ny ? w->y0 + t : T->ny) - w->y0;
+      w->cx0 = i > 0 ? w->x0 + ov / 2 : 0;
+      w->cy0 = j > 0 ? w->y0 + ov / 2 : 0;
+      w->cnx = (i + 1 < nwx ? w->x0 + t - ov / 2 : T->nx) - w->cx0;
+      w->cny = (j + 1 < nwy ? w->y0 + t - ov / 2 : T->ny) - w->cy0;
+      if (T->nx / 2 >= w->cx0 && T->nx / 2 < w->cx0 + w->cnx) ci = i;
+      if (T->ny / 2 >= w->cy0 && T->ny / 2 < w->cy0 + w->cny) cj = j;
+    }
+  for (size_t k = 0; k < count; k++) {
+    win *w = &wins[k];
+    w->ring = (w->i > ci ? w->i - ci : ci - w->i) + (w->j > cj ? w->j - cj : cj - w->j);
+    order[k] = k;
+  }
+  sort_order(order, wins, count);
+
+  int threads = ih_threads_resolve(mo->threads);
+  mosaic_job J = {.T = T, .o = o, .mo = mo, .A = A, .wins = wins, .nwx = nwx, .nwy = nwy,
+                  .order = order};
+  float *buf = NULL;
+
+  if (o->method == IH_METHOD_RAW || o->method == IH_METHOD_SMOOTH) {
+    rc = whole_dem(T, o, mo, A, err);
+    if (!rc && mo->on_tile) {
+      buf = malloc(t * t * sizeof *buf);
+      if (!buf) rc = ih_fail(err, IH_ERR_NOMEM, "mosaic: out of memory");
+    }
+    for (size_t k = 0; !rc && k < count; k++) {
+      const win *w = &wins[order[k]];
+      if (buf)
+        for (size_t y = 0; y < w->ny; y++)
+          memcpy(buf + y * w->nx, A + (w->y0 + y) * T->nx + w->x0, w->nx * sizeof *buf);
+      rc = tile_done(mo, w, k, count, buf, NULL, err);
+    }
+    free(buf);
+    free(wins);
+    free(order);
+    return rc;
+  }
+
+  /* naive, optimize: window by window. */
+  size_t batch = (size_t)threads * 4;
+  if (batch > count) batch = count;
+  int workers = threads < (int)batch ? threads : (int)batch;
+  J.out = calloc(batch, sizeof *J.out);
+  J.st = calloc(batch, sizeof *J.st);
+  J.errs = calloc(batch, sizeof *J.errs);
+  J.stats = calloc(batch, sizeof *J.stats);
+  J.crop = calloc((size_t)workers, sizeof *J.crop);
+  J.frozen = calloc((size_t)workers, sizeof *J.frozen);
+  J.weight = calloc((size_t)workers, sizeof *J.weight);
+  int ok = J.out && J.st && J.errs && J.stats && J.crop && J.frozen && J.weight;
+  for (size_t s = 0; ok && s < batch; s++) ok = (J.out[s] = malloc(t * t * sizeof(float))) != NULL;
+  for (int w = 0; ok && w < workers; w++)
+    ok = (J.crop[w] = malloc(t * t * sizeof(float))) && (J.frozen[w] = malloc(t * t * sizeof(float))) &&
+         (J.weight[w] = malloc(t * t * sizeof(float)));
+  if (!ok) rc = ih_fail(err, IH_ERR_NOMEM, "mosaic: out of memory for %zu tiles in flight", batch);
+
+  for (size_t k = 0; !rc && k < count;) {
+    /* one batch: windows of one ring only */
+    size_t ring = wins[order[k]].ring, m = 0;
+    while (m < batch && k + m < count && wins[order[k + m]].ring == ring) m++;
+    J.batch0 = k;
+    J.batch_n = m;
+    ih_parallel_for(m, workers, run_window, &J);
+    for (size_t s = 0; !rc && s < m; s++) {
+      const win *w = &wins[order[k + s]];
+      if (J.st[s]) {
+        *err = J.errs[s];
+        rc = fail_tile(err, w, k + s, count);
+        break;
+      }
+      /* write the cells no earlier ring covers (this window is their first) */
+      rect r[8];
+      int nr = frozen_rects(&J, w, r);
+      const float *out = J.out[s];
+      for (size_t y = 0; y < w->ny; y++)
+        for (size_t x = 0; x < w->nx; x++) {
+          int frozen = 0;
+          for (int q = 0; q < nr && !frozen; q++)
+            frozen = x >= r[q].x0 && x < r[q].x1 && y >= r[q].y0 && y < r[q].y1;
+          if (!frozen) A[(w->y0 + y) * T->nx + w->x0 + x] = out[y * w->nx + x];
+        }
+      rc = tile_done(mo, w, k + s, count, out, &J.stats[s], err);
+    }
+    k += m;
+  }
+
+  for (size_t s = 0; J.out && s < batch; s++) free(J.out[s]);
+  for (int w = 0; w < workers; w++) {
+    if (J.crop) free(J.crop[w]);
+    if (J.frozen) free(J.frozen[w]);
+    if (J.weight) free(J.weight[w]);
+  }
+  free(J.out);
+  free(J.st);
+  free(J.errs);
+  free(J.stats);
+  free(J.crop);
+  free(J.frozen);
+  free(J.weight);
+  free(wins);
+  free(order);
+  return rc;
+}
