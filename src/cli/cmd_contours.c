@@ -1,17 +1,33 @@
 /* src/cli/cmd_contours.c: `isohyp contours DEM -o OUT`: contour lines of a DEM
  * (marching squares, then topology-preserving RDP), written with OGR in the format
- * OUT's extension names (.geojson, .gpkg, .shp, .dxf), with the DEM's CRS. */
+ * OUT's extension names (.geojson, .gpkg, .shp, .dxf), with the DEM's CRS. With
+ * --method the DEM first goes through a contour method (include/isohyp/method.h) over
+ * the whole DEM in seamless windows (ih_method_mosaic); the lines are those of its result.
+ * --tiles-dir writes each window's own contours (its core plus the first column and row
+ * of the next windows, from the window's OWN result) so that the seams can be checked
+ * (tests/method/test_mosaic_seams.sh). */
+#define _DEFAULT_SOURCE
+#include <errno.h>
 #include <getopt.h>
 #include <ogr_srs_api.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
 #include "isohyp/contour.h"
+#include "isohyp/method.h"
 #include "isohyp/raster.h"
 
 static void help(void) {
   printf("Usage: isohyp contours DEM -o OUT [--interval 5] [--base 0] [--simplify 0.1]\n"
-         "                         [--band 1] [--saddle mean|fixed]\n\n"
+         "                         [--band 1] [--saddle mean|fixed]\n"
+         "                         [--method raw|smooth|naive|optimize] [--iterations N]\n"
+         "                         [--steps N] [--radius M] [--evaluations N] [--seed S]\n"
+         "                         [--lambda L] [--threads N] [--tile N] [--overlap N]\n"
+         "                         [--blend N] [--tiles-dir DIR]\n\n"
          "Contour lines of a DEM (any raster GDAL reads), one feature per line with the\n"
          "fields \"level\" and \"closed\" (0/1), higher ground on the right of each line.\n"
          "Lines that reach the edge of the data stay open there.\n\n"
@@ -24,9 +40,91 @@ static void help(void) {
          "                    0.1/111320 degrees); never makes lines cross\n"
          "  --band N          raster band (default 1)\n"
          "  --saddle RULE     saddle cells: mean (by the mean of the 4 corners, default) or\n"
-         "                    fixed (always cut the NE and SW corners, as gdal_contour)\n"
+         "                    fixed (always cut the NE and SW corners, as gdal_contour)\n\n"
+         "Contour method (thesis ch. 4), run over the DEM in overlapping windows from the\n"
+         "centre outward, each window's overlap with finished ones frozen, so that the lines\n"
+         "have no seams:\n"
+         "  --method M        raw (the DEM's own isolines, the default here), smooth (normal-\n"
+         "                    field smoothing), naive (the thesis's re-interpolation error\n"
+         "                    correction, §4.1.3) or optimize (a descent on the score S)\n"
+         "  --iterations N    smoothing iterations (smooth, and the start of naive and\n"
+         "                    optimize; default 3)\n"
+         "  --steps N         naive: correction steps (default 4)\n"
+         "  --radius M        naive: first averaging radius in map units (default 8)\n"
+         "  --evaluations N   optimize: score evaluations per window (default 600)\n"
+         "  --seed S          optimize: seed of its random moves (default 1)\n"
+         "  --lambda L        weight of the energy term of the score (default 0.01)\n"
+         "  --threads N       windows at once (default: all cores; same result for any N)\n"
+         "  --tile N          window side in cells (default 256)\n"
+         "  --overlap N       cells shared by neighbouring windows, even (default 32)\n"
+         "  --blend N         cells of smooth-step blend beyond the frozen part (default 16)\n"
+         "  --tiles-dir DIR   also write each window's own contours to DIR/tile_NNNN.geojson\n"
+         "                    (its core plus the first column / row of the next windows) and\n"
+         "                    DIR/tiles.tsv, one line per window: index, file, the x of its\n"
+         "                    west and east and the y of its north and south border lines\n"
+         "                    (pixel centres), and 1/0 for each of those four sides that\n"
+         "                    meets another window\n"
          "  -h, --help        this help\n");
 }
+
+typedef struct tiles_out {
+  const char *dir;
+  const ih_raster *dem;
+  const ih_contour_options *co;
+  double eps;
+  FILE *index;
+  ih_error err;
+  int failed;
+} tiles_out;
+
+/* One window's own contours: the core plus one column / row towards the next windows. */
+static int write_tile(void *user, const ih_mosaic_tile *t) {
+  tiles_out *to = user;
+  const ih_raster *d = to->dem;
+  int west = t->core_col0 > 0, north = t->core_row0 > 0;
+  int east = t->core_col0 + t->core_nx < d->nx, south = t->core_row0 + t->core_ny < d->ny;
+  ih_raster r = *d;
+  r.nx = t->core_nx + (size_t)east;
+  r.ny = t->core_ny + (size_t)south;
+  r.x0 = d->x0 + (double)t->core_col0 * d->dx;
+  r.y0 = d->y0 - (double)t->core_row0 * d->dy;
+  r.has_nodata = 0;
+  r.crs_wkt = NULL;
+  r.z = malloc(r.nx * r.ny * sizeof *r.z);
+  if (!r.z) {
+    to->failed = 1;
+    ih_fail(&to->err, IH_ERR_NOMEM, "out of memory");
+    return 1;
+  }
+  for (size_t y = 0; y < r.ny; y++)
+    memcpy(r.z + y * r.nx, t->A + (t->core_row0 - t->row0 + y) * t->nx + (t->core_col0 - t->col0),
+           r.nx * sizeof *r.z);
+  char name[64], path[4096];
+  snprintf(name, sizeof name, "tile_%04zu.geojson", t->index);
+  snprintf(path, sizeof path, "%s/%s", to->dir, name);
+  ih_contour_set set;
+  ih_status st = ih_contours_extract(&r, to->co, &set, &to->err);
+  if (!st) {
+    st = ih_contours_simplify(&set, to->eps, NULL, &to->err);
+    if (!st) st = ih_contours_write(&set, path, d->crs_wkt, &to->err);
+    ih_contour_set_free(&set);
+  }
+  free(r.z);
+  if (st) {
+    ih_error_prefix(&to->err, "tile %zu: ", t->index + 1);
+    to->failed = 1;
+    return 1;
+  }
+  fprintf(to->index, "%zu\t%s\t%.10g\t%.10g\t%.10g\t%.10g\t%d\t%d\t%d\t%d\n", t->index, name,
+          r.x0 + 0.5 * d->dx, r.x0 + (r.nx - 0.5) * d->dx, r.y0 - 0.5 * d->dy,
+          r.y0 - (r.ny - 0.5) * d->dy, west, east, north, south);
+  return 0;
+}
+
+enum {
+  O_METHOD = 1000, O_ITER, O_STEPS, O_RADIUS, O_EVALS, O_SEED, O_LAMBDA, O_THREADS, O_TILE,
+  O_OVERLAP, O_BLEND, O_TILES_DIR
+};
 
 int cmd_contours(int argc, char **argv) {
   static const struct option opts[] = {{"output", required_argument, 0, 'o'},
@@ -35,14 +133,31 @@ int cmd_contours(int argc, char **argv) {
                                        {"simplify", required_argument, 0, 's'},
                                        {"band", required_argument, 0, 'n'},
                                        {"saddle", required_argument, 0, 'S'},
+                                       {"method", required_argument, 0, O_METHOD},
+                                       {"iterations", required_argument, 0, O_ITER},
+                                       {"steps", required_argument, 0, O_STEPS},
+                                       {"radius", required_argument, 0, O_RADIUS},
+                                       {"evaluations", required_argument, 0, O_EVALS},
+                                       {"seed", required_argument, 0, O_SEED},
+                                       {"lambda", required_argument, 0, O_LAMBDA},
+                                       {"threads", required_argument, 0, O_THREADS},
+                                       {"tile", required_argument, 0, O_TILE},
+                                       {"overlap", required_argument, 0, O_OVERLAP},
+                                       {"blend", required_argument, 0, O_BLEND},
+                                       {"tiles-dir", required_argument, 0, O_TILES_DIR},
                                        {"help", no_argument, 0, 'h'},
                                        {0, 0, 0, 0}};
-  const char *out = NULL;
+  const char *out = NULL, *tiles_dir = NULL;
   ih_contour_options co;
   ih_contour_options_default(&co);
+  ih_method_options mo;
+  ih_method_options_default(&mo);
+  mo.method = IH_METHOD_RAW; /* `contours` keeps drawing the DEM's own isolines by default */
+  ih_mosaic_options mz;
+  ih_mosaic_options_default(&mz);
   double eps = 0.1;
   int eps_given = 0;
-  long band = 1;
+  long band = 1, lv;
   int c;
   optind = 1;
   while ((c = getopt_long(argc, argv, "ho:", opts, NULL)) != -1) {
@@ -70,12 +185,75 @@ int cmd_contours(int argc, char **argv) {
         else if (!strcmp(optarg, "fixed")) co.saddle = IH_SADDLE_FIXED;
         else return cli_usage_error("contours", "--saddle wants mean or fixed");
         break;
+      case O_METHOD:
+        if (ih_method_parse(optarg, &mo.method))
+          return cli_usage_error("contours", "--method wants raw, smooth, naive or optimize");
+        break;
+      case O_ITER:
+        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 1000)
+          return cli_usage_error("contours", "--iterations wants 0..1000");
+        mo.smooth.iterations = (int)lv;
+        break;
+      case O_STEPS:
+        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 100)
+          return cli_usage_error("contours", "--steps wants 0..100");
+        mo.naive.steps = (int)lv;
+        break;
+      case O_RADIUS:
+        if (cli_parse_double(optarg, &mo.naive.radius) || !(mo.naive.radius >= 0) ||
+            mo.naive.radius > 1e5)
+          return cli_usage_error("contours", "--radius wants map units >= 0");
+        break;
+      case O_EVALS:
+        if (cli_parse_int(optarg, &lv) || lv < 1 || lv > 100000000)
+          return cli_usage_error("contours", "--evaluations wants a number from 1");
+        mo.optimize.max_evaluations = (int)lv;
+        break;
+      case O_SEED: {
+        char *endp;
+        errno = 0;
+        unsigned long long v = strtoull(optarg, &endp, 10);
+        if (errno || endp == optarg || *endp || optarg[0] == '-')
+          return cli_usage_error("contours", "--seed wants a number >= 0");
+        mo.optimize.seed = (uint64_t)v;
+        break;
+      }
+      case O_LAMBDA:
+        if (cli_parse_double(optarg, &mo.score.lambda) || !(mo.score.lambda >= 0) ||
+            mo.score.lambda > 1e9)
+          return cli_usage_error("contours", "--lambda wants a number >= 0");
+        break;
+      case O_THREADS:
+        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 1024)
+          return cli_usage_error("contours", "--threads wants 0..1024 (0: all cores)");
+        mz.threads = (int)lv;
+        break;
+      case O_TILE:
+        if (cli_parse_int(optarg, &lv) || lv < 16 || lv > 65536)
+          return cli_usage_error("contours", "--tile wants 16..65536 cells");
+        mz.tile = (int)lv;
+        break;
+      case O_OVERLAP:
+        if (cli_parse_int(optarg, &lv) || lv < 2 || lv % 2 || lv > 32768)
+          return cli_usage_error("contours", "--overlap wants an even number of cells >= 2");
+        mz.overlap = (int)lv;
+        break;
+      case O_BLEND:
+        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 65536)
+          return cli_usage_error("contours", "--blend wants a number of cells >= 0");
+        mz.blend = (int)lv;
+        break;
+      case O_TILES_DIR: tiles_dir = optarg; break;
       case 'h': help(); return IH_EXIT_OK;
       default: return cli_usage_error("contours", "unknown option");
     }
   }
   if (optind != argc - 1) return cli_usage_error("contours", "wants exactly one DEM");
   if (!out) return cli_usage_error("contours", "wants an output file (-o OUT)");
+  if (2 * mz.overlap >= mz.tile)
+    return cli_usage_error("contours", "--overlap %d wants to be below half the tile (%d)",
+                           mz.overlap, mz.tile);
+  if (mz.blend > mz.tile) return cli_usage_error("contours", "--blend wants at most the tile");
   ih_error err = {0};
   ih_raster dem;
   if (ih_raster_read(argv[optind], (int)band, &dem, &err)) {
@@ -87,24 +265,84 @@ int cmd_contours(int argc, char **argv) {
     if (srs && OSRIsGeographic(srs)) eps = 0.1 / 111320;
     if (srs) OSRDestroySpatialReference(srs);
   }
-  ih_contour_set set;
-  ih_simplify_stats ss = {0};
   int rc = IH_EXIT_OK;
-  if (ih_contours_extract(&dem, &co, &set, &err) ||
-      ih_contours_simplify(&set, eps, &ss, &err) ||
-      ih_contours_write(&set, out, dem.crs_wkt, &err)) {
-    ih_error_prefix(&err, "%s: ", argv[optind]);
-    cli_print_error(&err);
-    rc = IH_EXIT_FAILED;
-  } else {
-    size_t closed = 0;
-    for (size_t i = 0; i < set.count; i++) closed += set.lines[i].closed != 0;
-    printf("%s: %zu contours (%zu closed), %zu vertices", out, set.count, closed,
-           ih_contour_set_vertices(&set));
-    if (eps > 0) printf(" (%zu before simplifying)", ss.vertices_in);
-    printf("\n");
+  /* the method: A, on the DEM's grid */
+  mo.score.interval = co.interval;
+  mo.score.base = co.base;
+  mo.score.saddle = co.saddle;
+  mo.score.simplify = eps;
+  ih_raster A = dem;
+  A.z = NULL;
+  int own_A = 0;
+  tiles_out to = {.dir = tiles_dir, .dem = &dem, .co = &co, .eps = eps};
+  char index_path[4096], index_tmp[4200];
+  if (tiles_dir) {
+    if (mkdir(tiles_dir, 0777) != 0 && errno != EEXIST) {
+      fprintf(stderr, "isohyp: %s: cannot create the folder: %s\n", tiles_dir, strerror(errno));
+      ih_raster_free(&dem);
+      return IH_EXIT_FAILED;
+    }
+    snprintf(index_path, sizeof index_path, "%s/tiles.tsv", tiles_dir);
+    snprintf(index_tmp, sizeof index_tmp, "%s.partial-%ld", index_path, (long)getpid());
+    to.index = fopen(index_tmp, "w");
+    if (!to.index) {
+      fprintf(stderr, "isohyp: %s: cannot create: %s\n", index_tmp, strerror(errno));
+      ih_raster_free(&dem);
+      return IH_EXIT_FAILED;
+    }
+    fprintf(to.index, "index\tfile\twest_x\teast_x\tnorth_y\tsouth_y\twest\teast\tnorth\tsouth\n");
+    mz.on_tile = write_tile;
+    mz.on_tile_user = &to;
   }
-  ih_contour_set_free(&set);
+  cli_progress bar;
+  cli_progress_init(&bar, ih_method_name(mo.method));
+  if (mo.method != IH_METHOD_RAW || tiles_dir) {
+    mz.progress = (ih_progress){cli_progress_cb, &bar};
+    A.z = malloc(dem.nx * dem.ny * sizeof *A.z);
+    own_A = 1;
+    A.has_nodata = 0;
+    ih_status st = A.z ? ih_method_mosaic(&dem, &mo, &mz, A.z, &err)
+                       : ih_fail(&err, IH_ERR_NOMEM, "out of memory for a %zu x %zu DEM",
+                                 dem.nx, dem.ny);
+    cli_progress_done(&bar);
+    if (st && to.failed) err = to.err;
+    if (st) {
+      ih_error_prefix(&err, "%s: %s method: ", argv[optind], ih_method_name(mo.method));
+      cli_print_error(&err);
+      rc = IH_EXIT_FAILED;
+    }
+  } else {
+    A.z = dem.z;
+  }
+  if (to.index) {
+    int bad = fclose(to.index) != 0;
+    if (rc == IH_EXIT_OK && (bad || rename(index_tmp, index_path) != 0)) {
+      fprintf(stderr, "isohyp: %s: cannot write\n", index_path);
+      rc = IH_EXIT_FAILED;
+    }
+    if (rc != IH_EXIT_OK) unlink(index_tmp);
+  }
+  ih_contour_set set = {0};
+  ih_simplify_stats ss = {0};
+  if (rc == IH_EXIT_OK) {
+    if (ih_contours_extract(&A, &co, &set, &err) ||
+        ih_contours_simplify(&set, eps, &ss, &err) ||
+        ih_contours_write(&set, out, dem.crs_wkt, &err)) {
+      ih_error_prefix(&err, "%s: ", argv[optind]);
+      cli_print_error(&err);
+      rc = IH_EXIT_FAILED;
+    } else {
+      size_t closed = 0;
+      for (size_t i = 0; i < set.count; i++) closed += set.lines[i].closed != 0;
+      printf("%s: %zu contours (%zu closed), %zu vertices", out, set.count, closed,
+             ih_contour_set_vertices(&set));
+      if (eps > 0) printf(" (%zu before simplifying)", ss.vertices_in);
+      if (mo.method != IH_METHOD_RAW) printf(", method %s", ih_method_name(mo.method));
+      printf("\n");
+    }
+    ih_contour_set_free(&set);
+  }
+  if (own_A) free(A.z);
   ih_raster_free(&dem);
   return rc;
 }

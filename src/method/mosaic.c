@@ -70,6 +70,9 @@ typedef struct mosaic_job {
   const ih_method_options *o;
   const ih_mosaic_options *mo;
   float *A;
+  float *F;         /* every cell's value from the first window (in ring order) covering it */
+  size_t step, ov;
+  int blend;        /* as used: at most overlap / 2 - 1 */
   win *wins;        /* grid order: wins[j * nwx + i] */
   size_t nwx, nwy;
   size_t *order;    /* processing order -> index into wins */
@@ -107,6 +110,26 @@ static int frozen_rects(const mosaic_job *J, const win *w, rect *r) {
   return n;
 }
 
+static int in_rect(const rect *r, size_t x, size_t y) {
+  return x >= r->x0 && x < r->x1 && y >= r->y0 && y < r->y1;
+}
+
+/* Chebyshev distance in cells from (x, y) to the rectangle; 0 inside. */
+static double rect_dcheb(const rect *r, size_t x, size_t y) {
+  double dx = x < r->x0 ? (double)(r->x0 - x) : x >= r->x1 ? (double)(x - r->x1 + 1) : 0;
+  double dy = y < r->y0 ? (double)(r->y0 - y) : y >= r->y1 ? (double)(y - r->y1 + 1) : 0;
+  return dx > dy ? dx : dy;
+}
+
+/* The ring of the window whose core holds global cell (x, y). */
+static size_t owner_ring(const mosaic_job *J, size_t x, size_t y) {
+  size_t h = J->ov / 2, s = J->step;
+  size_t i = x < h ? 0 : (x - h) / s, j = y < h ? 0 : (y - h) / s;
+  if (i >= J->nwx) i = J->nwx - 1;
+  if (j >= J->nwy) j = J->nwy - 1;
+  return J->wins[j * J->nwx + i].ring;
+}
+
 /* Squared distance in cells from (x, y) to the rectangle; 0 inside. */
 static double rect_d2(const rect *r, size_t x, size_t y) {
   double dx = x < r->x0 ? (double)(r->x0 - x) : x >= r->x1 ? (double)(x - r->x1 + 1) : 0;
@@ -138,22 +161,47 @@ static int run_window(void *ctx, size_t item, int worker) {
   if (nr > 0) {
     frozen = J->frozen[worker];
     weight = J->weight[worker];
-    double b1 = (double)J->mo->blend + 1;
+    /* the frame (window less core) as 4 strips, and its part in earlier windows */
+    size_t cx0 = w->cx0 - w->x0, cx1 = cx0 + w->cnx, cy0 = w->cy0 - w->y0, cy1 = cy0 + w->cny;
+    rect strip[4] = {{0, 0, cx0, w->ny}, {cx1, 0, w->nx, w->ny}, {cx0, 0, cx1, cy0},
+                     {cx0, cy1, cx1, w->ny}};
+    rect fr[32];
+    int nf = 0;
+    for (int k = 0; k < nr; k++)
+      for (int q = 0; q < 4; q++) {
+        rect a = {r[k].x0 > strip[q].x0 ? r[k].x0 : strip[q].x0,
+                  r[k].y0 > strip[q].y0 ? r[k].y0 : strip[q].y0,
+                  r[k].x1 < strip[q].x1 ? r[k].x1 : strip[q].x1,
+                  r[k].y1 < strip[q].y1 ? r[k].y1 : strip[q].y1};
+        if (a.x0 < a.x1 && a.y0 < a.y1) fr[nf++] = a;
+      }
+    double b1 = (double)J->blend + 1;
     for (size_t y = 0; y < w->ny; y++)
       for (size_t x = 0; x < w->nx; x++) {
-        size_t c = y * w->nx + x;
-        double d2 = INFINITY;
-        for (int k = 0; k < nr; k++) {
-          double e = rect_d2(&r[k], x, y);
-          if (e < d2) d2 = e;
-        }
-        if (d2 == 0) {
-          frozen[c] = J->A[(w->y0 + y) * T->nx + w->x0 + x];
+        size_t c = y * w->nx + x, g = (w->y0 + y) * T->nx + w->x0 + x;
+        int in_phi = 0;
+        for (int k = 0; k < nr && !in_phi; k++) in_phi = in_rect(&r[k], x, y);
+        frozen[c] = NAN;
+        weight[c] = 0;
+        if (!in_phi) continue; /* this window is the first to cover the cell: free */
+        if (x < cx0 || x >= cx1 || y < cy0 || y >= cy1) {
+          /* another window's core: its owner's value once the owner is done */
+          frozen[c] = owner_ring(J, w->x0 + x, w->y0 + y) < w->ring ? J->A[g] : J->F[g];
           weight[c] = 1;
-        } else {
-          double u = 1 - sqrt(d2) / b1;
-          frozen[c] = u > 0 ? J->A[(w->y0 + y) * T->nx + w->x0 + x] : NAN;
-          weight[c] = u > 0 ? (float)(u * u * (3 - 2 * u)) : 0;
+          continue;
+        }
+        double d2 = INFINITY, dc = INFINITY;
+        for (int k = 0; k < nf; k++) {
+          double e = rect_d2(&fr[k], x, y), ch = rect_dcheb(&fr[k], x, y);
+          if (e < d2) d2 = e;
+          if (ch < dc) dc = ch;
+        }
+        /* the first row / column of the core, which the neighbours' crops share: pinned;
+         * then the earlier window's values blend out with a smooth step */
+        double u = dc <= 1 ? 1 : 1 - (sqrt(d2) - 1) / b1;
+        if (u > 0) {
+          frozen[c] = J->F[g];
+          weight[c] = u >= 1 ? 1 : (float)(u * u * (3 - 2 * u));
         }
       }
   }
@@ -320,6 +368,10 @@ ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
   size_t batch = (size_t)threads * 4;
   if (batch > count) batch = count;
   int workers = threads < (int)batch ? threads : (int)batch;
+  J.step = step;
+  J.ov = ov;
+  J.blend = mo->blend < (int)ov / 2 - 1 ? mo->blend : (int)ov / 2 - 1;
+  J.F = malloc(T->nx * T->ny * sizeof *J.F);
   J.out = calloc(batch, sizeof *J.out);
   J.st = calloc(batch, sizeof *J.st);
   J.errs = calloc(batch, sizeof *J.errs);
@@ -327,7 +379,7 @@ ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
   J.crop = calloc((size_t)workers, sizeof *J.crop);
   J.frozen = calloc((size_t)workers, sizeof *J.frozen);
   J.weight = calloc((size_t)workers, sizeof *J.weight);
-  int ok = J.out && J.st && J.errs && J.stats && J.crop && J.frozen && J.weight;
+  int ok = J.F && J.out && J.st && J.errs && J.stats && J.crop && J.frozen && J.weight;
   for (size_t s = 0; ok && s < batch; s++) ok = (J.out[s] = malloc(t * t * sizeof(float))) != NULL;
   for (int w = 0; ok && w < workers; w++)
     ok = (J.crop[w] = malloc(t * t * sizeof(float))) && (J.frozen[w] = malloc(t * t * sizeof(float))) &&
@@ -348,17 +400,19 @@ ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
         rc = fail_tile(err, w, k + s, count);
         break;
       }
-      /* write the cells no earlier ring covers (this window is their first) */
+      /* F: the cells no earlier ring covers (this window is their first); A: the core */
       rect r[8];
       int nr = frozen_rects(&J, w, r);
       const float *out = J.out[s];
       for (size_t y = 0; y < w->ny; y++)
         for (size_t x = 0; x < w->nx; x++) {
           int frozen = 0;
-          for (int q = 0; q < nr && !frozen; q++)
-            frozen = x >= r[q].x0 && x < r[q].x1 && y >= r[q].y0 && y < r[q].y1;
-          if (!frozen) A[(w->y0 + y) * T->nx + w->x0 + x] = out[y * w->nx + x];
+          for (int q = 0; q < nr && !frozen; q++) frozen = in_rect(&r[q], x, y);
+          if (!frozen) J.F[(w->y0 + y) * T->nx + w->x0 + x] = out[y * w->nx + x];
         }
+      for (size_t y = w->cy0; y < w->cy0 + w->cny; y++)
+        memcpy(A + y * T->nx + w->cx0, out + (y - w->y0) * w->nx + (w->cx0 - w->x0),
+               w->cnx * sizeof *A);
       rc = tile_done(mo, w, k + s, count, out, &J.stats[s], err);
     }
     k += m;
@@ -370,6 +424,7 @@ ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
     if (J.frozen) free(J.frozen[w]);
     if (J.weight) free(J.weight[w]);
   }
+  free(J.F);
   free(J.out);
   free(J.st);
   free(J.errs);

@@ -125,13 +125,22 @@ static void check_layout(const recs *R) {
   CHECK(R->n == 12);
 }
 
-/* Each window's own A equals the mosaic over its whole window. */
-static int windows_agree(const recs *R, const float *A) {
+/* Each window's own A equals the mosaic over its whole window (whole = 1), or over its
+ * core and the first row / column of every neighbouring core (whole = 0): the cells that
+ * its crop shares with its neighbours' crops. */
+static int windows_agree(const recs *R, const float *A, int whole) {
   int ok = 1;
   for (size_t k = 0; k < R->n; k++) {
     const ih_mosaic_tile *t = &R->r[k].t;
-    for (size_t y = 0; y < t->ny; y++)
-      ok &= same_bits(t->A + y * t->nx, A + (t->row0 + y) * NX + t->col0, t->nx);
+    size_t x0 = t->col0, x1 = t->col0 + t->nx, y0 = t->row0, y1 = t->row0 + t->ny;
+    if (!whole) {
+      x0 = t->core_col0 > 0 ? t->core_col0 - 1 : 0;
+      y0 = t->core_row0 > 0 ? t->core_row0 - 1 : 0;
+      x1 = t->core_col0 + t->core_nx + (t->core_col0 + t->core_nx < NX);
+      y1 = t->core_row0 + t->core_ny + (t->core_row0 + t->core_ny < NY);
+    }
+    for (size_t y = y0; y < y1; y++)
+      ok &= same_bits(t->A + (y - t->row0) * t->nx + (x0 - t->col0), A + y * NX + x0, x1 - x0);
   }
   return ok;
 }
@@ -227,7 +236,7 @@ int main(void) {
   CHECK(ih_method_mosaic(&T, &o, &mo, A1, &err) == IH_OK);
   CHECK(same_bits(A1, T.z, n));
   check_layout(&R);
-  CHECK(windows_agree(&R, T.z));
+  CHECK(windows_agree(&R, T.z, 1));
   recs_free(&R);
 
   /* smooth: the whole-DEM smoothing */
@@ -240,17 +249,20 @@ int main(void) {
   so.threads = 1;
   CHECK(ih_smooth_normals(T.z, NX, NY, RES, &so, A2, &err) == IH_OK);
   CHECK(same_bits(A1, A2, n));
-  CHECK(R.n == 12 && windows_agree(&R, A1));
+  CHECK(R.n == 12 && windows_agree(&R, A1, 1));
   recs_free(&R);
 
-  /* naive: 1 thread vs 2, windows agree, seams */
+  /* naive: 1 thread vs 2, windows agree, seams. A starts poisoned: a read of a cell
+   * no window has written yet would show as a huge value */
+  for (size_t c = 0; c < n; c++) A1[c] = 1e30f;
   setup(&o, &mo, IH_METHOD_NAIVE);
   mo.on_tile = on_tile;
   mo.on_tile_user = &R;
   int rc = ih_method_mosaic(&T, &o, &mo, A1, &err);
   CHECK_MSG(rc == IH_OK, "%s", err.message);
   check_layout(&R);
-  CHECK(windows_agree(&R, A1));
+  CHECK(windows_agree(&R, A1, 0));
+  CHECK(!windows_agree(&R, A1, 1)); /* the blend: a window's values in a later core differ */
   int stepped = 0;
   for (size_t k = 0; k < R.n; k++)
     stepped += R.r[k].t.stats.steps == 2 && R.r[k].t.stats.evaluations == 3;
@@ -276,7 +288,8 @@ int main(void) {
   /* the method did something: A differs from T and from the per-tile smoothing */
   double dmax = 0;
   for (size_t c = 0; c < n; c++) dmax = fmax(dmax, fabs(A1[c] - T.z[c]));
-  CHECK(dmax > 0.05);
+  /* the corrections are box means of T - I, of the order of the interval (1 m) */
+  CHECK_MSG(dmax > 0.05 && dmax < 2, "max |A - T| = %g", dmax);
   recs_free(&R);
   mo.threads = 2;
   mo.on_tile = NULL;
@@ -300,7 +313,7 @@ int main(void) {
   size_t nan_ok = 0;
   for (size_t c = 0; c < n; c++) nan_ok += isnan(A1[c]) == isnan(Th.z[c]);
   CHECK(nan_ok == n);
-  CHECK(R.n == 12 && windows_agree(&R, A1));
+  CHECK(R.n == 12 && windows_agree(&R, A1, 0));
   recs_free(&R);
   free(Th.z);
 
