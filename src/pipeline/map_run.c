@@ -17,6 +17,7 @@
 #include "isohyp/crs.h"
 #include "isohyp/georef.h"
 #include "isohyp/mapmaker.h"
+#include "isohyp/method.h"
 #include "isohyp/omap.h"
 #include "isohyp/score.h"
 #include "pipeline/map_render.h"
@@ -272,6 +273,31 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
     if (so.threads == 0) so.threads = o->dem.threads;
     st = ih_smooth_normals(m.r.z, m.r.nx, m.r.ny, m.r.dx, &so, method_r.z, err);
     if (st) goto out;
+    A = &method_r;
+  } else if (o->method == IH_METHOD_NAIVE || o->method == IH_METHOD_OPTIMIZE) {
+    /* window by window from the centre, seamless (ih_method_mosaic, thesis §4.1.2) */
+    st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
+    if (st) goto out;
+    ih_method_options meo;
+    ih_method_options_default(&meo);
+    meo.method = o->method;
+    meo.smooth = o->smooth;
+    meo.naive = o->naive;
+    meo.optimize = o->optimize;
+    meo.score.lambda = o->lambda;
+    meo.score.interval = o->interval / u2m;
+    meo.score.base = o->base / u2m;
+    meo.score.simplify = o->simplify / u2m;
+    ih_mosaic_options mzo;
+    ih_mosaic_options_default(&mzo);
+    mzo.threads = o->dem.threads;
+    stage_progress p_method = {o, 500, 100};
+    mzo.progress = (ih_progress){stage_cb, &p_method};
+    st = ih_method_mosaic(&m.r, &meo, &mzo, method_r.z, err);
+    if (st) {
+      if (st != IH_ERR_CANCELLED) ih_error_prefix(err, "%s method: ", ih_method_name(o->method));
+      goto out;
+    }
     A = &method_r;
   }
   s->seconds_method = now() - t1;

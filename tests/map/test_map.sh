@@ -86,4 +86,19 @@ expect_fail "$TMP/bad/d.omap" "does not touch the data" "$L/lasR_bcts_1.laz" --p
 "$ISOHYP" map "$TMP/nocrs2.las" --crs EPSG:3006 -o "$TMP/ok.omap" --declination 3 >/dev/null 2>&1
 check [ -s "$TMP/ok.omap" ]
 "$ISOHYP" map "$L/lasR_bcts_1.laz" --method optimizeX -o "$TMP/bad/e.omap" 2>/dev/null; check [ $? -eq 2 ]
+# --method naive runs through the seamless window mosaic (ih_method_mosaic): only once
+# `isohyp map` accepts the method (src/cli/cli_map.c); the map must then have contours and
+# differ from the raw map's DEM-derived contour GeoJSON
+"$ISOHYP" map "$L/lasR_bcts_1.laz" --method naive -o "$TMP/n.omap" --interval 1 --declination 0 \
+  --geojson "$TMP/n.geojson" >/dev/null 2>"$TMP/nerr"; nrc=$?
+if [ $nrc -eq 2 ] && grep -q "not built yet" "$TMP/nerr"; then
+  echo "SKIP: isohyp map does not accept --method naive yet"
+else
+  check [ $nrc -eq 0 ]
+  check [ -s "$TMP/n.omap" ]
+  "$ISOHYP" map "$L/lasR_bcts_1.laz" --method raw -o "$TMP/r.omap" --interval 1 --declination 0 \
+    --geojson "$TMP/r.geojson" >/dev/null 2>&1
+  check grep -q '"level"' "$TMP/n.geojson"
+  check bash -c "! cmp -s '$TMP/n.geojson' '$TMP/r.geojson'"
+fi
 finish
