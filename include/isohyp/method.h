@@ -106,19 +106,20 @@ typedef struct ih_mosaic_tile {
   size_t nx, ny;
   size_t core_col0, core_row0, core_nx, core_ny; /* the part of the window it owns */
   const float *A;           /* the tile's own result, nx * ny, row-major; valid during
-                             * the call */
-  ih_method_stats stats;
+                             * the call (all NaN for a window without valid T) */
+  ih_method_stats stats;    /* zero for raw and smooth and for skipped windows */
 } ih_mosaic_tile;
 
 typedef struct ih_mosaic_options {
-  int tile;      /* window side in cells, >= 16 (default 256, the thesis's tile) */
+  int tile;      /* window side in cells, 16..65536 (default 256, the thesis's tile) */
   int overlap;   /* cells shared by neighbouring windows, even, >= 2, < tile / 2
                   * (default 32: 16 m at 0.5 m) */
-  int blend;     /* cells of smooth-step blend beyond the frozen overlap, >= 0 (default 16) */
+  int blend;     /* cells of smooth-step blend after the pinned row / column, 0..tile;
+                  * at most overlap / 2 − 1 is used (default 15) */
   int threads;   /* tiles run at once; <= 0: all cores */
-  ih_progress progress; /* tiles done of all; returning non-zero cancels */
-  /* Called once per finished tile, in processing order, from the calling thread;
-   * returning non-zero cancels. May be NULL. */
+  ih_progress progress; /* tiles done of all, from the calling thread; non-zero cancels */
+  /* Called once per tile, in processing order, from the calling thread; returning
+   * non-zero cancels. May be NULL. */
   int (*on_tile)(void *user, const ih_mosaic_tile *tile);
   void *on_tile_user;
 } ih_mosaic_options;
@@ -126,17 +127,31 @@ typedef struct ih_mosaic_options {
 void ih_mosaic_options_default(ih_mosaic_options *o);
 
 /* Run the method over T (any size) in windows of tile x tile cells that overlap by
- * `overlap`, starting from the window nearest the centre and working outward in rings of
- * growing Manhattan distance (figure 4.2). A window's cells that lie in an earlier
- * window are frozen to that window's values (weight 1); the weight then falls with a
- * smooth step (3t² − 2t³) to 0 over `blend` more cells. The windows of one ring never
- * share a cell that is not frozen for both, so they run in parallel and the result does
- * not depend on the thread count. A (T->nx * T->ny, caller's) gets, in each window's core
- * (the window less half the overlap on sides that have a neighbour), that window's
- * values; where windows overlap the values agree exactly, so C(A) has no seam.
+ * `overlap` (clipped at the DEM's edges, so edge windows are smaller), starting from the
+ * window whose core holds the centre cell and working outward in rings of growing
+ * Manhattan distance (figure 4.2). A window's core is the window less overlap/2 on every
+ * side that has a neighbour; the cores tile the DEM and A (T->nx * T->ny, caller's) gets
+ * each window's own values in its core.
+ * Freezing: a window's cells that lie in a window of an earlier ring are frozen to the
+ * values known there: weight 1 and the owner's value on the cells of other windows'
+ * cores (those of earlier rings: their final values); weight 1 on its own core's first
+ * row / column next to them; then, inside the overlap, a smooth step
+ * (3u² − 2u³) from 1 to 0 over `blend` cells towards the values of the window that
+ * covered the cell first (beyond the overlap no neighbour has values: the cells are
+ * free). So each window's own A equals A on its core and on the first row / column of
+ * every neighbouring core, and contours drawn per window on its core plus the first
+ * row / column of the next windows meet their neighbours' exactly.
+ * The windows of one ring run in parallel: they share only cells that an earlier ring
+ * covers (src/method/mosaic.c says why), so the result does not depend on the thread
+ * count. Windows without a valid cell of T are skipped cheaply (NaN).
  * raw and smooth need no freezing: raw is T, and smooth is computed on the whole of T at
- * once (its tiles with enough overlap would give exactly the same values, smooth.h).
- * Fails as ih_method_tile (naming the tile), or IH_ERR_CANCELLED. */
+ * once with all threads (its tiles with enough overlap would give exactly the same
+ * values, smooth.h); on_tile still gets their crops.
+ * Memory besides T and A: naive and optimize 4 bytes a cell (the first-cover values) plus
+ * per thread 3 tile² floats and one ih_method_tile(), plus 4 · threads tile² floats
+ * of results in flight; smooth ih_smooth_normals' scratch (about 100 bytes a cell).
+ * Fails as ih_method_tile (the message names the tile: "tile 3 of 12 (columns ...,
+ * rows ...): "), IH_ERR_ARG on bad options, or IH_ERR_CANCELLED. mo NULL: defaults. */
 ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
                            const ih_mosaic_options *mo, float *A, ih_error *err);
 

@@ -12,15 +12,26 @@
  * Order. The centre window is the one whose core holds the DEM's centre cell; ring(W) =
  * |i − ci| + |j − cj|; windows run ring by ring, inside a ring in row-major order.
  *
- * Freezing. A cell of W is frozen (weight 1, value = the mosaic A) when it lies in a
- * window of an earlier ring; those cells are the union of W ∩ E over the (at most 8)
- * neighbours E of W with ring(E) < ring(W). The weight of the other cells is the smooth
- * step 3u² − 2u³ of u = 1 − d / (blend + 1), d the Euclidean distance in cells to the
- * nearest frozen rectangle (0 when d > blend). Every cell of A is written once, by the
- * first window (in ring order) that covers it, and every later window that covers it
- * is frozen to that value; ih_method_tile() sets weight-1 cells to the frozen value
- * exactly, so all windows covering a cell hold the same value (test_method_mosaic.c
- * checks every window's own A against the mosaic over the whole window).
+ * Two arrays: F[c], the value of the first window (in ring order) that covers c, over
+ * the whole window (written once, when that window is done), and A, each window's
+ * values on its core. Φ(W), the cells of W inside a window of an earlier ring, is the
+ * union of W ∩ E over the (at most 8) neighbours E with ring(E) < ring(W). Of Φ(W):
+ *   - cells outside W's core (other windows' cores): weight 1, value A[c] when the
+ *     core's owner is of an earlier ring (its final value), else F[c];
+ *   - cells of W's core within Chebyshev distance 1 of those (its first row / column
+ *     next to earlier windows): weight 1, value F[c];
+ *   - deeper cells of W's core: value F[c], weight 3u² − 2u³ with
+ *     u = 1 − (d − 1) / (blend + 1), d the Euclidean distance to the cells of the first
+ *     kind, 0 once u <= 0. The blend stays inside the overlap (blend <= overlap/2 − 1),
+ *     where F holds the earlier window's values; the thesis's "smooth step ... close to
+ *     the overlap region" needs neighbour values, and beyond the overlap there are none.
+ * Cells outside Φ(W) are free. ih_method_tile() sets weight-1 cells to the frozen value
+ * exactly. Then every window's own A equals A on its core and on the first row /
+ * column of each neighbouring core: for a neighbour's core cell c, either its owner is
+ * earlier (W took A[c]) or later; then c is in the owner's first row / column, where
+ * the owner took F[c], and W either covered c first (F[c] is W's value) or took F[c]
+ * too. test_method_mosaic.c checks this for every window, and that per-window contours
+ * on the core plus one row / column meet at every seam.
  *
  * Why the windows of one ring can run in parallel. Two windows overlap only when they
  * are 8-neighbours (overlap < tile / 2: windows two apart are disjoint). 4-neighbours
@@ -29,15 +40,18 @@
  * windows of that 2 x 2 block, (i + 1, j) and (i, j ± 1); going from (i, j) to
  * (i + 1, j ± 1) changes |i − ci| by a = ±1 and |j − cj| by b = ±1 with a + b = 0, so one
  * of them is −1 and the matching one of those two windows is in ring − 1. So the windows
- * of one ring share only cells frozen for all of them, they read A only at cells of
- * earlier rings (finished before the ring starts) and they write only cells no other
- * window of the ring writes. Their results do not depend on which runs first, or on
- * the thread count. (Clipping to the DEM only shrinks the intersections.)
+ * of one ring share only cells of earlier rings (in Φ of both). Each reads F only in its
+ * Φ (cells an earlier ring covered first) and A only at cores of earlier rings, all
+ * final before the ring starts; it writes F only outside its Φ (cells no earlier ring
+ * covers, so in no other window's Φ of this ring) and A only in its own core (a core
+ * of this ring, which this ring's windows read as F, not A). Their results do not
+ * depend on which runs first, or on the thread count. (Clipping to the DEM only
+ * shrinks the intersections.)
  *
- * Memory (beyond T and A, the caller's): per worker thread a crop of T, frozen values and
- * weights (3 · tile² floats) plus what ih_method_tile() allocates for one tile; per
- * batch of windows in flight (4 · threads at most) their results (tile² floats each).
- * Independent of the DEM's size. raw and smooth run on the whole DEM instead (smooth:
+ * Memory (beyond T and A, the caller's): F (4 bytes a cell); per worker thread a crop
+ * of T, frozen values and weights (3 · tile² floats) plus what ih_method_tile()
+ * allocates for one tile; per batch of windows in flight (4 · threads at most) their
+ * results (tile² floats each). raw and smooth run on the whole DEM instead (smooth:
  * ih_smooth_normals' ~100 bytes per cell, plus a NaN copy of T when T has a nodata
  * marker). */
 #include <math.h>
@@ -50,7 +64,7 @@ void ih_mosaic_options_default(ih_mosaic_options *o) {
   memset(o, 0, sizeof *o);
   o->tile = 256;
   o->overlap = 32;
-  o->blend = 16;
+  o->blend = 15;
   o->threads = 0;
 }
 
