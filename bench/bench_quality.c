@@ -7,7 +7,8 @@
  *   S, mse, energy   ih_score_dem(T, A) with the score's defaults and λ (0.01);
  *   lines, vertices  of C(A): ih_contours_extract + ih_contours_simplify(0.1 m), the set
  *                    the score reads (lines must equal ih_score.lines; checked);
- *   max |A − T|      over T's valid cells;
+ *   max |A − T|      over T's valid cells; max_line_energy: the largest F of one line
+ *                    (tiny rings dominate the energy, docs/quality.md);
  *   cpu_s, wall_s    of ih_method_tile alone: CLOCK_THREAD_CPUTIME_ID and CLOCK_MONOTONIC.
  * A method that fails (e.g. not implemented yet) is recorded with its status and left out
  * of the ratios; nothing else is special-cased.
@@ -70,6 +71,7 @@ typedef struct result {
   ih_score s;
   size_t lines, vertices;
   double maxdiff, cpu, wall;
+  double max_line_energy; /* the largest F of one line of C(A) */
   int steps, evaluations;
   int mismatch; /* C(A) here has another line count than the score read */
 } result;
@@ -295,6 +297,10 @@ static int work(void *vc, size_t item, int worker) {
     }
     r->lines = sets[m].count;
     r->vertices = ih_contour_set_vertices(&sets[m]);
+    for (size_t k = 0; k < sets[m].count; k++) {
+      double e = ih_polyline_energy(&sets[m].lines[k]);
+      if (e > r->max_line_energy) r->max_line_energy = e;
+    }
     r->mismatch = r->lines != r->s.lines;
     double md = 0;
     for (size_t k = 0; k < TILE * TILE; k++)
@@ -362,7 +368,7 @@ static int write_csv(const ctx *c) {
   if (!f) return -1;
   int iraw = find_method(c, IH_METHOD_RAW), ism = find_method(c, IH_METHOD_SMOOTH);
   fprintf(f, "source,tile_col,tile_row,x0,y0,missing_pct,interval,method,status,S,mse,energy,"
-             "lambda,lines,vertices,max_abs_diff,cpu_s,wall_s,steps,evaluations,S_over_raw,"
+             "lambda,lines,vertices,max_line_energy,max_abs_diff,cpu_s,wall_s,steps,evaluations,S_over_raw,"
              "S_over_smooth,mse_over_raw,mse_over_smooth,png,message\n");
   for (size_t t = 0; t < c->ntiles; t++) {
     const tile_ref *tr = &c->tiles[t];
@@ -379,11 +385,11 @@ static int write_csv(const ctx *c) {
                 100 * tr->missing, c->iv[v], ih_method_name(c->methods[m]),
                 r->status ? ih_status_name(r->status) : "ok");
         if (r->status == IH_OK)
-          fprintf(f, "%.9g,%.9g,%.9g,%g,%zu,%zu,%.6g,%.6f,%.6f,%d,%d,", r->s.S, r->s.mse,
-                  r->s.energy, r->s.lambda, r->lines, r->vertices, r->maxdiff, r->cpu, r->wall,
+          fprintf(f, "%.9g,%.9g,%.9g,%g,%zu,%zu,%.6g,%.6g,%.6f,%.6f,%d,%d,", r->s.S, r->s.mse,
+                  r->s.energy, r->s.lambda, r->lines, r->vertices, r->max_line_energy, r->maxdiff, r->cpu, r->wall,
                   r->steps, r->evaluations);
         else
-          fprintf(f, ",,,,,,,%.6f,%.6f,,,", r->cpu, r->wall);
+          fprintf(f, ",,,,,,,,%.6f,%.6f,,,", r->cpu, r->wall);
         double q[4] = {ratio(c, t, v, m, iraw, 0), ratio(c, t, v, m, ism, 0),
                        ratio(c, t, v, m, iraw, 1), ratio(c, t, v, m, ism, 1)};
         for (int k = 0; k < 4; k++)
@@ -467,7 +473,7 @@ static void summary_rows(const ctx *c, FILE *f, int src, int v, int goals) {
       }
       fprintf(f, "| %s | %g | %s | %zu/%zu |", name, c->iv[v], ih_method_name(c->methods[m]), nok, n);
       if (!nok) {
-        fprintf(f, " %s | | | | | | |\n", ih_status_name(why));
+        fprintf(f, " %s | | | | | |\n", ih_status_name(why));
         continue;
       }
       cell(f, median(a, na), "%.3f");
