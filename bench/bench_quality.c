@@ -172,7 +172,8 @@ static int render(const ctx *c, size_t t, int v, const ih_raster *T, const uint8
         px = 0xFFC8D2DCu; /* missing: pale blue-grey */
       } else {
         uint8_t h = shade[j * TILE + i];
-        unsigned g = h ? (unsigned)(115 + 140 * h / 255) : 200; /* light, under brown lines */
+        /* light, under the brown lines; 20 grey levels keep the PNGs small */
+        unsigned g = h ? (unsigned)(115 + 7 * ((unsigned)h * 20 / 256)) : 200;
         px = 0xFF000000u | (g << 16) | (g << 8) | g;
       }
       ((uint32_t *)(d + j * stride))[i] = px;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# bench/quality.sh [--scratch DIR] [bench_quality options...]: the quality experiment of the
-# contour methods (docs/quality.md). Builds the 0.5 m DEMs it needs into the scratch folder
+# bench/quality.sh [--scratch DIR] [--update-doc] [bench_quality options...]: the quality
+# experiment of the contour methods (docs/quality.md). --update-doc replaces the summary in
+# docs/quality.md (between its quality-summary markers) with this run's. Builds the 0.5 m DEMs it needs into the scratch folder
 # (default ${TMPDIR:-/tmp}/isohyp-quality; never the repository), then runs
 # BUILD/bench/bench_quality on all of them and prints the Markdown summary (also in
 # SCRATCH/out/summary.md; per tile: out/quality.csv, out/quality_tiles.md, out/png/).
@@ -21,10 +22,14 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build}
 scratch=${TMPDIR:-/tmp}/isohyp-quality
-if [[ ${1:-} == --scratch ]]; then
-  scratch=$2
-  shift 2
-fi
+update_doc=0
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --scratch) scratch=$2; shift 2 ;;
+    --update-doc) update_doc=1; shift ;;
+    *) break ;;
+  esac
+done
 lidar=$root/../shared/data/lidar
 dtm=$root/../shared/data/dem/alsroads_j5gr_dtm_north.tif
 for exe in "$build/isohyp" "$build/bench/bench_quality"; do
@@ -50,5 +55,15 @@ if [[ ! -s $out ]]; then
   mv "$out.partial.tif" "$out"
 fi
 specs+=("alsroads_dtm=$out@4")
+rm -rf "$scratch/out" # no PNGs of an earlier run with other options
 "$build/bench/bench_quality" --out "$scratch/out" "$@" "${specs[@]}"
+if [[ $update_doc == 1 ]]; then
+  doc=$root/docs/quality.md
+  awk -v sum="$scratch/out/summary.md" '
+    /<!-- quality-summary:end -->/ { while ((getline l < sum) > 0) print l; skip = 0 }
+    !skip { print }
+    /<!-- quality-summary:begin -->/ { skip = 1; print "" }' "$doc" >"$doc.partial"
+  mv "$doc.partial" "$doc"
+  echo "quality.sh: summary written into $doc" >&2
+fi
 echo "quality.sh: results in $scratch/out (summary.md, quality.csv, quality_tiles.md, png/)" >&2
