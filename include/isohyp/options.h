@@ -8,7 +8,10 @@
  *   method        raw | smooth | naive | optimize (chapter 4: raw marching squares, normal-
  *                 field smoothing §4.1.1, the naive interpolation correction §4.1.3, the
  *                 score optimiser)
- *   iterations    update steps of the methods that iterate (smooth, naive, optimize)
+ *   iterations    passes of the normal-field smoothing (smooth, and the start of naive
+ *                 and optimize)
+ *   naive-steps   update steps of the naive method (§4.1.3)
+ *   optimize-evaluations, optimize-seed   the optimiser's budget per tile and its seed
  *   basemap       interval of the high-resolution base map contours, 0 = none
  *   knoll-min     closed loops smaller than this (m²) are dropped (appendix A.2)
  *   knoll-max     loops between knoll-min and knoll-max become dot knolls / depressions
@@ -21,7 +24,8 @@
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"). ih_params_command() renders the
  * `isohyp map` command line that gives a set of options, for the web app to show; the
- * two knoll areas are written as `--knolls MIN,MAX`, the form `isohyp map` reads.
+ * two knoll areas are written as `--knolls MIN,MAX`, the form `isohyp map` reads, and a
+ * boolean as the flag `--NAME` (on) or `--NAME=off`.
  *
  * ih_params is what a user tunes; the full configuration of a run (outputs, CRS, magnetic
  * model, ...) is the map pipeline's own options struct. The method values are the
@@ -50,6 +54,9 @@ typedef struct ih_params {
   double interval;         /* m */
   ih_param_method method;
   int iterations;
+  int naive_steps;
+  int optimize_evaluations;
+  int optimize_seed;
   double basemap;          /* m, 0: no base map */
   double knoll_min;        /* m² */
   double knoll_max;        /* m² */
@@ -117,12 +124,12 @@ size_t ih_params_command(const ih_params *o, const char *const *inputs, size_t n
                               const char *out, int all, char *buf, size_t size);
 
 /* Put the parameters into a map run's options (include/isohyp/mapmaker.h): interval,
- * method, iterations (smooth.iterations), knoll-min/knoll-max (carto.knoll_min_area/
- * knoll_max_area), bezier-error (carto.bezier_error), scale, and res (dem.res; a res other
- * than the default also resamples DEM inputs, as `isohyp map --res` does). basemap,
- * form-lines and lambda have no counterpart in a map run yet and are left out.
- * IH_ERR_UNSUPPORTED for the methods the run does not have (naive, optimize); IH_ERR_ARG
- * when ih_params_check fails. */
+ * method, iterations (smooth.iterations), naive-steps (naive.steps),
+ * optimize-evaluations/optimize-seed (optimize.max_evaluations/seed), lambda, form-lines,
+ * knoll-min/knoll-max (carto.knoll_min_area/knoll_max_area), bezier-error
+ * (carto.bezier_error), scale, and res (dem.res; a res other than the default also
+ * resamples DEM inputs). basemap has no counterpart in a map run (the preview draws it)
+ * and is left out. IH_ERR_ARG when ih_params_check fails. */
 struct ih_map_options;
 ih_status ih_params_apply(const ih_params *p, struct ih_map_options *o, ih_error *err);
 

@@ -8,75 +8,81 @@
 #include "cli/cli.h"
 #include "cli/cli_map.h"
 #include "cli/cli_wmm.h"
+#include "isohyp/options.h"
 
+/* The tunable parameters (interval, method, iterations, naive-steps, optimize-*, basemap,
+ * bezier-error, form-lines, scale, res, lambda, knoll-min/knoll-max) come from the one
+ * table of include/isohyp/options.h: the same names, defaults and ranges as the web app.
+ * A boolean is a flag (--form-lines) that also takes =on/=off. The options below are the
+ * run's own (outputs, CRS, magnetic model, ...) and --knolls MIN,MAX for the two knoll
+ * areas at once. */
 enum {
-  O_INTERVAL = 256, O_BASE, O_METHOD, O_ITER, O_FILTER, O_KNOLLS, O_BEZIER, O_SCALE, O_SYMBOLS,
-  O_DATE, O_WMM, O_DECL, O_GEOJSON, O_PNG, O_DPI, O_HILLSHADE, O_DEM, O_RES, O_CLASSES,
-  O_POLYGON, O_CRS, O_THREADS, O_SEED, O_SIZE, O_DENSITY, O_FORMS
+  O_BASE = 256, O_FILTER, O_KNOLLS, O_SYMBOLS, O_DATE, O_WMM, O_DECL, O_GEOJSON, O_PNG,
+  O_DPI, O_HILLSHADE, O_DEM, O_CLASSES, O_POLYGON, O_CRS, O_THREADS, O_SEED, O_SIZE,
+  O_DENSITY, O_PARAM /* + the table's index */
 };
+
+#define MAX_OPTS 64
 
 int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, cli_map_extra *x,
                      void (*help)(void), int demo) {
-  static const struct option opts[] = {
-      {"output", required_argument, 0, 'o'}, {"interval", required_argument, 0, O_INTERVAL},
-      {"base", required_argument, 0, O_BASE}, {"method", required_argument, 0, O_METHOD},
-      {"iterations", required_argument, 0, O_ITER}, {"filter", required_argument, 0, O_FILTER},
-      {"knolls", required_argument, 0, O_KNOLLS}, {"bezier-error", required_argument, 0, O_BEZIER},
-      {"scale", required_argument, 0, O_SCALE}, {"symbols", required_argument, 0, O_SYMBOLS},
-      {"date", required_argument, 0, O_DATE}, {"wmm", required_argument, 0, O_WMM},
-      {"declination", required_argument, 0, O_DECL}, {"geojson", required_argument, 0, O_GEOJSON},
-      {"png", required_argument, 0, O_PNG}, {"dpi", required_argument, 0, O_DPI},
-      {"hillshade", no_argument, 0, O_HILLSHADE}, {"dem", required_argument, 0, O_DEM},
-      {"res", required_argument, 0, O_RES}, {"classes", required_argument, 0, O_CLASSES},
+  static const struct option fixed[] = {
+      {"output", required_argument, 0, 'o'}, {"base", required_argument, 0, O_BASE},
+      {"filter", required_argument, 0, O_FILTER}, {"knolls", required_argument, 0, O_KNOLLS},
+      {"symbols", required_argument, 0, O_SYMBOLS}, {"date", required_argument, 0, O_DATE},
+      {"wmm", required_argument, 0, O_WMM}, {"declination", required_argument, 0, O_DECL},
+      {"geojson", required_argument, 0, O_GEOJSON}, {"png", required_argument, 0, O_PNG},
+      {"dpi", required_argument, 0, O_DPI}, {"hillshade", no_argument, 0, O_HILLSHADE},
+      {"dem", required_argument, 0, O_DEM}, {"classes", required_argument, 0, O_CLASSES},
       {"polygon", required_argument, 0, O_POLYGON}, {"crs", required_argument, 0, O_CRS},
       {"threads", required_argument, 0, O_THREADS}, {"seed", required_argument, 0, O_SEED},
       {"size", required_argument, 0, O_SIZE}, {"density", required_argument, 0, O_DENSITY},
-      {"form-lines", no_argument, 0, O_FORMS},
-      {"help", no_argument, 0, 'h'}, {0, 0, 0, 0}};
+      {"help", no_argument, 0, 'h'}};
+  struct option opts[MAX_OPTS];
+  size_t nopt = 0;
+  for (size_t i = 0; i < sizeof fixed / sizeof *fixed; i++) opts[nopt++] = fixed[i];
+  for (size_t i = 0; i < ih_param_count() && nopt + 1 < MAX_OPTS; i++) {
+    const ih_param_desc *d = ih_param_at(i);
+    opts[nopt++] = (struct option){d->name, d->type == IH_PARAM_BOOL ? optional_argument
+                                                                     : required_argument,
+                                   0, O_PARAM + (int)i};
+  }
+  opts[nopt] = (struct option){0, 0, 0, 0};
+  ih_params p;
+  ih_params_default(&p);
+  ih_error err = {0};
+  int res_given = 0;
   int c;
   long lv;
   double dv, v2[2];
   optind = 1;
   while ((c = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+    if (c >= O_PARAM && c < O_PARAM + (int)ih_param_count()) {
+      const ih_param_desc *d = ih_param_at((size_t)(c - O_PARAM));
+      const char *v = optarg ? optarg : "on"; /* a bare boolean flag */
+      if (ih_param_set_text(&p, d->name, v, &err))
+        return cli_usage_error(cmd, "--%s: %s", d->name, err.message);
+      if (!strcmp(d->name, "res")) res_given = 1;
+      continue;
+    }
     switch (c) {
       case 'o':
         if (demo) x->demo_dir = optarg;
         else o->out_omap = optarg;
         break;
-      case O_INTERVAL:
-        if (cli_parse_double(optarg, &dv) || dv < 0.1 || dv > 1000) return cli_usage_error(cmd, "--interval wants metres in 0.1..1000");
-        o->interval = dv;
-        break;
       case O_BASE:
         if (cli_parse_double(optarg, &dv)) return cli_usage_error(cmd, "--base wants metres");
         o->base = dv;
-        break;
-      case O_METHOD:
-        if (!strcmp(optarg, "smooth")) o->method = IH_METHOD_SMOOTH;
-        else if (!strcmp(optarg, "raw")) o->method = IH_METHOD_RAW;
-        else return cli_usage_error(cmd, "--method wants smooth or raw (naive and optimize are not built yet)");
-        break;
-      case O_ITER:
-        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 100) return cli_usage_error(cmd, "--iterations wants 0..100");
-        o->smooth.iterations = (int)lv;
         break;
       case O_FILTER:
         if (cli_parse_int(optarg, &lv) || lv < 3 || lv > 101 || lv % 2 == 0) return cli_usage_error(cmd, "--filter wants an odd 3..101");
         o->smooth.filter = (int)lv;
         break;
       case O_KNOLLS:
-        if (cli_parse_double_list(optarg, v2, 2) != 2 || v2[0] < 0 || v2[1] < v2[0])
-          return cli_usage_error(cmd, "--knolls wants MIN,MAX in m² with MIN <= MAX");
-        o->carto.knoll_min_area = v2[0];
-        o->carto.knoll_max_area = v2[1];
-        break;
-      case O_BEZIER:
-        if (cli_parse_double(optarg, &dv) || dv < 0 || dv > 100) return cli_usage_error(cmd, "--bezier-error wants metres (0 = polylines)");
-        o->carto.bezier_error = dv;
-        break;
-      case O_SCALE:
-        if (cli_parse_int(optarg, &lv) || (lv != 15000 && lv != 10000)) return cli_usage_error(cmd, "--scale wants 15000 or 10000");
-        o->scale = (unsigned)lv;
+        if (cli_parse_double_list(optarg, v2, 2) != 2 || v2[0] < 0 || v2[1] < v2[0] ||
+            ih_param_set_number(&p, "knoll-min", v2[0], &err) ||
+            ih_param_set_number(&p, "knoll-max", v2[1], &err))
+          return cli_usage_error(cmd, "--knolls wants MIN,MAX in m² with 0 <= MIN <= MAX <= 1e6");
         break;
       case O_SYMBOLS: o->symbols = optarg; break;
       case O_DATE: x->date = optarg; break;
@@ -93,13 +99,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, 
         o->png_dpi = dv;
         break;
       case O_HILLSHADE: o->png_hillshade = 1; break;
-      case O_FORMS: o->form_lines = 1; break;
       case O_DEM: o->out_dem = optarg; break;
-      case O_RES:
-        if (cli_parse_double(optarg, &dv) || dv <= 0 || dv > 100) return cli_usage_error(cmd, "--res wants metres > 0");
-        o->dem.res = dv;
-        o->dem.resample = 1;
-        break;
       case O_CLASSES:
         if (ih_dem_parse_classes(optarg, o->dem.classes)) return cli_usage_error(cmd, "--classes wants a list such as 2,9");
         break;
@@ -125,8 +125,35 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, 
       default: return cli_usage_error(cmd, "unknown option");
     }
   }
+  if (ih_params_apply(&p, o, &err)) return cli_usage_error(cmd, "%s", err.message);
+  if (res_given) o->dem.resample = 1; /* an explicit --res also resamples a DEM input */
+  x->basemap = p.basemap;
   x->first_input = optind;
   return -1;
+}
+
+void cli_map_options_help(void) {
+  for (size_t i = 0; i < ih_param_count(); i++) {
+    const ih_param_desc *d = ih_param_at(i);
+    char def[64], head[80], range[96] = "";
+    ih_param_format_default(d, def, sizeof def);
+    if (d->type == IH_PARAM_BOOL)
+      snprintf(head, sizeof head, "--%s[=off]", d->name);
+    else
+      snprintf(head, sizeof head, "--%s %s", d->name,
+               d->type == IH_PARAM_CHOICE ? "NAME" : d->type == IH_PARAM_INT ? "N" : "X");
+    if (d->type == IH_PARAM_NUMBER || d->type == IH_PARAM_INT)
+      snprintf(range, sizeof range, "%.15g..%.15g%s%s, ", d->min, d->max, *d->unit ? " " : "",
+               d->unit);
+    else if (d->type == IH_PARAM_CHOICE) {
+      size_t len = 0;
+      for (size_t k = 0; d->choices[k] && len < sizeof range; k++)
+        len += (size_t)snprintf(range + len, sizeof range - len, "%s%s", k ? "|" : "",
+                                d->choices[k]);
+      if (len + 2 < sizeof range) strcat(range, ", ");
+    }
+    printf("  %-26s %s (%sdefault %s)\n", head, d->help, range, def);
+  }
 }
 
 int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, const cli_map_extra *x) {
@@ -150,6 +177,9 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, cons
     }
   }
   o->wmm = wmm;
+  if (x->basemap > 0)
+    fprintf(stderr, "isohyp: warning: --basemap is shown by the web app's preview only; "
+                    "the map file has no base map layer\n");
   cli_progress pr;
   cli_progress_init(&pr, "map");
   o->progress = (ih_progress){cli_progress_cb, &pr};

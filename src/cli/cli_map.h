@@ -12,6 +12,7 @@ typedef struct cli_map_extra {
   const char *demo_dir; /* demo: -o DIR */
   long seed;
   double size, density;
+  double basemap;       /* --basemap (the web app's; the map run has no base map) */
 } cli_map_extra;
 
 /* Parse argv. Returns -1 to go on, or an exit code (help printed: 0; usage error: 2).
@@ -19,6 +20,9 @@ typedef struct cli_map_extra {
 int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, cli_map_extra *x,
                      void (*help)(void), int demo);
 #define cli_map_parse(argc, argv, cmd, o, x, help) cli_map_parse_ex(argc, argv, cmd, o, x, help, 0)
+
+/* The table's parameters (include/isohyp/options.h) as help lines, one per option. */
+void cli_map_options_help(void);
 
 /* Load the magnetic model, run the map with a progress bar, print the summary and
  * the files written. Returns the exit code. */

@@ -18,15 +18,13 @@ static void help(void) {
          "index contours and slope lines, Bézier curves, georeferenced and rotated to magnetic\n"
          "north, as an OpenOrienteering Mapper file.\n\n"
          "  -o, --output FILE.omap  the map (required)\n"
-         "  --interval M         contour interval in metres (default 5)\n"
+         "Parameters (the same names, defaults and ranges as the web app of isohyp serve):\n");
+  cli_map_options_help();
+  printf("  %-26s knoll-min and knoll-max at once, m²\n", "--knolls MIN,MAX");
+  printf(
+         "Run:\n"
          "  --base M             levels are base + k*interval (default 0)\n"
-         "  --method NAME        smooth (normal-field smoothing, default) or raw\n"
-         "  --iterations N       smoothing passes (default 3)\n"
          "  --filter N           smoothing window, odd (default 15)\n"
-         "  --knolls MIN,MAX     closed loops of MIN..MAX m² become dot knolls / depressions (default 10,160)\n"
-         "  --bezier-error M     largest distance of the curves from the contours, metres (default 1)\n"
-         "  --form-lines         add form lines (103) where half-interval lines carry the terrain\n"
-         "  --scale N            15000 or 10000 (default 15000)\n"
          "  --symbols FILE.omap  take colours and symbols by code from this symbol set\n"
          "  --date D             map date for the magnetic declination: YYYY-MM-DD or 2027.5 (default today)\n"
          "  --wmm FILE           World Magnetic Model coefficients (default: see isohyp magnetic --help)\n"
@@ -34,7 +32,7 @@ static void help(void) {
          "  --geojson FILE       also write every object with its ISOM code (.gpkg: GeoPackage)\n"
          "  --png FILE           also write a preview picture (--dpi N, default 300; --hillshade)\n"
          "  --dem FILE.tif       also write the DEM\n"
-         "  --res M, --classes LIST, --polygon FILE, --crs DEF, --threads N: as for isohyp dem\n"
+         "  --classes LIST, --polygon FILE, --crs DEF, --threads N: as for isohyp dem\n"
          "  -h, --help           this help\n");
 }
 

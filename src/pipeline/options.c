@@ -8,11 +8,14 @@
  *                       interval of 5 meters"), ISOM 2017-2's standard
  *   method smooth       the method the thesis prefers in §5.1
  *   iterations 3        WhiteboxTools' default for the normal-field smoothing (smooth.h)
+ *   naive-steps 4,      the method stage's own defaults (src/method/method.c,
+ *   optimize-evaluations 600, optimize-seed 1      include/isohyp/method.h)
  *   basemap 0           off; a base map is an extra, denser contour set (figure 5.10)
  *   knoll-min 10 m²,    OmapMaker's dot-knoll filter (include/isohyp/carto.h explains why
  *   knoll-max 160 m²    they fit ISOM 2017-2 at 1:15000)
  *   bezier-error 1 m    appendix A.2 / carto.h
- *   form-lines on       appendix A.1
+ *   form-lines off      appendix A.1; off as `isohyp map` has always had it (they cost a
+ *                       re-interpolation of the whole map)
  *   scale 15000         ISOM 2017-2's standard scale
  *   res 0.5 m           §3.1 (half the smallest mapped feature, Nyquist)
  *   lambda 0.01         §4 ("A lambda value of 0.01 ... was kept constant")
@@ -46,8 +49,20 @@ static const ih_param_desc table[] = {
      "raw marching squares, normal-field smoothing, the naive interpolation correction, or "
      "the score optimiser",
      OFF(method)},
-    {"iterations", IH_PARAM_INT, 3, 0, 100, "", NULL, NULL, "Iterations",
-     "update steps of the methods that iterate (smooth, naive, optimize)", OFF(iterations)},
+    {"iterations", IH_PARAM_INT, 3, 0, 100, "", NULL, NULL, "Smoothing iterations",
+     "passes of the normal-field smoothing (method smooth, and the start of naive and "
+     "optimize)",
+     OFF(iterations)},
+    {"naive-steps", IH_PARAM_INT, 4, 0, 100, "", NULL, NULL, "Naive steps",
+     "update steps of the naive interpolation correction (method naive)", OFF(naive_steps)},
+    {"optimize-evaluations", IH_PARAM_INT, 600, 1, 100000, "", NULL, NULL,
+     "Optimizer evaluations",
+     "score evaluations per tile of the score optimiser (method optimize): more is slower "
+     "and better",
+     OFF(optimize_evaluations)},
+    {"optimize-seed", IH_PARAM_INT, 1, 0, 2147483647, "", NULL, NULL, "Optimizer seed",
+     "seed of the optimiser's random moves and tie order (method optimize)",
+     OFF(optimize_seed)},
     {"basemap", IH_PARAM_NUMBER, 0, 0, 10, "m", NULL, NULL, "Base map interval",
      "interval of a dense base map of raw contours shown underneath; 0 for none",
      OFF(basemap)},
@@ -58,7 +73,7 @@ static const ih_param_desc table[] = {
     {"bezier-error", IH_PARAM_NUMBER, 1, 0, 100, "m", NULL, NULL, "Bézier error",
      "largest distance of the fitted Bézier curves from the contour; 0 keeps polylines",
      OFF(bezier_error)},
-    {"form-lines", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Form lines",
+    {"form-lines", IH_PARAM_BOOL, 0, 0, 1, "", NULL, NULL, "Form lines",
      "half-interval form lines where they reduce the interpolation error most",
      OFF(form_lines)},
     {"scale", IH_PARAM_CHOICE, 15000, 0, 0, "", scale_names, scale_values, "Scale 1:",
@@ -315,6 +330,12 @@ size_t ih_params_command(const ih_params *o, const char *const *inputs, size_t n
       continue;
     }
     if (!all && ih_param_get_number(o, d) == d->def) continue;
+    if (d->type == IH_PARAM_BOOL) { /* a flag: --NAME, or --NAME=off */
+      sb_str(&b, " --");
+      sb_str(&b, d->name);
+      if (ih_param_get_number(o, d) == 0) sb_str(&b, "=off");
+      continue;
+    }
     char v[64];
     ih_param_format(o, d, v, sizeof v);
     sb_str(&b, " --");
@@ -328,12 +349,19 @@ size_t ih_params_command(const ih_params *o, const char *const *inputs, size_t n
 ih_status ih_params_apply(const ih_params *p, struct ih_map_options *o, ih_error *err) {
   ih_status st = ih_params_check(p, err);
   if (st) return st;
-  if (p->method != IH_PARAM_RAW && p->method != IH_PARAM_SMOOTH)
-    return ih_fail(err, IH_ERR_UNSUPPORTED, "method %s is not in the map run yet (raw or smooth)",
-                   ih_param_method_name(p->method));
+  _Static_assert((int)IH_PARAM_RAW == (int)IH_METHOD_RAW &&
+                     (int)IH_PARAM_SMOOTH == (int)IH_METHOD_SMOOTH &&
+                     (int)IH_PARAM_NAIVE == (int)IH_METHOD_NAIVE &&
+                     (int)IH_PARAM_OPTIMIZE == (int)IH_METHOD_OPTIMIZE,
+                 "the table's methods are the pipeline's");
   o->interval = p->interval;
-  o->method = p->method == IH_PARAM_RAW ? IH_METHOD_RAW : IH_METHOD_SMOOTH;
+  o->method = (ih_method)p->method;
   o->smooth.iterations = p->iterations;
+  o->naive.steps = p->naive_steps;
+  o->optimize.max_evaluations = p->optimize_evaluations;
+  o->optimize.seed = (uint64_t)p->optimize_seed;
+  o->lambda = p->lambda;
+  o->form_lines = p->form_lines;
   o->carto.knoll_min_area = p->knoll_min;
   o->carto.knoll_max_area = p->knoll_max;
   o->carto.bezier_error = p->bezier_error;

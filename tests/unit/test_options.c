@@ -33,10 +33,11 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 11);
+  CHECK(ih_param_count() == 14);
   CHECK(o.interval == 5 && o.method == IH_PARAM_SMOOTH && o.iterations == 3);
   CHECK(o.basemap == 0 && o.knoll_min == 10 && o.knoll_max == 160 && o.bezier_error == 1);
-  CHECK(o.form_lines == 1 && o.scale == 15000 && o.res == 0.5 && o.lambda == 0.01);
+  CHECK(o.naive_steps == 4 && o.optimize_evaluations == 600 && o.optimize_seed == 1);
+  CHECK(o.form_lines == 0 && o.scale == 15000 && o.res == 0.5 && o.lambda == 0.01);
   CHECK(ih_params_check(&o, &err) == IH_OK);
 
   /* every option: its default as text reads back to the default; names are unique */
@@ -100,7 +101,7 @@ int main(void) {
   CHECK(strcmp(buf, "isohyp map a.laz -o map.omap") == 0 && n == strlen(buf));
   o.interval = 2.5;
   o.method = IH_PARAM_RAW;
-  o.form_lines = 0;
+  o.form_lines = 1;
   o.scale = 10000;
   o.knoll_max = 200;
   const char *in2[] = {"my file's.laz", "-odd.las", "/data/b c.tif"};
@@ -109,7 +110,7 @@ int main(void) {
   CHECK(strncmp(buf, "isohyp map ", 11) == 0);
   const char *want[] = {"my file's.laz", "./-odd.las", "/data/b c.tif", "-o", "out dir/m.omap",
                         "--interval", "2.5", "--method", "raw", "--knolls", "10,200",
-                        "--form-lines", "off", "--scale", "10000"};
+                        "--form-lines", "--scale", "10000"};
   CHECK_MSG(shell_words_are(buf + 11, want, sizeof want / sizeof *want), "%s", buf);
   /* all options, and truncation reports the full length */
   size_t full = ih_params_command(&o, in1, 1, NULL, 1, buf, sizeof buf);
@@ -117,7 +118,8 @@ int main(void) {
   for (size_t i = 0; i < ih_param_count(); i++) {
     char key[64];
     const char *name = ih_param_at(i)->name;
-    snprintf(key, sizeof key, "--%s ", strncmp(name, "knoll-", 6) ? name : "knolls");
+    snprintf(key, sizeof key, "--%s%s", strncmp(name, "knoll-", 6) ? name : "knolls",
+             ih_param_at(i)->type == IH_PARAM_BOOL ? "" : " ");
     CHECK_MSG(strstr(buf, key) != NULL, "%s", key);
   }
   CHECK(strstr(buf, "--knolls 10,200 ") != NULL);
@@ -134,6 +136,8 @@ int main(void) {
   CHECK(mo.smooth.iterations == md.smooth.iterations && mo.dem.res == md.dem.res);
   CHECK(mo.carto.knoll_min_area == md.carto.knoll_min_area && mo.carto.knoll_max_area == md.carto.knoll_max_area);
   CHECK(mo.carto.bezier_error == md.carto.bezier_error && mo.dem.resample == md.dem.resample);
+  CHECK(mo.naive.steps == md.naive.steps && mo.optimize.max_evaluations == md.optimize.max_evaluations);
+  CHECK(mo.optimize.seed == md.optimize.seed && mo.lambda == md.lambda && mo.form_lines == md.form_lines);
   CHECK(ih_param_set_text(&o, "interval", "2.5", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "method", "raw", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "iterations", "7", &err) == IH_OK);
@@ -146,6 +150,26 @@ int main(void) {
   CHECK(mo.carto.knoll_max_area == 300 && mo.carto.bezier_error == 0.5 && mo.scale == 10000);
   CHECK(mo.dem.res == 1 && mo.dem.resample == 1);
   CHECK(ih_param_set_text(&o, "method", "naive", &err) == IH_OK);
-  CHECK(ih_params_apply(&o, &mo, &err) == IH_ERR_UNSUPPORTED && strstr(err.message, "naive"));
+  CHECK(ih_param_set_text(&o, "naive-steps", "6", &err) == IH_OK);
+  CHECK(ih_param_set_text(&o, "lambda", "0.05", &err) == IH_OK);
+  CHECK(ih_param_set_text(&o, "form-lines", "on", &err) == IH_OK);
+  CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
+  CHECK(mo.method == IH_METHOD_NAIVE && mo.naive.steps == 6 && mo.lambda == 0.05 && mo.form_lines == 1);
+  CHECK(ih_param_set_text(&o, "method", "optimize", &err) == IH_OK);
+  CHECK(ih_param_set_text(&o, "optimize-evaluations", "50", &err) == IH_OK);
+  CHECK(ih_param_set_text(&o, "optimize-seed", "7", &err) == IH_OK);
+  CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
+  CHECK(mo.method == IH_METHOD_OPTIMIZE && mo.optimize.max_evaluations == 50 && mo.optimize.seed == 7);
+  /* what the table accepts, the method stage accepts */
+  ih_method_options meo;
+  ih_method_options_default(&meo);
+  meo.method = mo.method;
+  meo.smooth = mo.smooth;
+  meo.naive = mo.naive;
+  meo.optimize = mo.optimize;
+  meo.score.lambda = mo.lambda;
+  CHECK(ih_method_options_check(&meo, &err) == IH_OK);
+  o.optimize_evaluations = 0; /* set directly, out of range */
+  CHECK(ih_params_apply(&o, &mo, &err) == IH_ERR_ARG && strstr(err.message, "optimize-evaluations"));
   return check_summary();
 }
