@@ -4,7 +4,8 @@
  * polygon drawn on the map with the small tool below, saved by the server), Test tile (a
  * tile of a file and its neighbours), Parameters (the server's options table and the
  * equivalent `isohyp map` command), Preview (contours over a hillshade, streamed by the
- * server as Server-Sent Events), Generate (waits for the map writer).
+ * server as Server-Sent Events, with the score S_λ in the map's corner), Generate (the whole
+ * map under the server's output folder, with progress, the time left and cancel).
  * The access token comes from the page's address (?token=...) and goes with every API
  * call as "Authorization: Bearer". window.isohyp exposes the state for the browser tests. */
 (function () {
@@ -73,7 +74,13 @@
   setBackground(params.get('bg') || localStorage.getItem('isohyp-bg') || 'osm', $('#bg-url').value);
 
   const scoreBox = L.control({ position: 'topleft' });
-  scoreBox.onAdd = () => { const d = L.DomUtil.create('div', 'score-box'); d.id = 'score'; d.textContent = 'Score: –'; return d; };
+  scoreBox.onAdd = () => {
+    const d = L.DomUtil.create('div', 'score-box');
+    d.id = 'score';
+    d.textContent = 'Score: –';
+    L.DomEvent.disableClickPropagation(d);
+    return d;
+  };
   scoreBox.addTo(map);
 
   const fileLayers = L.layerGroup().addTo(map);
@@ -149,6 +156,7 @@
     const data = await api('/api/files');
     state.files = data.files;
     renderFiles();
+    renderGenFiles();
     return data.files;
   }
   function fitFiles() {
@@ -225,6 +233,7 @@
     state.file = id;
     state.tile = null;
     renderFiles();
+    renderGenFiles();
     const f = state.files.find((x) => x.id === id);
     tileLayers.clearLayers();
     if (!f) return;
@@ -300,8 +309,13 @@
     } catch (e) {
       $('#command').textContent = e.message;
       $('#command').classList.add('warn');
+      $('#preview-stage').textContent = 'Parameters: ' + e.message;
+      $('#preview-stage').classList.add('warn');
+      status('Parameters: ' + e.message);
+      document.body.dataset.params = 'error';
       return false;
     }
+    document.body.dataset.params = 'ok';
     return true;
   }
   let lastOptions = '';
@@ -311,6 +325,28 @@
     lastOptions = now;
     clearTimeout(commandTimer);
     commandTimer = setTimeout(async () => { if (await updateCommand()) schedulePreview(); }, 150);
+  }
+
+  /* Server-Sent Events of a fetch response: onEvent(name, data) for each. */
+  async function readEvents(resp, onEvent) {
+    const reader = resp.body.getReader(), dec = new TextDecoder();
+    let buf = '';
+    for (;;) {
+      const { value, done } = await reader.read();
+      if (done) break;
+      buf += dec.decode(value, { stream: true });
+      let k;
+      while ((k = buf.indexOf('\n\n')) >= 0) {
+        const block = buf.slice(0, k);
+        buf = buf.slice(k + 2);
+        let ev = 'message', data = '';
+        for (const line of block.split('\n')) {
+          if (line.startsWith('event: ')) ev = line.slice(7);
+          else if (line.startsWith('data: ')) data += line.slice(6);
+        }
+        if (data) onEvent(ev, JSON.parse(data));
+      }
+    }
   }
 
   /* ---- preview ---- */
@@ -329,40 +365,42 @@
     const seq = ++state.previewCount;
     $('#preview-progress').value = 0;
     $('#preview-stage').textContent = 'starting';
+    $('#preview-stage').classList.remove('warn');
     document.body.dataset.preview = 'running';
     let resp;
     try {
       resp = await api('/api/preview', {
         method: 'POST', raw: true, signal: ctl.signal,
-        body: { file: state.file, tile: state.tile, options: currentOptions() },
+        body: Object.assign({ file: state.file, tile: state.tile, options: currentOptions() },
+          $('#compare-on').checked ? { compare: Object.assign(currentOptions(), { method: $('#compare-method').value }) } : {}),
       });
     } catch (e) { if (seq === state.previewCount) $('#preview-stage').textContent = e.message; return; }
     if (!resp.ok) {
       const d = await resp.json().catch(() => ({}));
       $('#preview-stage').textContent = d.error || 'HTTP ' + resp.status;
+      $('#preview-stage').classList.add('warn');
       document.body.dataset.preview = 'error';
       return;
     }
-    const reader = resp.body.getReader(), dec = new TextDecoder();
-    let buf = '';
     try {
-      for (;;) {
-        const { value, done } = await reader.read();
-        if (done) break;
-        buf += dec.decode(value, { stream: true });
-        let k;
-        while ((k = buf.indexOf('\n\n')) >= 0) {
-          const block = buf.slice(0, k);
-          buf = buf.slice(k + 2);
-          let ev = 'message', data = '';
-          for (const line of block.split('\n')) {
-            if (line.startsWith('event: ')) ev = line.slice(7);
-            else if (line.startsWith('data: ')) data += line.slice(6);
-          }
-          if (data && seq === state.previewCount) onPreviewEvent(ev, JSON.parse(data));
-        }
-      }
+      await readEvents(resp, (ev, d) => { if (seq === state.previewCount) onPreviewEvent(ev, d); });
     } catch (e) { if (e.name !== 'AbortError' && seq === state.previewCount) $('#preview-stage').textContent = e.message; }
+  }
+
+  const fmtNum = (v) => (Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0)) ? v.toExponential(3) : v.toPrecision(4);
+  /* The score corner: S_λ, mse, energy of the preview (and of the compared method). */
+  function renderScore(d) {
+    const box = $('#score');
+    box.replaceChildren();
+    if (!d.score) { box.textContent = 'Score: n/a (no data in the tiles)'; return; }
+    const cols = [[d.method, d.score]];
+    if (d.compare) cols.push([d.compare.method + ' (dashed)', d.compare.score]);
+    const head = el('tr', {}, el('th', {}, ''), ...cols.map(([m]) => el('th', { class: 'method' }, m)));
+    const row = (label, key) => el('tr', { class: 'score-' + key }, el('th', {}, label),
+      ...cols.map(([, sc]) => el('td', { 'data-value': sc ? String(sc[key]) : '' }, sc ? fmtNum(sc[key]) : 'n/a')));
+    box.append(el('table', {}, head, row('S_λ', 'S'), row('mse', 'mse'), row('energy', 'energy')),
+      el('div', { class: 'hint' }, 'λ = ' + d.score.lambda + ', mean of ' + d.score.tiles + ' tiles'));
+    box.title = 'S_λ = mse + λ · energy (thesis eq. 3.1): mse of the Sibson re-interpolation of the contours against the DEM, energy of the contour lines';
   }
 
   const BROWN = '#b5561a'; // ISOM 2017-2 contour brown (Mapper's "Brown 100%", approx.)
@@ -372,6 +410,8 @@
       $('#preview-stage').textContent = d.stage + ' ' + d.done + '/' + d.total;
     } else if (ev === 'error') {
       $('#preview-stage').textContent = d.message;
+      $('#preview-stage').classList.add('warn');
+      $('#score').textContent = 'Score: – (' + (d.code || 'error') + ')';
       document.body.dataset.preview = 'error';
     } else if (ev === 'cancelled') {
       $('#preview-stage').textContent = 'cancelled: ' + d.reason;
@@ -384,6 +424,10 @@
     previewLayers.clearLayers();
     L.imageOverlay(d.hillshade.url, d.hillshade.bounds, { opacity: 0.85, className: 'hillshade' }).addTo(previewLayers);
     if (d.basemap) L.geoJSON(d.basemap, { interactive: false, style: { color: '#8a6a50', weight: 0.6, opacity: 0.7 } }).addTo(previewLayers);
+    if (d.compare) L.geoJSON(d.compare.contours, {
+      interactive: false,
+      style: () => ({ color: '#7b1fa2', weight: 1.2, opacity: 0.9, dashArray: '5 4', className: 'contour-compare' }),
+    }).addTo(previewLayers);
     L.geoJSON(d.contours, {
       interactive: false,
       style: (f) => ({ color: BROWN, weight: f.properties.index ? 2.6 : 1.2, opacity: 1, className: f.properties.index ? 'contour index' : 'contour' }),
@@ -396,6 +440,7 @@
     stat(dl, 'file', d.name);
     stat(dl, 'tiles', d.tiles.length + ' (around ' + d.tile.join(',') + ')');
     stat(dl, 'method', d.method + ', interval ' + d.interval + ' m');
+    if (d.compare) stat(dl, 'compared', d.compare.method + ': ' + d.compare.features + ' contours');
     stat(dl, 'contours', d.stats.features + ' (' + d.stats.index_features + ' index)');
     stat(dl, 'vertices', d.stats.vertices.toLocaleString('en-US'));
     if (d.basemap) stat(dl, 'base map', d.stats.basemap_features + ' lines');
@@ -404,15 +449,93 @@
     for (const o of state.options) {
       const row = document.getElementById('opt-' + o.name).closest('.row');
       row.classList.toggle('pending', d.pending.includes(o.name));
-      row.title = o.help + (d.pending.includes(o.name) ? ' (not applied by the preview yet)' : '');
+      row.title = o.help + (d.pending.includes(o.name) ? ' (applied by Generate, not by the preview)' : '');
     }
-    $('#preview-notes').textContent = d.pending.length ? 'Not applied yet (their stages are not in this build): ' + d.pending.join(', ') + '.' : '';
-    $('#score').textContent = d.score === null || d.score === undefined ? 'Score: n/a' : 'Score S_λ = ' + d.score.toFixed(4);
-    $('#score').title = d.score_note || '';
+    $('#preview-notes').textContent = d.pending.length ? 'Drawn by Generate, not by the preview: ' + d.pending.join(', ') + '.' : '';
+    renderScore(d);
     document.body.dataset.preview = 'done';
     if (!state.previewFitted) { map.fitBounds(d.hillshade.bounds); state.previewFitted = true; }
   }
   $('#preview-run').addEventListener('click', runPreview);
+  $('#compare-on').addEventListener('change', schedulePreview);
+  $('#compare-method').addEventListener('change', () => { if ($('#compare-on').checked) schedulePreview(); });
+
+  /* ---- generate ---- */
+  function renderGenFiles() {
+    const box = $('#gen-files');
+    const was = new Set([...box.querySelectorAll('input:checked')].map((i) => Number(i.value)));
+    const first = box.childElementCount === 0;
+    box.replaceChildren();
+    for (const f of state.files) {
+      const ok = !!f.boundary;
+      const input = el('input', { type: 'checkbox', value: f.id, class: 'gen-file' });
+      input.checked = ok && (first ? f.id === state.file : was.has(f.id) || f.id === state.file);
+      input.disabled = !ok;
+      box.append(el('label', { title: ok ? f.name : f.name + ': set its CRS first' }, input, ' ', f.name, ok ? '' : ' (no CRS)'));
+    }
+  }
+  const fmtTime = (s) => s < 60 ? Math.round(s) + ' s' : Math.floor(s / 60) + ' min ' + Math.round(s % 60) + ' s';
+  function genStage(text, bad) {
+    $('#gen-stage').textContent = text;
+    $('#gen-stage').classList.toggle('warn', !!bad);
+  }
+  async function runGenerate() {
+    const files = [...document.querySelectorAll('#gen-files input:checked')].map((i) => Number(i.value));
+    if (!files.length) { genStage('Tick the files to map.', true); return; }
+    const body = {
+      name: $('#gen-name').value.trim(), files, options: currentOptions(), area: state.area || null,
+      outputs: { png: $('#gen-png').checked, geojson: $('#gen-geojson').checked, dem: $('#gen-dem').checked },
+      overwrite: $('#gen-overwrite').checked,
+    };
+    $('#gen-written').replaceChildren();
+    $('#gen-command').textContent = '';
+    $('#gen-progress').value = 0;
+    genStage('starting');
+    document.body.dataset.generate = 'running';
+    $('#generate').disabled = true;
+    let resp;
+    try {
+      resp = await api('/api/generate', { method: 'POST', raw: true, body });
+    } catch (e) { genStage(e.message, true); document.body.dataset.generate = 'error'; $('#generate').disabled = false; return; }
+    if (!resp.ok) {
+      const d = await resp.json().catch(() => ({}));
+      genStage(d.error || 'HTTP ' + resp.status, true);
+      document.body.dataset.generate = 'error';
+      $('#generate').disabled = false;
+      return;
+    }
+    $('#gen-cancel').disabled = false;
+    let final = null;
+    try {
+      await readEvents(resp, (ev, d) => {
+        if (ev === 'progress') {
+          $('#gen-progress').value = d.done / d.total;
+          const left = d.eta_s === null || d.eta_s === undefined ? '' : ', about ' + fmtTime(d.eta_s) + ' left';
+          genStage(d.stage + ' ' + Math.round(d.done / 10) + ' %' + left);
+        } else if (ev === 'result') {
+          final = 'done';
+          $('#gen-progress').value = 1;
+          genStage('Written in ' + d.seconds + ' s: ' + d.contours + ' contours, ' + d.knolls + ' knolls, ' + d.depressions + ' depressions (EPSG:' + d.epsg + ', 1:' + d.scale + ').');
+          for (const f of d.files) $('#gen-written').append(el('li', { class: 'written' }, f.path + ' (' + fmtSize(f.bytes) + ')'));
+          $('#gen-command').textContent = d.command || '';
+          state.generated = d;
+        } else if (ev === 'error') {
+          final = 'error';
+          genStage(d.message, true);
+        } else if (ev === 'cancelled') {
+          final = 'cancelled';
+          genStage('Cancelled (' + d.reason + '): nothing was written.', true);
+        }
+      });
+    } catch (e) { final = 'error'; genStage(e.message, true); }
+    document.body.dataset.generate = final || 'error';
+    $('#gen-cancel').disabled = true;
+    $('#generate').disabled = !state.generate;
+  }
+  $('#generate').addEventListener('click', runGenerate);
+  $('#gen-cancel').addEventListener('click', async () => {
+    try { await api('/api/generate/cancel', { method: 'POST', body: {} }); } catch (e) { genStage(e.message, true); }
+  });
 
   /* ---- start ---- */
   async function start() {
@@ -433,6 +556,6 @@
       document.body.dataset.ready = '1';
     } catch (e) { status('Error: ' + e.message); }
   }
-  window.isohyp = { map, state, chooseFile, chooseTile, runPreview, showStep, fileLayers, tileLayers, areaLayers, previewLayers };
+  window.isohyp = { map, state, chooseFile, chooseTile, runPreview, runGenerate, showStep, fileLayers, tileLayers, areaLayers, previewLayers };
   start();
 })();

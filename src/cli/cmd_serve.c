@@ -12,12 +12,13 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "cli/cli_wmm.h"
 #include "server/catalog.h"
 #include "server/server.h"
 
 static void help(void) {
   printf("Usage: isohyp serve [INPUT...|DIR] [--port 8765] [--host 127.0.0.1] [--out DIR]\n"
-         "                    [--threads N]\n\n"
+         "                    [--threads N] [--wmm FILE | --declination D]\n\n"
          "Serve the isohyp web app: choose the files, the area and a test tile on a map,\n"
          "tune the parameters and see the contours of the tile and its neighbours. INPUTs\n"
          "are lidar files (LAS, LAZ, COPC) and DEMs (GeoTIFF), or folders whose .las, .laz,\n"
@@ -26,8 +27,12 @@ static void help(void) {
          "  --port N      TCP port (default 8765; 0 picks a free one)\n"
          "  --host ADDR   address to listen on (default 127.0.0.1, this machine only); another\n"
          "                address lets other machines in, protected by the token alone\n"
-         "  --out DIR     where the area and, later, the map are written (default isohyp-out)\n"
-         "  --threads N   threads for a preview (default: all cores)\n"
+         "  --out DIR     where the area and the maps are written (default isohyp-out); the\n"
+         "                server writes nothing anywhere else\n"
+         "  --threads N   threads for a preview and a map (default: all cores)\n"
+         "  --wmm FILE    World Magnetic Model coefficients for the maps' magnetic north\n"
+         "                (default: as isohyp map finds them, see isohyp magnetic --help)\n"
+         "  --declination D  use this declination (degrees east) instead of the model\n"
          "  -h, --help    this help\n");
 }
 
@@ -36,10 +41,14 @@ int cmd_serve(int argc, char **argv) {
                                        {"host", required_argument, 0, 'H'},
                                        {"out", required_argument, 0, 'o'},
                                        {"threads", required_argument, 0, 't'},
+                                       {"wmm", required_argument, 0, 'w'},
+                                       {"declination", required_argument, 0, 'd'},
                                        {"help", no_argument, 0, 'h'},
                                        {0, 0, 0, 0}};
   serve_config cfg = {.host = "127.0.0.1", .port = 8765, .out_dir = "isohyp-out"};
   long v;
+  double dv;
+  const char *wmm_file = NULL;
   int c;
   optind = 1;
   while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -59,6 +68,13 @@ int cmd_serve(int argc, char **argv) {
           return cli_usage_error("serve", "--threads wants a number of threads");
         cfg.threads = (int)v;
         break;
+      case 'w': wmm_file = optarg; break;
+      case 'd':
+        if (cli_parse_double(optarg, &dv) || dv < -180 || dv > 180)
+          return cli_usage_error("serve", "--declination wants degrees east, -180..180");
+        cfg.declination = dv;
+        cfg.have_declination = 1;
+        break;
       case 'h': help(); return IH_EXIT_OK;
       default: return cli_usage_error("serve", "unknown option");
     }
@@ -71,6 +87,16 @@ int cmd_serve(int argc, char **argv) {
   pthread_sigmask(SIG_BLOCK, &sigs, NULL);
   signal(SIGPIPE, SIG_IGN);
 
+  /* the magnetic model for Generate, found as `isohyp map` finds it */
+  ih_wmm_model *wmm = NULL;
+  if (!cfg.have_declination && cli_wmm_load(wmm_file, &wmm)) {
+    if (wmm_file) return IH_EXIT_FAILED; /* the file named does not load */
+    snprintf(cfg.magnetic_note, sizeof cfg.magnetic_note,
+             "Generate needs the magnetic declination: no World Magnetic Model file was found; "
+             "restart isohyp serve with --wmm FILE or --declination D");
+    fprintf(stderr, "isohyp serve: warning: %s\n", cfg.magnetic_note);
+  }
+  cfg.wmm = wmm;
   GDALAllRegister();
   serve_catalog cat;
   catalog_init(&cat);
@@ -79,6 +105,7 @@ int cmd_serve(int argc, char **argv) {
     if (catalog_add_path(&cat, argv[i], &err)) {
       cli_print_error(&err);
       catalog_free(&cat);
+      ih_wmm_free(wmm);
       return IH_EXIT_FAILED;
     }
   for (size_t i = 0; i < cat.n; i++) {
@@ -95,6 +122,7 @@ int cmd_serve(int argc, char **argv) {
   if (serve_make_token(cfg.token, &err)) {
     cli_print_error(&err);
     catalog_free(&cat);
+    ih_wmm_free(wmm);
     return IH_EXIT_FAILED;
   }
   serve_server *srv;
@@ -102,6 +130,7 @@ int cmd_serve(int argc, char **argv) {
   if (serve_start(&cfg, &srv, &port, &err)) {
     cli_print_error(&err);
     catalog_free(&cat);
+    ih_wmm_free(wmm);
     return IH_EXIT_FAILED;
   }
   int v6 = strchr(cfg.host, ':') != NULL;
@@ -120,5 +149,6 @@ int cmd_serve(int argc, char **argv) {
   fprintf(stderr, "isohyp serve: stopping (%s)\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
   serve_stop(srv);
   catalog_free(&cat);
+  ih_wmm_free(wmm);
   return IH_EXIT_OK;
 }

@@ -2,7 +2,8 @@
  * GeoTIFF, VRT, ...). Several inputs are mosaicked with GDALBuildVRT; with `resample`
  * the mosaic is resampled to the requested resolution (bilinear, GDAL's gdal_translate
  * -tr); then the raster is cut into the same tile_cells × tile_cells units plus overlap
- * as lidar is, the tile grid anchored at the raster's north-west corner. The raster is
+ * as lidar is, the tile grid anchored at the raster's north-west corner (with an area
+ * polygon, only the tiles whose core touches it, as for lidar). The raster is
  * held in memory whole (4 bytes a cell): for inputs larger than memory, make the DEM
  * from the lidar instead, or cut the raster first. */
 #include <math.h>
@@ -122,7 +123,41 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
     ih_raster_free(&in);
     return ih_fail(err, IH_ERR_EMPTY, "%s: every cell is nodata", inputs[0]);
   }
+  /* the area polygon: only the tiles whose core touches it (as for lidar, dem_build.c) */
+  unsigned char *keep = NULL;
+  if (o->polygon) {
+    ih_dem_area *area = NULL;
+    keep = calloc(nti * ntj, 1);
+    st = keep ? ih_dem_area_read(o->polygon, &area, err)
+              : ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    size_t kept = 0;
+    for (size_t tj = 0; !st && tj < ntj; tj++)
+      for (size_t ti = 0; ti < nti; ti++) {
+        double x0 = s->origin_x + (double)ti * s->tile_size_units;
+        double y0 = s->origin_y + (double)tj * s->tile_size_units;
+        if (!ih_dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
+          continue;
+        if (!kept++) {
+          s->tile_min_i = s->tile_max_i = (int32_t)ti;
+          s->tile_min_j = s->tile_max_j = (int32_t)tj;
+        }
+        keep[tj * nti + ti] = 1;
+        if ((int32_t)ti < s->tile_min_i) s->tile_min_i = (int32_t)ti;
+        if ((int32_t)ti > s->tile_max_i) s->tile_max_i = (int32_t)ti;
+        if ((int32_t)tj < s->tile_min_j) s->tile_min_j = (int32_t)tj;
+        if ((int32_t)tj > s->tile_max_j) s->tile_max_j = (int32_t)tj;
+      }
+    ih_dem_area_free(area);
+    if (!st && !kept)
+      st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data", o->polygon);
+    if (st) {
+      free(keep);
+      ih_raster_free(&in);
+      return st;
+    }
+  }
   if (cb && cb->begin && (st = cb->begin(user, s, err))) {
+    free(keep);
     ih_raster_free(&in);
     return st;
   }
@@ -130,6 +165,7 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
   ih_raster r = {0};
   for (size_t tj = 0; tj < ntj && !st; tj++)
     for (size_t ti = 0; ti < nti && !st; ti++) {
+      if (keep && !keep[tj * nti + ti]) continue;
       /* tile row tj counts from the south; raster rows from the north */
       size_t top = (ntj - 1 - tj) * tc; /* first core row in the input */
       st = ih_raster_alloc(&r, cells, cells, in.x0 + (double)(ti * tc) * in.dx - (double)ov * in.dx,
@@ -160,6 +196,7 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
       }
       ih_raster_free(&r);
     }
+  free(keep);
   ih_raster_free(&in);
   return st;
 }

@@ -8,6 +8,7 @@
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
 #include <stdarg.h>
@@ -21,6 +22,7 @@
 #include "isohyp/options.h"
 #include "server/area.h"
 #include "server/assets.h"
+#include "server/generate.h"
 #include "server/jobs.h"
 #include "server/json.h"
 #include "server/preview.h"
@@ -31,6 +33,7 @@ struct serve_server {
   struct MHD_Daemon *daemon;
   serve_jobs jobs;
   serve_area area;
+  generate_slot slot;
   int loopback;   /* bound to a loopback address: the Host header must name it */
   int port;
 };
@@ -221,18 +224,26 @@ static int parse_options(const json_doc *d, const json_node *obj, ih_params *o, 
   return 0;
 }
 
-static char *command_line(serve_server *s, const ih_params *o) {
+/* The `isohyp map` line for o on the inputs ids[0..n) (all inputs when ids is NULL),
+ * writing OUT/NAME.omap. */
+static char *command_line_for(serve_server *s, const ih_params *o, const size_t *ids, size_t n,
+                              const char *name) {
   serve_catalog *cat = s->cfg.catalog;
-  const char **in = calloc(cat->n ? cat->n : 1, sizeof *in);
+  if (!ids) n = cat->n;
+  const char **in = calloc(n ? n : 1, sizeof *in);
   if (!in) return NULL;
-  for (size_t i = 0; i < cat->n; i++) in[i] = cat->in[i].path;
+  for (size_t i = 0; i < n; i++) in[i] = cat->in[ids ? ids[i] : i].path;
   char outp[4200];
-  snprintf(outp, sizeof outp, "%s/map.omap", s->cfg.out_dir);
-  size_t need = ih_params_command(o, in, cat->n, outp, 0, NULL, 0);
+  snprintf(outp, sizeof outp, "%s/%s.omap", s->cfg.out_dir, name);
+  size_t need = ih_params_command(o, in, n, outp, 0, NULL, 0);
   char *buf = malloc(need + 1);
-  if (buf) ih_params_command(o, in, cat->n, outp, 0, buf, need + 1);
+  if (buf) ih_params_command(o, in, n, outp, 0, buf, need + 1);
   free(in);
   return buf;
+}
+
+static char *command_line(serve_server *s, const ih_params *o) {
+  return command_line_for(s, o, NULL, 0, "map");
 }
 
 /* ---- routes ---- */
@@ -326,11 +337,13 @@ static void sse_free(void *cls) {
   job_release(cls);
 }
 
+static enum MHD_Result sse_response(struct MHD_Connection *c, serve_job *job);
+
 static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, req_state *rs) {
   json_doc d;
   char msg[IH_ERROR_MAX + 64];
   if (parse_body(rs, &d, msg, sizeof msg)) return send_error(c, MHD_HTTP_BAD_REQUEST, "%s", msg);
-  static const char *const keys[] = {"file", "tile", "options", NULL};
+  static const char *const keys[] = {"file", "tile", "options", "compare", NULL};
   const json_node *root = json_root(&d);
   preview_request *req = calloc(1, sizeof *req);
   size_t file = 0, ti = 0, tj = 0;
@@ -358,6 +371,18 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
     }
   }
   if (!bad) bad = parse_options(&d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
+  if (!bad) {
+    const json_node *cmp = json_get(&d, root, "compare");
+    if (cmp && cmp->type != JSON_NULL) {
+      req->compare = 1;
+      if (parse_options(&d, cmp, &req->cmp, msg, sizeof msg)) {
+        char m2[sizeof msg];
+        snprintf(m2, sizeof m2, "compare: %.1000s", msg);
+        snprintf(msg, sizeof msg, "%s", m2);
+        bad = 1;
+      }
+    }
+  }
   json_doc_free(&d);
   if (!bad && catalog_snapshot(s->cfg.catalog, file, &req->input, &err)) {
     snprintf(msg, sizeof msg, "%s", err.message);
@@ -378,6 +403,11 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
   req->threads = s->cfg.threads;
   req->command = command_line(s, &req->opt);
   serve_job *job = jobs_submit(&s->jobs, JOB_PREVIEW, preview_run, req, preview_request_free);
+  return sse_response(c, job);
+}
+
+/* The SSE stream of a job just submitted (NULL: out of memory). */
+static enum MHD_Result sse_response(struct MHD_Connection *c, serve_job *job) {
   if (!job) return send_error(c, MHD_HTTP_SERVICE_UNAVAILABLE, "out of memory");
   struct MHD_Response *r =
       MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024, sse_reader, job, sse_free);
@@ -430,6 +460,226 @@ static enum MHD_Result post_crs(serve_server *s, struct MHD_Connection *c, req_s
   return send_json(c, MHD_HTTP_OK, catalog_file_json(s->cfg.catalog, id));
 }
 
+/* ---- generate ---- */
+
+static int get_bool(const json_node *n, int *out) {
+  if (!n) return 0;
+  if (n->type != JSON_TRUE && n->type != JSON_FALSE) return -1;
+  *out = n->type == JSON_TRUE;
+  return 0;
+}
+
+static enum MHD_Result post_generate(serve_server *s, struct MHD_Connection *c, req_state *rs) {
+  json_doc d;
+  char msg[IH_ERROR_MAX + 200];
+  if (parse_body(rs, &d, msg, sizeof msg)) return send_error(c, MHD_HTTP_BAD_REQUEST, "%s", msg);
+  static const char *const keys[] = {"name", "files", "options", "area", "outputs", "overwrite",
+                                     NULL};
+  static const char *const out_keys[] = {"png", "geojson", "dem", NULL};
+  const json_node *root = json_root(&d);
+  serve_catalog *cat = s->cfg.catalog;
+  generate_request *req = calloc(1, sizeof *req);
+  char name[GENERATE_NAME_MAX + 1] = "";
+  size_t *ids = NULL, nids = 0;
+  char *area = NULL;
+  unsigned status = MHD_HTTP_BAD_REQUEST;
+  int bad = !req;
+  if (!req) snprintf(msg, sizeof msg, "out of memory");
+  if (!bad) bad = only_keys(&d, root, keys, msg, sizeof msg);
+  if (!bad) {
+    const json_node *n = json_get(&d, root, "name");
+    if (!n || n->type != JSON_STRING || strlen(n->str) != n->len) {
+      snprintf(msg, sizeof msg, "\"name\" must be the map's name (it becomes NAME.omap)");
+      bad = 1;
+    } else {
+      bad = generate_name_ok(n->str, name, msg, sizeof msg);
+    }
+  }
+  if (!bad) {
+    const json_node *f = json_get(&d, root, "files");
+    if (!f || f->type != JSON_ARRAY || f->count < 1 || f->count > cat->n) {
+      snprintf(msg, sizeof msg, "\"files\" must list the ids of the inputs to map (from /api/files)");
+      bad = 1;
+    } else if (!(ids = calloc(f->count, sizeof *ids))) {
+      snprintf(msg, sizeof msg, "out of memory");
+      bad = 1;
+    } else {
+      for (const json_node *e = json_first(&d, f); e && !bad; e = json_next(&d, e)) {
+        size_t id;
+        if (get_index(e, 1e9, &id)) {
+          snprintf(msg, sizeof msg, "\"files\" holds ids (numbers from /api/files), never paths");
+          bad = 1;
+        } else if (id >= cat->n) {
+          snprintf(msg, sizeof msg, "no file with id %zu", id);
+          status = MHD_HTTP_NOT_FOUND;
+          bad = 1;
+        } else {
+          for (size_t k = 0; k < nids; k++)
+            if (ids[k] == id) {
+              snprintf(msg, sizeof msg, "file %zu is listed twice", id);
+              bad = 1;
+            }
+          ids[nids++] = id;
+        }
+      }
+    }
+  }
+  if (!bad) {
+    const json_node *o = json_get(&d, root, "outputs");
+    if (o && only_keys(&d, o, out_keys, msg, sizeof msg)) {
+      bad = 1;
+    } else if (o && (get_bool(json_get(&d, o, "png"), &req->png) ||
+                     get_bool(json_get(&d, o, "geojson"), &req->geojson) ||
+                     get_bool(json_get(&d, o, "dem"), &req->dem))) {
+      snprintf(msg, sizeof msg, "\"outputs\" is {\"png\": bool, \"geojson\": bool, \"dem\": bool}");
+      bad = 1;
+    }
+  }
+  if (!bad && get_bool(json_get(&d, root, "overwrite"), &req->overwrite)) {
+    snprintf(msg, sizeof msg, "\"overwrite\" is true or false");
+    bad = 1;
+  }
+  if (!bad) bad = parse_options(&d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
+  if (!bad) {
+    const json_node *a = json_get(&d, root, "area");
+    if (a) bad = area_normalize(&d, a, &area, msg, sizeof msg);
+    else if (!(area = area_get(&s->area))) {
+      snprintf(msg, sizeof msg, "out of memory");
+      bad = 1;
+    } else if (!strcmp(area, "null")) {
+      free(area);
+      area = NULL;
+    }
+  }
+  json_doc_free(&d);
+  /* the inputs: readable facts, one CRS */
+  ih_error err = {0};
+  serve_snapshot first = {0};
+  double ext[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+  ih_crs *crs0 = NULL;
+  if (!bad && !(req->inputs = calloc(nids, sizeof *req->inputs))) {
+    snprintf(msg, sizeof msg, "out of memory");
+    bad = 1;
+  }
+  for (size_t k = 0; !bad && k < nids; k++) {
+    serve_snapshot sn;
+    if (catalog_snapshot(cat, ids[k], &sn, &err)) {
+      snprintf(msg, sizeof msg, "%s", err.message);
+      status = status_of(err.code);
+      bad = 1;
+      break;
+    }
+    if (!sn.crs_wkt) {
+      snprintf(msg, sizeof msg, "%s has no usable CRS: set its EPSG code first (Files step)",
+               sn.name);
+      status = MHD_HTTP_CONFLICT;
+      bad = 1;
+    } else if (k == 0) {
+      if (ih_crs_from_user_string(sn.crs_wkt, &crs0, &err)) {
+        snprintf(msg, sizeof msg, "%s", err.message);
+        bad = 1;
+      }
+    } else {
+      ih_crs *ck = NULL;
+      if (ih_crs_from_user_string(sn.crs_wkt, &ck, &err) || !ih_crs_equivalent(crs0, ck)) {
+        snprintf(msg, sizeof msg,
+                 "%s and %s are in different CRSs (%s, %s): one map is made from files in "
+                 "one CRS; generate them separately",
+                 first.name, sn.name, ih_crs_name(crs0), ck ? ih_crs_name(ck) : "?");
+        bad = 1;
+      }
+      ih_crs_free(ck);
+    }
+    if (!bad) {
+      req->inputs[req->n++] = strdup(sn.path);
+      if (sn.min[0] < ext[0]) ext[0] = sn.min[0];
+      if (sn.min[1] < ext[1]) ext[1] = sn.min[1];
+      if (sn.max[0] > ext[2]) ext[2] = sn.max[0];
+      if (sn.max[1] > ext[3]) ext[3] = sn.max[1];
+      if (sn.crs_from_user && !req->crs) req->crs = strdup(sn.crs_wkt);
+    }
+    if (k == 0 && !bad) first = sn;
+    else catalog_snapshot_free(&sn);
+  }
+  for (size_t k = 0; !bad && k < req->n; k++)
+    if (!req->inputs[k]) {
+      snprintf(msg, sizeof msg, "out of memory");
+      bad = 1;
+    }
+  if (!bad && area) {
+    double bb[4];
+    if (generate_area_to_crs(area, first.crs_wkt, &req->area, bb, &err)) {
+      snprintf(msg, sizeof msg, "%s", err.message);
+      bad = 1;
+    } else if (bb[2] < ext[0] || bb[0] > ext[2] || bb[3] < ext[1] || bb[1] > ext[3]) {
+      snprintf(msg, sizeof msg,
+               "the area polygon lies outside the files chosen (%s%s): draw it over the data, "
+               "or clear it to map the whole files",
+               first.name, nids > 1 ? " and the others" : "");
+      bad = 1;
+    }
+  }
+  ih_crs_free(crs0);
+  if (!bad && !s->cfg.wmm && !s->cfg.have_declination) {
+    snprintf(msg, sizeof msg, "%s", s->cfg.magnetic_note);
+    status = MHD_HTTP_SERVICE_UNAVAILABLE;
+    bad = 1;
+  }
+  static const char *const ext_names[] = {"omap", "png", "geojson", "tif"};
+  const int want[] = {1, req ? req->png : 0, req ? req->geojson : 0, req ? req->dem : 0};
+  for (int k = 0; !bad && !req->overwrite && k < 4; k++) {
+    char p[4400];
+    snprintf(p, sizeof p, "%s/%s.%s", s->cfg.out_dir, name, ext_names[k]);
+    if (want[k] && access(p, F_OK) == 0) {
+      snprintf(msg, sizeof msg, "%.1000s exists: choose another name, or allow overwriting", p);
+      status = MHD_HTTP_CONFLICT;
+      bad = 1;
+    }
+  }
+  if (!bad && !(req->ticket = generate_slot_take(&s->slot))) {
+    snprintf(msg, sizeof msg, "a map is being generated: wait for it, or cancel it");
+    status = MHD_HTTP_CONFLICT;
+    bad = 1;
+  }
+  if (!bad) {
+    req->slot = &s->slot;
+    req->out_dir = strdup(s->cfg.out_dir);
+    req->name = strdup(name);
+    req->threads = s->cfg.threads;
+    req->wmm = s->cfg.wmm;
+    req->declination = s->cfg.declination;
+    req->command = command_line_for(s, &req->opt, ids, nids, name);
+    if (!req->out_dir || !req->name) {
+      snprintf(msg, sizeof msg, "out of memory");
+      status = MHD_HTTP_SERVICE_UNAVAILABLE;
+      bad = 1;
+    }
+  }
+  catalog_snapshot_free(&first);
+  free(ids);
+  free(area);
+  if (bad) {
+    generate_request_free(req);
+    return send_error(c, status, "%s", msg);
+  }
+  return sse_response(c, jobs_submit(&s->jobs, JOB_GENERATE, generate_run, req,
+                                     generate_request_free));
+}
+
+static enum MHD_Result post_generate_cancel(serve_server *s, struct MHD_Connection *c) {
+  pthread_mutex_lock(&s->slot.mu);
+  int busy = s->slot.busy != 0;
+  pthread_mutex_unlock(&s->slot.mu);
+  if (busy) jobs_cancel(&s->jobs, JOB_GENERATE);
+  json_w w;
+  json_w_init(&w);
+  json_w_object(&w);
+  json_w_key(&w, "cancelled");
+  json_w_bool(&w, busy);
+  json_w_object_end(&w);
+  return send_json(c, MHD_HTTP_OK, json_w_take(&w, NULL));
+}
+
 static enum MHD_Result get_status(serve_server *s, struct MHD_Connection *c) {
   json_w w;
   json_w_init(&w);
@@ -440,10 +690,20 @@ static enum MHD_Result get_status(serve_server *s, struct MHD_Connection *c) {
   json_w_int(&w, (long long)s->cfg.catalog->n);
   json_w_key(&w, "out");
   json_w_string(&w, s->cfg.out_dir);
+  int can = s->cfg.wmm || s->cfg.have_declination;
   json_w_key(&w, "generate");
-  json_w_bool(&w, 0); /* TODO(map): true, and a POST /api/generate job, when ih_map_run is in the library */
+  json_w_bool(&w, can);
   json_w_key(&w, "generate_note");
-  json_w_string(&w, "generating the .omap needs the map pipeline (isohyp map), which is not in this build yet");
+  json_w_string(&w, can ? "" : s->cfg.magnetic_note);
+  json_w_key(&w, "magnetic");
+  if (s->cfg.wmm) json_w_string(&w, "World Magnetic Model");
+  else if (s->cfg.have_declination) json_w_string(&w, "declination given");
+  else json_w_null(&w);
+  pthread_mutex_lock(&s->slot.mu);
+  int busy = s->slot.busy != 0;
+  pthread_mutex_unlock(&s->slot.mu);
+  json_w_key(&w, "generating");
+  json_w_bool(&w, busy);
   json_w_object_end(&w);
   return send_json(c, MHD_HTTP_OK, json_w_take(&w, NULL));
 }
@@ -513,6 +773,14 @@ static enum MHD_Result api(serve_server *s, struct MHD_Connection *c, const char
   if (!strcmp(url, "/api/preview")) {
     if (strcmp(method, "POST")) return wrong_method(c, method, url);
     return post_preview(s, c, rs);
+  }
+  if (!strcmp(url, "/api/generate")) {
+    if (strcmp(method, "POST")) return wrong_method(c, method, url);
+    return post_generate(s, c, rs);
+  }
+  if (!strcmp(url, "/api/generate/cancel")) {
+    if (strcmp(method, "POST")) return wrong_method(c, method, url);
+    return post_generate_cancel(s, c);
   }
   if (!strcmp(url, "/api/status")) {
     if (!is_get(method)) return wrong_method(c, method, url);
@@ -683,6 +951,7 @@ ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out
   s->cfg = *cfg;
   s->loopback = loopback;
   area_init(&s->area);
+  pthread_mutex_init(&s->slot.mu, NULL);
   if (mkdir(cfg->out_dir, 0777) && errno != EEXIST) {
     ih_status st = ih_fail(err, IH_ERR_IO, "%s: %s", cfg->out_dir, strerror(errno));
     area_free(&s->area);

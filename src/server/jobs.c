@@ -109,8 +109,10 @@ static const char *cancel_reason(serve_job *j) {
   serve_jobs *q = j->owner;
   pthread_mutex_lock(&q->mu);
   int stopping = q->stopping, newer = q->gen[j->kind] != j->gen;
+  int asked = q->cancelled[j->kind] == j->gen;
   pthread_mutex_unlock(&q->mu);
   return stopping ? "{\"reason\":\"the server is stopping\"}"
+         : asked  ? "{\"reason\":\"cancelled on request\"}"
          : newer  ? "{\"reason\":\"a newer request replaced this one\"}"
                   : "{\"reason\":\"the client went away\"}";
 }
@@ -213,6 +215,13 @@ serve_job *jobs_submit(serve_jobs *q, job_kind kind, job_fn fn, void *arg,
   pthread_cond_signal(&q->cv);
   pthread_mutex_unlock(&q->mu);
   return j;
+}
+
+void jobs_cancel(serve_jobs *q, job_kind kind) {
+  pthread_mutex_lock(&q->mu);
+  q->cancelled[kind] = q->gen[kind];
+  q->gen[kind]++; /* the current job is no longer current: stale */
+  pthread_mutex_unlock(&q->mu);
 }
 
 long job_read(serve_job *j, char *buf, size_t max) {

@@ -22,7 +22,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-typedef enum job_kind { JOB_PREVIEW = 0, JOB_KINDS } job_kind;
+typedef enum job_kind { JOB_PREVIEW = 0, JOB_GENERATE, JOB_KINDS } job_kind;
 
 typedef struct serve_job serve_job;
 typedef struct serve_jobs serve_jobs;
@@ -39,6 +39,7 @@ struct serve_jobs {
   int nworkers;
   int stopping;
   uint64_t gen[JOB_KINDS];
+  uint64_t cancelled[JOB_KINDS]; /* the generation cancelled on request (jobs_cancel) */
   uint64_t next_id;
 };
 
@@ -73,6 +74,10 @@ void jobs_stop(serve_jobs *q);
  * then freed with free_arg). */
 serve_job *jobs_submit(serve_jobs *q, job_kind kind, job_fn fn, void *arg,
                        void (*free_arg)(void *));
+
+/* Cancel the current job of a kind, if any: it goes stale, and its stream ends with
+ * "cancelled" {"reason": "cancelled on request"}. */
+void jobs_cancel(serve_jobs *q, job_kind kind);
 
 /* 1 when the job should stop. */
 int job_stale(serve_job *job);

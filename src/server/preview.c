@@ -14,7 +14,9 @@
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
 #include "isohyp/hillshade.h"
+#include "isohyp/method.h"
 #include "isohyp/parallel.h"
+#include "isohyp/score.h"
 #include "isohyp/smooth.h"
 #include "server/json.h"
 
@@ -35,12 +37,22 @@ static double now_ms(void) {
   return (double)ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+/* One variant of a tile: the contours of one set of options, and their score. */
+typedef struct tile_variant {
+  ih_contour_set set;
+  ih_score score;
+  int scored;           /* 0 when the tile has no valid cell */
+  double method_ms;
+  ih_method_stats mstats;
+} tile_variant;
+
 /* One tile of the preview: its core samples [c0, c1] x [r0, r1] (inclusive: neighbours
  * share their border samples, so their contours meet exactly) and what came out. */
 typedef struct tile_out {
   int i, j;
   int c0, c1, r0, r1;
-  ih_contour_set set, base;
+  tile_variant v[2];    /* the options, and the compared ones */
+  ih_contour_set base;
   ih_status st;
   ih_error err;
 } tile_out;
@@ -73,10 +85,48 @@ static void copy_block(const ih_raster *win, int x0, int y0, int nx, int ny, flo
     memcpy(dst + (size_t)r * nx, win->z + (size_t)(y0 + r) * win->nx + x0, (size_t)nx * sizeof *dst);
 }
 
+/* The method's options (method.h) for a set of the table's. */
+static void method_options(const ih_params *o, double eps, ih_method_options *mo) {
+  ih_method_options_default(mo);
+  mo->method = (ih_method)o->method;
+  mo->smooth.iterations = o->iterations;
+  mo->naive.steps = o->naive_steps;
+  mo->optimize.max_evaluations = o->optimize_evaluations;
+  mo->optimize.seed = (uint64_t)o->optimize_seed;
+  mo->score.interval = o->interval;
+  mo->score.simplify = eps;
+  mo->score.lambda = o->lambda;
+}
+
+/* The method of o on the block (bnx x bny cells whose first is window cell bx0, by0) into A. */
+static ih_status run_method(run_ctx *c, int worker, const ih_params *o, float *block, int bnx,
+                            int bny, int bx0, int by0, float *A, ih_method_stats *ms,
+                            ih_error *err) {
+  size_t n = (size_t)bnx * bny;
+  memset(ms, 0, sizeof *ms);
+  if (o->method == IH_PARAM_RAW || (o->method == IH_PARAM_SMOOTH && o->iterations == 0)) {
+    memcpy(A, block, n * sizeof *A);
+    return IH_OK;
+  }
+  if (o->method == IH_PARAM_SMOOTH) {
+    ih_smooth_options so;
+    ih_smooth_options_default(&so);
+    so.iterations = o->iterations;
+    so.threads = 1;
+    return ih_smooth_normals_ws(c->ws[worker], block, (size_t)bnx, (size_t)bny, c->res_m, &so, A,
+                                err);
+  }
+  ih_raster T = {.nx = (size_t)bnx, .ny = (size_t)bny,
+                 .x0 = c->win->x0 + bx0 * c->win->dx, .y0 = c->win->y0 - by0 * c->win->dy,
+                 .dx = c->win->dx, .dy = c->win->dy, .z = block};
+  ih_method_options mo;
+  method_options(o, c->eps, &mo);
+  return ih_method_tile(&T, &mo, NULL, NULL, A, ms, err);
+}
+
 static int tile_work(void *vctx, size_t item, int worker) {
   run_ctx *c = vctx;
   tile_out *t = &c->tiles[item];
-  const ih_params *o = &c->req->opt;
   if (job_stale(c->job)) return 1;
   /* the core in window indices, and the block read for it (core + radius, clipped) */
   int cx0 = t->c0 - c->wc0, cx1 = t->c1 - c->wc0, cy0 = t->r0 - c->wr0, cy1 = t->r1 - c->wr0;
@@ -88,55 +138,66 @@ static int tile_work(void *vctx, size_t item, int worker) {
   int bnx = bx1 - bx0 + 1, bny = by1 - by0 + 1;
   int cnx = cx1 - cx0 + 1, cny = cy1 - cy0 + 1;
   float *block = malloc((size_t)bnx * bny * sizeof *block);
-  float *smooth = NULL;
-  ih_raster core = {0};
-  if (!block) {
+  float *A = malloc((size_t)bnx * bny * sizeof *A);
+  ih_raster core = {0}, truth = {0};
+  if (!block || !A) {
+    free(block);
+    free(A);
     t->st = ih_fail(&t->err, IH_ERR_NOMEM, "out of memory");
     return 1;
   }
   copy_block(c->win, bx0, by0, bnx, bny, block);
-  const float *src = block; /* the DEM the contours are drawn from */
-  if (o->method == IH_PARAM_SMOOTH && o->iterations > 0) {
-    smooth = malloc((size_t)bnx * bny * sizeof *smooth);
-    ih_smooth_options so;
-    ih_smooth_options_default(&so);
-    so.iterations = o->iterations;
-    so.threads = 1;
-    if (!smooth) {
-      t->st = ih_fail(&t->err, IH_ERR_NOMEM, "out of memory");
-    } else {
-      t->st = ih_smooth_normals_ws(c->ws[worker], block, (size_t)bnx, (size_t)bny, c->res_m, &so,
-                                   smooth, &t->err);
-      src = smooth;
-    }
-  }
+  double x0 = c->win->x0 + cx0 * c->win->dx, y0 = c->win->y0 - cy0 * c->win->dy;
+  t->st = ih_raster_alloc(&core, (size_t)cnx, (size_t)cny, x0, y0, c->win->dx, c->win->dy, NULL,
+                          &t->err);
   if (t->st == IH_OK)
-    t->st = ih_raster_alloc(&core, (size_t)cnx, (size_t)cny,
-                            c->win->x0 + cx0 * c->win->dx, c->win->y0 - cy0 * c->win->dy,
-                            c->win->dx, c->win->dy, NULL, &t->err);
-  if (t->st == IH_OK) {
+    t->st = ih_raster_alloc(&truth, (size_t)cnx, (size_t)cny, x0, y0, c->win->dx, c->win->dy,
+                            NULL, &t->err);
+  size_t valid = 0;
+  if (t->st == IH_OK)
+    for (int r = 0; r < cny; r++) {
+      const float *src = block + (size_t)(cy0 - by0 + r) * bnx + (cx0 - bx0);
+      memcpy(truth.z + (size_t)r * cnx, src, (size_t)cnx * sizeof *truth.z);
+      for (int k = 0; k < cnx; k++) valid += !isnan(src[k]);
+    }
+  for (int v = 0; v < 1 + c->req->compare && t->st == IH_OK; v++) {
+    const ih_params *o = v ? &c->req->cmp : &c->req->opt;
+    tile_variant *tv = &t->v[v];
+    double m0 = now_ms();
+    t->st = run_method(c, worker, o, block, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
+    tv->method_ms = now_ms() - m0;
+    if (t->st) break;
     for (int r = 0; r < cny; r++)
-      memcpy(core.z + (size_t)r * cnx, src + (size_t)(cy0 - by0 + r) * bnx + (cx0 - bx0),
+      memcpy(core.z + (size_t)r * cnx, A + (size_t)(cy0 - by0 + r) * bnx + (cx0 - bx0),
              (size_t)cnx * sizeof *core.z);
     ih_contour_options co;
     ih_contour_options_default(&co);
     co.interval = o->interval;
-    t->st = ih_contours_extract(&core, &co, &t->set, &t->err);
-    if (t->st == IH_OK) t->st = ih_contours_simplify(&t->set, c->eps, NULL, &t->err);
+    t->st = ih_contours_extract(&core, &co, &tv->set, &t->err);
+    if (t->st == IH_OK) t->st = ih_contours_simplify(&tv->set, c->eps, NULL, &t->err);
+    /* the score of the contours drawn: S_λ(core | the tile's DEM) */
+    if (t->st == IH_OK && valid > 0 && cnx >= 2 && cny >= 2) {
+      ih_score_options so;
+      ih_score_options_default(&so);
+      so.interval = o->interval;
+      so.lambda = o->lambda;
+      so.simplify = c->eps;
+      t->st = ih_score_contours(&truth, &tv->set, &so, &tv->score, NULL, &t->err);
+      if (t->st == IH_OK) tv->scored = 1;
+      else ih_error_prefix(&t->err, "score: ");
+    }
   }
-  if (t->st == IH_OK && o->basemap > 0) { /* the base map: raw contours, dense */
-    for (int r = 0; r < cny; r++)
-      memcpy(core.z + (size_t)r * cnx, block + (size_t)(cy0 - by0 + r) * bnx + (cx0 - bx0),
-             (size_t)cnx * sizeof *core.z);
+  if (t->st == IH_OK && c->req->opt.basemap > 0) { /* the base map: raw contours, dense */
     ih_contour_options co;
     ih_contour_options_default(&co);
-    co.interval = o->basemap;
-    t->st = ih_contours_extract(&core, &co, &t->base, &t->err);
+    co.interval = c->req->opt.basemap;
+    t->st = ih_contours_extract(&truth, &co, &t->base, &t->err);
     if (t->st == IH_OK) t->st = ih_contours_simplify(&t->base, c->eps, NULL, &t->err);
   }
   ih_raster_free(&core);
+  ih_raster_free(&truth);
   free(block);
-  free(smooth);
+  free(A);
   if (t->st) {
     ih_error_prefix(&t->err, "tile %d,%d: ", t->i, t->j);
     return 1;
@@ -320,18 +381,81 @@ static void options_applied(json_w *w, const ih_params *o, int dem_input) {
   json_w_array(w);
   json_w_string(w, "interval");
   json_w_string(w, "method");
-  if (o->method == IH_PARAM_SMOOTH) json_w_string(w, "iterations");
+  if (o->method != IH_PARAM_RAW) json_w_string(w, "iterations");
+  if (o->method == IH_PARAM_NAIVE) json_w_string(w, "naive-steps");
+  if (o->method == IH_PARAM_OPTIMIZE) {
+    json_w_string(w, "optimize-evaluations");
+    json_w_string(w, "optimize-seed");
+  }
   json_w_string(w, "basemap");
+  json_w_string(w, "lambda");
   if (!dem_input) json_w_string(w, "res");
   json_w_array_end(w);
   json_w_key(w, "pending");
   json_w_array(w);
-  /* TODO(carto, score): apply these when the stages land in the library */
+  /* the map's cartography, drawn by Generate, not by the preview */
   static const char *const later[] = {"knoll-min", "knoll-max", "bezier-error", "form-lines",
-                                      "scale", "lambda"};
+                                      "scale"};
   for (size_t k = 0; k < sizeof later / sizeof *later; k++) json_w_string(w, later[k]);
   if (dem_input) json_w_string(w, "res");
   json_w_array_end(w);
+}
+
+/* The score of variant v: the mean over the tiles with data of S_λ, mse and energy, and
+ * each tile's. */
+static void score_json(json_w *w, const tile_out *tiles, size_t nt, int v, const ih_params *o) {
+  double S = 0, mse = 0, en = 0, ms = 0;
+  size_t n = 0, evals = 0;
+  for (size_t k = 0; k < nt; k++) {
+    const tile_variant *tv = &tiles[k].v[v];
+    ms += tv->method_ms;
+    evals += (size_t)tv->mstats.evaluations;
+    if (!tv->scored) continue;
+    S += tv->score.S, mse += tv->score.mse, en += tv->score.energy;
+    n++;
+  }
+  if (!n) {
+    json_w_null(w);
+    return;
+  }
+  json_w_object(w);
+  json_w_key(w, "S");
+  json_w_number(w, S / n);
+  json_w_key(w, "mse");
+  json_w_number(w, mse / n);
+  json_w_key(w, "energy");
+  json_w_number(w, en / n);
+  json_w_key(w, "lambda");
+  json_w_number(w, o->lambda);
+  json_w_key(w, "tiles");
+  json_w_int(w, (long long)n);
+  json_w_key(w, "method_ms");
+  json_w_fixed(w, ms, 1);
+  json_w_key(w, "evaluations");
+  json_w_int(w, (long long)evals);
+  json_w_key(w, "per_tile");
+  json_w_array(w);
+  for (size_t k = 0; k < nt; k++) {
+    const tile_variant *tv = &tiles[k].v[v];
+    if (!tv->scored) continue;
+    json_w_object(w);
+    json_w_key(w, "tile");
+    json_w_array(w);
+    json_w_int(w, tiles[k].i);
+    json_w_int(w, tiles[k].j);
+    json_w_array_end(w);
+    json_w_key(w, "S");
+    json_w_number(w, tv->score.S);
+    json_w_key(w, "mse");
+    json_w_number(w, tv->score.mse);
+    json_w_key(w, "energy");
+    json_w_number(w, tv->score.energy);
+    json_w_key(w, "cells");
+    json_w_int(w, (long long)tv->score.cells);
+    json_w_object_end(w);
+  }
+  json_w_array_end(w);
+  json_w_object_end(w);
 }
 
 void preview_run(serve_job *job, void *arg) {
@@ -340,16 +464,6 @@ void preview_run(serve_job *job, void *arg) {
   const ih_params *o = &req->opt;
   ih_error err = {0};
   double t0 = now_ms();
-  if (o->method == IH_PARAM_NAIVE || o->method == IH_PARAM_OPTIMIZE) {
-    /* TODO(score): the naive interpolation correction (§4.1.3) and the optimiser need the
-     * score S_λ (eq. 3.1); call them here when they are in the library. */
-    ih_fail(&err, IH_ERR_UNSUPPORTED,
-            "method %s needs the contour score, which is not in this build yet: preview with "
-            "raw or smooth",
-            ih_param_method_name(o->method));
-    send_error(job, &err);
-    return;
-  }
   if (!in->crs_wkt) {
     ih_fail(&err, IH_ERR_CRS, "%s has no usable CRS: set its EPSG code first", in->name);
     send_error(job, &err);
@@ -380,7 +494,9 @@ void preview_run(serve_job *job, void *arg) {
   ih_smooth_options so;
   ih_smooth_options_default(&so);
   so.iterations = o->iterations;
-  int radius = (o->method == IH_PARAM_SMOOTH ? ih_smooth_radius(&so) : 0) + 1;
+  int any_method = o->method != IH_PARAM_RAW || (req->compare && req->cmp.method != IH_PARAM_RAW);
+  if (req->compare && req->cmp.iterations > so.iterations) so.iterations = req->cmp.iterations;
+  int radius = (any_method ? ih_smooth_radius(&so) : 0) + 1;
   int wc0 = uc0 - radius < 0 ? 0 : uc0 - radius, wr0 = ur0 - radius < 0 ? 0 : ur0 - radius;
   int wc1 = uc1 + radius > W - 1 ? W - 1 : uc1 + radius, wr1 = ur1 + radius > H - 1 ? H - 1 : ur1 + radius;
   if ((size_t)(wc1 - wc0 + 1) * (size_t)(wr1 - wr0 + 1) > MAX_TILE_CELLS) {
@@ -422,7 +538,8 @@ void preview_run(serve_job *job, void *arg) {
     }
     c.res_m = sqrt(win.dx * win.dy) * u;
     c.eps = 0.1 / u;
-    job_stage(job, o->method == IH_PARAM_SMOOTH ? "smoothing and contouring" : "contouring");
+    job_stage(job, o->method == IH_PARAM_RAW && !req->compare ? "contouring and scoring"
+                   : "method, contours and score");
     int rc = ih_parallel_for(nt, threads, tile_work, &c);
     for (size_t k = 0; k < nt && st == IH_OK; k++)
       if (tiles[k].st) {
@@ -497,7 +614,7 @@ void preview_run(serve_job *job, void *arg) {
     json_w_key(&w, "features");
     json_w_array(&w);
     for (size_t k = 0; k < nt && st == IH_OK; k++)
-      st = features_json(&w, &tiles[k].set, tr, tiles[k].i, tiles[k].j, o->interval, &nfeat,
+      st = features_json(&w, &tiles[k].v[0].set, tr, tiles[k].i, tiles[k].j, o->interval, &nfeat,
                          &nvert, &nindex, &err);
     json_w_array_end(&w);
     json_w_object_end(&w);
@@ -533,9 +650,34 @@ void preview_run(serve_job *job, void *arg) {
     json_w_array_end(&w);
     json_w_object_end(&w);
     json_w_key(&w, "score");
-    json_w_null(&w); /* TODO(score): S_λ of the contours when the score stage lands */
-    json_w_key(&w, "score_note");
-    json_w_string(&w, "the score S_λ is not in this build yet");
+    score_json(&w, tiles, nt, 0, o);
+    json_w_key(&w, "compare");
+    if (req->compare) {
+      size_t cf = 0, cv = 0, ci = 0;
+      json_w_object(&w);
+      json_w_key(&w, "method");
+      json_w_string(&w, ih_param_method_name(req->cmp.method));
+      json_w_key(&w, "interval");
+      json_w_number(&w, req->cmp.interval);
+      json_w_key(&w, "score");
+      score_json(&w, tiles, nt, 1, &req->cmp);
+      json_w_key(&w, "contours");
+      json_w_object(&w);
+      json_w_key(&w, "type");
+      json_w_string(&w, "FeatureCollection");
+      json_w_key(&w, "features");
+      json_w_array(&w);
+      for (size_t k = 0; k < nt && st == IH_OK; k++)
+        st = features_json(&w, &tiles[k].v[1].set, tr, tiles[k].i, tiles[k].j, req->cmp.interval,
+                           &cf, &cv, &ci, &err);
+      json_w_array_end(&w);
+      json_w_object_end(&w);
+      json_w_key(&w, "features");
+      json_w_int(&w, (long long)cf);
+      json_w_object_end(&w);
+    } else {
+      json_w_null(&w);
+    }
     options_applied(&w, o, in->kind == SERVE_DEM);
     json_w_key(&w, "command");
     json_w_string(&w, req->command);
@@ -586,7 +728,8 @@ void preview_run(serve_job *job, void *arg) {
   free(shade);
   ih_raster_free(&win);
   for (size_t k = 0; k < nt; k++) {
-    ih_contour_set_free(&tiles[k].set);
+    ih_contour_set_free(&tiles[k].v[0].set);
+    ih_contour_set_free(&tiles[k].v[1].set);
     ih_contour_set_free(&tiles[k].base);
   }
   for (int k = 0; c.ws && k < threads; k++) ih_smooth_workspace_free(c.ws[k]);

@@ -6,15 +6,20 @@
  *      input is gridded by the DEM builder at `res`);
  *   2. per tile, on up to 9 threads (ih_parallel_for): the method (raw; smooth =
  *      ih_smooth_normals with `iterations`, the tile read with ih_smooth_radius() of
- *      overlap so that tiles agree where they meet), contours at `interval`
- *      (ih_contours_extract) simplified by RDP at 0.1 m, and the base map's raw contours
- *      at `basemap` when it is not 0;
+ *      overlap so that tiles agree where they meet; naive and optimize = ih_method_tile
+ *      on the tile and the same overlap, each tile on its own, so their contours may
+ *      differ slightly where two tiles meet), contours at `interval`
+ *      (ih_contours_extract) simplified by RDP at 0.1 m, the base map's raw contours
+ *      at `basemap` when it is not 0, and the tile's score S_λ (score.h: ih_score_dem of
+ *      the method's DEM against the tile's DEM, the contours drawn, λ = `lambda`);
+ *      with "compare", the same for a second set of options (another method);
  *   3. a hillshade (ih_hillshade) of the raw DEM, warped to Web Mercator (EPSG:3857, what
  *      Leaflet shows) and written as a PNG (GDAL's PNG driver);
  *   4. the contours reprojected to EPSG:4326 as GeoJSON, with "level", "index" (every
- *      5th level) and "closed".
- * Methods naive and optimize, the score, knolls, Bézier curves and form lines land with
- * their stages (the score, carto); the result lists which options were applied.
+ *      5th level) and "closed"; "score": the mean over the tiles of S_λ, mse and energy
+ *      (each tile scored as the thesis scores a tile), with each tile's.
+ * Knolls, Bézier curves and form lines are the map's (Generate), not the preview's; the
+ * result lists which options were applied.
  *
  * Events: "progress" {stage, done, total}, then "result" {...} or "error" {message}.
  */
@@ -34,6 +39,8 @@ typedef struct preview_request {
   serve_snapshot input;  /* owned */
   int ti, tj;            /* the tile chosen */
   ih_params opt;
+  int compare;           /* 1: also the contours and score of cmp (a second method) */
+  ih_params cmp;
   int threads;           /* for the tiles; <= 0: all cores (at most 9 are used) */
   char *command;         /* the `isohyp map` line of these options (owned, may be NULL) */
 } preview_request;

@@ -17,10 +17,18 @@
  *                               saved to OUT/area.geojson
  *   GET  /api/options           the options table (include/isohyp/options.h)
  *   POST /api/command           {"options": {...}}: the equivalent `isohyp map` command line
- *   POST /api/preview           {"file": id, "tile": [i, j], "options": {...}}: an SSE
+ *   POST /api/preview           {"file": id, "tile": [i, j], "options": {...}, "compare":
+ *                               {...} (a second set of options, optional)}: an SSE
  *                               stream of progress and the preview (preview.h); a newer
  *                               preview cancels this one
- *   GET  /api/status            version, inputs, output folder
+ *   POST /api/generate          {"name": N, "files": [ids], "options": {...}, "area": GeoJSON
+ *                               or null (absent: the saved area), "outputs": {"png",
+ *                               "geojson", "dem": bool}, "overwrite": bool}: an SSE stream
+ *                               of progress (with the time left) and the files written
+ *                               under the output folder (generate.h); one map at a time
+ *                               (409 while one is made)
+ *   POST /api/generate/cancel   cancel the map being made: {"cancelled": bool}
+ *   GET  /api/status            version, inputs, output folder, whether Generate can run
  *
  * Inputs are named by id, never by path; files are read only from the inputs and written
  * only under the output folder. Request bodies are JSON (src/server/json.c), at most
@@ -33,6 +41,7 @@
 #include <stddef.h>
 
 #include "isohyp/error.h"
+#include "isohyp/wmm.h"
 #include "server/catalog.h"
 
 #define SERVE_MAX_BODY ((size_t)1 << 20)
@@ -44,6 +53,10 @@ typedef struct serve_config {
   const char *out_dir;  /* created if missing */
   int threads;          /* for the previews; <= 0: all cores */
   serve_catalog *catalog;
+  const ih_wmm_model *wmm; /* for Generate's magnetic north; NULL: declination below */
+  int have_declination;    /* declination given (--declination) */
+  double declination;      /* degrees east */
+  char magnetic_note[600]; /* why Generate cannot run ("" when it can) */
   char token[SERVE_TOKEN_HEX + 1];
 } serve_config;
 

@@ -4,8 +4,12 @@
 // oversized requests (400 / 413, and the server goes on serving), 200 concurrent requests,
 // a newer preview cancelling the older one, the preview's content checked against the DEM
 // (contour levels inside its elevation range, features in the tiles' extent), a preview of
-// a lidar file (gridded by the DEM builder), and a clean
-// stop on SIGTERM. Loopback only; every loop is bounded.
+// a lidar file (gridded by the DEM builder), the preview's score S_λ (one tile's against
+// `isohyp score` on the same tile cut out by gdal_translate), the methods naive and a
+// comparison, Generate (the .omap and its extras under --out only, by a checked name;
+// bad names, an area outside the data, parameters out of range, an existing file refused;
+// cancel leaves nothing behind), and a clean stop on SIGTERM. Loopback only; every loop
+// is bounded.
 // Usage: node api_test.mjs ISOHYP SHARED TMPDIR
 import fs from 'node:fs';
 import http from 'node:http';
@@ -131,12 +135,12 @@ try {
   r = await request(s, 'GET', '/api/options', { headers: T });
   const opts = JSON.parse(r.body).options;
   const names = opts.map((o) => o.name).join(',');
-  check(names === 'interval,method,iterations,basemap,knoll-min,knoll-max,bezier-error,form-lines,scale,res,lambda', 'options: ' + names);
+  check(names === 'interval,method,iterations,naive-steps,optimize-evaluations,optimize-seed,basemap,knoll-min,knoll-max,bezier-error,form-lines,scale,res,lambda', 'options: ' + names);
   const interval = opts.find((o) => o.name === 'interval');
   check(interval.default === 5 && interval.min === 0.1 && interval.max === 1000 && interval.unit === 'm', 'interval 5 m in [0.1, 1000], as isohyp map checks');
-  r = await request(s, 'POST', '/api/command', { headers: J, body: '{"options":{"interval":2.5,"method":"raw","knoll-max":300,"form-lines":false,"scale":"10000"}}' });
+  r = await request(s, 'POST', '/api/command', { headers: J, body: '{"options":{"interval":2.5,"method":"raw","knoll-max":300,"form-lines":true,"scale":"10000"}}' });
   const cmd = JSON.parse(r.body).command;
-  check(cmd.startsWith('isohyp map ') && cmd.includes('--interval 2.5 --method raw --knolls 10,300 --form-lines off --scale 10000'), 'command: ' + cmd);
+  check(cmd.startsWith('isohyp map ') && cmd.includes('--interval 2.5 --method raw --knolls 10,300 --form-lines --scale 10000'), 'command: ' + cmd);
   // the shell reads the command's words back as they were meant
   const words = execFileSync('sh', ['-c', 'printf "%s\\n" ' + cmd.slice('isohyp map '.length)]).toString().trim().split('\n');
   check(words[0] === dtm && words[1] === las && words[2] === topo && words[3] === '-o' && words[4] === path.join(out, 'map.omap'), 'command words: ' + words.slice(0, 5));
@@ -166,7 +170,10 @@ try {
     const inside = res.contours.features.every((f) => f.geometry.coordinates.every(([x, y]) => x >= w0 - 1e-6 && x <= e0 + 1e-6 && y >= s0 - 1e-6 && y <= n0 + 1e-6));
     check(inside, 'contours within the tiles');
     check(res.hillshade.url.startsWith('data:image/png;base64,iVBOR'), 'a PNG hillshade');
-    check(res.score === null && res.pending.includes('lambda'), 'no score yet, said so');
+    const sc = res.score;
+    check(sc && sc.tiles === 9 && sc.per_tile.length === 9 && res.applied.includes('lambda'), 'a score of the 9 tiles');
+    check(sc && sc.per_tile.every((t) => t.mse > 0 && t.energy > 0 && Math.abs(t.S - (t.mse + 0.01 * t.energy)) <= 1e-9 * t.S),
+      'each tile: S = mse + 0.01 · energy');
   }
   // a lidar file: the DEM builder grids it at res; its contours lie within the file's
   // elevations (lasinfo.py: z 788.99..829.76) and cover its 2 x 2 tiles
@@ -180,9 +187,90 @@ try {
     check(lr.applied.includes('res'), 'res applied');
     console.log(`lidar preview: ${lr.stats.features} contours, ms ${JSON.stringify(lr.stats.ms)}`);
   }
-  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[0,0],"options":{"method":"naive"}}' });
-  const en = sseEvents(r.body);
-  check(en.length && en[en.length - 1].event === 'error' && /score/.test(en[en.length - 1].data.message), 'naive: a clear error until the score lands');
+  // --- the score of one tile against `isohyp score` on the same samples cut by GDAL ---
+  // tile 2,2 of the DTM: pixels 400..600 (tiles share their border samples), raw isolines
+  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"method":"raw","interval":2.5}}' });
+  const er = sseEvents(r.body), rr = er.length && er[er.length - 1].data;
+  const cut = path.join(tmp, 'tile22.tif');
+  execFileSync('gdal_translate', ['-q', '-srcwin', '400', '400', '201', '201', dtm, cut]);
+  const cli = JSON.parse(execFileSync(isohyp, ['score', cut, '--interval', '2.5', '--json']).toString());
+  const t22 = rr && rr.score && rr.score.per_tile.find((t) => t.tile[0] === 2 && t.tile[1] === 2);
+  check(t22 && Math.abs(t22.mse - cli.mse) <= 1e-6 * cli.mse && Math.abs(t22.energy - cli.energy) <= 1e-6 * cli.energy,
+    `tile 2,2 raw: preview mse ${t22 && t22.mse} energy ${t22 && t22.energy} vs isohyp score ${cli.mse} ${cli.energy}`);
+  // --- naive, compared with smooth: naive lowers the interpolation error (thesis §4.1.3) ---
+  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"method":"naive"},"compare":{"method":"smooth"}}' });
+  const en = sseEvents(r.body), nr = en.length && en[en.length - 1].data;
+  check(en.length && en[en.length - 1].event === 'result', 'naive: a result: ' + en.map((e) => e.event));
+  if (nr && nr.score && nr.compare) {
+    check(nr.method === 'naive' && nr.compare.method === 'smooth' && nr.compare.contours.features.length > 20, 'naive compared with smooth');
+    check(nr.score.mse < nr.compare.score.mse, `naive mse ${nr.score.mse} < smooth ${nr.compare.score.mse}`);
+    check(nr.score.evaluations >= 9, 'naive evaluated the score on every tile: ' + nr.score.evaluations);
+    console.log(`preview scores, 9 tiles: naive S ${nr.score.S} mse ${nr.score.mse}; smooth S ${nr.compare.score.S} mse ${nr.compare.score.mse}`);
+  }
+  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"compare":{"method":"best"}}' });
+  check(r.status === 400 && /compare/.test(JSON.parse(r.body).error), 'a bad compared method: 400 naming compare');
+
+  // --- generate ---
+  const gen = (body) => request(s, 'POST', '/api/generate', { headers: J, body: JSON.stringify(body) });
+  const listOut = () => fs.readdirSync(out).sort().join(' ');
+  const before = listOut();
+  for (const [body, status, re, what] of [
+    [{ name: '../evil', files: [0] }, 400, /name/, 'a name with a path'],
+    [{ name: '/tmp/x', files: [0] }, 400, /name/, 'an absolute path'],
+    [{ name: '.hidden', files: [0] }, 400, /name/, 'a hidden name'],
+    [{ name: 'area', files: [0] }, 400, /area/, 'the area file\'s name'],
+    [{ name: 'm', files: ['/etc/passwd'] }, 400, /ids/, 'a path for a file'],
+    [{ name: 'm', files: [9] }, 404, /id 9/, 'an unknown file'],
+    [{ name: 'm', files: [0, 1] }, 400, /different CRS/, 'files in two CRSs'],
+    [{ name: 'm', files: [0], options: { interval: 0.01 } }, 400, /interval/, 'an interval out of range'],
+    [{ name: 'm', files: [0], options: { 'naive-steps': 1000 } }, 400, /naive-steps/, 'naive steps out of range'],
+    [{ name: 'm', files: [0], outputs: { pdf: true } }, 400, /pdf/, 'an unknown output'],
+    [{ name: 'm', files: [0], area: { type: 'Polygon', coordinates: [[[10, 10], [10.01, 10], [10.01, 10.01], [10, 10]]] } }, 400, /outside/, 'an area outside the data'],
+  ]) {
+    r = await gen(body);
+    let msg = '';
+    try { msg = JSON.parse(r.body).error; } catch { /* checked below */ }
+    check(r.status === status && re.test(msg), `generate, ${what}: ${status}, got ${r.status} ${msg}`);
+  }
+  check(listOut() === before, 'nothing written by the refused requests: ' + listOut());
+  // the DTM inside a small area at its north-west corner (from its boundary), every extra
+  const [bx0, , , by1] = (() => { const c = files[0].boundary.coordinates[0];
+    return [Math.min(...c.map((p) => p[0])), 0, 0, Math.max(...c.map((p) => p[1]))]; })();
+  const corner = { type: 'Polygon', coordinates: [[[bx0 + 3e-4, by1 - 3e-4], [bx0 + 9e-4, by1 - 3e-4], [bx0 + 9e-4, by1 - 8e-4], [bx0 + 3e-4, by1 - 3e-4]]] };
+  const tg = Date.now();
+  r = await gen({ name: 'dtm.omap', files: [0], area: corner, options: { interval: 5 }, outputs: { png: true, geojson: true, dem: true } });
+  const eg = sseEvents(r.body), gr = eg.length && eg[eg.length - 1].data;
+  check(eg.length && eg[eg.length - 1].event === 'result', 'generate: a result: ' + JSON.stringify(eg[eg.length - 1]));
+  const prog = eg.filter((e) => e.event === 'progress').map((e) => e.data);
+  check(prog.length >= 2 && prog.every((p, k) => k === 0 || p.done >= prog[k - 1].done) && prog[prog.length - 1].done === 1000, 'progress rises to 1000 per mille');
+  check(prog.some((p) => typeof p.eta_s === 'number'), 'with an estimate of the time left');
+  if (gr && gr.files) {
+    check(gr.files.map((f) => f.name).join(' ') === 'dtm.omap dtm.png dtm.geojson dtm.tif', 'files written: ' + gr.files.map((f) => f.name));
+    check(gr.files.every((f) => f.path.startsWith(out + '/') && fs.statSync(f.path).size === f.bytes), 'under --out, sizes as said');
+    check(gr.epsg === 2948 && gr.contours > 0, 'EPSG:2948, contours: ' + gr.contours);
+    // the area limits the map: the DEM written covers the tiles touching the ring, not all 1 km
+    const info = JSON.parse(execFileSync('gdalinfo', ['-json', path.join(out, 'dtm.tif')]).toString());
+    check(info.size[0] * info.size[1] < 1000 * 1000, `the area limits the DEM to the tiles it touches: ${info.size}`);
+    console.log(`generate: ${gr.contours} contours, ${gr.files.length} files in ${Date.now() - tg} ms, DEM ${info.size}`);
+  }
+  check(listOut() === 'area.geojson dtm.geojson dtm.omap dtm.png dtm.tif', 'exactly those files under --out: ' + listOut());
+  r = await gen({ name: 'dtm', files: [0] });
+  check(r.status === 409 && /exists/.test(JSON.parse(r.body).error), 'an existing map is not replaced unasked: ' + r.status);
+  // cancel: a lidar map at 0.25 m is long enough to be cancelled; nothing is left behind
+  const pending = gen({ name: 'cancelled', files: [2], area: null, options: { res: 0.25 } });
+  await new Promise((res) => setTimeout(res, 400));
+  r = await gen({ name: 'second', files: [0] });
+  check(r.status === 409 && /being generated/.test(JSON.parse(r.body).error), 'one map at a time: 409');
+  r = await request(s, 'POST', '/api/generate/cancel', { headers: J, body: '{}' });
+  check(r.status === 200 && JSON.parse(r.body).cancelled === true, 'cancel: 200');
+  const ec = sseEvents((await pending).body);
+  check(ec.length && ec[ec.length - 1].event === 'cancelled' && /request/.test(ec[ec.length - 1].data.reason), 'the job ends cancelled: ' + JSON.stringify(ec[ec.length - 1]));
+  await new Promise((res) => setTimeout(res, 200));
+  check(!listOut().includes('cancelled') && !listOut().includes('partial'), 'nothing of it under --out: ' + listOut());
+  r = await request(s, 'POST', '/api/generate/cancel', { headers: J, body: '{}' });
+  check(r.status === 200 && JSON.parse(r.body).cancelled === false, 'cancel with nothing running: false');
+  r = await request(s, 'GET', '/api/status', { headers: T });
+  check(JSON.parse(r.body).generate === true, 'status: generate true');
 
   // --- 200 concurrent requests ---
   const agent = new http.Agent({ keepAlive: false, maxSockets: 200 });

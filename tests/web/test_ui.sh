@@ -3,7 +3,9 @@
 # (tests/web/ui_test.mjs), on the shared DTM and lidar files. Where each file's rectangle
 # must be comes from GDAL here: `gdalinfo -json` (wgs84Extent) for the DTM, and for the
 # lidar files `gdaltransform` of their header corners, read by ../shared/tools/lasinfo.py.
-# Screenshots of each step go to $IH_BUILD/web-screenshots/.
+# The map the page generates is opened in OpenOrienteering Mapper
+# (../shared/tools/mapper/check_omap.sh, as tests/map/test_map.sh does): it must open
+# without a warning. Screenshots of each step go to $IH_BUILD/web-screenshots/.
 source "$(dirname "$0")/../lib.sh"
 source "$(dirname "$0")/web_lib.sh"
 need_shared
@@ -47,7 +49,20 @@ cat > "$TMP/expected.json" <<JSON
  "nocrs": {"path": "$TMP/nocrs_point10.las"}}
 JSON
 SHOTS=${IH_BUILD:-$TMP}/web-screenshots
-CHROMIUM=$CHROMIUM timeout 90 node "$WEB_DIR/ui_test.mjs" "$ISOHYP" "$SHARED" "$TMP" "$SHOTS" "$TMP/expected.json"
+CHROMIUM=$CHROMIUM timeout 150 node "$WEB_DIR/ui_test.mjs" "$ISOHYP" "$SHARED" "$TMP" "$SHOTS" "$TMP/expected.json"
 rc=$?
+# the generated map in Mapper (exit 3 = Mapper too slow to start on a busy machine: once more)
+TOOLS=$SHARED/tools/mapper
+if [ -f "$TMP/out/ui-map.omap" ] && command -v Mapper >/dev/null && command -v Xvfb >/dev/null; then
+  bash "$TOOLS/check_omap.sh" "$TMP/out/ui-map.omap" "$SHOTS/9-mapper.png" 40 > "$TMP/mapper.check" 2>&1; crc=$?
+  [ $crc -eq 3 ] && { bash "$TOOLS/check_omap.sh" "$TMP/out/ui-map.omap" "$SHOTS/9-mapper.png" 60 > "$TMP/mapper.check" 2>&1; crc=$?; }
+  if [ $crc -eq 0 ]; then echo "Mapper opens the generated ui-map.omap cleanly"
+  else echo "FAIL: check_omap.sh ui-map.omap: exit $crc" >&2; cat "$TMP/mapper.check" >&2; rc=1; fi
+elif [ -f "$TMP/out/ui-map.omap" ]; then
+  if [ "${CI:-}" = true ]; then echo "FATAL: Mapper/Xvfb missing and CI=true" >&2; rc=1
+  else echo "note: Mapper or Xvfb missing: the generated map was not opened in Mapper" >&2; fi
+else
+  echo "FAIL: the page wrote no ui-map.omap" >&2; rc=1
+fi
 echo "screenshots: $SHOTS"
 exit $rc

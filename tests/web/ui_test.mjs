@@ -12,8 +12,15 @@
 //   Test tile  clicking the DTM, then a tile, selects that tile and its neighbours
 //   Parameters the equivalent command follows the form
 //   Preview    contours over the hillshade; changing the interval changes the number of
-//              contour features (and the brown line pixels on screen)
-//   Generate   disabled, with the note
+//              contour features (and the brown line pixels on screen) and the score
+//              S_λ in the corner (which shows S = mse + λ·energy of the result); the
+//              "compare" toggle draws a second method dashed and shows both scores
+//   Generate   the map of the DTM inside the drawn area: progress, the files written,
+//              under --out (the shell script then opens the .omap in OpenOrienteering
+//              Mapper, ../shared/tools/mapper/check_omap.sh)
+//   Bad input  a parameter out of range, an area drawn outside the data, a file that
+//              became unreadable after the server started: a clear message on the page
+//              each time, the server keeps serving, nothing half-written under --out
 // Usage: node ui_test.mjs ISOHYP SHARED TMPDIR SHOTS EXPECTED.json
 import fs from 'node:fs';
 import path from 'node:path';
@@ -26,9 +33,13 @@ fs.mkdirSync(shots, { recursive: true });
 const lidar = path.join(shared, 'data/lidar');
 const inputs = [path.join(shared, 'data/dem/alsroads_j5gr_dtm_north.tif'),
   path.join(lidar, 'lidR_Topography.laz'), path.join(lidar, 'lasR_bcts_1.laz'),
-  path.join(lidar, 'lasR_bcts_2.laz'), path.join(lidar, 'lazperf_point10.las'), expected.nocrs.path];
+  path.join(lidar, 'lasR_bcts_2.laz'), path.join(lidar, 'lazperf_point10.las'), expected.nocrs.path,
+  path.join(tmp, 'broken.laz')];
+// a file that is fine when the server starts and unreadable afterwards
+fs.copyFileSync(path.join(lidar, 'lasR_bcts_2.laz'), path.join(tmp, 'broken.laz'));
+const outDir = path.join(tmp, 'out');
 
-const s = await startServer(isohyp, inputs, path.join(tmp, 'out'));
+const s = await startServer(isohyp, inputs, outDir);
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
   args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
@@ -184,6 +195,7 @@ try {
     return page.evaluate(() => window.isohyp.state.lastResult.stats.features);
   }
   const n5 = await setInterval(5);
+  const sc5 = await page.evaluate(() => window.isohyp.state.lastResult.score);
   await page.selectOption('#opt-method', 'raw');
   await page.waitForFunction(() => window.isohyp.state.lastResult && window.isohyp.state.lastResult.method === 'raw' && document.body.dataset.preview === 'done', null, { timeout: 20000 });
   const nRaw = await page.evaluate(() => window.isohyp.state.lastResult.stats.features);
@@ -204,7 +216,13 @@ try {
   const thin = await page.$$eval('path.contour:not(.index)', (p) => p.map((e) => parseFloat(e.getAttribute('stroke-width'))));
   check(idx.length > 0 && idx.every((w) => w > 2) && thin.every((w) => w < 1.5), 'index contours drawn thicker');
   check(await page.$('img.hillshade') !== null, 'the hillshade is under the contours');
-  check((await page.textContent('#score')).includes('n/a'), 'the score corner says n/a');
+  // the score corner: the result's S_λ, mse and energy, S = mse + λ·energy
+  const sc25 = await page.evaluate(() => window.isohyp.state.lastResult.score);
+  const shownS = Number(await page.getAttribute('#score tr.score-S td', 'data-value'));
+  check(sc25 && shownS === sc25.S && Math.abs(sc25.S - (sc25.mse + sc25.lambda * sc25.energy)) <= 1e-9 * sc25.S,
+    `the corner shows S_λ = ${shownS} = mse + λ·energy`);
+  check(sc25 && sc25.S !== sc5.S, `the score follows the interval: S ${sc5.S} at 5 m, ${sc25.S} at 2.5 m`);
+  console.log(`score S_λ: ${sc5.S} at 5 m, ${sc25.S} at 2.5 m (smooth)`);
   check(await page.getAttribute('#preview-stats', 'data-features') === String(n2), 'the panel counts the contours');
   await page.evaluate(() => window.isohyp.map.fitBounds(window.isohyp.state.lastResult.hillshade.bounds, { animate: false }));
   await page.waitForTimeout(300);
@@ -236,11 +254,107 @@ try {
   console.log(`brown contour pixels drawn: ${b25.n} at 2.5 m, ${b10.n} at 10 m`);
   await shot(page, '6-preview-10m');
 
-  // ---- Generate ----
+  // ---- Compare two methods ----
+  await page.click('#steps button[data-step=preview]');
+  await page.selectOption('#compare-method', 'raw');
+  const beforeCmp = await page.evaluate(() => window.isohyp.state.previewCount);
+  await page.check('#compare-on');
+  await page.waitForFunction((b) => window.isohyp.state.previewCount > b && document.body.dataset.preview === 'done' &&
+    window.isohyp.state.lastResult.compare, beforeCmp, { timeout: 20000 });
+  const cmp = await page.evaluate(() => window.isohyp.state.lastResult);
+  const heads = await page.$$eval('#score th.method', (t) => t.map((e) => e.textContent));
+  check(heads.length === 2 && heads[0] === 'smooth' && heads[1].startsWith('raw'), 'the corner shows both methods: ' + heads);
+  const cells = await page.$$eval('#score tr.score-S td', (t) => t.map((e) => Number(e.dataset.value)));
+  check(cells[0] === cmp.score.S && cells[1] === cmp.compare.score.S, 'and both scores');
+  check(await page.$$eval('path.contour-compare', (p) => p.length) === cmp.compare.features && cmp.compare.features > 0,
+    'the compared contours are drawn: ' + cmp.compare.features);
+  await shot(page, '6-preview-compare');
+  await page.uncheck('#compare-on');
+
+  // ---- Generate: the DTM, inside the area drawn ----
   await page.click('#steps button[data-step=generate]');
-  check(await page.isDisabled('#generate'), 'Generate is disabled');
-  check((await page.textContent('#generate-note')).includes('map pipeline'), 'with a note');
+  check(!(await page.isDisabled('#generate')), 'Generate is enabled');
+  check(await page.isChecked('#gen-files input[value="0"]'), 'the test tile\'s file is ticked');
+  await page.fill('#gen-name', 'ui-map');
+  const tGen = Date.now();
+  await page.click('#generate');
+  await page.waitForSelector('body[data-generate="done"], body[data-generate="error"]', { timeout: 60000 });
+  const genText = await page.textContent('#gen-stage');
+  check(await page.getAttribute('body', 'data-generate') === 'done', 'generated: ' + genText);
+  const written = await page.$$eval('#gen-written li', (l) => l.map((e) => e.textContent));
+  check(written.length === 2 && written[0].startsWith(path.join(outDir, 'ui-map.omap')) && written[1].includes('ui-map.png'),
+    'the page lists the files written: ' + written.join('; '));
+  check(fs.existsSync(path.join(outDir, 'ui-map.omap')) && fs.existsSync(path.join(outDir, 'ui-map.png')), 'they are under --out');
+  check(Number(await page.getAttribute('#gen-progress', 'value')) === 1, 'the progress bar is full');
+  check((await page.textContent('#gen-command')).includes('ui-map.omap'), 'with the equivalent command');
+  console.log(`generate through the page: ${Date.now() - tGen} ms: ${genText}`);
   await shot(page, '7-generate');
+  const outAfterGen = fs.readdirSync(outDir).sort().join(' ');
+
+  // ---- Bad input ----
+  const serving = async () => page.evaluate(async (t) => (await fetch('/api/status', { headers: { Authorization: 'Bearer ' + t } })).status, s.token);
+  // a parameter out of range
+  await page.click('#steps button[data-step=params]');
+  await page.fill('#opt-interval', '0.01');
+  await page.dispatchEvent('#opt-interval', 'change');
+  await page.waitForSelector('body[data-params="error"]', { timeout: 5000 });
+  const cmdErr = await page.textContent('#command');
+  check(/interval/.test(cmdErr) && /0\.1/.test(cmdErr) && /1000/.test(cmdErr), 'out of range: the page names the option and its range: ' + cmdErr);
+  check(await page.$eval('#command', (e) => e.classList.contains('warn')), 'shown as a warning');
+  await shot(page, '8-bad-parameter');
+  await page.click('#steps button[data-step=generate]');
+  await page.fill('#gen-name', 'bad-param');
+  await page.click('#generate');
+  await page.waitForSelector('body[data-generate="error"]', { timeout: 10000 });
+  check(/interval/.test(await page.textContent('#gen-stage')), 'Generate with it: refused, naming the option: ' + await page.textContent('#gen-stage'));
+  check(await serving() === 200, 'the server keeps serving');
+  await page.click('#steps button[data-step=params]');
+  await page.fill('#opt-interval', '5');
+  await page.dispatchEvent('#opt-interval', 'change');
+  await page.waitForSelector('body[data-params="ok"]', { timeout: 5000 });
+
+  // an area drawn outside the data: 0.1° east of the DTM
+  await page.click('#steps button[data-step=area]');
+  await page.evaluate(() => { const m = window.isohyp.map, c = m.getCenter(); m.setView([c.lat, c.lng + 0.1], m.getZoom(), { animate: false }); });
+  await page.waitForTimeout(150);
+  await page.click('#area-draw');
+  for (const [x, y] of [[cx - d, cy - d], [cx + d, cy - d], [cx, cy + d]]) { await page.mouse.click(Math.round(x), Math.round(y)); await page.waitForTimeout(60); }
+  await page.click('#area-finish');
+  await page.waitForFunction(() => document.querySelector('#area-info').textContent.includes('3 corners'), null, { timeout: 5000 });
+  await page.click('#steps button[data-step=generate]');
+  await page.fill('#gen-name', 'outside');
+  await page.click('#generate');
+  await page.waitForSelector('body[data-generate="error"]', { timeout: 10000 });
+  const outsideMsg = await page.textContent('#gen-stage');
+  check(/outside/.test(outsideMsg) && outsideMsg.includes('alsroads_j5gr_dtm_north.tif'), 'an area outside the data: ' + outsideMsg);
+  check(await page.$eval('#gen-stage', (e) => e.classList.contains('warn')), 'shown as a warning');
+  await shot(page, '8-bad-area');
+  await page.click('#steps button[data-step=area]');
+  await page.click('#area-clear');
+
+  // a file that became unreadable: its preview and its map fail naming it
+  fs.writeFileSync(path.join(tmp, 'broken.laz'), 'LASF' + 'x'.repeat(60));
+  await page.click('#steps button[data-step=files]');
+  await page.click('#files tbody tr:nth-child(7)');
+  await page.waitForFunction(() => window.isohyp.state.file === 6 && window.isohyp.state.tiles, null, { timeout: 5000 });
+  await page.evaluate(() => window.isohyp.chooseTile(0, 0));
+  await page.waitForSelector('body[data-preview="error"]', { timeout: 20000 });
+  const brokenMsg = await page.textContent('#preview-stage');
+  check(brokenMsg.includes('broken.laz'), 'the preview of the unreadable file names it: ' + brokenMsg);
+  await page.click('#steps button[data-step=preview]');
+  await shot(page, '8-bad-file-preview');
+  await page.click('#steps button[data-step=generate]');
+  await page.fill('#gen-name', 'broken');
+  await page.$$eval('#gen-files input', (l) => l.forEach((i) => { i.checked = Number(i.value) === 6; }));
+  await page.click('#generate');
+  await page.waitForSelector('body[data-generate="error"]', { timeout: 20000 });
+  const brokenGen = await page.textContent('#gen-stage');
+  check(brokenGen.includes('broken.laz'), 'generating it: a message naming it: ' + brokenGen);
+  await shot(page, '8-bad-file-generate');
+  check(await serving() === 200, 'the server still serves');
+  const outNow = fs.readdirSync(outDir).sort().join(' ');
+  check(outAfterGen === 'area.geojson ui-map.omap ui-map.png' && outNow === 'ui-map.omap ui-map.png',
+    `nothing half-written under --out: ${outAfterGen} after generating, ${outNow} at the end (area cleared)`);
 
   check(errors.length === 0, 'no page errors: ' + errors.join('; '));
   check(outside.length === 0, 'no request left the loopback: ' + outside.slice(0, 3).join(' '));

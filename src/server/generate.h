@@ -1,0 +1,78 @@
+/* src/server/generate.h: the Generate step of the web app (thesis §5.2): the whole area
+ * (the chosen inputs, limited to the area polygon) to NAME.omap, and on request NAME.png,
+ * NAME.geojson and NAME.tif, under the server's output folder, by the map pipeline
+ * (include/isohyp/mapmaker.h, ih_map_run) with the parameters of the options table
+ * (ih_params_apply), so that a generated map is the one `isohyp map` makes.
+ *
+ * Where files go: only OUT/NAME.EXT, NAME checked by generate_name_ok (letters, digits,
+ * '-', '_', '.', not first, at most 64, not "area"). The run writes into a fresh folder
+ * OUT/.NAME.partial-JOB/ and the files are renamed into OUT/ only when every one of them
+ * was written; on failure or cancel the folder is removed: nothing half-written appears
+ * in OUT.
+ *
+ * The area: GeoJSON in EPSG:4326 (the page's polygon) is reprojected to the inputs' CRS
+ * with PROJ (crs.h), vertex by vertex, and handed to the DEM stage as an in-memory
+ * GeoJSON (GDAL /vsimem/).
+ *
+ * Events (SSE, as the preview's): "progress" {stage, done, total (per mille),
+ * elapsed_s, eta_s (null until 2 % is done: elapsed · (1000 − done) / done)}, then
+ * "result" {files: [{name, bytes}], summary...} or "error" {message}, or "cancelled".
+ * A cancelled job (POST /api/generate/cancel, the client going away, the server stopping)
+ * stops at the pipeline's next progress call.
+ */
+#ifndef IH_SERVER_GENERATE_H
+#define IH_SERVER_GENERATE_H
+
+#include <pthread.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "isohyp/error.h"
+#include "isohyp/options.h"
+#include "isohyp/wmm.h"
+#include "server/jobs.h"
+
+#define GENERATE_NAME_MAX 64
+
+/* Who is generating: at most one map at a time. */
+typedef struct generate_slot {
+  pthread_mutex_t mu;
+  uint64_t busy; /* the ticket of the running map, 0 when none */
+  uint64_t next;
+} generate_slot;
+
+typedef struct generate_request {
+  char **inputs;          /* paths (owned) */
+  size_t n;
+  char *crs;              /* the inputs' CRS when a user set it (WKT, owned), else NULL */
+  char *area;             /* GeoJSON in the inputs' CRS (owned), NULL: the whole inputs */
+  ih_params opt;
+  char *out_dir, *name;   /* owned */
+  int png, geojson, dem, overwrite;
+  int threads;
+  const ih_wmm_model *wmm; /* the server's (NULL: declination as given) */
+  double declination;
+  char *command;          /* the `isohyp map` line (owned, may be NULL) */
+  generate_slot *slot;
+  uint64_t ticket;        /* its hold on the slot, released when the job is freed */
+} generate_request;
+
+void generate_request_free(void *req);
+/* A job_fn: arg is a generate_request. */
+void generate_run(serve_job *job, void *arg);
+
+/* 0 when name (after dropping a trailing ".omap") is a safe output name; copies it to
+ * out (GENERATE_NAME_MAX + 1 bytes). -1 with a message otherwise. */
+int generate_name_ok(const char *name, char *out, char *msg, size_t size);
+
+/* The area (a GeoJSON Feature with a Polygon in EPSG:4326, as area.h keeps it) in the
+ * CRS wkt: *out a GeoJSON FeatureCollection (malloc'd), bbox its xmin, ymin, xmax, ymax. */
+ih_status generate_area_to_crs(const char *feature4326, const char *wkt, char **out,
+                               double bbox[4], ih_error *err);
+
+/* The slot: a ticket (non-zero) when it was free, 0 when a map is being made; release
+ * frees it only for the ticket that holds it. */
+uint64_t generate_slot_take(generate_slot *s);
+void generate_slot_release(generate_slot *s, uint64_t ticket);
+
+#endif
