@@ -34,6 +34,7 @@ struct serve_server {
   serve_jobs jobs;
   serve_area area;
   generate_slot slot;
+  preview_cache cache;
   int loopback;   /* bound to a loopback address: the Host header must name it */
   int port;
 };
@@ -399,6 +400,7 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
     return send_error(c, status, "%s", msg);
   }
   req->file = file;
+  req->cache = &s->cache;
   req->ti = (int)ti, req->tj = (int)tj;
   req->threads = s->cfg.threads;
   req->command = command_line(s, &req->opt);
@@ -952,6 +954,7 @@ ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out
   s->loopback = loopback;
   area_init(&s->area);
   pthread_mutex_init(&s->slot.mu, NULL);
+  preview_cache_init(&s->cache);
   if (mkdir(cfg->out_dir, 0777) && errno != EEXIST) {
     ih_status st = ih_fail(err, IH_ERR_IO, "%s: %s", cfg->out_dir, strerror(errno));
     area_free(&s->area);
@@ -993,5 +996,6 @@ void serve_stop(serve_server *s) {
   jobs_stop(&s->jobs); /* running jobs go stale, streams end */
   MHD_stop_daemon(s->daemon);
   area_free(&s->area);
+  preview_cache_free(&s->cache);
   free(s);
 }

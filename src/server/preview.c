@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "isohyp/contour.h"
@@ -22,6 +23,44 @@
 
 #define INDEX_EVERY 5  /* every 5th contour is an index contour (ISOM 2017-2 102) */
 #define MAX_TILE_CELLS ((size_t)4096 * 4096)
+
+void preview_cache_init(preview_cache *c) {
+  memset(c, 0, sizeof *c);
+  pthread_mutex_init(&c->mu, NULL);
+}
+
+void preview_cache_free(preview_cache *c) {
+  free(c->win_key);
+  ih_raster_free(&c->win);
+  free(c->png_key);
+  free(c->png);
+  pthread_mutex_destroy(&c->mu);
+}
+
+/* The key of what an input gives: path, size, mtime, CRS, resolution, and `what`. */
+static char *cache_key(const serve_snapshot *in, double res, const char *what) {
+  struct stat sb;
+  if (stat(in->path, &sb)) return NULL;
+  uint64_t h = 1469598103934665603ull; /* FNV-1a of the CRS */
+  for (const char *p = in->crs_wkt ? in->crs_wkt : ""; *p; p++)
+    h = (h ^ (unsigned char)*p) * 1099511628211ull;
+  size_t n = strlen(in->path) + strlen(what) + 128;
+  char *k = malloc(n);
+  if (k)
+    snprintf(k, n, "%s|%lld|%lld.%09ld|%016llx|%.17g|%s", in->path, (long long)sb.st_size,
+             (long long)sb.st_mtim.tv_sec, (long)sb.st_mtim.tv_nsec, (unsigned long long)h, res,
+             what);
+  return k;
+}
+
+static int raster_copy(const ih_raster *a, ih_raster *b) {
+  ih_error e;
+  if (ih_raster_alloc(b, a->nx, a->ny, a->x0, a->y0, a->dx, a->dy, a->crs_wkt, &e)) return -1;
+  memcpy(b->z, a->z, a->nx * a->ny * sizeof *a->z);
+  b->has_nodata = a->has_nodata;
+  b->nodata = a->nodata;
+  return 0;
+}
 
 void preview_request_free(void *p) {
   preview_request *r = p;
@@ -523,9 +562,33 @@ void preview_run(serve_job *job, void *arg) {
     if (!(c.ws[k] = ih_smooth_workspace_new())) st = ih_fail(&err, IH_ERR_NOMEM, "out of memory");
 
   job_stage(job, in->kind == SERVE_LIDAR ? "building the DEM" : "reading");
-  if (st == IH_OK)
+  char what[160];
+  snprintf(what, sizeof what, "window %d,%d,%d,%d", wc0, wr0, wc1, wr1);
+  char *win_key = req->cache ? cache_key(in, o->res, what) : NULL;
+  snprintf(what, sizeof what, "hillshade %d,%d", req->ti, req->tj);
+  char *png_key = req->cache ? cache_key(in, o->res, what) : NULL;
+  int win_cached = 0, png_cached = 0;
+  if (st == IH_OK && win_key) {
+    pthread_mutex_lock(&req->cache->mu);
+    if (req->cache->win_key && !strcmp(req->cache->win_key, win_key))
+      win_cached = raster_copy(&req->cache->win, &win) == 0;
+    pthread_mutex_unlock(&req->cache->mu);
+  }
+  if (st == IH_OK && !win_cached) {
     st = dem_source_read(in, wc0, wr0, wc1 - wc0 + 1, wr1 - wr0 + 1, o->res, req->threads,
                          (ih_progress){job_progress, job}, &win, &err);
+    ih_raster copy = {0};
+    if (st == IH_OK && win_key && raster_copy(&win, &copy) == 0) {
+      pthread_mutex_lock(&req->cache->mu);
+      free(req->cache->win_key);
+      ih_raster_free(&req->cache->win);
+      req->cache->win_key = win_key;
+      req->cache->win = copy;
+      win_key = NULL;
+      pthread_mutex_unlock(&req->cache->mu);
+    }
+  }
+  free(win_key);
   if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
   t_read = now_ms();
   if (st == IH_OK) {
@@ -551,7 +614,16 @@ void preview_run(serve_job *job, void *arg) {
   t_tiles = now_ms();
   /* hillshade of the raw DEM over the tiles' union (the window has a margin around it) */
   double bounds[4] = {0};
-  if (st == IH_OK) {
+  if (st == IH_OK && png_key) {
+    pthread_mutex_lock(&req->cache->mu);
+    if (req->cache->png_key && !strcmp(req->cache->png_key, png_key)) {
+      png = strdup(req->cache->png);
+      memcpy(bounds, req->cache->bounds, sizeof bounds);
+      png_cached = png != NULL;
+    }
+    pthread_mutex_unlock(&req->cache->mu);
+  }
+  if (st == IH_OK && !png_cached) {
     job_stage(job, "hillshade");
     shade = malloc(win.nx * win.ny);
     ih_hillshade_options ho;
@@ -562,14 +634,26 @@ void preview_run(serve_job *job, void *arg) {
     else ho.scale = c.res_m / sqrt(win.dx * win.dy);
     st = shade ? ih_hillshade(&win, &ho, shade, &err) : ih_fail(&err, IH_ERR_NOMEM, "out of memory");
   }
-  if (st == IH_OK) {
+  if (st == IH_OK && !png_cached) {
     int ux = uc0 - wc0, uy = ur0 - wr0, unx = uc1 - uc0 + 1, uny = ur1 - ur0 + 1;
     for (int r = 0; r < uny; r++) memmove(shade + (size_t)r * unx, shade + (size_t)(uy + r) * win.nx + ux, (size_t)unx);
     /* pixel-is-area: the union's samples as pixels */
     double gt[6] = {win.x0 + ux * win.dx, win.dx, 0, win.y0 - uy * win.dy, 0, -win.dy};
     st = hillshade_png(shade, unx, uny, gt, in->crs_wkt, job->id, &png, bounds, &err);
-    if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
+    char *copy = st == IH_OK && png_key ? strdup(png) : NULL;
+    if (copy) {
+      pthread_mutex_lock(&req->cache->mu);
+      free(req->cache->png_key);
+      free(req->cache->png);
+      req->cache->png_key = png_key;
+      req->cache->png = copy;
+      memcpy(req->cache->bounds, bounds, sizeof bounds);
+      png_key = NULL;
+      pthread_mutex_unlock(&req->cache->mu);
+    }
   }
+  free(png_key);
+  if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
   t_shade = now_ms();
   /* the result */
   size_t nfeat = 0, nvert = 0, nindex = 0, nbase = 0, nbv = 0, nbi = 0;

@@ -21,6 +21,9 @@
  * Knolls, Bézier curves and form lines are the map's (Generate), not the preview's; the
  * result lists which options were applied.
  *
+ * Steps 1 and 3 depend on the input, the resolution and the tile only: they are cached
+ * (preview_cache), so that after a parameter change only step 2 and 4 run again.
+ *
  * Events: "progress" {stage, done, total}, then "result" {...} or "error" {message}.
  */
 #ifndef IH_SERVER_PREVIEW_H
@@ -34,7 +37,24 @@
 #include "server/catalog.h"
 #include "server/jobs.h"
 
+/* What does not change when only the parameters do: the DEM window last read and the
+ * hillshade last drawn, each kept under a key of the input (path, size and modification
+ * time, so that a file changed on disk is read again), its CRS, the resolution and the
+ * window (or the tile). Shared by the previews of one server (guarded by mu). */
+typedef struct preview_cache {
+  pthread_mutex_t mu;
+  char *win_key;         /* NULL: empty */
+  ih_raster win;
+  char *png_key;
+  char *png;             /* the hillshade's data URL */
+  double bounds[4];
+} preview_cache;
+
+void preview_cache_init(preview_cache *c);
+void preview_cache_free(preview_cache *c);
+
 typedef struct preview_request {
+  preview_cache *cache;  /* the server's (not owned), or NULL */
   size_t file;
   serve_snapshot input;  /* owned */
   int ti, tj;            /* the tile chosen */

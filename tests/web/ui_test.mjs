@@ -332,13 +332,19 @@ try {
   await page.click('#steps button[data-step=area]');
   await page.click('#area-clear');
 
-  // a file that became unreadable: its preview and its map fail naming it
-  fs.writeFileSync(path.join(tmp, 'broken.laz'), 'LASF' + 'x'.repeat(60));
+  // a file that became unreadable: its preview (first fine, then the server notices the
+  // change and does not show what it kept of the old file) and its map fail naming it
   await page.click('#steps button[data-step=files]');
   await page.click('#files tbody tr:nth-child(7)');
   await page.waitForFunction(() => window.isohyp.state.file === 6 && window.isohyp.state.tiles, null, { timeout: 5000 });
+  let pc = await page.evaluate(() => window.isohyp.state.previewCount);
   await page.evaluate(() => window.isohyp.chooseTile(0, 0));
-  await page.waitForSelector('body[data-preview="error"]', { timeout: 20000 });
+  await page.waitForFunction((b) => window.isohyp.state.previewCount > b && document.body.dataset.preview === 'done', pc, { timeout: 30000 });
+  check(await page.evaluate(() => window.isohyp.state.lastResult.name) === 'broken.laz', 'broken.laz previewed while it was readable');
+  fs.writeFileSync(path.join(tmp, 'broken.laz'), 'LASF' + 'x'.repeat(60));
+  pc = await page.evaluate(() => window.isohyp.state.previewCount);
+  await page.evaluate(() => window.isohyp.runPreview());
+  await page.waitForFunction((b) => window.isohyp.state.previewCount > b && document.body.dataset.preview === 'error', pc, { timeout: 20000 });
   const brokenMsg = await page.textContent('#preview-stage');
   check(brokenMsg.includes('broken.laz'), 'the preview of the unreadable file names it: ' + brokenMsg);
   await page.click('#steps button[data-step=preview]');
