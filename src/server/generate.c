@@ -3,7 +3,6 @@
 #define _DEFAULT_SOURCE
 #include "server/generate.h"
 
-#include <cpl_vsi.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -252,12 +251,12 @@ static void today(double *year) {
 void generate_run(serve_job *job, void *arg) {
   generate_request *req = arg;
   ih_error err = {0};
-  static const char *const ext[] = {"omap", "png", "geojson", "tif"};
-  const int want[] = {1, req->png, req->geojson, req->dem};
-  char tmpdir[4200], tmp[4][4400], dst[4][4400], vsi[96] = "";
+  static const char *const ext[] = {"omap", "png", "geojson", "tif", "area.geojson"};
+  const int want[] = {1, req->png, req->geojson, req->dem, req->area != NULL};
+  char tmpdir[4200], tmp[5][4400], dst[5][4400];
   snprintf(tmpdir, sizeof tmpdir, "%s/.%s.partial-%llu", req->out_dir, req->name,
            (unsigned long long)job->id);
-  for (int k = 0; k < 4; k++) {
+  for (int k = 0; k < 5; k++) {
     snprintf(tmp[k], sizeof tmp[k], "%s/%s.%s", tmpdir, req->name, ext[k]);
     snprintf(dst[k], sizeof dst[k], "%s/%s.%s", req->out_dir, req->name, ext[k]);
   }
@@ -275,18 +274,15 @@ void generate_run(serve_job *job, void *arg) {
   }
   o.dem.threads = req->threads;
   o.dem.crs = req->crs;
-  if (req->area) {
-    snprintf(vsi, sizeof vsi, "/vsimem/isohyp_area_%llu.geojson", (unsigned long long)job->id);
-    size_t n = strlen(req->area);
-    GByte *copy = VSIMalloc(n);
-    VSILFILE *f = copy ? VSIFileFromMemBuffer(vsi, copy, n, TRUE) : NULL;
-    if (!f) {
-      VSIFree(copy);
-      st = ih_fail(&err, IH_ERR_NOMEM, "out of memory");
+  if (req->area) { /* the area in the data's CRS, kept beside the map (NAME.area.geojson) */
+    FILE *f = fopen(tmp[4], "w");
+    if (!f || fputs(req->area, f) < 0 || fputc('\n', f) < 0) {
+      st = ih_fail(&err, IH_ERR_IO, "%s: %s", tmp[4], strerror(errno));
+      if (f) fclose(f);
+    } else if (fclose(f)) {
+      st = ih_fail(&err, IH_ERR_IO, "%s: %s", tmp[4], strerror(errno));
     } else {
-      memcpy(copy, req->area, n);
-      VSIFCloseL(f);
-      o.dem.polygon = vsi;
+      o.dem.polygon = tmp[4];
     }
   }
   o.wmm = req->wmm;
@@ -304,23 +300,22 @@ void generate_run(serve_job *job, void *arg) {
   ih_map_summary s;
   memset(&s, 0, sizeof s);
   if (!st) st = ih_map_run((const char *const *)req->inputs, req->n, &o, &s, &err);
-  if (vsi[0]) VSIUnlink(vsi);
-  if (st && vsi[0]) { /* the polygon is the page's area, not a file the user knows */
-    char *p = strstr(err.message, vsi);
+  if (st && req->area) { /* the polygon is the page's area, not a file the user knows */
+    char *p = strstr(err.message, tmp[4]);
     if (p) {
       char fixed[IH_ERROR_MAX];
-      snprintf(fixed, sizeof fixed, "%.*sthe area polygon%s", (int)(p - err.message), err.message,
-               p + strlen(vsi));
+      snprintf(fixed, sizeof fixed, "%.*sthe area%.200s", (int)(p - err.message), err.message,
+               p + strlen(tmp[4]));
       snprintf(err.message, sizeof err.message, "%s", fixed);
     }
   }
   if (!st && job_stale(job)) st = ih_fail(&err, IH_ERR_CANCELLED, "cancelled");
   /* into place: only when every file is there, and nothing is overwritten unasked */
-  for (int k = 0; !st && k < 4; k++)
+  for (int k = 0; !st && k < 5; k++)
     if (want[k] && !req->overwrite && access(dst[k], F_OK) == 0)
       st = ih_fail(&err, IH_ERR_IO, "%s exists (written meanwhile): nothing was replaced", dst[k]);
   int moved = 0;
-  for (int k = 0; !st && k < 4; k++) {
+  for (int k = 0; !st && k < 5; k++) {
     if (!want[k]) continue;
     if (rename(tmp[k], dst[k]))
       st = ih_fail(&err, IH_ERR_IO, "%s: cannot move into place: %s", dst[k], strerror(errno));
@@ -340,7 +335,7 @@ void generate_run(serve_job *job, void *arg) {
   json_w_object(&w);
   json_w_key(&w, "files");
   json_w_array(&w);
-  for (int k = 0; k < 4; k++) {
+  for (int k = 0; k < 5; k++) {
     if (!want[k]) continue;
     struct stat sb;
     json_w_object(&w);

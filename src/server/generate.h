@@ -11,8 +11,10 @@
  * in OUT.
  *
  * The area: GeoJSON in EPSG:4326 (the page's polygon) is reprojected to the inputs' CRS
- * with PROJ (crs.h), vertex by vertex, and handed to the DEM stage as an in-memory
- * GeoJSON (GDAL /vsimem/).
+ * with PROJ (crs.h), vertex by vertex (edges are not densified: at the size of a map
+ * the difference is far below a cell), written beside the map as NAME.area.geojson and
+ * handed to the DEM stage (only the DEM tiles touching it are mapped), so that the
+ * `isohyp map ... --polygon OUT/NAME.area.geojson` line shown makes the same map.
  *
  * Events (SSE, as the preview's): "progress" {stage, done, total (per mille),
  * elapsed_s, eta_s (null until 2 % is done: elapsed · (1000 − done) / done)}, then

@@ -243,6 +243,29 @@ static char *command_line_for(serve_server *s, const ih_params *o, const size_t 
   return buf;
 }
 
+/* path as one word for a POSIX shell (single quotes where needed); malloc'd. */
+static char *shell_word(const char *p) {
+  int safe = *p != '\0' && *p != '-';
+  for (const char *c = p; *c; c++)
+    if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./:,+=@%", *c))
+      safe = 0;
+  char *out = malloc(4 * strlen(p) + 3), *o = out;
+  if (!out) return NULL;
+  if (safe) return strcpy(out, p);
+  *o++ = '\'';
+  for (const char *c = p; *c; c++) {
+    if (*c == '\'') {
+      memcpy(o, "'\\''", 4);
+      o += 4;
+    } else {
+      *o++ = *c;
+    }
+  }
+  *o++ = '\'';
+  *o = '\0';
+  return out;
+}
+
 static char *command_line(serve_server *s, const ih_params *o) {
   return command_line_for(s, o, NULL, 0, "map");
 }
@@ -627,9 +650,10 @@ static enum MHD_Result post_generate(serve_server *s, struct MHD_Connection *c, 
     status = MHD_HTTP_SERVICE_UNAVAILABLE;
     bad = 1;
   }
-  static const char *const ext_names[] = {"omap", "png", "geojson", "tif"};
-  const int want[] = {1, req ? req->png : 0, req ? req->geojson : 0, req ? req->dem : 0};
-  for (int k = 0; !bad && !req->overwrite && k < 4; k++) {
+  static const char *const ext_names[] = {"omap", "png", "geojson", "tif", "area.geojson"};
+  const int want[] = {1, req ? req->png : 0, req ? req->geojson : 0, req ? req->dem : 0,
+                      req && req->area};
+  for (int k = 0; !bad && !req->overwrite && k < 5; k++) {
     char p[4400];
     snprintf(p, sizeof p, "%s/%s.%s", s->cfg.out_dir, name, ext_names[k]);
     if (want[k] && access(p, F_OK) == 0) {
@@ -651,6 +675,17 @@ static enum MHD_Result post_generate(serve_server *s, struct MHD_Connection *c, 
     req->wmm = s->cfg.wmm;
     req->declination = s->cfg.declination;
     req->command = command_line_for(s, &req->opt, ids, nids, name);
+    if (req->command && req->area) { /* and the area, as written beside the map */
+      char poly[4400];
+      snprintf(poly, sizeof poly, "%s/%s.area.geojson", s->cfg.out_dir, name);
+      char *q = shell_word(poly);
+      size_t n = strlen(req->command) + (q ? strlen(q) : 0) + 16;
+      char *full = q ? malloc(n) : NULL;
+      if (full) snprintf(full, n, "%s --polygon %s", req->command, q);
+      free(q);
+      free(req->command);
+      req->command = full;
+    }
     if (!req->out_dir || !req->name) {
       snprintf(msg, sizeof msg, "out of memory");
       status = MHD_HTTP_SERVICE_UNAVAILABLE;

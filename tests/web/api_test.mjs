@@ -245,7 +245,15 @@ try {
   check(prog.length >= 2 && prog.every((p, k) => k === 0 || p.done >= prog[k - 1].done) && prog[prog.length - 1].done === 1000, 'progress rises to 1000 per mille');
   check(prog.some((p) => typeof p.eta_s === 'number'), 'with an estimate of the time left');
   if (gr && gr.files) {
-    check(gr.files.map((f) => f.name).join(' ') === 'dtm.omap dtm.png dtm.geojson dtm.tif', 'files written: ' + gr.files.map((f) => f.name));
+    check(gr.files.map((f) => f.name).join(' ') === 'dtm.omap dtm.png dtm.geojson dtm.tif dtm.area.geojson', 'files written: ' + gr.files.map((f) => f.name));
+    // the command shown makes the same map: run it (into TMP) and compare what it reports
+    const words = execFileSync('sh', ['-c', 'printf "%s\\n" ' + gr.command.slice('isohyp map '.length)]).toString().trim().split('\n');
+    check(words.includes('--polygon') && words[words.indexOf('--polygon') + 1] === path.join(out, 'dtm.area.geojson'), 'the command names the area written: ' + gr.command);
+    words[words.indexOf('-o') + 1] = path.join(tmp, 'cli.omap');
+    const said = execFileSync(isohyp, ['map', ...words], { stdio: ['ignore', 'pipe', 'ignore'] }).toString();
+    const m = said.match(/(\d+) contours \((\d+) index\), (\d+) knolls, (\d+) elongated knolls, (\d+) depressions/);
+    check(m && Number(m[1]) === gr.contours && Number(m[2]) === gr.index_contours && Number(m[3]) === gr.knolls &&
+      Number(m[5]) === gr.depressions, `isohyp map with that command: ${m && m[0]}; the server: ${gr.contours} contours, ${gr.knolls} knolls`);
     check(gr.files.every((f) => f.path.startsWith(out + '/') && fs.statSync(f.path).size === f.bytes), 'under --out, sizes as said');
     check(gr.epsg === 2948 && gr.contours > 0, 'EPSG:2948, contours: ' + gr.contours);
     // the area limits the map: the DEM written covers the tiles touching the ring, not all 1 km
@@ -253,7 +261,7 @@ try {
     check(info.size[0] * info.size[1] < 1000 * 1000, `the area limits the DEM to the tiles it touches: ${info.size}`);
     console.log(`generate: ${gr.contours} contours, ${gr.files.length} files in ${Date.now() - tg} ms, DEM ${info.size}`);
   }
-  check(listOut() === 'area.geojson dtm.geojson dtm.omap dtm.png dtm.tif', 'exactly those files under --out: ' + listOut());
+  check(listOut() === 'area.geojson dtm.area.geojson dtm.geojson dtm.omap dtm.png dtm.tif', 'exactly those files under --out: ' + listOut());
   r = await gen({ name: 'dtm', files: [0] });
   check(r.status === 409 && /exists/.test(JSON.parse(r.body).error), 'an existing map is not replaced unasked: ' + r.status);
   // cancel: a lidar map at 0.25 m is long enough to be cancelled; nothing is left behind
