@@ -179,6 +179,7 @@ static double now_s(void) {
 typedef struct gen_progress {
   serve_job *job;
   double t0, last;
+  pthread_mutex_t mu; /* the pipeline may report from its worker threads */
 } gen_progress;
 
 /* The stage of the pipeline at a per-mille value (src/pipeline/map_run.c's split). */
@@ -196,8 +197,11 @@ static int on_progress(void *user, uint64_t done, uint64_t total) {
   gen_progress *p = user;
   if (job_stale(p->job)) return 1;
   double t = now_s();
-  if (done < total && t - p->last < 0.2) return 0;
-  p->last = t;
+  pthread_mutex_lock(&p->mu);
+  int skip = done < total && t - p->last < 0.2;
+  if (!skip) p->last = t;
+  pthread_mutex_unlock(&p->mu);
+  if (skip) return 0;
   double el = t - p->t0;
   uint64_t pm = total ? done * 1000 / total : 0;
   char data[256], eta[32] = "null";
@@ -294,7 +298,8 @@ void generate_run(serve_job *job, void *arg) {
   o.out_dem = req->dem ? tmp[3] : NULL;
   o.png_hillshade = 1;
   o.png_dpi = 150;
-  gen_progress gp = {job, now_s(), 0};
+  gen_progress gp = {.job = job, .t0 = now_s(), .last = 0};
+  pthread_mutex_init(&gp.mu, NULL);
   o.progress = (ih_progress){on_progress, &gp};
   job_stage(job, "starting");
   ih_map_summary s;
@@ -323,6 +328,7 @@ void generate_run(serve_job *job, void *arg) {
       moved++;
   }
   remove_dir(tmpdir);
+  pthread_mutex_destroy(&gp.mu);
   double secs = now_s() - gp.t0;
   if (st) {
     if (st != IH_ERR_CANCELLED && !job_stale(job)) send_error(job, &err);
