@@ -63,11 +63,16 @@ typedef struct ih_naive_options {
 } ih_naive_options;
 
 typedef struct ih_optimize_options {
-  int rounds;          /* passes over the tile, >= 1 (default 3) */
-  int max_evaluations; /* score evaluations per tile, >= 1 (default 600) */
+  int schedules;       /* naive trajectories tried first, 0..6 (default 2) */
+  int max_evaluations; /* score evaluations per tile, >= 1 (default 150: about 0.6 s on
+                        * one core for a 256 x 256 tile of 0.5 m cells); the search
+                        * stops there, or earlier when no move is left worth trying;
+                        * the one re-score that primes the incremental scorer may
+                        * come on top */
   double time_limit;   /* seconds per tile; <= 0: none (default 0). A limit that is hit
                         * makes the result depend on the machine's speed */
-  uint64_t seed;       /* for the order of ties and the random part of the moves (default 1) */
+  uint64_t seed;       /* jitters the size of the local moves; 0: none (default 1). The
+                        * result depends only on T, the options and the seed */
 } ih_optimize_options;
 
 typedef struct ih_method_options {

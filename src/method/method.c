@@ -40,8 +40,8 @@ void ih_method_options_default(ih_method_options *o) {
   o->naive.radius_decay = 0.5;
   o->naive.weight = 1.0;
   o->naive.weight_decay = 0.7;
-  o->optimize.rounds = 3;
-  o->optimize.max_evaluations = 600;
+  o->optimize.schedules = 2;
+  o->optimize.max_evaluations = 150;
   o->optimize.time_limit = 0;
   o->optimize.seed = 1;
   ih_score_options_default(&o->score);
@@ -62,8 +62,8 @@ ih_status ih_method_options_check(const ih_method_options *o, ih_error *err) {
   if (!(n->weight_decay > 0 && n->weight_decay <= 1))
     return ih_fail(err, IH_ERR_ARG, "naive weight decay %g out of range (0, 1]", n->weight_decay);
   const ih_optimize_options *p = &o->optimize;
-  if (p->rounds < 1 || p->rounds > 1000)
-    return ih_fail(err, IH_ERR_ARG, "optimize rounds %d out of range 1..1000", p->rounds);
+  if (p->schedules < 0 || p->schedules > 6)
+    return ih_fail(err, IH_ERR_ARG, "optimize schedules %d out of range 0..6", p->schedules);
   if (p->max_evaluations < 1)
     return ih_fail(err, IH_ERR_ARG, "optimize evaluations %d out of range (>= 1)",
                    p->max_evaluations);
