@@ -64,11 +64,11 @@ typedef struct ih_naive_options {
 
 typedef struct ih_optimize_options {
   int schedules;       /* naive trajectories tried first, 0..6 (default 2) */
-  int max_evaluations; /* score evaluations per tile, >= 1 (default 150: about 0.6 s on
-                        * one core for a 256 x 256 tile of 0.5 m cells); the search
-                        * stops there, or earlier when no move is left worth trying;
-                        * the one re-score that primes the incremental scorer may
-                        * come on top */
+  int max_evaluations; /* the budget, in whole-tile score evaluations, >= 1 (default 60:
+                        * about 0.6 s on one core for a 256 x 256 tile of 0.5 m cells).
+                        * A local re-score counts 1/4 plus 3/4 of the share of the cells
+                        * it re-evaluates, so the time per tile varies little; the search
+                        * stops there, or earlier when no move is left worth trying */
   double time_limit;   /* seconds per tile; <= 0: none (default 0). A limit that is hit
                         * makes the result depend on the machine's speed */
   uint64_t seed;       /* jitters the size of the local moves; 0: none (default 1). The

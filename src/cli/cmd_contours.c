@@ -51,7 +51,7 @@ static void help(void) {
          "                    optimize; default 3)\n"
          "  --steps N         naive: correction steps (default 4)\n"
          "  --radius M        naive: first averaging radius in map units (default 8)\n"
-         "  --evaluations N   optimize: score evaluations per window (default 150)\n"
+         "  --evaluations N   optimize: budget in whole-tile scores per window (default 60)\n"
          "  --seed S          optimize: seed of its random moves (default 1)\n"
          "  --lambda L        weight of the energy term of the score (default 0.01)\n"
          "  --threads N       windows at once (default: all cores; same result for any N)\n"

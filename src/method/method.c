@@ -41,7 +41,7 @@ void ih_method_options_default(ih_method_options *o) {
   o->naive.weight = 1.0;
   o->naive.weight_decay = 0.7;
   o->optimize.schedules = 2;
-  o->optimize.max_evaluations = 150;
+  o->optimize.max_evaluations = 60;
   o->optimize.time_limit = 0;
   o->optimize.seed = 1;
   ih_score_options_default(&o->score);

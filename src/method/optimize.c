@@ -52,10 +52,16 @@ typedef struct {
   ih_method_stats *st;
   double t0;
   uint64_t rng;
+  double work; /* the budget spent, in whole-tile scores (see budget_left) */
 } opt_ctx;
 
+/* The budget counts whole-tile scores: a one-shot score costs 1, a local re-score 1/4
+ * plus 3/4 of the share of the cells it re-evaluated (its cost is mostly the Z1 sweep over
+ * those cells; on sparse contours the triangles are large and a local change reaches far).
+ * The count depends only on the data, so the search stays deterministic while its time
+ * stays nearly the same from tile to tile. */
 static int budget_left(const opt_ctx *c) {
-  if (c->st->evaluations >= c->o->optimize.max_evaluations) return 0;
+  if (c->work >= (double)c->o->optimize.max_evaluations) return 0;
   if (c->o->optimize.time_limit > 0 && ih_method_now() - c->t0 > c->o->optimize.time_limit)
     return 0;
   return 1;
@@ -95,6 +101,7 @@ static ih_status try_local(opt_ctx *c, size_t x0, size_t y0, size_t x1, size_t y
   ih_score s;
   ih_status rc = ih_scorer_rescore(c->sc, c->B, x0, y0, x1 - x0, y1 - y0, &s, err);
   c->st->evaluations++;
+  c->work += 0.25 + 0.75 * (double)ih_scorer_cells_updated(c->sc) / (double)c->n;
   if (rc) return rc;
   if (s.S < c->cur.S) {
     for (size_t y = y0; y < y1; y++)
@@ -206,7 +213,7 @@ static ih_status trajectories(opt_ctx *c, ih_error *err) {
     memcpy(cur, c->A, c->n * sizeof *cur);
     ih_score sc;
     rc = ih_score_dem(c->T, cur, &c->o->score, &sc, I, err);
-    c->st->evaluations++;
+    c->st->evaluations++, c->work += 1;
     double r = sched[k][0], w = sched[k][1];
     for (int step = 0; step < 6 && !rc && budget_left(c); step++) {
       rc = blurred_error(c, I, NULL, r, c->D, err);
@@ -214,7 +221,7 @@ static ih_status trajectories(opt_ctx *c, ih_error *err) {
       for (size_t i = 0; i < c->n; i++)
         if (!isnan(c->D[i])) cur[i] += (float)(w * free_w(c, i) * c->D[i]);
       rc = ih_score_dem(c->T, cur, &c->o->score, &sc, I, err);
-      c->st->evaluations++;
+      c->st->evaluations++, c->work += 1;
       if (!rc && sc.S < c->cur.S) {
         c->cur = sc;
         memcpy(c->A, cur, c->n * sizeof *cur);
@@ -227,7 +234,7 @@ out:
   free(cur);
   free(I);
   if (!rc) rc = ih_scorer_score(c->sc, c->A, &c->cur, err);
-  c->st->evaluations++;
+  c->st->evaluations++, c->work += 1;
   return rc;
 }
 
@@ -283,7 +290,7 @@ static ih_status global_smoothing(opt_ctx *c, ih_error *err) {
                                : c->A[i] + (float)(sm[k][1] * free_w(c, i) * (c->D[i] - c->A[i]));
     ih_score sc;
     rc = ih_score_dem(c->T, c->B, &c->o->score, &sc, NULL, err);
-    c->st->evaluations++;
+    c->st->evaluations++, c->work += 1;
     if (rc) return rc;
     if (sc.S < c->cur.S) memcpy(c->A, c->B, c->n * sizeof *c->A), c->cur = sc;
   }
@@ -310,13 +317,13 @@ ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
   }
   /* 0. the start: smooth (A as given), or T (pinned) when it scores lower */
   rc = ih_score_dem(T, A, &o->score, &c.cur, NULL, err);
-  st->evaluations++;
+  st->evaluations++, c.work += 1;
   if (rc) goto out;
   memcpy(c.B, T->z, c.n * sizeof *c.B);
   ih_method_pin(c.B, frozen, weight, valid, c.n);
   ih_score raw;
   rc = ih_score_dem(T, c.B, &o->score, &raw, NULL, err);
-  st->evaluations++;
+  st->evaluations++, c.work += 1;
   if (rc) goto out;
   if (raw.S < c.cur.S) memcpy(A, c.B, c.n * sizeof *A), c.cur = raw;
   st->start = c.cur;

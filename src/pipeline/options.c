@@ -9,7 +9,7 @@
  *   method smooth       the method the thesis prefers in §5.1
  *   iterations 3        WhiteboxTools' default for the normal-field smoothing (smooth.h)
  *   naive-steps 4,      the method stage's own defaults (src/method/method.c,
- *   optimize-evaluations 150, optimize-seed 1      include/isohyp/method.h)
+ *   optimize-evaluations 60, optimize-seed 1      include/isohyp/method.h)
  *   basemap 0           off; a base map is an extra, denser contour set (figure 5.10)
  *   knoll-min 10 m²,    OmapMaker's dot-knoll filter (include/isohyp/carto.h explains why
  *   knoll-max 160 m²    they fit ISOM 2017-2 at 1:15000)
@@ -55,9 +55,9 @@ static const ih_param_desc table[] = {
      OFF(iterations)},
     {"naive-steps", IH_PARAM_INT, 4, 0, 100, "", NULL, NULL, "Naive steps",
      "update steps of the naive interpolation correction (method naive)", OFF(naive_steps)},
-    {"optimize-evaluations", IH_PARAM_INT, 150, 1, 100000, "", NULL, NULL,
+    {"optimize-evaluations", IH_PARAM_INT, 60, 1, 100000, "", NULL, NULL,
      "Optimizer evaluations",
-     "score evaluations per tile of the score optimiser (method optimize): more is slower "
+     "budget of the score optimiser (method optimize) in whole-tile score evaluations: more is slower "
      "and better",
      OFF(optimize_evaluations)},
     {"optimize-seed", IH_PARAM_INT, 1, 0, 2147483647, "", NULL, NULL, "Optimizer seed",

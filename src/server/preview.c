@@ -87,6 +87,8 @@ typedef struct tile_variant {
 
 /* One tile of the preview: its core samples [c0, c1] x [r0, r1] (inclusive: neighbours
  * share their border samples, so their contours meet exactly) and what came out. */
+#define IH_PREVIEW_OPTIMIZE_S 2.0
+
 typedef struct tile_out {
   int i, j;
   int c0, c1, r0, r1;
@@ -107,6 +109,7 @@ typedef struct run_ctx {
   tile_out *tiles;
   size_t ntiles;
   ih_smooth_workspace **ws; /* one per worker */
+  double optimize_limit;    /* seconds per tile for method optimize (see preview_run) */
   uint64_t done, total;
   pthread_mutex_t mu;
 } run_ctx;
@@ -160,6 +163,7 @@ static ih_status run_method(run_ctx *c, int worker, const ih_params *o, float *b
                  .dx = c->win->dx, .dy = c->win->dy, .z = block};
   ih_method_options mo;
   method_options(o, c->eps, &mo);
+  mo.optimize.time_limit = c->optimize_limit;
   return ih_method_tile(&T, &mo, NULL, NULL, A, ms, err);
 }
 
@@ -556,6 +560,11 @@ void preview_run(serve_job *job, void *arg) {
   int threads = ih_threads_resolve(req->threads);
   if (threads > (int)nt) threads = (int)nt;
   c.ws = calloc((size_t)threads, sizeof *c.ws);
+  /* The optimiser is the one method whose cost the user sets (its evaluations): in the
+   * preview it also stops when the 3 x 3 area would take more than IH_PREVIEW_OPTIMIZE_S
+   * seconds, so that tuning stays live (issue 7: 3 s); the map runs the full budget.
+   * The response says so ("optimize_limit_s"). */
+  c.optimize_limit = nt ? IH_PREVIEW_OPTIMIZE_S / (double)((nt + (size_t)threads - 1) / (size_t)threads) : 0;
   double t_read = 0, t_tiles = 0, t_shade = 0, t_json = 0;
   ih_status st = c.ws ? IH_OK : ih_fail(&err, IH_ERR_NOMEM, "out of memory");
   for (int k = 0; st == IH_OK && k < threads; k++)
@@ -782,6 +791,8 @@ void preview_run(serve_job *job, void *arg) {
     json_w_int(&w, (long long)((uc1 - uc0 + 1) * (long long)(ur1 - ur0 + 1)));
     json_w_key(&w, "threads");
     json_w_int(&w, threads);
+    json_w_key(&w, "optimize_limit_s");
+    json_w_number(&w, c.optimize_limit);
     json_w_key(&w, "ms");
     json_w_object(&w);
     json_w_key(&w, "read");

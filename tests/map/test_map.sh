@@ -1,5 +1,6 @@
 # tests/map/test_map.sh: `isohyp map` end to end. The demo's map and a map from real lidar
-# (lasR_bcts_1.laz) open in OpenOrienteering Mapper 0.9.5 without a warning, and Mapper's
+# (lasR_bcts_1.laz; also made with --method optimize) open in OpenOrienteering Mapper
+# 0.9.5 without a warning, and Mapper's
 # re-save changes nothing but formatting (../shared/tools/mapper: check_omap.sh,
 # roundtrip_omap.sh, compare_omap.py). The map holds contours, index contours and dot
 # symbols; the declination is the World Magnetic Model's. Bad input (no CRS, a
@@ -41,7 +42,12 @@ decl=$(sed -n 's/.*declination \([-0-9.]*\)°.*/\1/p' "$TMP/b1.out")
 ref=$("$ISOHYP" magnetic 50.673 -127.63 --date 2026-06-01 --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["declination"])')
 check awk -v a="$decl" -v b="$ref" 'BEGIN{exit !(a - b < 0.05 && b - a < 0.05)}'
 
-for m in "$TMP/demo/demo.omap" "$TMP/b1.omap"; do
+# the score optimiser's map (seamless windows, ih_method_mosaic) opens cleanly too
+"$ISOHYP" map "$L/lasR_bcts_1.laz" --method optimize -o "$TMP/opt.omap" --interval 2.5 --declination 0 \
+  --geojson "$TMP/opt.geojson" >/dev/null 2>"$TMP/opt.err"
+check [ $? -eq 0 ]
+
+for m in "$TMP/demo/demo.omap" "$TMP/b1.omap" "$TMP/opt.omap"; do
   b=$(basename "$m" .omap)
   bash "$TOOLS/check_omap.sh" "$m" "$TMP/$b.check.png" 40 > "$TMP/$b.check" 2>&1; crc=$?
   [ $crc -eq 3 ] && { bash "$TOOLS/check_omap.sh" "$m" "$TMP/$b.check.png" 60 > "$TMP/$b.check" 2>&1; crc=$?; }
@@ -86,19 +92,16 @@ expect_fail "$TMP/bad/d.omap" "does not touch the data" "$L/lasR_bcts_1.laz" --p
 "$ISOHYP" map "$TMP/nocrs2.las" --crs EPSG:3006 -o "$TMP/ok.omap" --declination 3 >/dev/null 2>&1
 check [ -s "$TMP/ok.omap" ]
 "$ISOHYP" map "$L/lasR_bcts_1.laz" --method optimizeX -o "$TMP/bad/e.omap" 2>/dev/null; check [ $? -eq 2 ]
-# --method naive runs through the seamless window mosaic (ih_method_mosaic): only once
-# `isohyp map` accepts the method (src/cli/cli_map.c); the map must then have contours and
-# differ from the raw map's DEM-derived contour GeoJSON
-"$ISOHYP" map "$L/lasR_bcts_1.laz" --method naive -o "$TMP/n.omap" --interval 1 --declination 0 \
-  --geojson "$TMP/n.geojson" >/dev/null 2>"$TMP/nerr"; nrc=$?
-if [ $nrc -eq 2 ] && grep -q "not built yet" "$TMP/nerr"; then
-  echo "SKIP: isohyp map does not accept --method naive yet"
-else
-  check [ $nrc -eq 0 ]
-  check [ -s "$TMP/n.omap" ]
-  "$ISOHYP" map "$L/lasR_bcts_1.laz" --method raw -o "$TMP/r.omap" --interval 1 --declination 0 \
-    --geojson "$TMP/r.geojson" >/dev/null 2>&1
-  check grep -q '"level"' "$TMP/n.geojson"
-  check bash -c "! cmp -s '$TMP/n.geojson' '$TMP/r.geojson'"
-fi
+# --method naive and optimize run through the seamless window mosaic (ih_method_mosaic):
+# the maps have contours, and their contours differ from the raw map's
+"$ISOHYP" map "$L/lasR_bcts_1.laz" --method naive -o "$TMP/n.omap" --interval 2.5 --declination 0 \
+  --geojson "$TMP/n.geojson" >/dev/null 2>&1
+check [ $? -eq 0 ]
+"$ISOHYP" map "$L/lasR_bcts_1.laz" --method raw -o "$TMP/r.omap" --interval 2.5 --declination 0 \
+  --geojson "$TMP/r.geojson" >/dev/null 2>&1
+check [ $? -eq 0 ]
+for g in n opt; do
+  check grep -q '"level"' "$TMP/$g.geojson"
+  check bash -c "! cmp -s '$TMP/$g.geojson' '$TMP/r.geojson'"
+done
 finish
