@@ -214,20 +214,6 @@ static int on_progress(void *user, uint64_t done, uint64_t total) {
   return 0;
 }
 
-static void send_error(serve_job *job, const ih_error *e) {
-  json_w w;
-  json_w_init(&w);
-  json_w_object(&w);
-  json_w_key(&w, "message");
-  json_w_string(&w, e->message[0] ? e->message : ih_status_name(e->code));
-  json_w_key(&w, "code");
-  json_w_string(&w, ih_status_name(e->code));
-  json_w_object_end(&w);
-  char *t = json_w_take(&w, NULL);
-  job_event(job, "error", t ? t : "{\"message\":\"out of memory\"}");
-  free(t);
-}
-
 /* Remove the private folder and whatever is in it (only plain names: it is ours). */
 static void remove_dir(const char *dir) {
   DIR *d = opendir(dir);
@@ -268,12 +254,12 @@ void generate_run(serve_job *job, void *arg) {
   ih_map_options_default(&o);
   ih_status st = ih_params_apply(&req->opt, &o, &err);
   if (st) {
-    send_error(job, &err);
+    job_send_error(job, &err);
     return;
   }
   if (mkdir(tmpdir, 0755)) {
     ih_fail(&err, IH_ERR_IO, "%s: %s", tmpdir, strerror(errno));
-    send_error(job, &err);
+    job_send_error(job, &err);
     return;
   }
   o.dem.threads = req->threads;
@@ -331,7 +317,7 @@ void generate_run(serve_job *job, void *arg) {
   pthread_mutex_destroy(&gp.mu);
   double secs = now_s() - gp.t0;
   if (st) {
-    if (st != IH_ERR_CANCELLED && !job_stale(job)) send_error(job, &err);
+    if (st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
     ih_map_summary_free(&s);
     return;
   }

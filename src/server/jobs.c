@@ -7,6 +7,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "isohyp/error.h"
+#include "server/json.h"
+
 #define SSE_MAX_BUFFER ((size_t)256 << 20) /* a stream no one reads stops growing here */
 
 static double now_s(void) {
@@ -257,4 +260,18 @@ void job_client_gone(serve_job *j) {
   j->gone = 1;
   pthread_cond_broadcast(&j->cv);
   pthread_mutex_unlock(&j->mu);
+}
+
+void job_send_error(serve_job *job, const ih_error *e) {
+  json_w w;
+  json_w_init(&w);
+  json_w_object(&w);
+  json_w_key(&w, "message");
+  json_w_string(&w, e->message[0] ? e->message : ih_status_name(e->code));
+  json_w_key(&w, "code");
+  json_w_string(&w, ih_status_name(e->code));
+  json_w_object_end(&w);
+  char *t = json_w_take(&w, NULL);
+  job_event(job, "error", t ? t : "{\"message\":\"out of memory\"}");
+  free(t);
 }

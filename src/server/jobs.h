@@ -84,6 +84,9 @@ int job_stale(serve_job *job);
 /* Append an event; data is one line of JSON (no newline). The job's last event should be
  * "result" or "error"; a job that ends without either ends with "cancelled". */
 void job_event(serve_job *job, const char *name, const char *data);
+/* An "error" event {"message": ..., "code": ...} from a library error. */
+struct ih_error;
+void job_send_error(serve_job *job, const struct ih_error *e);
 /* An ih_progress_fn (user = the job): a "progress" event at most every 100 ms and at the
  * end; returns 1 when the job is stale. */
 int job_progress(void *user, uint64_t done, uint64_t total);

@@ -405,20 +405,6 @@ static ih_status features_json(json_w *w, const ih_contour_set *set, ih_crs_tran
   return IH_OK;
 }
 
-static void send_error(serve_job *job, const ih_error *e) {
-  json_w w;
-  json_w_init(&w);
-  json_w_object(&w);
-  json_w_key(&w, "message");
-  json_w_string(&w, e->message[0] ? e->message : ih_status_name(e->code));
-  json_w_key(&w, "code");
-  json_w_string(&w, ih_status_name(e->code));
-  json_w_object_end(&w);
-  char *t = json_w_take(&w, NULL);
-  job_event(job, "error", t ? t : "{\"message\":\"out of memory\"}");
-  free(t);
-}
-
 static void options_applied(json_w *w, const ih_params *o, int dem_input) {
   json_w_key(w, "applied");
   json_w_array(w);
@@ -509,11 +495,11 @@ void preview_run(serve_job *job, void *arg) {
   double t0 = now_ms();
   if (!in->crs_wkt) {
     ih_fail(&err, IH_ERR_CRS, "%s has no usable CRS: set its EPSG code first", in->name);
-    send_error(job, &err);
+    job_send_error(job, &err);
     return;
   }
   if (dem_source_grid(&req->input, o->res, &err)) {
-    send_error(job, &err);
+    job_send_error(job, &err);
     return;
   }
   /* tiles: the chosen one and its neighbours */
@@ -544,7 +530,7 @@ void preview_run(serve_job *job, void *arg) {
   int wc1 = uc1 + radius > W - 1 ? W - 1 : uc1 + radius, wr1 = ur1 + radius > H - 1 ? H - 1 : ur1 + radius;
   if ((size_t)(wc1 - wc0 + 1) * (size_t)(wr1 - wr0 + 1) > MAX_TILE_CELLS) {
     ih_fail(&err, IH_ERR_UNSUPPORTED, "the preview window is too large");
-    send_error(job, &err);
+    job_send_error(job, &err);
     return;
   }
   run_ctx c = {.job = job, .req = req, .wc0 = wc0, .wr0 = wr0, .radius = radius - 1,
@@ -815,7 +801,7 @@ void preview_run(serve_job *job, void *arg) {
     }
     free(text);
   }
-  if (st && st != IH_ERR_CANCELLED && !job_stale(job)) send_error(job, &err);
+  if (st && st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
   json_w_free(&w);
   ih_crs_transformer_free(tr);
   ih_crs_free(crs);

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # tests/method/test_mosaic_seams.sh: the contour methods over a DEM in seamless windows
 # (ih_method_mosaic, `isohyp contours --method M --tiles-dir DIR`) on a DEM of the two
-# neighbouring shared lidar tiles lasR_bcts_1/2.laz: for raw, smooth, naive and optimize
-# (skipped while it reports "not built yet"), every line end that one window's own
+# neighbouring shared lidar tiles lasR_bcts_1/2.laz: for raw, smooth, naive and optimize,
+# every line end that one window's own
 # contours have on a seam with another window meets exactly one line end of the same
 # level from that window within 1 mm (none where the other side is missing data;
 # check_seams.py reads the DEM through GDAL's AAIGrid export); the result does not
@@ -23,10 +23,6 @@ for m in raw smooth naive optimize; do
   out=$("$ISOHYP" contours "$DEM" --method "$m" "${ARGS[@]}" --threads 2 \
         --tiles-dir "$TMP/t_$m" -o "$TMP/c_$m.geojson" 2>&1)
   rc=$?
-  if [ "$m" = optimize ] && [ $rc -ne 0 ] && echo "$out" | grep -q "not built yet"; then
-    echo "SKIP: optimize is not built yet"
-    continue
-  fi
   check test $rc -eq 0
   [ $rc -eq 0 ] || { echo "  $m: $out" >&2; continue; }
   n=$(tail -n +2 "$TMP/t_$m/tiles.tsv" | wc -l)
