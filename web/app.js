@@ -401,8 +401,8 @@
     box.append(el('table', {}, head, row('S_λ', 'S'), row('mse', 'mse'), row('energy', 'energy')),
       el('div', { class: 'hint' }, 'λ = ' + d.score.lambda + ', mean of ' + d.score.tiles + ' tiles'));
     if ((d.method === 'optimize' || (d.compare && d.compare.method === 'optimize')) && d.stats && d.stats.optimize_limit_s > 0)
-      box.append(el('div', { class: 'hint' }, 'preview: optimizer stops after ' +
-        d.stats.optimize_limit_s.toFixed(2) + ' s a tile; the map runs its full budget'));
+      box.append(el('div', { class: 'hint' }, 'preview: the optimizer stops after ' +
+        d.stats.optimize_limit_s.toFixed(1) + ' s for the test area; the map runs its full budget'));
     box.title = 'S_λ = mse + λ · energy (thesis eq. 3.1): mse of the Sibson re-interpolation of the contours against the DEM, energy of the contour lines';
   }
 

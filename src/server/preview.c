@@ -109,7 +109,12 @@ typedef struct run_ctx {
   tile_out *tiles;
   size_t ntiles;
   ih_smooth_workspace **ws; /* one per worker */
-  double optimize_limit;    /* seconds per tile for method optimize (see preview_run) */
+  double optimize_limit;    /* seconds per window for method optimize (see preview_run) */
+  /* naive and optimize: A over the whole window, by ih_method_mosaic (seamless, as a
+   * map makes it), per variant; and the stats of its windows */
+  float *mosaic_A[2];
+  ih_mosaic_tile *mosaic_w[2];
+  size_t mosaic_n[2];
   uint64_t done, total;
   pthread_mutex_t mu;
 } run_ctx;
@@ -158,13 +163,76 @@ static ih_status run_method(run_ctx *c, int worker, const ih_params *o, float *b
     return ih_smooth_normals_ws(c->ws[worker], block, (size_t)bnx, (size_t)bny, c->res_m, &so, A,
                                 err);
   }
-  ih_raster T = {.nx = (size_t)bnx, .ny = (size_t)bny,
-                 .x0 = c->win->x0 + bx0 * c->win->dx, .y0 = c->win->y0 - by0 * c->win->dy,
-                 .dx = c->win->dx, .dy = c->win->dy, .z = block};
+  /* naive, optimize: the block of the window's seamless A, and the stats of the window
+   * whose core holds the block's centre */
+  const int v = o == &c->req->opt ? 0 : 1;
+  if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_ARG, "preview: no result of method %s",
+                                      ih_param_method_name(o->method));
+  for (int r = 0; r < bny; r++)
+    memcpy(A + (size_t)r * bnx, c->mosaic_A[v] + (size_t)(by0 + r) * c->win->nx + bx0,
+           (size_t)bnx * sizeof *A);
+  size_t mx = (size_t)(bx0 + bnx / 2), my = (size_t)(by0 + bny / 2);
+  for (size_t k = 0; k < c->mosaic_n[v]; k++) {
+    const ih_mosaic_tile *w = &c->mosaic_w[v][k];
+    if (mx >= w->core_col0 && mx < w->core_col0 + w->core_nx && my >= w->core_row0 &&
+        my < w->core_row0 + w->core_ny)
+      *ms = w->stats;
+  }
+  (void)worker;
+  return IH_OK;
+}
+
+typedef struct {
+  run_ctx *c;
+  int v;
+} mosaic_user;
+
+static int mosaic_progress(void *user, uint64_t done, uint64_t total) {
+  (void)done, (void)total;
+  return job_stale(((run_ctx *)user)->job);
+}
+
+static int mosaic_window(void *user, const ih_mosaic_tile *t) {
+  mosaic_user *u = user;
+  ih_mosaic_tile *a = realloc(u->c->mosaic_w[u->v], (u->c->mosaic_n[u->v] + 1) * sizeof *a);
+  if (!a) return 1;
+  a[u->c->mosaic_n[u->v]] = *t;
+  a[u->c->mosaic_n[u->v]].A = NULL;
+  u->c->mosaic_w[u->v] = a;
+  u->c->mosaic_n[u->v]++;
+  return job_stale(u->c->job);
+}
+
+/* naive / optimize of variant v over the whole window, in 3 x 3 seamless windows (the
+ * test area's tiles and the margin), into c->mosaic_A[v]. */
+static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
+  const ih_params *o = v ? &c->req->cmp : &c->req->opt;
+  if (o->method != IH_PARAM_NAIVE && o->method != IH_PARAM_OPTIMIZE) return IH_OK;
+  size_t n = c->win->nx * c->win->ny;
+  c->mosaic_A[v] = malloc(n * sizeof *c->mosaic_A[v]);
+  if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   ih_method_options mo;
   method_options(o, c->eps, &mo);
-  mo.optimize.time_limit = c->optimize_limit;
-  return ih_method_tile(&T, &mo, NULL, NULL, A, ms, err);
+  ih_mosaic_options mzo;
+  ih_mosaic_options_default(&mzo);
+  size_t side = c->win->nx > c->win->ny ? c->win->nx : c->win->ny;
+  int tile = (int)((side - (size_t)mzo.overlap + 2) / 3) + mzo.overlap;
+  if (tile < 3 * mzo.overlap) { /* a small window: one tile, or smaller overlaps */
+    tile = tile < 16 ? 16 : tile;
+    mzo.overlap = tile / 3 & ~1;
+    if (mzo.overlap < 2) mzo.overlap = 2;
+    mzo.blend = mzo.overlap / 2 - 1;
+  }
+  mzo.tile = tile;
+  mzo.threads = threads;
+  /* the windows run in rings 1, 4, 4: 1 + 2 * ceil(4 / threads) slots one after another */
+  mo.optimize.time_limit = c->optimize_limit / (1 + 2 * ((4 + threads - 1) / threads));
+  mosaic_user u = {c, v};
+  mzo.progress = (ih_progress){mosaic_progress, c};
+  mzo.on_tile = mosaic_window;
+  mzo.on_tile_user = &u;
+  ih_raster T = *c->win;
+  return ih_method_mosaic(&T, &mo, &mzo, c->mosaic_A[v], err);
 }
 
 static int tile_work(void *vctx, size_t item, int worker) {
@@ -549,8 +617,8 @@ void preview_run(serve_job *job, void *arg) {
   /* The optimiser is the one method whose cost the user sets (its evaluations): in the
    * preview it also stops when the 3 x 3 area would take more than IH_PREVIEW_OPTIMIZE_S
    * seconds, so that tuning stays live (issue 7: 3 s); the map runs the full budget.
-   * The response says so ("optimize_limit_s"). */
-  c.optimize_limit = nt ? IH_PREVIEW_OPTIMIZE_S / (double)((nt + (size_t)threads - 1) / (size_t)threads) : 0;
+   * The response says so ("optimize_limit_s", for the whole area). */
+  c.optimize_limit = IH_PREVIEW_OPTIMIZE_S;
   double t_read = 0, t_tiles = 0, t_shade = 0, t_json = 0;
   ih_status st = c.ws ? IH_OK : ih_fail(&err, IH_ERR_NOMEM, "out of memory");
   for (int k = 0; st == IH_OK && k < threads; k++)
@@ -598,7 +666,9 @@ void preview_run(serve_job *job, void *arg) {
     c.eps = 0.1 / u;
     job_stage(job, o->method == IH_PARAM_RAW && !req->compare ? "contouring and scoring"
                    : "method, contours and score");
-    int rc = ih_parallel_for(nt, threads, tile_work, &c);
+    for (int v = 0; v < 1 + req->compare && st == IH_OK; v++) st = run_mosaic(&c, v, threads, &err);
+    if (st == IH_OK && job_stale(job)) st = IH_ERR_CANCELLED;
+    int rc = st == IH_OK ? ih_parallel_for(nt, threads, tile_work, &c) : 0;
     for (size_t k = 0; k < nt && st == IH_OK; k++)
       if (tiles[k].st) {
         st = tiles[k].st;
@@ -813,6 +883,7 @@ void preview_run(serve_job *job, void *arg) {
     ih_contour_set_free(&tiles[k].v[1].set);
     ih_contour_set_free(&tiles[k].base);
   }
+  for (int v = 0; v < 2; v++) free(c.mosaic_A[v]), free(c.mosaic_w[v]);
   for (int k = 0; c.ws && k < threads; k++) ih_smooth_workspace_free(c.ws[k]);
   free(c.ws);
   pthread_mutex_destroy(&c.mu);
