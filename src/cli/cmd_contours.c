@@ -25,7 +25,8 @@ static void help(void) {
   printf("Usage: isohyp contours DEM -o OUT [--interval 5] [--base 0] [--simplify 0.1]\n"
          "                         [--band 1] [--saddle mean|fixed]\n"
          "                         [--method raw|smooth|naive|optimize] [--iterations N]\n"
-         "                         [--steps N] [--radius M] [--evaluations N] [--seed S]\n"
+         "                         [--steps N] [--radius M] [--naive-start dem|smooth]\n"
+         "                         [--evaluations N] [--seed S]\n"
          "                         [--lambda L] [--threads N] [--tile N] [--overlap N]\n"
          "                         [--blend N] [--tiles-dir DIR]\n\n"
          "Contour lines of a DEM (any raster GDAL reads), one feature per line with the\n"
@@ -51,6 +52,8 @@ static void help(void) {
          "                    optimize; default 3)\n"
          "  --steps N         naive: correction steps (default 4)\n"
          "  --radius M        naive: first averaging radius in map units (default 8)\n"
+         "  --naive-start S   naive: start from the smoothed DEM (smooth, default) or\n"
+         "                    from the DEM itself (dem), the two starts of §4.1.3\n"
          "  --evaluations N   optimize: budget in whole-tile scores per window (default 60)\n"
          "  --seed S          optimize: seed of its random moves (default 1)\n"
          "  --lambda L        weight of the energy term of the score (default 0.01)\n"
@@ -123,7 +126,7 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
 
 enum {
   O_METHOD = 1000, O_ITER, O_STEPS, O_RADIUS, O_EVALS, O_SEED, O_LAMBDA, O_THREADS, O_TILE,
-  O_OVERLAP, O_BLEND, O_TILES_DIR
+  O_OVERLAP, O_BLEND, O_TILES_DIR, O_NAIVE_START
 };
 
 int cmd_contours(int argc, char **argv) {
@@ -137,6 +140,7 @@ int cmd_contours(int argc, char **argv) {
                                        {"iterations", required_argument, 0, O_ITER},
                                        {"steps", required_argument, 0, O_STEPS},
                                        {"radius", required_argument, 0, O_RADIUS},
+                                       {"naive-start", required_argument, 0, O_NAIVE_START},
                                        {"evaluations", required_argument, 0, O_EVALS},
                                        {"seed", required_argument, 0, O_SEED},
                                        {"lambda", required_argument, 0, O_LAMBDA},
@@ -198,6 +202,11 @@ int cmd_contours(int argc, char **argv) {
         if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 100)
           return cli_usage_error("contours", "--steps wants 0..100");
         mo.naive.steps = (int)lv;
+        break;
+      case O_NAIVE_START:
+        if (!strcmp(optarg, "smooth")) mo.naive.init_smooth = 1;
+        else if (!strcmp(optarg, "dem")) mo.naive.init_smooth = 0;
+        else return cli_usage_error("contours", "--naive-start wants dem or smooth");
         break;
       case O_RADIUS:
         if (cli_parse_double(optarg, &mo.naive.radius) || !(mo.naive.radius >= 0) ||

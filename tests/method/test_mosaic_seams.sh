@@ -45,7 +45,12 @@ check cmp -s "$TMP/c1.geojson" "$TMP/c_naive.geojson"
 # naive differs from raw (the method ran), and no temporary files are left
 check bash -c "! cmp -s '$TMP/c_raw.geojson' '$TMP/c_naive.geojson'"
 check test -z "$(ls -A "$TMP"/t_naive | grep -v -E '^(tile_[0-9]{4}\.geojson|tiles\.tsv)$')"
+# naive's other start (§4.1.3: from T instead of the smoothed DEM) gives other lines
+"$ISOHYP" contours "$DEM" --method naive --naive-start dem "${ARGS[@]}" -o "$TMP/c_nd.geojson" >/dev/null
+check test $? -eq 0
+check bash -c "! cmp -s '$TMP/c_nd.geojson' '$TMP/c_naive.geojson'"
 # usage errors
+"$ISOHYP" contours "$DEM" --method naive --naive-start t -o "$TMP/x.geojson" 2>/dev/null; check test $? -eq 2
 "$ISOHYP" contours "$DEM" --method best -o "$TMP/x.geojson" 2>/dev/null; check test $? -eq 2
 "$ISOHYP" contours "$DEM" --overlap 7 -o "$TMP/x.geojson" 2>/dev/null; check test $? -eq 2
 "$ISOHYP" contours "$DEM" --tile 64 --overlap 32 -o "$TMP/x.geojson" 2>/dev/null; check test $? -eq 2
