@@ -56,6 +56,13 @@ typedef struct ih_map_options {
 
 void ih_map_options_default(ih_map_options *o);
 
+/* The stage a run of ih_map_run with this method is in at a progress value (per mille of
+ * o->progress): "reading the points", "building the DEM", "contour method", "contours",
+ * "cartography", "writing", "done". The split follows the stages' usual share of the time
+ * (the naive and optimize methods take most of a run), so that time-left estimates from
+ * the progress are about right. */
+const char *ih_map_stage_at(ih_method method, uint64_t permille);
+
 typedef struct ih_map_summary {
   ih_dem_summary dem;
   size_t contours, index_contours, knolls, elongated_knolls, depressions, slope_lines, form_lines;

@@ -210,6 +210,24 @@ static int progress(const ih_map_options *o, uint64_t permille) {
   return o->progress.fn ? o->progress.fn(o->progress.user, permille, 1000) : 0;
 }
 
+static const uint64_t ends_fast[5] = {250, 500, 600, 700, 800},
+                      ends_naive[5] = {150, 350, 700, 800, 900},
+                      ends_opt[5] = {60, 150, 900, 930, 960};
+static const uint64_t *stage_ends(ih_method m) {
+  return m == IH_METHOD_OPTIMIZE ? ends_opt : m == IH_METHOD_NAIVE ? ends_naive : ends_fast;
+}
+
+const char *ih_map_stage_at(ih_method method, uint64_t permille) {
+  static const char *const names[] = {"reading the points", "building the DEM",
+                                      "contour method",     "contours",
+                                      "cartography",        "writing"};
+  if (permille >= 1000) return "done";
+  const uint64_t *E = stage_ends(method);
+  int k = 0;
+  while (k < 5 && permille >= E[k]) k++;
+  return names[k];
+}
+
 typedef struct stage_progress {
   const ih_map_options *o;
   uint64_t from, span;
@@ -238,9 +256,14 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   int have_lines = 0, have_carto = 0;
   ih_status st;
 
+  /* Where each stage ends on the progress bar (per mille: read, grid, method, contours,
+   * cartography; writing ends at 1000), in proportion to the time the stages take on the
+   * shared lidar tiles, so that a caller's estimate of the time left (the web app's
+   * Generate) is about right: the naive and optimize methods take most of a run. */
+  const uint64_t *E = stage_ends(o->method);
   /* 1. DEM */
   ih_dem_options dopt = o->dem;
-  stage_progress p_read = {o, 0, 250}, p_grid = {o, 250, 250};
+  stage_progress p_read = {o, 0, E[0]}, p_grid = {o, E[0], E[1] - E[0]};
   dopt.progress_read = (ih_progress){stage_cb, &p_read};
   dopt.progress_grid = (ih_progress){stage_cb, &p_grid};
   ih_dem_callbacks cb = {mosaic_begin, mosaic_tile};
@@ -291,7 +314,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
     ih_mosaic_options mzo;
     ih_mosaic_options_default(&mzo);
     mzo.threads = o->dem.threads;
-    stage_progress p_method = {o, 500, 100};
+    stage_progress p_method = {o, E[1], E[2] - E[1]};
     mzo.progress = (ih_progress){stage_cb, &p_method};
     st = ih_method_mosaic(&m.r, &meo, &mzo, method_r.z, err);
     if (st) {
@@ -301,7 +324,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
     A = &method_r;
   }
   s->seconds_method = now() - t1;
-  if (progress(o, 600)) {
+  if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
     goto out;
   }
@@ -318,7 +341,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   ih_simplify_stats ss;
   if (o->simplify > 0 && (st = ih_contours_simplify(&cs_lines, o->simplify / u2m, &ss, err))) goto out;
   s->seconds_contours = now() - t2;
-  if (progress(o, 700)) {
+  if (progress(o, E[3])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
     goto out;
   }
@@ -363,7 +386,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   s->depressions = cst.depressions;
   s->slope_lines = cst.slope_lines;
   s->seconds_carto = now() - t3;
-  if (progress(o, 800)) {
+  if (progress(o, E[4])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
     goto out;
   }

@@ -179,19 +179,10 @@ static double now_s(void) {
 typedef struct gen_progress {
   serve_job *job;
   double t0, last;
+  ih_method method; /* for the stage names (ih_map_stage_at) */
   pthread_mutex_t mu; /* the pipeline may report from its worker threads */
 } gen_progress;
 
-/* The stage of the pipeline at a per-mille value (src/pipeline/map_run.c's split). */
-static const char *stage_at(uint64_t pm) {
-  return pm < 250   ? "reading the points"
-         : pm < 500 ? "building the DEM"
-         : pm < 600 ? "contour method"
-         : pm < 700 ? "contours"
-         : pm < 800 ? "cartography"
-         : pm < 1000 ? "writing"
-                     : "done";
-}
 
 static int on_progress(void *user, uint64_t done, uint64_t total) {
   gen_progress *p = user;
@@ -209,7 +200,7 @@ static int on_progress(void *user, uint64_t done, uint64_t total) {
   if (pm >= 1000) snprintf(eta, sizeof eta, "0");
   snprintf(data, sizeof data,
            "{\"stage\":\"%s\",\"done\":%llu,\"total\":1000,\"elapsed_s\":%.1f,\"eta_s\":%s}",
-           stage_at(pm), (unsigned long long)pm, el, eta);
+           ih_map_stage_at(p->method, pm), (unsigned long long)pm, el, eta);
   job_event(p->job, "progress", data);
   return 0;
 }
@@ -284,7 +275,7 @@ void generate_run(serve_job *job, void *arg) {
   o.out_dem = req->dem ? tmp[3] : NULL;
   o.png_hillshade = 1;
   o.png_dpi = 150;
-  gen_progress gp = {.job = job, .t0 = now_s(), .last = 0};
+  gen_progress gp = {.job = job, .t0 = now_s(), .last = 0, .method = o.method};
   pthread_mutex_init(&gp.mu, NULL);
   o.progress = (ih_progress){on_progress, &gp};
   job_stage(job, "starting");

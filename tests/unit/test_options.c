@@ -171,5 +171,22 @@ int main(void) {
   CHECK(ih_method_options_check(&meo, &err) == IH_OK);
   o.optimize_evaluations = 0; /* set directly, out of range */
   CHECK(ih_params_apply(&o, &mo, &err) == IH_ERR_ARG && strstr(err.message, "optimize-evaluations"));
+  /* the map's progress stages: every method passes all six in order, and optimize, the
+   * slow method, spends most of the bar in its own stage */
+  static const char *const stages[] = {"reading the points", "building the DEM", "contour method",
+                                       "contours", "cartography", "writing"};
+  for (int m = IH_METHOD_RAW; m <= IH_METHOD_OPTIMIZE; m++) {
+    int k = 0, ok = 1;
+    unsigned in_method = 0;
+    for (uint64_t pm = 0; pm < 1000; pm++) {
+      const char *n = ih_map_stage_at((ih_method)m, pm);
+      while (k < 6 && strcmp(n, stages[k])) k++;
+      ok &= k < 6;
+      in_method += k == 2;
+    }
+    CHECK_MSG(ok && k == 5, "method %d: stages out of order", m);
+    CHECK(!strcmp(ih_map_stage_at((ih_method)m, 1000), "done"));
+    if (m == IH_METHOD_OPTIMIZE) CHECK(in_method >= 600);
+  }
   return check_summary();
 }
