@@ -3,15 +3,10 @@
 # (65 nodes / 1065 points; 15 nodes / 518862 points). points: a box covering the whole
 # octree gives exactly the reference decoder's text (EXPECTED.tsv, sorted); a smaller
 # box gives exactly the full decode filtered by that box (awk); --depth N gives a subset
-# of the points, level 0 as many as info says. Needs the LAZ decoder: until it is
-# built, `isohyp` cannot open LAZ files and this test is skipped (exit 77).
+# of the points, level 0 as many as info says.
 . "$(dirname "$0")/../lib.sh"
 need_shared
 D=$SHARED/data/lidar
-if "$ISOHYP" info "$D/laspy_simple.copc.laz" 2>&1 >/dev/null | grep -q "not built yet"; then
-  echo "SKIP: LAZ decoding is not built yet" >&2
-  exit 77
-fi
 for spec in "laspy_simple.copc.laz 65 1065" "pdal_lone-star.copc.laz 15 518862"; do
   set -- $spec
   f=$D/$1

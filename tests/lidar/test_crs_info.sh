@@ -4,21 +4,13 @@
 # (LAS version, global_encoding WKT bit), and a units warning where `projinfo` says the
 # EPSG code's unit differs from the units the file states. Then: several files that
 # disagree (a warning on stderr) or agree (none), --crs, and a file without CRS VLRs.
-# The .laz files join in once the LAZ decoder is built (until then `isohyp info` cannot
-# open them and they are skipped, with a note).
+# Every .las and .laz file is checked.
 . "$(dirname "$0")/../lib.sh"
 need_shared
 D=$SHARED/data/lidar
-command -v python3 >/dev/null || { echo "SKIP: python3 missing" >&2; exit 77; }
-
-laz_ok=1
-if "$ISOHYP" info "$D/lidR_Megaplot.laz" 2>&1 >/dev/null | grep -q "not built yet"; then
-  laz_ok=0
-  echo "NOTE: LAZ decoding is not built yet: only the .las files are checked" >&2
-fi
+command -v python3 >/dev/null || { echo "FATAL: python3 is missing (scripts/install-deps.sh installs it)" >&2; exit 1; }
 
 for f in "$D"/*.las "$D"/*.laz; do
-  case $f in *.laz) [ $laz_ok = 1 ] || continue ;; esac
   name=$(basename "$f")
   what=$(awk -F'\t' -v n="lidar/$name" '$1 == n { print $7 }' "$SHARED/data/MANIFEST.tsv")
   [ -n "$what" ] || { fail "$name: not in MANIFEST.tsv"; continue; }
