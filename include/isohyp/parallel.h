@@ -36,6 +36,9 @@ typedef struct ih_progress {
   void *user;
 } ih_progress;
 
+/* Seconds on the monotonic clock (for durations and time-left estimates). */
+double ih_now_seconds(void);
+
 #ifdef __cplusplus
 }
 #endif

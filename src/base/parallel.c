@@ -6,6 +6,7 @@
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <time.h>
 #include <unistd.h>
 
 int ih_cpu_count(void) {
@@ -77,4 +78,10 @@ int ih_parallel_for(size_t n, int threads, ih_work_fn fn, void *ctx) {
   free(tids);
   free(ws);
   return atomic_load(&job.result);
+}
+
+double ih_now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }

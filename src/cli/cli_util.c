@@ -4,9 +4,9 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "isohyp/parallel.h"
 #include "cli/cli.h"
 
 void cli_print_error(const ih_error *err) {
@@ -63,16 +63,10 @@ int cli_parse_double_list(const char *s, double *out, int max) {
   return n;
 }
 
-static double now_seconds(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 void cli_progress_init(cli_progress *p, const char *label) {
   p->label = label;
   p->tty = isatty(STDERR_FILENO);
-  p->start = now_seconds();
+  p->start = ih_now_seconds();
   p->last_permille = -1;
 }
 
@@ -82,7 +76,7 @@ int cli_progress_cb(void *user, uint64_t done, uint64_t total) {
   int permille = (int)(done * 1000 / total);
   if (permille == p->last_permille) return 0;
   p->last_permille = permille;
-  double el = now_seconds() - p->start;
+  double el = ih_now_seconds() - p->start;
   double left = done ? el * (double)(total - done) / (double)done : 0;
   int width = 30, fill = permille * width / 1000;
   char bar[64];
@@ -94,7 +88,7 @@ int cli_progress_cb(void *user, uint64_t done, uint64_t total) {
 
 void cli_progress_done(cli_progress *p) {
   if (p->tty && p->last_permille >= 0) fprintf(stderr, "\r%-12s done in %.1fs%40s\n", p->label,
-                                               now_seconds() - p->start, "");
+                                               ih_now_seconds() - p->start, "");
 }
 
 void cli_json_string(FILE *f, const char *s) {

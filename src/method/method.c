@@ -5,8 +5,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "isohyp/parallel.h"
 #include "method/method_internal.h"
 
 static const char *const names[] = {"raw", "smooth", "naive", "optimize"};
@@ -22,12 +22,6 @@ int ih_method_parse(const char *name, ih_method *m) {
       return 0;
     }
   return -1;
-}
-
-double ih_method_now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 void ih_method_options_default(ih_method_options *o) {
@@ -112,7 +106,7 @@ ih_status ih_method_tile(const ih_raster *T0, const ih_method_options *o, const 
                          const float *weight, float *A, ih_method_stats *stats, ih_error *err) {
   ih_method_stats st;
   memset(&st, 0, sizeof st);
-  double t0 = ih_method_now();
+  double t0 = ih_now_seconds();
   ih_status rc = ih_method_options_check(o, err);
   if (rc) return rc;
   if (!T0 || !T0->z || T0->nx < 1 || T0->ny < 1 || !(T0->dx > 0) ||
@@ -157,7 +151,7 @@ ih_status ih_method_tile(const ih_raster *T0, const ih_method_options *o, const 
 done:
   free(T.z);
   free(valid);
-  st.seconds = ih_method_now() - t0;
+  st.seconds = ih_now_seconds() - t0;
   if (stats) *stats = st;
   return rc;
 }

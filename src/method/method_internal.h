@@ -23,6 +23,4 @@ ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
                                  const unsigned char *valid, float *A, ih_method_stats *st,
                                  ih_error *err);
 
-double ih_method_now(void);
-
 #endif

@@ -62,7 +62,7 @@ typedef struct {
  * stays nearly the same from tile to tile. */
 static int budget_left(const opt_ctx *c) {
   if (c->work >= (double)c->o->optimize.max_evaluations) return 0;
-  if (c->o->optimize.time_limit > 0 && ih_method_now() - c->t0 > c->o->optimize.time_limit)
+  if (c->o->optimize.time_limit > 0 && ih_now_seconds() - c->t0 > c->o->optimize.time_limit)
     return 0;
   return 1;
 }
@@ -305,7 +305,7 @@ ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
   memset(&c, 0, sizeof c);
   c.T = T, c.o = o, c.weight = weight, c.valid = valid;
   c.nx = T->nx, c.ny = T->ny, c.n = T->nx * T->ny, c.A = A, c.st = st;
-  c.t0 = ih_method_now();
+  c.t0 = ih_now_seconds();
   c.rng = o->optimize.seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL;
   ih_status rc = ih_scorer_new(T, &o->score, &c.sc, err);
   if (rc) return ih_error_prefix(err, "optimize method: ");

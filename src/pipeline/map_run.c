@@ -6,13 +6,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <gdal.h>
 #include <ogr_api.h>
 #include <ogr_srs_api.h>
 
+#include "isohyp/parallel.h"
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
 #include "isohyp/georef.h"
@@ -42,12 +42,6 @@ void ih_map_options_default(ih_map_options *o) {
 
 void ih_map_summary_free(ih_map_summary *s) {
   if (s) ih_dem_summary_free(&s->dem);
-}
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
 /* ---- the DEM tiles into one raster ------------------------------------------------- */
@@ -245,7 +239,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   if (!(o->interval > 0)) return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
   if (o->scale != 15000 && o->scale != 10000)
     return ih_fail(err, IH_ERR_ARG, "scale 1:%u: isohyp's ISOM 2017-2 symbols are for 1:15000 and 1:10000", o->scale);
-  double t0 = now();
+  double t0 = ih_now_seconds();
   mosaic m = {0};
   ih_map *map = NULL;
   ih_symbol_set *symbols = NULL;
@@ -269,7 +263,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   ih_dem_callbacks cb = {mosaic_begin, mosaic_tile};
   st = ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
   if (st) goto out;
-  s->seconds_dem = now() - t0;
+  s->seconds_dem = ih_now_seconds() - t0;
   /* the CRS, which Mapper needs as an EPSG code */
   if (!s->dem.crs_wkt) {
     st = ih_fail(err, IH_ERR_CRS, "%s: no CRS: a map must be georeferenced; give the CRS with --crs EPSG:nnnn",
@@ -287,7 +281,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   const double u2m = s->dem.unit_to_metre > 0 ? s->dem.unit_to_metre : 1.0;
 
   /* 2. the contour method */
-  double t1 = now();
+  double t1 = ih_now_seconds();
   const ih_raster *A = &m.r;
   if (o->method == IH_METHOD_SMOOTH) {
     st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
@@ -323,14 +317,14 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
     }
     A = &method_r;
   }
-  s->seconds_method = now() - t1;
+  s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
     goto out;
   }
 
   /* 3. contours */
-  double t2 = now();
+  double t2 = ih_now_seconds();
   ih_contour_options co;
   ih_contour_options_default(&co);
   co.interval = o->interval / u2m;
@@ -340,14 +334,14 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   have_lines = 1;
   ih_simplify_stats ss;
   if (o->simplify > 0 && (st = ih_contours_simplify(&cs_lines, o->simplify / u2m, &ss, err))) goto out;
-  s->seconds_contours = now() - t2;
+  s->seconds_contours = ih_now_seconds() - t2;
   if (progress(o, E[3])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
     goto out;
   }
 
   /* 4. cartography, on the true DEM for knoll/depression decisions */
-  double t3 = now();
+  double t3 = ih_now_seconds();
   ih_carto_options ca = o->carto;
   ca.knoll_min_area /= u2m * u2m;
   ca.knoll_max_area /= u2m * u2m;
@@ -385,14 +379,14 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   s->elongated_knolls = cst.elongated_knolls;
   s->depressions = cst.depressions;
   s->slope_lines = cst.slope_lines;
-  s->seconds_carto = now() - t3;
+  s->seconds_carto = ih_now_seconds() - t3;
   if (progress(o, E[4])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
     goto out;
   }
 
   /* 5. the map file */
-  double t4 = now();
+  double t4 = ih_now_seconds();
   if ((st = ih_map_create(&map, err)) || (st = add_features(map, &cs, err))) goto out;
   s->objects = map->count;
   double zsum = 0;
@@ -424,7 +418,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   if (o->out_dem && (st = ih_raster_write_geotiff(o->out_dem, &m.r, err))) goto out;
   if (o->out_png && (st = ih_map_render_png(o->out_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)))
     goto out;
-  s->seconds_write = now() - t4;
+  s->seconds_write = ih_now_seconds() - t4;
   progress(o, 1000);
 out:
   if (have_carto) ih_carto_set_free(&cs);

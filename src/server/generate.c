@@ -1,6 +1,7 @@
 /* src/server/generate.c: the Generate step (generate.h): the map pipeline on the chosen
  * inputs into a private folder under OUT, then renamed into OUT. */
 #define _DEFAULT_SOURCE
+#include "isohyp/parallel.h"
 #include "server/generate.h"
 
 #include <dirent.h>
@@ -170,12 +171,6 @@ ih_status generate_area_to_crs(const char *feature, const char *wkt, char **out,
 
 /* ---- the run ---- */
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 typedef struct gen_progress {
   serve_job *job;
   double t0, last;
@@ -187,7 +182,7 @@ typedef struct gen_progress {
 static int on_progress(void *user, uint64_t done, uint64_t total) {
   gen_progress *p = user;
   if (job_stale(p->job)) return 1;
-  double t = now_s();
+  double t = ih_now_seconds();
   pthread_mutex_lock(&p->mu);
   int skip = done < total && t - p->last < 0.2;
   if (!skip) p->last = t;
@@ -275,7 +270,7 @@ void generate_run(serve_job *job, void *arg) {
   o.out_dem = req->dem ? tmp[3] : NULL;
   o.png_hillshade = 1;
   o.png_dpi = 150;
-  gen_progress gp = {.job = job, .t0 = now_s(), .last = 0, .method = o.method};
+  gen_progress gp = {.job = job, .t0 = ih_now_seconds(), .last = 0, .method = o.method};
   pthread_mutex_init(&gp.mu, NULL);
   o.progress = (ih_progress){on_progress, &gp};
   job_stage(job, "starting");
@@ -306,7 +301,7 @@ void generate_run(serve_job *job, void *arg) {
   }
   remove_dir(tmpdir);
   pthread_mutex_destroy(&gp.mu);
-  double secs = now_s() - gp.t0;
+  double secs = ih_now_seconds() - gp.t0;
   if (st) {
     if (st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
     ih_map_summary_free(&s);

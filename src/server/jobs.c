@@ -1,4 +1,5 @@
 /* src/server/jobs.c: the job queue, SSE streams and staleness of `isohyp serve` (jobs.h). */
+#include "isohyp/parallel.h"
 #include "server/jobs.h"
 
 #include <errno.h>
@@ -11,12 +12,6 @@
 #include "server/json.h"
 
 #define SSE_MAX_BUFFER ((size_t)256 << 20) /* a stream no one reads stops growing here */
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static void job_free(serve_job *j) {
   if (j->free_arg) j->free_arg(j->arg);
@@ -86,7 +81,7 @@ void job_stage(serve_job *j, const char *stage) {
 int job_progress(void *user, uint64_t done, uint64_t total) {
   serve_job *j = user;
   if (job_stale(j)) return 1;
-  double t = now_s();
+  double t = ih_now_seconds();
   pthread_mutex_lock(&j->mu);
   int report = done >= total || t - j->last_progress >= 0.1;
   char data[160];
@@ -196,7 +191,7 @@ serve_job *jobs_submit(serve_jobs *q, job_kind kind, job_fn fn, void *arg,
   j->arg = arg;
   j->free_arg = free_arg;
   j->refs = 2;
-  j->last_read = now_s();
+  j->last_read = ih_now_seconds();
   snprintf(j->stage, sizeof j->stage, "queued");
   pthread_mutex_init(&j->mu, NULL);
   pthread_cond_init(&j->cv, NULL);
@@ -241,13 +236,13 @@ long job_read(serve_job *j, char *buf, size_t max) {
     memcpy(buf, j->buf + j->sent, k);
     j->sent += k;
     n = (long)k;
-    j->last_read = now_s();
+    j->last_read = ih_now_seconds();
   } else if (j->done) {
     n = -1;
-  } else if (now_s() - j->last_read >= 15 && max >= 13) {
+  } else if (ih_now_seconds() - j->last_read >= 15 && max >= 13) {
     memcpy(buf, ": keep-alive\n", 13); /* an SSE comment line */
     n = 13;
-    j->last_read = now_s();
+    j->last_read = ih_now_seconds();
   } else {
     n = 0;
   }

@@ -10,7 +10,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
@@ -68,12 +67,6 @@ void preview_request_free(void *p) {
   catalog_snapshot_free(&r->input);
   free(r->command);
   free(r);
-}
-
-static double now_ms(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 /* One variant of a tile: the contours of one set of options, and their score. */
@@ -274,9 +267,9 @@ static int tile_work(void *vctx, size_t item, int worker) {
   for (int v = 0; v < 1 + c->req->compare && t->st == IH_OK; v++) {
     const ih_params *o = v ? &c->req->cmp : &c->req->opt;
     tile_variant *tv = &t->v[v];
-    double m0 = now_ms();
+    double m0 = 1e3 * ih_now_seconds();
     t->st = run_method(c, worker, o, block, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
-    tv->method_ms = now_ms() - m0;
+    tv->method_ms = 1e3 * ih_now_seconds() - m0;
     if (t->st) break;
     for (int r = 0; r < cny; r++)
       memcpy(core.z + (size_t)r * cnx, A + (size_t)(cy0 - by0 + r) * bnx + (cx0 - bx0),
@@ -560,7 +553,7 @@ void preview_run(serve_job *job, void *arg) {
   const serve_snapshot *in = &req->input;
   const ih_params *o = &req->opt;
   ih_error err = {0};
-  double t0 = now_ms();
+  double t0 = 1e3 * ih_now_seconds();
   if (!in->crs_wkt) {
     ih_fail(&err, IH_ERR_CRS, "%s has no usable CRS: set its EPSG code first", in->name);
     job_send_error(job, &err);
@@ -653,7 +646,7 @@ void preview_run(serve_job *job, void *arg) {
   }
   free(win_key);
   if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
-  t_read = now_ms();
+  t_read = 1e3 * ih_now_seconds();
   if (st == IH_OK) {
     c.win = &win;
     double u = in->unit_to_metre;
@@ -676,7 +669,7 @@ void preview_run(serve_job *job, void *arg) {
       }
     if (st == IH_OK && rc) st = IH_ERR_CANCELLED;
   }
-  t_tiles = now_ms();
+  t_tiles = 1e3 * ih_now_seconds();
   /* hillshade of the raw DEM over the tiles' union (the window has a margin around it) */
   double bounds[4] = {0};
   if (st == IH_OK && png_key) {
@@ -719,7 +712,7 @@ void preview_run(serve_job *job, void *arg) {
   }
   free(png_key);
   if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
-  t_shade = now_ms();
+  t_shade = 1e3 * ih_now_seconds();
   /* the result */
   size_t nfeat = 0, nvert = 0, nindex = 0, nbase = 0, nbv = 0, nbi = 0;
   if (st == IH_OK) {
@@ -831,7 +824,7 @@ void preview_run(serve_job *job, void *arg) {
     json_w_key(&w, "command");
     json_w_string(&w, req->command);
   }
-  t_json = now_ms();
+  t_json = 1e3 * ih_now_seconds();
   if (st == IH_OK) {
     json_w_key(&w, "stats");
     json_w_object(&w);
