@@ -61,7 +61,7 @@ ih_status ih_method_options_check(const ih_method_options *o, ih_error *err) {
   if (p->max_evaluations < 1)
     return ih_fail(err, IH_ERR_ARG, "optimize evaluations %d out of range (>= 1)",
                    p->max_evaluations);
-  if (!(p->time_limit >= 0) && !(p->time_limit <= 0))
+  if (isnan(p->time_limit))
     return ih_fail(err, IH_ERR_ARG, "optimize time limit is not a number");
   const ih_score_options *s = &o->score;
   if (!(s->interval > 0) || !isfinite(s->interval) || !isfinite(s->base))

@@ -48,6 +48,7 @@ typedef struct {
   size_t nx, ny, n;
   ih_scorer *sc;
   float *A, *B, *D;
+  float *I_best; /* I(C(A)) of the best A of the start and phase 1 (one-shot scores) */
   ih_score cur;
   ih_method_stats *st;
   double t0;
@@ -210,10 +211,10 @@ static ih_status trajectories(opt_ctx *c, ih_error *err) {
     goto out;
   }
   for (size_t k = 0; k < nsched && budget_left(c) && !rc; k++) {
+    /* each run starts from the best A so far, whose I is kept */
     memcpy(cur, c->A, c->n * sizeof *cur);
+    memcpy(I, c->I_best, c->n * sizeof *I);
     ih_score sc;
-    rc = ih_score_dem(c->T, cur, &c->o->score, &sc, I, err);
-    c->st->evaluations++, c->work += 1;
     double r = sched[k][0], w = sched[k][1];
     for (int step = 0; step < 6 && !rc && budget_left(c); step++) {
       rc = blurred_error(c, I, NULL, r, c->D, err);
@@ -225,6 +226,7 @@ static ih_status trajectories(opt_ctx *c, ih_error *err) {
       if (!rc && sc.S < c->cur.S) {
         c->cur = sc;
         memcpy(c->A, cur, c->n * sizeof *cur);
+        memcpy(c->I_best, I, c->n * sizeof *I);
       }
       r *= sched[k][2];
       w *= 0.7;
@@ -311,21 +313,25 @@ ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
   if (rc) return ih_error_prefix(err, "optimize method: ");
   c.B = malloc(c.n * sizeof *c.B);
   c.D = malloc(c.n * sizeof *c.D);
-  if (!c.B || !c.D) {
+  c.I_best = malloc(c.n * sizeof *c.I_best);
+  if (!c.B || !c.D || !c.I_best) {
     rc = ih_fail(err, IH_ERR_NOMEM, "optimize: out of memory for a %zu x %zu tile", c.nx, c.ny);
     goto out;
   }
   /* 0. the start: smooth (A as given), or T (pinned) when it scores lower */
-  rc = ih_score_dem(T, A, &o->score, &c.cur, NULL, err);
+  rc = ih_score_dem(T, A, &o->score, &c.cur, c.I_best, err);
   st->evaluations++, c.work += 1;
   if (rc) goto out;
   memcpy(c.B, T->z, c.n * sizeof *c.B);
   ih_method_pin(c.B, frozen, weight, valid, c.n);
   ih_score raw;
-  rc = ih_score_dem(T, c.B, &o->score, &raw, NULL, err);
+  rc = ih_score_dem(T, c.B, &o->score, &raw, c.D, err);
   st->evaluations++, c.work += 1;
   if (rc) goto out;
-  if (raw.S < c.cur.S) memcpy(A, c.B, c.n * sizeof *A), c.cur = raw;
+  if (raw.S < c.cur.S) {
+    memcpy(A, c.B, c.n * sizeof *A), c.cur = raw;
+    memcpy(c.I_best, c.D, c.n * sizeof *c.I_best);
+  }
   st->start = c.cur;
   rc = trajectories(&c, err);
   if (!rc) memcpy(c.B, c.A, c.n * sizeof *c.B), rc = energy_repair(&c, err);
@@ -337,6 +343,7 @@ out:
   ih_scorer_free(c.sc);
   free(c.B);
   free(c.D);
+  free(c.I_best);
   if (rc) ih_error_prefix(err, "optimize method: ");
   return rc;
 }

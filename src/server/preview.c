@@ -171,7 +171,6 @@ static ih_status run_method(run_ctx *c, int worker, const ih_params *o, float *b
         my < w->core_row0 + w->core_ny)
       *ms = w->stats;
   }
-  (void)worker;
   return IH_OK;
 }
 
