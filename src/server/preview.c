@@ -465,6 +465,25 @@ static ih_status features_json(json_w *w, const ih_contour_set *set, ih_crs_tran
   return IH_OK;
 }
 
+/* A FeatureCollection of every tile's lines: variant `which` (0 the options, 1 the
+ * compared ones) or, for which = -1, the base map. */
+static ih_status collection_json(json_w *w, const tile_out *tiles, size_t nt, int which,
+                                 ih_crs_transformer *tr, double interval, size_t *nfeat,
+                                 size_t *nvert, size_t *nindex, ih_error *err) {
+  ih_status st = IH_OK;
+  json_w_object(w);
+  json_w_key(w, "type");
+  json_w_string(w, "FeatureCollection");
+  json_w_key(w, "features");
+  json_w_array(w);
+  for (size_t k = 0; k < nt && st == IH_OK; k++)
+    st = features_json(w, which < 0 ? &tiles[k].base : &tiles[k].v[which].set, tr, tiles[k].i,
+                       tiles[k].j, interval, nfeat, nvert, nindex, err);
+  json_w_array_end(w);
+  json_w_object_end(w);
+  return st;
+}
+
 static void options_applied(json_w *w, const ih_params *o, int dem_input) {
   json_w_key(w, "applied");
   json_w_array(w);
@@ -749,31 +768,12 @@ void preview_run(serve_job *job, void *arg) {
     json_w_key(&w, "index_every");
     json_w_int(&w, INDEX_EVERY);
     json_w_key(&w, "contours");
-    json_w_object(&w);
-    json_w_key(&w, "type");
-    json_w_string(&w, "FeatureCollection");
-    json_w_key(&w, "features");
-    json_w_array(&w);
-    for (size_t k = 0; k < nt && st == IH_OK; k++)
-      st = features_json(&w, &tiles[k].v[0].set, tr, tiles[k].i, tiles[k].j, o->interval, &nfeat,
-                         &nvert, &nindex, &err);
-    json_w_array_end(&w);
-    json_w_object_end(&w);
+    st = collection_json(&w, tiles, nt, 0, tr, o->interval, &nfeat, &nvert, &nindex, &err);
     json_w_key(&w, "basemap");
-    if (o->basemap > 0) {
-      json_w_object(&w);
-      json_w_key(&w, "type");
-      json_w_string(&w, "FeatureCollection");
-      json_w_key(&w, "features");
-      json_w_array(&w);
-      for (size_t k = 0; k < nt && st == IH_OK; k++)
-        st = features_json(&w, &tiles[k].base, tr, tiles[k].i, tiles[k].j, o->basemap, &nbase,
-                           &nbv, &nbi, &err);
-      json_w_array_end(&w);
-      json_w_object_end(&w);
-    } else {
+    if (o->basemap > 0 && st == IH_OK)
+      st = collection_json(&w, tiles, nt, -1, tr, o->basemap, &nbase, &nbv, &nbi, &err);
+    else
       json_w_null(&w);
-    }
     json_w_key(&w, "hillshade");
     json_w_object(&w);
     json_w_key(&w, "url");
@@ -803,16 +803,8 @@ void preview_run(serve_job *job, void *arg) {
       json_w_key(&w, "score");
       score_json(&w, tiles, nt, 1, &req->cmp);
       json_w_key(&w, "contours");
-      json_w_object(&w);
-      json_w_key(&w, "type");
-      json_w_string(&w, "FeatureCollection");
-      json_w_key(&w, "features");
-      json_w_array(&w);
-      for (size_t k = 0; k < nt && st == IH_OK; k++)
-        st = features_json(&w, &tiles[k].v[1].set, tr, tiles[k].i, tiles[k].j, req->cmp.interval,
-                           &cf, &cv, &ci, &err);
-      json_w_array_end(&w);
-      json_w_object_end(&w);
+      if (st == IH_OK)
+        st = collection_json(&w, tiles, nt, 1, tr, req->cmp.interval, &cf, &cv, &ci, &err);
       json_w_key(&w, "features");
       json_w_int(&w, (long long)cf);
       json_w_object_end(&w);
