@@ -40,7 +40,9 @@ m_wkt = re.search(r'(?:CRS: |; )WKT [^;|]*?EPSG:(\d+)', what)  # the first (hori
 m_unit = re.search(r'units (m|ftUS|ft\(intl\));', what)
 user_def = 'user-defined' in what
 wkt_first = minor >= 4 and (ge & 0x10)
-if has_wkt and (wkt_first or not has_gk or user_def):
+if not has_wkt and not has_gk:
+    want_src = 'none'  # no CRS record at all (lastools_lake.laz, tudelft_ahn3_delft.laz)
+elif has_wkt and (wkt_first or not has_gk or user_def):
     want_src = 'wkt'
 else:
     want_src = 'geotiff' if has_gk else 'wkt'
@@ -59,6 +61,9 @@ if m_unit:
 if has_wkt and has_gk and m_gk and m_wkt is None and not user_def:
     # a WKT without EPSG next to a GeoKey code (the both-VLRs file): they must be compared
     need(any('disagree' in w for w in crs['warnings']), 'no disagreement reported')
+if want_src == 'none':
+    need(crs['epsg'] is None, 'EPSG %s for a file without CRS records' % crs['epsg'])
+    need(any('no coordinate reference system' in w for w in crs['warnings']), 'no warning that the file has no CRS')
 for w in crs['warnings']:
     need(path in w, 'a warning does not name the file: ' + w)
 print('; '.join(bad))
