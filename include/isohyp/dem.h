@@ -44,6 +44,27 @@
 extern "C" {
 #endif
 
+/* An area in memory, in the data's CRS (what ih_dem_options.polygon reads from a file,
+ * without the file): a bounding box, or a polygon of one or more rings (the first the
+ * outline, the others holes, as in GeoJSON and OGR). A run keeps the tiles whose core
+ * touches it, exactly as for the same area read from a file (tests/unit/test_dem_area.c). */
+typedef enum ih_dem_area_kind {
+  IH_DEM_AREA_NONE = 0, /* the default: every tile */
+  IH_DEM_AREA_BOX,      /* box = xmin, ymin, xmax, ymax */
+  IH_DEM_AREA_POLYGON   /* xy = x0, y0, x1, y1, ...: ring_n[0] vertices of the first ring,
+                           then ring_n[1] of the second, ...; a ring closes itself (its
+                           last vertex may repeat its first) */
+} ih_dem_area_kind;
+
+typedef struct ih_dem_area_shape {
+  ih_dem_area_kind kind;
+  double box[4];
+  const double *xy;      /* not owned */
+  const size_t *ring_n;  /* not owned */
+  size_t rings;
+  const char *name;      /* how error messages name the area; NULL: "the area" */
+} ih_dem_area_shape;
+
 typedef struct ih_dem_options {
   double res;            /* cell size, metres (default 0.5) */
   int tile_cells;        /* tile side in cells (default 256) */
@@ -57,6 +78,7 @@ typedef struct ih_dem_options {
   const char *temp_dir;  /* for spill files (NULL: $TMPDIR or /tmp) */
   const char *crs;       /* override every input's CRS ("EPSG:3006"); NULL: from the files */
   const char *polygon;   /* GeoJSON (any OGR vector) area: only tiles touching it; NULL: all */
+  ih_dem_area_shape area; /* the same in memory (kind NONE: none); not with polygon */
   int resample;          /* raster inputs: resample to res (else keep their own cells) */
   ih_progress progress_read; /* points read of the files' total */
   ih_progress progress_grid; /* units gridded of all units */

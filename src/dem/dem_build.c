@@ -409,10 +409,10 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
   st = ih_bins_keys(bins, &keys, &n_keys, err);
   if (st) goto out;
   /* keep the units whose tile core touches the area polygon */
-  if (o->polygon) {
-    ih_dem_area *area = NULL;
-    st = ih_dem_area_read(o->polygon, &area, err);
-    if (st) goto out;
+  ih_dem_area *area = NULL;
+  st = ih_dem_area_open(o, &area, err);
+  if (st) goto out;
+  if (area) {
     size_t kept = 0;
     for (size_t t = 0; t < n_keys; t++) {
       double x0 = keys[t].i * s->tile_size_units, y0 = keys[t].j * s->tile_size_units;
@@ -421,7 +421,8 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
     }
     ih_dem_area_free(area);
     if (!kept) {
-      st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data", o->polygon);
+      st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data",
+                   ih_dem_area_label(o));
       goto out;
     }
     n_keys = kept;

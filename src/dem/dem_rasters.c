@@ -125,11 +125,15 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
   }
   /* the area polygon: only the tiles whose core touches it (as for lidar, dem_build.c) */
   unsigned char *keep = NULL;
-  if (o->polygon) {
-    ih_dem_area *area = NULL;
+  ih_dem_area *area = NULL;
+  st = ih_dem_area_open(o, &area, err);
+  if (st) {
+    ih_raster_free(&in);
+    return st;
+  }
+  if (area) {
     keep = calloc(nti * ntj, 1);
-    st = keep ? ih_dem_area_read(o->polygon, &area, err)
-              : ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    if (!keep) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
     size_t kept = 0;
     for (size_t tj = 0; !st && tj < ntj; tj++)
       for (size_t ti = 0; ti < nti; ti++) {
@@ -149,7 +153,8 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
       }
     ih_dem_area_free(area);
     if (!st && !kept)
-      st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data", o->polygon);
+      st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data",
+                   ih_dem_area_label(o));
     if (st) {
       free(keep);
       ih_raster_free(&in);

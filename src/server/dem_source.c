@@ -2,11 +2,10 @@
  *
  * A DEM input (GeoTIFF or any raster GDAL reads) is read window by window with GDAL, so a
  * large DEM costs only the tiles previewed. A lidar input is gridded by the library's DEM
- * builder (include/isohyp/dem.h) at the `res` option: the window, as a polygon in the
- * file's CRS (an in-memory GeoJSON, /vsimem/, so nothing is written to disk), selects the
- * builder's tiles, and their cores are copied into the window.
+ * builder (include/isohyp/dem.h) at the `res` option: the window, as a box in the
+ * file's CRS handed to the builder in memory (ih_dem_area_shape), selects the builder's
+ * tiles, and their cores are copied into the window.
  */
-#include <cpl_vsi.h>
 #include <gdal.h>
 #include <math.h>
 #include <stdio.h>
@@ -68,24 +67,14 @@ static ih_status check_plan(void *user, const ih_dem_summary *plan, ih_error *er
 
 static ih_status lidar_window(const serve_snapshot *in, ih_raster *out, double res_m, int threads,
                               ih_progress progress, ih_error *err) {
-  /* the window (pixel-is-area extent of its samples) as a polygon in the file's CRS */
+  /* the window (pixel-is-area extent of its samples) as a box in the file's CRS */
   double x0 = out->x0, y1 = out->y0, x1 = x0 + out->nx * out->dx, y0 = y1 - out->ny * out->dy;
-  char geojson[512], name[96];
-  snprintf(geojson, sizeof geojson,
-           "{\"type\":\"FeatureCollection\",\"features\":[{\"type\":\"Feature\",\"properties\":{},"
-           "\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[[%.17g,%.17g],[%.17g,%.17g],"
-           "[%.17g,%.17g],[%.17g,%.17g],[%.17g,%.17g]]]}}]}",
-           x0, y0, x1, y0, x1, y1, x0, y1, x0, y0);
-  snprintf(name, sizeof name, "/vsimem/isohyp_window_%p.geojson", (void *)out);
-  VSILFILE *f = VSIFOpenL(name, "wb");
-  if (!f) return ih_fail(err, IH_ERR_IO, "cannot make the window polygon in memory");
-  VSIFWriteL(geojson, 1, strlen(geojson), f);
-  VSIFCloseL(f);
   ih_dem_options o;
   ih_dem_options_default(&o);
   o.res = res_m;
   o.threads = threads;
-  o.polygon = name;
+  o.area = (ih_dem_area_shape){.kind = IH_DEM_AREA_BOX, .box = {x0, y0, x1, y1},
+                               .name = "the preview window"};
   if (in->crs_from_user) o.crs = in->crs_wkt;
   o.progress_grid = progress;
   copy_ctx c = {out};
@@ -95,7 +84,6 @@ static ih_status lidar_window(const serve_snapshot *in, ih_raster *out, double r
   const char *inputs[1] = {in->path};
   ih_status st = ih_dem_build(inputs, 1, &o, &cb, &c, &sum, err);
   ih_dem_summary_free(&sum);
-  VSIUnlink(name);
   if (st && st != IH_ERR_CANCELLED) ih_error_prefix(err, "building the DEM of %s: ", in->name);
   return st;
 }

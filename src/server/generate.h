@@ -12,9 +12,10 @@
  *
  * The area: GeoJSON in EPSG:4326 (the page's polygon) is reprojected to the inputs' CRS
  * with PROJ (crs.h), vertex by vertex (edges are not densified: at the size of a map
- * the difference is far below a cell), written beside the map as NAME.area.geojson and
- * handed to the DEM stage (only the DEM tiles touching it are mapped), so that the
- * `isohyp map ... --polygon OUT/NAME.area.geojson` line shown makes the same map.
+ * the difference is far below a cell), rounded to the 4 decimals of the file written
+ * beside the map as NAME.area.geojson, and handed to the DEM stage in memory (only the
+ * DEM tiles touching it are mapped), so that the `isohyp map ... --polygon
+ * OUT/NAME.area.geojson` line shown makes the same map.
  *
  * Events (SSE, as the preview's): "progress" {stage, done, total (per mille),
  * elapsed_s, eta_s (null until 2 % is done: elapsed · (1000 − done) / done)}, then
@@ -29,6 +30,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "isohyp/dem.h"
 #include "isohyp/error.h"
 #include "isohyp/options.h"
 #include "isohyp/wmm.h"
@@ -43,11 +45,31 @@ typedef struct generate_slot {
   uint64_t next;
 } generate_slot;
 
+/* The files a map run writes, OUT/NAME.EXT: one table for writing them, moving them into
+ * place, checking that none exists and listing them in the result. */
+typedef enum generate_file {
+  GENERATE_OMAP,
+  GENERATE_PNG,
+  GENERATE_GEOJSON,
+  GENERATE_DEM,
+  GENERATE_AREA,
+  GENERATE_FILES
+} generate_file;
+extern const char *const generate_file_ext[GENERATE_FILES]; /* "omap", ..., "area.geojson" */
+
+/* The area in the inputs' CRS: rings (the first the outline) of x, y vertices, as written
+ * to NAME.area.geojson (4 decimals), and their bounding box xmin, ymin, xmax, ymax. */
+typedef struct generate_area {
+  double *xy;
+  size_t *ring_n, rings;
+  double bbox[4];
+} generate_area;
+
 typedef struct generate_request {
   char **inputs;          /* paths (owned) */
   size_t n;
   char *crs;              /* the inputs' CRS when a user set it (WKT, owned), else NULL */
-  char *area;             /* GeoJSON in the inputs' CRS (owned), NULL: the whole inputs */
+  generate_area *area;    /* in the inputs' CRS (owned), NULL: the whole inputs */
   ih_params opt;
   char *out_dir, *name;   /* owned */
   int png, geojson, dem, overwrite;
@@ -67,10 +89,18 @@ void generate_run(serve_job *job, void *arg);
  * out (GENERATE_NAME_MAX + 1 bytes). -1 with a message otherwise. */
 int generate_name_ok(const char *name, char *out, char *msg, size_t size);
 
+/* Does the request write file k? */
+int generate_wants(const generate_request *r, generate_file k);
+
 /* The area (a GeoJSON Feature with a Polygon in EPSG:4326, as area.h keeps it) in the
- * CRS wkt: *out a GeoJSON FeatureCollection (malloc'd), bbox its xmin, ymin, xmax, ymax. */
-ih_status generate_area_to_crs(const char *feature4326, const char *wkt, char **out,
-                               double bbox[4], ih_error *err);
+ * CRS wkt: *out (generate_area_free). */
+ih_status generate_area_to_crs(const char *feature4326, const char *wkt, generate_area **out,
+                               ih_error *err);
+void generate_area_free(generate_area *a);
+/* The area as a GeoJSON FeatureCollection (malloc'd; NULL when out of memory). */
+char *generate_area_geojson(const generate_area *a);
+/* The area for the DEM stage (dem.h), in memory; a borrows from it. */
+ih_dem_area_shape generate_area_shape(const generate_area *a);
 
 /* The slot: a ticket (non-zero) when it was free, 0 when a map is being made; release
  * frees it only for the ticket that holds it. */

@@ -494,212 +494,253 @@ static int get_bool(const json_node *n, int *out) {
   return 0;
 }
 
-static enum MHD_Result post_generate(serve_server *s, struct MHD_Connection *c, req_state *rs) {
-  json_doc d;
-  char msg[IH_ERROR_MAX + 200];
-  if (parse_body(rs, &d, msg, sizeof msg)) return send_error(c, MHD_HTTP_BAD_REQUEST, "%s", msg);
+/* A Generate request being checked, step by step: each step returns ih_status with the
+ * reason in an ih_error and, when the answer is not 400, the HTTP status in `status`. */
+typedef struct gen_draft {
+  generate_request *req;
+  char name[GENERATE_NAME_MAX + 1];
+  size_t *ids, nids;
+  char *area;             /* the page's area (EPSG:4326 Feature), NULL: none */
+  serve_snapshot first;   /* the first input */
+  double ext[4];          /* the inputs' bounds: xmin, ymin, xmax, ymax */
+  unsigned status;
+} gen_draft;
+
+static ih_status gen_fail(gen_draft *g, unsigned status, ih_error *err, const char *msg) {
+  char copy[IH_ERROR_MAX]; /* msg may be err->message */
+  size_t n = strnlen(msg, sizeof copy - 1);
+  memcpy(copy, msg, n);
+  copy[n] = '\0';
+  g->status = status;
+  return ih_fail(err, IH_ERR_ARG, "%s", copy);
+}
+
+/* "name": NAME of NAME.omap. */
+static ih_status gen_parse_name(const json_doc *d, const json_node *root, gen_draft *g,
+                                ih_error *err) {
+  char msg[IH_ERROR_MAX];
+  const json_node *n = json_get(d, root, "name");
+  if (!n || n->type != JSON_STRING || strlen(n->str) != n->len)
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err,
+                    "\"name\" must be the map's name (it becomes NAME.omap)");
+  if (generate_name_ok(n->str, g->name, msg, sizeof msg))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
+  return IH_OK;
+}
+
+/* "files": the ids of the inputs, each once. */
+static ih_status gen_parse_files(const serve_server *s, const json_doc *d, const json_node *root,
+                                 gen_draft *g, ih_error *err) {
+  const serve_catalog *cat = s->cfg.catalog;
+  const json_node *f = json_get(d, root, "files");
+  if (!f || f->type != JSON_ARRAY || f->count < 1 || f->count > cat->n)
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err,
+                    "\"files\" must list the ids of the inputs to map (from /api/files)");
+  if (!(g->ids = calloc(f->count, sizeof *g->ids)))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "out of memory");
+  for (const json_node *e = json_first(d, f); e; e = json_next(d, e)) {
+    size_t id;
+    char msg[96];
+    if (get_index(e, 1e9, &id))
+      return gen_fail(g, MHD_HTTP_BAD_REQUEST, err,
+                      "\"files\" holds ids (numbers from /api/files), never paths");
+    if (id >= cat->n) {
+      snprintf(msg, sizeof msg, "no file with id %zu", id);
+      return gen_fail(g, MHD_HTTP_NOT_FOUND, err, msg);
+    }
+    for (size_t k = 0; k < g->nids; k++)
+      if (g->ids[k] == id) {
+        snprintf(msg, sizeof msg, "file %zu is listed twice", id);
+        return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
+      }
+    g->ids[g->nids++] = id;
+  }
+  return IH_OK;
+}
+
+/* "outputs", "overwrite", "options" and "area" (absent: the server's area). */
+static ih_status gen_parse_rest(serve_server *s, const json_doc *d, const json_node *root,
+                                gen_draft *g, ih_error *err) {
+  static const char *const out_keys[] = {"png", "geojson", "dem", NULL};
+  char msg[IH_ERROR_MAX];
+  generate_request *req = g->req;
+  const json_node *o = json_get(d, root, "outputs");
+  if (o && only_keys(d, o, out_keys, msg, sizeof msg))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
+  if (o && (get_bool(json_get(d, o, "png"), &req->png) ||
+            get_bool(json_get(d, o, "geojson"), &req->geojson) ||
+            get_bool(json_get(d, o, "dem"), &req->dem)))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err,
+                    "\"outputs\" is {\"png\": bool, \"geojson\": bool, \"dem\": bool}");
+  if (get_bool(json_get(d, root, "overwrite"), &req->overwrite))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "\"overwrite\" is true or false");
+  if (parse_options(d, json_get(d, root, "options"), &req->opt, msg, sizeof msg))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
+  const json_node *a = json_get(d, root, "area");
+  if (a) {
+    if (area_normalize(d, a, &g->area, msg, sizeof msg))
+      return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
+  } else if (!(g->area = area_get(&s->area))) {
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "out of memory");
+  } else if (!strcmp(g->area, "null")) {
+    free(g->area);
+    g->area = NULL;
+  }
+  return IH_OK;
+}
+
+/* Parse the body: the keys known, then each. */
+static ih_status gen_parse(serve_server *s, req_state *rs, gen_draft *g, ih_error *err) {
   static const char *const keys[] = {"name", "files", "options", "area", "outputs", "overwrite",
                                      NULL};
-  static const char *const out_keys[] = {"png", "geojson", "dem", NULL};
+  json_doc d;
+  char msg[IH_ERROR_MAX];
+  if (parse_body(rs, &d, msg, sizeof msg)) return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
   const json_node *root = json_root(&d);
-  serve_catalog *cat = s->cfg.catalog;
-  generate_request *req = calloc(1, sizeof *req);
-  char name[GENERATE_NAME_MAX + 1] = "";
-  size_t *ids = NULL, nids = 0;
-  char *area = NULL;
-  unsigned status = MHD_HTTP_BAD_REQUEST;
-  int bad = !req;
-  if (!req) snprintf(msg, sizeof msg, "out of memory");
-  if (!bad) bad = only_keys(&d, root, keys, msg, sizeof msg);
-  if (!bad) {
-    const json_node *n = json_get(&d, root, "name");
-    if (!n || n->type != JSON_STRING || strlen(n->str) != n->len) {
-      snprintf(msg, sizeof msg, "\"name\" must be the map's name (it becomes NAME.omap)");
-      bad = 1;
-    } else {
-      bad = generate_name_ok(n->str, name, msg, sizeof msg);
-    }
-  }
-  if (!bad) {
-    const json_node *f = json_get(&d, root, "files");
-    if (!f || f->type != JSON_ARRAY || f->count < 1 || f->count > cat->n) {
-      snprintf(msg, sizeof msg, "\"files\" must list the ids of the inputs to map (from /api/files)");
-      bad = 1;
-    } else if (!(ids = calloc(f->count, sizeof *ids))) {
-      snprintf(msg, sizeof msg, "out of memory");
-      bad = 1;
-    } else {
-      for (const json_node *e = json_first(&d, f); e && !bad; e = json_next(&d, e)) {
-        size_t id;
-        if (get_index(e, 1e9, &id)) {
-          snprintf(msg, sizeof msg, "\"files\" holds ids (numbers from /api/files), never paths");
-          bad = 1;
-        } else if (id >= cat->n) {
-          snprintf(msg, sizeof msg, "no file with id %zu", id);
-          status = MHD_HTTP_NOT_FOUND;
-          bad = 1;
-        } else {
-          for (size_t k = 0; k < nids; k++)
-            if (ids[k] == id) {
-              snprintf(msg, sizeof msg, "file %zu is listed twice", id);
-              bad = 1;
-            }
-          ids[nids++] = id;
-        }
-      }
-    }
-  }
-  if (!bad) {
-    const json_node *o = json_get(&d, root, "outputs");
-    if (o && only_keys(&d, o, out_keys, msg, sizeof msg)) {
-      bad = 1;
-    } else if (o && (get_bool(json_get(&d, o, "png"), &req->png) ||
-                     get_bool(json_get(&d, o, "geojson"), &req->geojson) ||
-                     get_bool(json_get(&d, o, "dem"), &req->dem))) {
-      snprintf(msg, sizeof msg, "\"outputs\" is {\"png\": bool, \"geojson\": bool, \"dem\": bool}");
-      bad = 1;
-    }
-  }
-  if (!bad && get_bool(json_get(&d, root, "overwrite"), &req->overwrite)) {
-    snprintf(msg, sizeof msg, "\"overwrite\" is true or false");
-    bad = 1;
-  }
-  if (!bad) bad = parse_options(&d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
-  if (!bad) {
-    const json_node *a = json_get(&d, root, "area");
-    if (a) bad = area_normalize(&d, a, &area, msg, sizeof msg);
-    else if (!(area = area_get(&s->area))) {
-      snprintf(msg, sizeof msg, "out of memory");
-      bad = 1;
-    } else if (!strcmp(area, "null")) {
-      free(area);
-      area = NULL;
-    }
-  }
+  ih_status st = only_keys(&d, root, keys, msg, sizeof msg)
+                     ? gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg) : IH_OK;
+  if (!st) st = gen_parse_name(&d, root, g, err);
+  if (!st) st = gen_parse_files(s, &d, root, g, err);
+  if (!st) st = gen_parse_rest(s, &d, root, g, err);
   json_doc_free(&d);
-  /* the inputs: readable facts, one CRS */
-  ih_error err = {0};
-  serve_snapshot first = {0};
-  double ext[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+  return st;
+}
+
+/* The inputs: readable facts, one CRS; their paths into the request, their bounds into
+ * g->ext. */
+static ih_status gen_resolve_inputs(serve_server *s, gen_draft *g, ih_error *err) {
+  generate_request *req = g->req;
+  char msg[IH_ERROR_MAX];
+  g->ext[0] = g->ext[1] = INFINITY;
+  g->ext[2] = g->ext[3] = -INFINITY;
+  if (!(req->inputs = calloc(g->nids, sizeof *req->inputs)))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "out of memory");
   ih_crs *crs0 = NULL;
-  if (!bad && !(req->inputs = calloc(nids, sizeof *req->inputs))) {
-    snprintf(msg, sizeof msg, "out of memory");
-    bad = 1;
-  }
-  for (size_t k = 0; !bad && k < nids; k++) {
+  ih_status st = IH_OK;
+  for (size_t k = 0; !st && k < g->nids; k++) {
     serve_snapshot sn;
-    if (catalog_snapshot(cat, ids[k], &sn, &err)) {
-      snprintf(msg, sizeof msg, "%s", err.message);
-      status = status_of(err.code);
-      bad = 1;
+    if (catalog_snapshot(s->cfg.catalog, g->ids[k], &sn, err)) {
+      st = gen_fail(g, status_of(err->code), err, err->message);
       break;
     }
     if (!sn.crs_wkt) {
       snprintf(msg, sizeof msg, "%s has no usable CRS: set its EPSG code first (Files step)",
                sn.name);
-      status = MHD_HTTP_CONFLICT;
-      bad = 1;
+      st = gen_fail(g, MHD_HTTP_CONFLICT, err, msg);
     } else if (k == 0) {
-      if (ih_crs_from_user_string(sn.crs_wkt, &crs0, &err)) {
-        snprintf(msg, sizeof msg, "%s", err.message);
-        bad = 1;
-      }
+      if (ih_crs_from_user_string(sn.crs_wkt, &crs0, err))
+        st = gen_fail(g, MHD_HTTP_BAD_REQUEST, err, err->message);
     } else {
       ih_crs *ck = NULL;
-      if (ih_crs_from_user_string(sn.crs_wkt, &ck, &err) || !ih_crs_equivalent(crs0, ck)) {
+      if (ih_crs_from_user_string(sn.crs_wkt, &ck, err) || !ih_crs_equivalent(crs0, ck)) {
         snprintf(msg, sizeof msg,
                  "%s and %s are in different CRSs (%s, %s): one map is made from files in "
                  "one CRS; generate them separately",
-                 first.name, sn.name, ih_crs_name(crs0), ck ? ih_crs_name(ck) : "?");
-        bad = 1;
+                 g->first.name, sn.name, ih_crs_name(crs0), ck ? ih_crs_name(ck) : "?");
+        st = gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
       }
       ih_crs_free(ck);
     }
-    if (!bad) {
-      req->inputs[req->n++] = strdup(sn.path);
-      if (sn.min[0] < ext[0]) ext[0] = sn.min[0];
-      if (sn.min[1] < ext[1]) ext[1] = sn.min[1];
-      if (sn.max[0] > ext[2]) ext[2] = sn.max[0];
-      if (sn.max[1] > ext[3]) ext[3] = sn.max[1];
+    if (!st) {
+      if (!(req->inputs[req->n++] = strdup(sn.path)))
+        st = gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "out of memory");
+      if (sn.min[0] < g->ext[0]) g->ext[0] = sn.min[0];
+      if (sn.min[1] < g->ext[1]) g->ext[1] = sn.min[1];
+      if (sn.max[0] > g->ext[2]) g->ext[2] = sn.max[0];
+      if (sn.max[1] > g->ext[3]) g->ext[3] = sn.max[1];
       if (sn.crs_from_user && !req->crs) req->crs = strdup(sn.crs_wkt);
     }
-    if (k == 0 && !bad) first = sn;
+    if (k == 0 && !st) g->first = sn;
     else catalog_snapshot_free(&sn);
   }
-  for (size_t k = 0; !bad && k < req->n; k++)
-    if (!req->inputs[k]) {
-      snprintf(msg, sizeof msg, "out of memory");
-      bad = 1;
-    }
-  if (!bad && area) {
-    double bb[4];
-    if (generate_area_to_crs(area, first.crs_wkt, &req->area, bb, &err)) {
-      snprintf(msg, sizeof msg, "%s", err.message);
-      bad = 1;
-    } else if (bb[2] < ext[0] || bb[0] > ext[2] || bb[3] < ext[1] || bb[1] > ext[3]) {
-      snprintf(msg, sizeof msg,
-               "the area polygon lies outside the files chosen (%s%s): draw it over the data, "
-               "or clear it to map the whole files",
-               first.name, nids > 1 ? " and the others" : "");
-      bad = 1;
-    }
-  }
   ih_crs_free(crs0);
-  if (!bad && !s->cfg.wmm && !s->cfg.have_declination) {
-    snprintf(msg, sizeof msg, "%s", s->cfg.magnetic_note);
-    status = MHD_HTTP_SERVICE_UNAVAILABLE;
-    bad = 1;
+  return st;
+}
+
+/* The area in the inputs' CRS, over the data. */
+static ih_status gen_resolve_area(gen_draft *g, ih_error *err) {
+  if (!g->area) return IH_OK;
+  generate_request *req = g->req;
+  if (generate_area_to_crs(g->area, g->first.crs_wkt, &req->area, err))
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, err->message);
+  const double *bb = req->area->bbox, *ext = g->ext;
+  if (bb[2] < ext[0] || bb[0] > ext[2] || bb[3] < ext[1] || bb[1] > ext[3]) {
+    char msg[IH_ERROR_MAX];
+    snprintf(msg, sizeof msg,
+             "the area polygon lies outside the files chosen (%s%s): draw it over the data, "
+             "or clear it to map the whole files",
+             g->first.name, g->nids > 1 ? " and the others" : "");
+    return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
   }
-  static const char *const ext_names[] = {"omap", "png", "geojson", "tif", "area.geojson"};
-  const int want[] = {1, req ? req->png : 0, req ? req->geojson : 0, req ? req->dem : 0,
-                      req && req->area};
-  for (int k = 0; !bad && !req->overwrite && k < 5; k++) {
-    char p[4400];
-    snprintf(p, sizeof p, "%s/%s.%s", s->cfg.out_dir, name, ext_names[k]);
-    if (want[k] && access(p, F_OK) == 0) {
+  return IH_OK;
+}
+
+/* A declination to rotate the map by, and no file of the map's in OUT unless overwriting. */
+static ih_status gen_check_outputs(serve_server *s, gen_draft *g, ih_error *err) {
+  if (!s->cfg.wmm && !s->cfg.have_declination)
+    return gen_fail(g, MHD_HTTP_SERVICE_UNAVAILABLE, err, s->cfg.magnetic_note);
+  for (int k = 0; !g->req->overwrite && k < GENERATE_FILES; k++) {
+    char p[4400], msg[IH_ERROR_MAX + 200];
+    snprintf(p, sizeof p, "%s/%s.%s", s->cfg.out_dir, g->name, generate_file_ext[k]);
+    if (generate_wants(g->req, k) && access(p, F_OK) == 0) {
       snprintf(msg, sizeof msg, "%.1000s exists: choose another name, or allow overwriting", p);
-      status = MHD_HTTP_CONFLICT;
-      bad = 1;
+      return gen_fail(g, MHD_HTTP_CONFLICT, err, msg);
     }
   }
-  if (!bad && !(req->ticket = generate_slot_take(&s->slot))) {
-    snprintf(msg, sizeof msg, "a map is being generated: wait for it, or cancel it");
-    status = MHD_HTTP_CONFLICT;
-    bad = 1;
+  return IH_OK;
+}
+
+/* The `isohyp map` line of the request, with --polygon OUT/NAME.area.geojson when it has
+ * an area (the file written beside the map); malloc'd, NULL when out of memory. */
+static char *gen_command(serve_server *s, const gen_draft *g) {
+  char *cmd = command_line_for(s, &g->req->opt, g->ids, g->nids, g->name);
+  if (!cmd || !g->req->area) return cmd;
+  char poly[4400];
+  snprintf(poly, sizeof poly, "%s/%s.%s", s->cfg.out_dir, g->name,
+           generate_file_ext[GENERATE_AREA]);
+  char *q = shell_word(poly);
+  size_t n = strlen(cmd) + (q ? strlen(q) : 0) + 16;
+  char *full = q ? malloc(n) : NULL;
+  if (full) snprintf(full, n, "%s --polygon %s", cmd, q);
+  free(q);
+  free(cmd);
+  return full;
+}
+
+/* Hold the slot (one map at a time) and fill in the rest of the request. */
+static ih_status gen_finish_request(serve_server *s, gen_draft *g, ih_error *err) {
+  generate_request *req = g->req;
+  if (!(req->ticket = generate_slot_take(&s->slot)))
+    return gen_fail(g, MHD_HTTP_CONFLICT, err, "a map is being generated: wait for it, or cancel it");
+  req->slot = &s->slot;
+  req->out_dir = strdup(s->cfg.out_dir);
+  req->name = strdup(g->name);
+  req->threads = s->cfg.threads;
+  req->wmm = s->cfg.wmm;
+  req->declination = s->cfg.declination;
+  req->command = gen_command(s, g);
+  if (!req->out_dir || !req->name)
+    return gen_fail(g, MHD_HTTP_SERVICE_UNAVAILABLE, err, "out of memory");
+  return IH_OK;
+}
+
+static enum MHD_Result post_generate(serve_server *s, struct MHD_Connection *c, req_state *rs) {
+  gen_draft g = {.req = calloc(1, sizeof *g.req), .status = MHD_HTTP_BAD_REQUEST};
+  ih_error err = {0};
+  ih_status st = g.req ? IH_OK : gen_fail(&g, MHD_HTTP_BAD_REQUEST, &err, "out of memory");
+  if (!st) st = gen_parse(s, rs, &g, &err);
+  if (!st) st = gen_resolve_inputs(s, &g, &err);
+  if (!st) st = gen_resolve_area(&g, &err);
+  if (!st) st = gen_check_outputs(s, &g, &err);
+  if (!st) st = gen_finish_request(s, &g, &err);
+  catalog_snapshot_free(&g.first);
+  free(g.ids);
+  free(g.area);
+  if (st) {
+    generate_request_free(g.req);
+    return send_error(c, g.status, "%s", err.message);
   }
-  if (!bad) {
-    req->slot = &s->slot;
-    req->out_dir = strdup(s->cfg.out_dir);
-    req->name = strdup(name);
-    req->threads = s->cfg.threads;
-    req->wmm = s->cfg.wmm;
-    req->declination = s->cfg.declination;
-    req->command = command_line_for(s, &req->opt, ids, nids, name);
-    if (req->command && req->area) { /* and the area, as written beside the map */
-      char poly[4400];
-      snprintf(poly, sizeof poly, "%s/%s.area.geojson", s->cfg.out_dir, name);
-      char *q = shell_word(poly);
-      size_t n = strlen(req->command) + (q ? strlen(q) : 0) + 16;
-      char *full = q ? malloc(n) : NULL;
-      if (full) snprintf(full, n, "%s --polygon %s", req->command, q);
-      free(q);
-      free(req->command);
-      req->command = full;
-    }
-    if (!req->out_dir || !req->name) {
-      snprintf(msg, sizeof msg, "out of memory");
-      status = MHD_HTTP_SERVICE_UNAVAILABLE;
-      bad = 1;
-    }
-  }
-  catalog_snapshot_free(&first);
-  free(ids);
-  free(area);
-  if (bad) {
-    generate_request_free(req);
-    return send_error(c, status, "%s", msg);
-  }
-  return sse_response(c, jobs_submit(&s->jobs, JOB_GENERATE, generate_run, req,
+  return sse_response(c, jobs_submit(&s->jobs, JOB_GENERATE, generate_run, g.req,
                                      generate_request_free));
 }
 

@@ -60,6 +60,40 @@ void json_w_null(json_w *w);
 /* A value already written as JSON text (not checked). */
 void json_w_raw(json_w *w, const char *json, size_t n);
 
+/* Key-value pairs of an object: the key, then the value, as json_w_key followed by the
+ * writer of the value's type. */
+static inline void json_w_kv_str(json_w *w, const char *key, const char *s) {
+  json_w_key(w, key);
+  json_w_string(w, s);
+}
+static inline void json_w_kv_num(json_w *w, const char *key, double v) {
+  json_w_key(w, key);
+  json_w_number(w, v);
+}
+static inline void json_w_kv_fixed(json_w *w, const char *key, double v, int decimals) {
+  json_w_key(w, key);
+  json_w_fixed(w, v, decimals);
+}
+static inline void json_w_kv_int(json_w *w, const char *key, long long v) {
+  json_w_key(w, key);
+  json_w_int(w, v);
+}
+static inline void json_w_kv_bool(json_w *w, const char *key, int v) {
+  json_w_key(w, key);
+  json_w_bool(w, v);
+}
+static inline void json_w_kv_null(json_w *w, const char *key) {
+  json_w_key(w, key);
+  json_w_null(w);
+}
+/* The value [a, b] (a tile's column and row). */
+static inline void json_w_int_pair(json_w *w, long long a, long long b) {
+  json_w_array(w);
+  json_w_int(w, a);
+  json_w_int(w, b);
+  json_w_array_end(w);
+}
+
 /* ---- parser ---- */
 
 typedef enum json_type {
