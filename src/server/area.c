@@ -45,15 +45,13 @@ static int polygon_feature(const json_doc *d, const json_node *geom, json_w *w, 
     return fail(msg, size, "a Polygon needs 1 to 64 rings");
   size_t total = 0;
   json_w_object(w);
-  json_w_key(w, "type");
-  json_w_string(w, "Feature");
+  json_w_kv_str(w, "type", "Feature");
   json_w_key(w, "properties");
   json_w_object(w);
   json_w_object_end(w);
   json_w_key(w, "geometry");
   json_w_object(w);
-  json_w_key(w, "type");
-  json_w_string(w, "Polygon");
+  json_w_kv_str(w, "type", "Polygon");
   json_w_key(w, "coordinates");
   json_w_array(w);
   for (const json_node *r = json_first(d, rings); r; r = json_next(d, r)) {

@@ -108,8 +108,7 @@ static void make_boundary(serve_input *in) {
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_key(&w, "type");
-  json_w_string(&w, "Polygon");
+  json_w_kv_str(&w, "type", "Polygon");
   json_w_key(&w, "coordinates");
   json_w_array(&w);
   ring_json(&w, x, y, n);
@@ -322,24 +321,18 @@ static void warnings_json(json_w *w, const char *text) {
 
 static void file_json(json_w *w, const serve_input *in, size_t id) {
   json_w_object(w);
-  json_w_key(w, "id");
-  json_w_int(w, (long long)id);
-  json_w_key(w, "name");
-  json_w_string(w, in->name);
-  json_w_key(w, "kind");
-  json_w_string(w, in->kind == SERVE_LIDAR ? "lidar" : "dem");
-  json_w_key(w, "size");
-  json_w_int(w, (long long)in->size);
+  json_w_kv_int(w, "id", (long long)id);
+  json_w_kv_str(w, "name", in->name);
+  json_w_kv_str(w, "kind", in->kind == SERVE_LIDAR ? "lidar" : "dem");
+  json_w_kv_int(w, "size", (long long)in->size);
   json_w_key(w, "points");
   if (in->kind == SERVE_LIDAR)
     json_w_int(w, (long long)in->points);
   else
     json_w_null(w);
   if (in->kind == SERVE_DEM) {
-    json_w_key(w, "width");
-    json_w_int(w, in->width);
-    json_w_key(w, "height");
-    json_w_int(w, in->height);
+    json_w_kv_int(w, "width", in->width);
+    json_w_kv_int(w, "height", in->height);
     json_w_key(w, "pixel");
     json_w_array(w);
     json_w_number(w, in->gt[1]);
@@ -354,23 +347,19 @@ static void file_json(json_w *w, const serve_input *in, size_t id) {
       json_w_int(w, ih_crs_epsg(in->crs));
     else
       json_w_null(w);
-    json_w_key(w, "name");
-    json_w_string(w, ih_crs_name(in->crs));
-    json_w_key(w, "units");
-    json_w_string(w, ih_crs_unit_name(in->crs));
+    json_w_kv_str(w, "name", ih_crs_name(in->crs));
+    json_w_kv_str(w, "units", ih_crs_unit_name(in->crs));
     json_w_key(w, "source");
     json_w_string(w, in->crs_from_user ? "user" : in->kind == SERVE_DEM ? "raster"
                                                   : ih_crs_source_name(ih_crs_get_source(in->crs)));
     char d[600];
     ih_crs_describe(in->crs, d, sizeof d);
-    json_w_key(w, "description");
-    json_w_string(w, d);
+    json_w_kv_str(w, "description", d);
     json_w_object_end(w);
   } else {
     json_w_null(w);
   }
-  json_w_key(w, "crs_missing");
-  json_w_bool(w, in->crs == NULL || ih_crs_wkt(in->crs) == NULL);
+  json_w_kv_bool(w, "crs_missing", in->crs == NULL || ih_crs_wkt(in->crs) == NULL);
   json_w_key(w, "warnings");
   warnings_json(w, in->warnings);
   json_w_key(w, "bounds");
@@ -383,8 +372,7 @@ static void file_json(json_w *w, const serve_input *in, size_t id) {
   json_w_array(w);
   for (int k = 0; k < 3; k++) json_w_number(w, in->max[k]);
   json_w_array_end(w);
-  json_w_key(w, "from");
-  json_w_string(w, in->kind == SERVE_LIDAR ? "header" : "raster extent");
+  json_w_kv_str(w, "from", in->kind == SERVE_LIDAR ? "header" : "raster extent");
   json_w_object_end(w);
   json_w_key(w, "boundary");
   if (in->boundary)
@@ -392,21 +380,16 @@ static void file_json(json_w *w, const serve_input *in, size_t id) {
   else
     json_w_null(w);
   if (in->note[0]) {
-    json_w_key(w, "boundary_note");
-    json_w_string(w, in->note);
+    json_w_kv_str(w, "boundary_note", in->note);
   }
   json_w_key(w, "tiles");
   json_w_object(w);
-  json_w_key(w, "nx");
-  json_w_int(w, in->tiles_x);
-  json_w_key(w, "ny");
-  json_w_int(w, in->tiles_y);
-  json_w_key(w, "size");
-  json_w_number(w, in->tile_size);
+  json_w_kv_int(w, "nx", in->tiles_x);
+  json_w_kv_int(w, "ny", in->tiles_y);
+  json_w_kv_num(w, "size", in->tile_size);
   json_w_object_end(w);
   /* What the preview can do with this input now. */
-  json_w_key(w, "preview");
-  json_w_bool(w, in->crs && ih_crs_wkt(in->crs) && !(in->kind == SERVE_LIDAR && ih_crs_is_geographic(in->crs)));
+  json_w_kv_bool(w, "preview", in->crs && ih_crs_wkt(in->crs) && !(in->kind == SERVE_LIDAR && ih_crs_is_geographic(in->crs)));
   json_w_key(w, "preview_note");
   if (!in->crs || !ih_crs_wkt(in->crs))
     json_w_string(w, "set the file's CRS first");
@@ -569,27 +552,22 @@ ih_status catalog_tiles_json(serve_catalog *c, size_t id, char **out, ih_error *
     json_w w;
     json_w_init(&w);
     json_w_object(&w);
-    json_w_key(&w, "type");
-    json_w_string(&w, "FeatureCollection");
+    json_w_kv_str(&w, "type", "FeatureCollection");
     json_w_key(&w, "features");
     json_w_array(&w);
     for (int j = 0; j < s.tiles_y; j++)
       for (int i = 0; i < s.tiles_x; i++) {
         size_t base = ((size_t)j * s.tiles_x + i) * per;
         json_w_object(&w);
-        json_w_key(&w, "type");
-        json_w_string(&w, "Feature");
+        json_w_kv_str(&w, "type", "Feature");
         json_w_key(&w, "properties");
         json_w_object(&w);
-        json_w_key(&w, "i");
-        json_w_int(&w, i);
-        json_w_key(&w, "j");
-        json_w_int(&w, j);
+        json_w_kv_int(&w, "i", i);
+        json_w_kv_int(&w, "j", j);
         json_w_object_end(&w);
         json_w_key(&w, "geometry");
         json_w_object(&w);
-        json_w_key(&w, "type");
-        json_w_string(&w, "Polygon");
+        json_w_kv_str(&w, "type", "Polygon");
         json_w_key(&w, "coordinates");
         json_w_array(&w);
         ring_json(&w, x + base, y + base, per);

@@ -94,10 +94,8 @@ static enum MHD_Result send_error(struct MHD_Connection *c, unsigned status, con
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_key(&w, "error");
-  json_w_string(&w, msg);
-  json_w_key(&w, "status");
-  json_w_int(&w, status);
+  json_w_kv_str(&w, "error", msg);
+  json_w_kv_int(&w, "status", status);
   json_w_object_end(&w);
   return send_json(c, status, json_w_take(&w, NULL));
 }
@@ -283,16 +281,11 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
     const ih_param_desc *d = ih_param_at(i);
     char def[64];
     json_w_object(&w);
-    json_w_key(&w, "name");
-    json_w_string(&w, d->name);
-    json_w_key(&w, "type");
-    json_w_string(&w, types[d->type]);
-    json_w_key(&w, "label");
-    json_w_string(&w, d->label);
-    json_w_key(&w, "help");
-    json_w_string(&w, d->help);
-    json_w_key(&w, "unit");
-    json_w_string(&w, d->unit);
+    json_w_kv_str(&w, "name", d->name);
+    json_w_kv_str(&w, "type", types[d->type]);
+    json_w_kv_str(&w, "label", d->label);
+    json_w_kv_str(&w, "help", d->help);
+    json_w_kv_str(&w, "unit", d->unit);
     json_w_key(&w, "default");
     if (d->type == IH_PARAM_BOOL)
       json_w_bool(&w, d->def != 0);
@@ -302,10 +295,8 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
     } else
       json_w_number(&w, d->def);
     if (d->type == IH_PARAM_NUMBER || d->type == IH_PARAM_INT) {
-      json_w_key(&w, "min");
-      json_w_number(&w, d->min);
-      json_w_key(&w, "max");
-      json_w_number(&w, d->max);
+      json_w_kv_num(&w, "min", d->min);
+      json_w_kv_num(&w, "max", d->max);
     }
     if (d->type == IH_PARAM_CHOICE) {
       json_w_key(&w, "choices");
@@ -334,8 +325,7 @@ static enum MHD_Result post_command(serve_server *s, struct MHD_Connection *c, r
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_key(&w, "command");
-  json_w_string(&w, cmd);
+  json_w_kv_str(&w, "command", cmd);
   json_w_key(&w, "options");
   json_w_object(&w);
   for (size_t i = 0; i < ih_param_count(); i++) {
@@ -752,8 +742,7 @@ static enum MHD_Result post_generate_cancel(serve_server *s, struct MHD_Connecti
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_key(&w, "cancelled");
-  json_w_bool(&w, busy);
+  json_w_kv_bool(&w, "cancelled", busy);
   json_w_object_end(&w);
   return send_json(c, MHD_HTTP_OK, json_w_take(&w, NULL));
 }
@@ -762,17 +751,12 @@ static enum MHD_Result get_status(serve_server *s, struct MHD_Connection *c) {
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_key(&w, "version");
-  json_w_string(&w, "0.1.0");
-  json_w_key(&w, "inputs");
-  json_w_int(&w, (long long)s->cfg.catalog->n);
-  json_w_key(&w, "out");
-  json_w_string(&w, s->cfg.out_dir);
+  json_w_kv_str(&w, "version", "0.1.0");
+  json_w_kv_int(&w, "inputs", (long long)s->cfg.catalog->n);
+  json_w_kv_str(&w, "out", s->cfg.out_dir);
   int can = s->cfg.wmm || s->cfg.have_declination;
-  json_w_key(&w, "generate");
-  json_w_bool(&w, can);
-  json_w_key(&w, "generate_note");
-  json_w_string(&w, can ? "" : s->cfg.magnetic_note);
+  json_w_kv_bool(&w, "generate", can);
+  json_w_kv_str(&w, "generate_note", can ? "" : s->cfg.magnetic_note);
   json_w_key(&w, "magnetic");
   if (s->cfg.wmm) json_w_string(&w, "World Magnetic Model");
   else if (s->cfg.have_declination) json_w_string(&w, "declination given");
@@ -780,8 +764,7 @@ static enum MHD_Result get_status(serve_server *s, struct MHD_Connection *c) {
   pthread_mutex_lock(&s->slot.mu);
   int busy = s->slot.busy != 0;
   pthread_mutex_unlock(&s->slot.mu);
-  json_w_key(&w, "generating");
-  json_w_bool(&w, busy);
+  json_w_kv_bool(&w, "generating", busy);
   json_w_object_end(&w);
   return send_json(c, MHD_HTTP_OK, json_w_take(&w, NULL));
 }

@@ -261,10 +261,8 @@ void job_send_error(serve_job *job, const ih_error *e) {
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_key(&w, "message");
-  json_w_string(&w, e->message[0] ? e->message : ih_status_name(e->code));
-  json_w_key(&w, "code");
-  json_w_string(&w, ih_status_name(e->code));
+  json_w_kv_str(&w, "message", e->message[0] ? e->message : ih_status_name(e->code));
+  json_w_kv_str(&w, "code", ih_status_name(e->code));
   json_w_object_end(&w);
   char *t = json_w_take(&w, NULL);
   job_event(job, "error", t ? t : "{\"message\":\"out of memory\"}");

@@ -426,16 +426,12 @@ static ih_status features_json(json_w *w, const ih_contour_set *set, ih_crs_tran
     long long step = llround(l->level / interval);
     int index = step % INDEX_EVERY == 0;
     json_w_object(w);
-    json_w_key(w, "type");
-    json_w_string(w, "Feature");
+    json_w_kv_str(w, "type", "Feature");
     json_w_key(w, "properties");
     json_w_object(w);
-    json_w_key(w, "level");
-    json_w_number(w, l->level);
-    json_w_key(w, "index");
-    json_w_bool(w, index);
-    json_w_key(w, "closed");
-    json_w_bool(w, l->closed);
+    json_w_kv_num(w, "level", l->level);
+    json_w_kv_bool(w, "index", index);
+    json_w_kv_bool(w, "closed", l->closed);
     json_w_key(w, "tile");
     json_w_array(w);
     json_w_int(w, ti);
@@ -444,8 +440,7 @@ static ih_status features_json(json_w *w, const ih_contour_set *set, ih_crs_tran
     json_w_object_end(w);
     json_w_key(w, "geometry");
     json_w_object(w);
-    json_w_key(w, "type");
-    json_w_string(w, "LineString");
+    json_w_kv_str(w, "type", "LineString");
     json_w_key(w, "coordinates");
     json_w_array(w);
     for (size_t v = 0; v < l->n; v++) {
@@ -472,8 +467,7 @@ static ih_status collection_json(json_w *w, const tile_out *tiles, size_t nt, in
                                  size_t *nvert, size_t *nindex, ih_error *err) {
   ih_status st = IH_OK;
   json_w_object(w);
-  json_w_key(w, "type");
-  json_w_string(w, "FeatureCollection");
+  json_w_kv_str(w, "type", "FeatureCollection");
   json_w_key(w, "features");
   json_w_array(w);
   for (size_t k = 0; k < nt && st == IH_OK; k++)
@@ -527,20 +521,13 @@ static void score_json(json_w *w, const tile_out *tiles, size_t nt, int v, const
     return;
   }
   json_w_object(w);
-  json_w_key(w, "S");
-  json_w_number(w, S / n);
-  json_w_key(w, "mse");
-  json_w_number(w, mse / n);
-  json_w_key(w, "energy");
-  json_w_number(w, en / n);
-  json_w_key(w, "lambda");
-  json_w_number(w, o->lambda);
-  json_w_key(w, "tiles");
-  json_w_int(w, (long long)n);
-  json_w_key(w, "method_ms");
-  json_w_fixed(w, ms, 1);
-  json_w_key(w, "evaluations");
-  json_w_int(w, (long long)evals);
+  json_w_kv_num(w, "S", S / n);
+  json_w_kv_num(w, "mse", mse / n);
+  json_w_kv_num(w, "energy", en / n);
+  json_w_kv_num(w, "lambda", o->lambda);
+  json_w_kv_int(w, "tiles", (long long)n);
+  json_w_kv_fixed(w, "method_ms", ms, 1);
+  json_w_kv_int(w, "evaluations", (long long)evals);
   json_w_key(w, "per_tile");
   json_w_array(w);
   for (size_t k = 0; k < nt; k++) {
@@ -552,52 +539,63 @@ static void score_json(json_w *w, const tile_out *tiles, size_t nt, int v, const
     json_w_int(w, tiles[k].i);
     json_w_int(w, tiles[k].j);
     json_w_array_end(w);
-    json_w_key(w, "S");
-    json_w_number(w, tv->score.S);
-    json_w_key(w, "mse");
-    json_w_number(w, tv->score.mse);
-    json_w_key(w, "energy");
-    json_w_number(w, tv->score.energy);
-    json_w_key(w, "cells");
-    json_w_int(w, (long long)tv->score.cells);
+    json_w_kv_num(w, "S", tv->score.S);
+    json_w_kv_num(w, "mse", tv->score.mse);
+    json_w_kv_num(w, "energy", tv->score.energy);
+    json_w_kv_int(w, "cells", (long long)tv->score.cells);
     json_w_object_end(w);
   }
   json_w_array_end(w);
   json_w_object_end(w);
 }
 
-void preview_run(serve_job *job, void *arg) {
-  preview_request *req = arg;
+/* ---- the steps of a preview ---- */
+
+/* A preview as it goes: each step below reads what the ones before it made. */
+typedef struct preview_state {
+  serve_job *job;
+  preview_request *req;
+  tile_out tiles[9];
+  size_t nt;
+  int uc0, uc1, ur0, ur1; /* the tiles' union (samples of the input's grid, inclusive) */
+  int wc0, wr0, wc1, wr1; /* the window read: the union and the smoothing radius */
+  int threads;
+  run_ctx c;
+  ih_raster win;
+  char *png;              /* the hillshade's data URL */
+  double bounds[4];       /* its south, west, north, east */
+  size_t nfeat, nvert, nindex, nbase; /* what the GeoJSON holds */
+  double t0, t_read, t_tiles, t_shade, t_json; /* ms */
+} preview_state;
+
+/* The input has a CRS and a grid at `res`. */
+static ih_status preview_check_input(preview_state *p, ih_error *err) {
+  preview_request *req = p->req;
+  if (!req->input.crs_wkt)
+    return ih_fail(err, IH_ERR_CRS, "%s has no usable CRS: set its EPSG code first",
+                   req->input.name);
+  return dem_source_grid(&req->input, req->opt.res, err);
+}
+
+/* The tiles (the chosen one and its neighbours), their union, and the window to read: the
+ * union and the radius the methods read around a tile. */
+static ih_status preview_layout_tiles(preview_state *p, ih_error *err) {
+  const preview_request *req = p->req;
   const serve_snapshot *in = &req->input;
   const ih_params *o = &req->opt;
-  ih_error err = {0};
-  double t0 = 1e3 * ih_now_seconds();
-  if (!in->crs_wkt) {
-    ih_fail(&err, IH_ERR_CRS, "%s has no usable CRS: set its EPSG code first", in->name);
-    job_send_error(job, &err);
-    return;
-  }
-  if (dem_source_grid(&req->input, o->res, &err)) {
-    job_send_error(job, &err);
-    return;
-  }
-  /* tiles: the chosen one and its neighbours */
   int T = in->tile_px, W = in->width, H = in->height;
-  tile_out tiles[9];
-  size_t nt = 0;
-  memset(tiles, 0, sizeof tiles);
-  int uc0 = W, uc1 = -1, ur0 = H, ur1 = -1;
+  p->uc0 = W, p->uc1 = -1, p->ur0 = H, p->ur1 = -1;
   for (int j = req->tj - 1; j <= req->tj + 1; j++)
     for (int i = req->ti - 1; i <= req->ti + 1; i++) {
       if (i < 0 || j < 0 || i >= in->tiles_x || j >= in->tiles_y) continue;
-      tile_out *t = &tiles[nt++];
+      tile_out *t = &p->tiles[p->nt++];
       t->i = i, t->j = j;
       t->c0 = i * T, t->c1 = (i + 1) * T < W - 1 ? (i + 1) * T : W - 1;
       t->r0 = j * T, t->r1 = (j + 1) * T < H - 1 ? (j + 1) * T : H - 1;
-      if (t->c0 < uc0) uc0 = t->c0;
-      if (t->c1 > uc1) uc1 = t->c1;
-      if (t->r0 < ur0) ur0 = t->r0;
-      if (t->r1 > ur1) ur1 = t->r1;
+      if (t->c0 < p->uc0) p->uc0 = t->c0;
+      if (t->c1 > p->uc1) p->uc1 = t->c1;
+      if (t->r0 < p->ur0) p->ur0 = t->r0;
+      if (t->r1 > p->ur1) p->ur1 = t->r1;
     }
   ih_smooth_options so;
   ih_smooth_options_default(&so);
@@ -605,270 +603,307 @@ void preview_run(serve_job *job, void *arg) {
   int any_method = o->method != IH_PARAM_RAW || (req->compare && req->cmp.method != IH_PARAM_RAW);
   if (req->compare && req->cmp.iterations > so.iterations) so.iterations = req->cmp.iterations;
   int radius = (any_method ? ih_smooth_radius(&so) : 0) + 1;
-  int wc0 = uc0 - radius < 0 ? 0 : uc0 - radius, wr0 = ur0 - radius < 0 ? 0 : ur0 - radius;
-  int wc1 = uc1 + radius > W - 1 ? W - 1 : uc1 + radius, wr1 = ur1 + radius > H - 1 ? H - 1 : ur1 + radius;
-  if ((size_t)(wc1 - wc0 + 1) * (size_t)(wr1 - wr0 + 1) > MAX_TILE_CELLS) {
-    ih_fail(&err, IH_ERR_UNSUPPORTED, "the preview window is too large");
-    job_send_error(job, &err);
-    return;
-  }
-  run_ctx c = {.job = job, .req = req, .wc0 = wc0, .wr0 = wr0, .radius = radius - 1,
-               .tiles = tiles, .ntiles = nt, .total = nt + 3};
-  pthread_mutex_init(&c.mu, NULL);
-  ih_raster win = {0};
-  uint8_t *shade = NULL;
-  char *png = NULL;
-  ih_crs *crs = NULL;
-  ih_crs_transformer *tr = NULL;
-  json_w w;
-  json_w_init(&w);
-  int threads = ih_threads_resolve(req->threads);
-  if (threads > (int)nt) threads = (int)nt;
-  c.ws = calloc((size_t)threads, sizeof *c.ws);
+  p->wc0 = p->uc0 - radius < 0 ? 0 : p->uc0 - radius;
+  p->wr0 = p->ur0 - radius < 0 ? 0 : p->ur0 - radius;
+  p->wc1 = p->uc1 + radius > W - 1 ? W - 1 : p->uc1 + radius;
+  p->wr1 = p->ur1 + radius > H - 1 ? H - 1 : p->ur1 + radius;
+  if ((size_t)(p->wc1 - p->wc0 + 1) * (size_t)(p->wr1 - p->wr0 + 1) > MAX_TILE_CELLS)
+    return ih_fail(err, IH_ERR_UNSUPPORTED, "the preview window is too large");
+  p->c = (run_ctx){.job = p->job, .req = req, .wc0 = p->wc0, .wr0 = p->wr0,
+                   .radius = radius - 1, .tiles = p->tiles, .ntiles = p->nt, .total = p->nt + 3};
+  pthread_mutex_init(&p->c.mu, NULL);
+  return IH_OK;
+}
+
+/* The worker threads (at most one a tile) and a smoothing workspace for each. */
+static ih_status preview_setup_workers(preview_state *p, ih_error *err) {
+  p->threads = ih_threads_resolve(p->req->threads);
+  if (p->threads > (int)p->nt) p->threads = (int)p->nt;
+  p->c.ws = calloc((size_t)p->threads, sizeof *p->c.ws);
   /* The optimiser is the one method whose cost the user sets (its evaluations): in the
    * preview it also stops when the 3 x 3 area would take more than IH_PREVIEW_OPTIMIZE_S
    * seconds, so that tuning stays live (issue 7: 3 s); the map runs the full budget.
    * The response says so ("optimize_limit_s", for the whole area). */
-  c.optimize_limit = IH_PREVIEW_OPTIMIZE_S;
-  double t_read = 0, t_tiles = 0, t_shade = 0, t_json = 0;
-  ih_status st = c.ws ? IH_OK : ih_fail(&err, IH_ERR_NOMEM, "out of memory");
-  for (int k = 0; st == IH_OK && k < threads; k++)
-    if (!(c.ws[k] = ih_smooth_workspace_new())) st = ih_fail(&err, IH_ERR_NOMEM, "out of memory");
+  p->c.optimize_limit = IH_PREVIEW_OPTIMIZE_S;
+  if (!p->c.ws) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  for (int k = 0; k < p->threads; k++)
+    if (!(p->c.ws[k] = ih_smooth_workspace_new())) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  return IH_OK;
+}
 
-  job_stage(job, in->kind == SERVE_LIDAR ? "building the DEM" : "reading");
+/* The DEM of the window: from the cache when the input, `res` and the window are the
+ * ones last read, else read (or gridded) and cached. */
+static ih_status preview_read_window(preview_state *p, ih_error *err) {
+  preview_request *req = p->req;
+  const serve_snapshot *in = &req->input;
+  job_stage(p->job, in->kind == SERVE_LIDAR ? "building the DEM" : "reading");
   char what[160];
-  snprintf(what, sizeof what, "window %d,%d,%d,%d", wc0, wr0, wc1, wr1);
-  char *win_key = req->cache ? cache_key(in, o->res, what) : NULL;
-  snprintf(what, sizeof what, "hillshade %d,%d", req->ti, req->tj);
-  char *png_key = req->cache ? cache_key(in, o->res, what) : NULL;
-  int win_cached = 0, png_cached = 0;
-  if (st == IH_OK && win_key) {
+  snprintf(what, sizeof what, "window %d,%d,%d,%d", p->wc0, p->wr0, p->wc1, p->wr1);
+  char *key = req->cache ? cache_key(in, req->opt.res, what) : NULL;
+  int cached = 0;
+  if (key) {
     pthread_mutex_lock(&req->cache->mu);
-    if (req->cache->win_key && !strcmp(req->cache->win_key, win_key))
-      win_cached = raster_copy(&req->cache->win, &win) == 0;
+    if (req->cache->win_key && !strcmp(req->cache->win_key, key))
+      cached = raster_copy(&req->cache->win, &p->win) == 0;
     pthread_mutex_unlock(&req->cache->mu);
   }
-  if (st == IH_OK && !win_cached) {
-    st = dem_source_read(in, wc0, wr0, wc1 - wc0 + 1, wr1 - wr0 + 1, o->res, req->threads,
-                         (ih_progress){job_progress, job}, &win, &err);
+  ih_status st = IH_OK;
+  if (!cached) {
+    st = dem_source_read(in, p->wc0, p->wr0, p->wc1 - p->wc0 + 1, p->wr1 - p->wr0 + 1,
+                         req->opt.res, req->threads, (ih_progress){job_progress, p->job}, &p->win,
+                         err);
     ih_raster copy = {0};
-    if (st == IH_OK && win_key && raster_copy(&win, &copy) == 0) {
+    if (st == IH_OK && key && raster_copy(&p->win, &copy) == 0) {
       pthread_mutex_lock(&req->cache->mu);
       free(req->cache->win_key);
       ih_raster_free(&req->cache->win);
-      req->cache->win_key = win_key;
+      req->cache->win_key = key;
       req->cache->win = copy;
-      win_key = NULL;
+      key = NULL;
       pthread_mutex_unlock(&req->cache->mu);
     }
   }
-  free(win_key);
-  if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
-  t_read = 1e3 * ih_now_seconds();
-  if (st == IH_OK) {
-    c.win = &win;
-    double u = in->unit_to_metre;
-    if (!(u > 0)) { /* geographic: metres per degree at the tile's latitude */
-      double lat = win.y0 - 0.5 * win.ny * win.dy;
-      u = 111320 * cos(lat * 3.14159265358979323846 / 180);
-      if (!(u > 1)) u = 1;
-    }
-    c.res_m = sqrt(win.dx * win.dy) * u;
-    c.eps = 0.1 / u;
-    job_stage(job, o->method == IH_PARAM_RAW && !req->compare ? "contouring and scoring"
-                   : "method, contours and score");
-    for (int v = 0; v < 1 + req->compare && st == IH_OK; v++) st = run_mosaic(&c, v, threads, &err);
-    if (st == IH_OK && job_stale(job)) st = IH_ERR_CANCELLED;
-    int rc = st == IH_OK ? ih_parallel_for(nt, threads, tile_work, &c) : 0;
-    for (size_t k = 0; k < nt && st == IH_OK; k++)
-      if (tiles[k].st) {
-        st = tiles[k].st;
-        err = tiles[k].err;
-      }
-    if (st == IH_OK && rc) st = IH_ERR_CANCELLED;
+  free(key);
+  if (st == IH_OK && job_progress(p->job, ++p->c.done, p->c.total)) st = IH_ERR_CANCELLED;
+  return st;
+}
+
+/* The methods (naive and optimize over the whole window first), then each tile's
+ * contours and score, on the worker threads. */
+static ih_status preview_run_tiles(preview_state *p, ih_error *err) {
+  const preview_request *req = p->req;
+  const serve_snapshot *in = &req->input;
+  const ih_raster *win = &p->win;
+  run_ctx *c = &p->c;
+  c->win = win;
+  double u = in->unit_to_metre;
+  if (!(u > 0)) { /* geographic: metres per degree at the tile's latitude */
+    double lat = win->y0 - 0.5 * win->ny * win->dy;
+    u = 111320 * cos(lat * 3.14159265358979323846 / 180);
+    if (!(u > 1)) u = 1;
   }
-  t_tiles = 1e3 * ih_now_seconds();
-  /* hillshade of the raw DEM over the tiles' union (the window has a margin around it) */
-  double bounds[4] = {0};
-  if (st == IH_OK && png_key) {
+  c->res_m = sqrt(win->dx * win->dy) * u;
+  c->eps = 0.1 / u;
+  job_stage(p->job, req->opt.method == IH_PARAM_RAW && !req->compare ? "contouring and scoring"
+                    : "method, contours and score");
+  ih_status st = IH_OK;
+  for (int v = 0; v < 1 + req->compare && st == IH_OK; v++) st = run_mosaic(c, v, p->threads, err);
+  if (st == IH_OK && job_stale(p->job)) st = IH_ERR_CANCELLED;
+  int rc = st == IH_OK ? ih_parallel_for(p->nt, p->threads, tile_work, c) : 0;
+  for (size_t k = 0; k < p->nt && st == IH_OK; k++)
+    if (p->tiles[k].st) {
+      st = p->tiles[k].st;
+      *err = p->tiles[k].err;
+    }
+  if (st == IH_OK && rc) st = IH_ERR_CANCELLED;
+  return st;
+}
+
+/* The hillshade of the raw DEM over the tiles' union (the window has a margin around it)
+ * as a PNG in Web Mercator: from the cache when the input, `res` and the tile are the
+ * ones last drawn. */
+static ih_status preview_hillshade(preview_state *p, ih_error *err) {
+  preview_request *req = p->req;
+  const serve_snapshot *in = &req->input;
+  const ih_raster *win = &p->win;
+  char what[160];
+  snprintf(what, sizeof what, "hillshade %d,%d", req->ti, req->tj);
+  char *key = req->cache ? cache_key(in, req->opt.res, what) : NULL;
+  int cached = 0;
+  if (key) {
     pthread_mutex_lock(&req->cache->mu);
-    if (req->cache->png_key && !strcmp(req->cache->png_key, png_key)) {
-      png = strdup(req->cache->png);
-      memcpy(bounds, req->cache->bounds, sizeof bounds);
-      png_cached = png != NULL;
+    if (req->cache->png_key && !strcmp(req->cache->png_key, key)) {
+      p->png = strdup(req->cache->png);
+      memcpy(p->bounds, req->cache->bounds, sizeof p->bounds);
+      cached = p->png != NULL;
     }
     pthread_mutex_unlock(&req->cache->mu);
   }
-  if (st == IH_OK && !png_cached) {
-    job_stage(job, "hillshade");
-    shade = malloc(win.nx * win.ny);
+  ih_status st = IH_OK;
+  uint8_t *shade = NULL;
+  if (!cached) {
+    job_stage(p->job, "hillshade");
+    shade = malloc(win->nx * win->ny);
     ih_hillshade_options ho;
     ih_hillshade_options_default(&ho);
-    ho.threads = threads;
+    ho.threads = p->threads;
     if (in->kind == SERVE_LIDAR) ho.scale = 1; /* z in the CRS's own unit */
     else if (in->unit_to_metre > 0) ho.scale = 1 / in->unit_to_metre; /* DEM z in metres */
-    else ho.scale = c.res_m / sqrt(win.dx * win.dy);
-    st = shade ? ih_hillshade(&win, &ho, shade, &err) : ih_fail(&err, IH_ERR_NOMEM, "out of memory");
+    else ho.scale = p->c.res_m / sqrt(win->dx * win->dy);
+    st = shade ? ih_hillshade(win, &ho, shade, err) : ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
-  if (st == IH_OK && !png_cached) {
-    int ux = uc0 - wc0, uy = ur0 - wr0, unx = uc1 - uc0 + 1, uny = ur1 - ur0 + 1;
-    for (int r = 0; r < uny; r++) memmove(shade + (size_t)r * unx, shade + (size_t)(uy + r) * win.nx + ux, (size_t)unx);
+  if (st == IH_OK && !cached) {
+    int ux = p->uc0 - p->wc0, uy = p->ur0 - p->wr0;
+    int unx = p->uc1 - p->uc0 + 1, uny = p->ur1 - p->ur0 + 1;
+    for (int r = 0; r < uny; r++)
+      memmove(shade + (size_t)r * unx, shade + (size_t)(uy + r) * win->nx + ux, (size_t)unx);
     /* pixel-is-area: the union's samples as pixels */
-    double gt[6] = {win.x0 + ux * win.dx, win.dx, 0, win.y0 - uy * win.dy, 0, -win.dy};
-    st = hillshade_png(shade, unx, uny, gt, in->crs_wkt, job->id, &png, bounds, &err);
-    char *copy = st == IH_OK && png_key ? strdup(png) : NULL;
+    double gt[6] = {win->x0 + ux * win->dx, win->dx, 0, win->y0 - uy * win->dy, 0, -win->dy};
+    st = hillshade_png(shade, unx, uny, gt, in->crs_wkt, p->job->id, &p->png, p->bounds, err);
+    char *copy = st == IH_OK && key ? strdup(p->png) : NULL;
     if (copy) {
       pthread_mutex_lock(&req->cache->mu);
       free(req->cache->png_key);
       free(req->cache->png);
-      req->cache->png_key = png_key;
+      req->cache->png_key = key;
       req->cache->png = copy;
-      memcpy(req->cache->bounds, bounds, sizeof bounds);
-      png_key = NULL;
+      memcpy(req->cache->bounds, p->bounds, sizeof p->bounds);
+      key = NULL;
       pthread_mutex_unlock(&req->cache->mu);
     }
   }
-  free(png_key);
-  if (st == IH_OK && job_progress(job, ++c.done, c.total)) st = IH_ERR_CANCELLED;
-  t_shade = 1e3 * ih_now_seconds();
-  /* the result */
-  size_t nfeat = 0, nvert = 0, nindex = 0, nbase = 0, nbv = 0, nbi = 0;
+  free(key);
+  free(shade);
+  if (st == IH_OK && job_progress(p->job, ++p->c.done, p->c.total)) st = IH_ERR_CANCELLED;
+  return st;
+}
+
+/* The result's body, up to its "stats": the tiles, the contours (and the base map's and
+ * the compared method's) in EPSG:4326, the hillshade, the scores. */
+static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err) {
+  const preview_request *req = p->req;
+  const serve_snapshot *in = &req->input;
+  const ih_params *o = &req->opt;
+  const tile_out *tiles = p->tiles;
+  size_t nt = p->nt, nbv = 0, nbi = 0;
+  job_stage(p->job, "writing");
+  ih_crs *crs = NULL, *wgs = NULL;
+  ih_crs_transformer *tr = NULL;
+  ih_status st = ih_crs_from_user_string(in->crs_wkt, &crs, err);
+  if (st == IH_OK) st = ih_crs_from_user_string("EPSG:4326", &wgs, err);
+  if (st == IH_OK) st = ih_crs_transformer_create(crs, wgs, &tr, err);
+  ih_crs_free(wgs);
   if (st == IH_OK) {
-    job_stage(job, "writing");
-    st = ih_crs_from_user_string(in->crs_wkt, &crs, &err);
-    ih_crs *wgs = NULL;
-    if (st == IH_OK) st = ih_crs_from_user_string("EPSG:4326", &wgs, &err);
-    if (st == IH_OK) st = ih_crs_transformer_create(crs, wgs, &tr, &err);
-    ih_crs_free(wgs);
-  }
-  if (st == IH_OK) {
-    json_w_object(&w);
-    json_w_key(&w, "file");
-    json_w_int(&w, (long long)req->file);
-    json_w_key(&w, "name");
-    json_w_string(&w, in->name);
-    json_w_key(&w, "tile");
-    json_w_array(&w);
-    json_w_int(&w, req->ti);
-    json_w_int(&w, req->tj);
-    json_w_array_end(&w);
-    json_w_key(&w, "tiles");
-    json_w_array(&w);
-    for (size_t k = 0; k < nt; k++) {
-      json_w_array(&w);
-      json_w_int(&w, tiles[k].i);
-      json_w_int(&w, tiles[k].j);
-      json_w_array_end(&w);
-    }
-    json_w_array_end(&w);
-    json_w_key(&w, "method");
-    json_w_string(&w, ih_param_method_name(o->method));
-    json_w_key(&w, "interval");
-    json_w_number(&w, o->interval);
-    json_w_key(&w, "index_every");
-    json_w_int(&w, INDEX_EVERY);
-    json_w_key(&w, "contours");
-    st = collection_json(&w, tiles, nt, 0, tr, o->interval, &nfeat, &nvert, &nindex, &err);
-    json_w_key(&w, "basemap");
+    json_w_object(w);
+    json_w_kv_int(w, "file", (long long)req->file);
+    json_w_kv_str(w, "name", in->name);
+    json_w_key(w, "tile");
+    json_w_int_pair(w, req->ti, req->tj);
+    json_w_key(w, "tiles");
+    json_w_array(w);
+    for (size_t k = 0; k < nt; k++) json_w_int_pair(w, tiles[k].i, tiles[k].j);
+    json_w_array_end(w);
+    json_w_kv_str(w, "method", ih_param_method_name(o->method));
+    json_w_kv_num(w, "interval", o->interval);
+    json_w_kv_int(w, "index_every", INDEX_EVERY);
+    json_w_key(w, "contours");
+    st = collection_json(w, tiles, nt, 0, tr, o->interval, &p->nfeat, &p->nvert, &p->nindex, err);
+    json_w_key(w, "basemap");
     if (o->basemap > 0 && st == IH_OK)
-      st = collection_json(&w, tiles, nt, -1, tr, o->basemap, &nbase, &nbv, &nbi, &err);
+      st = collection_json(w, tiles, nt, -1, tr, o->basemap, &p->nbase, &nbv, &nbi, err);
     else
-      json_w_null(&w);
-    json_w_key(&w, "hillshade");
-    json_w_object(&w);
-    json_w_key(&w, "url");
-    json_w_string(&w, png);
-    json_w_key(&w, "bounds"); /* Leaflet's [[south, west], [north, east]] */
-    json_w_array(&w);
-    json_w_array(&w);
-    json_w_fixed(&w, bounds[0], 8);
-    json_w_fixed(&w, bounds[1], 8);
-    json_w_array_end(&w);
-    json_w_array(&w);
-    json_w_fixed(&w, bounds[2], 8);
-    json_w_fixed(&w, bounds[3], 8);
-    json_w_array_end(&w);
-    json_w_array_end(&w);
-    json_w_object_end(&w);
-    json_w_key(&w, "score");
-    score_json(&w, tiles, nt, 0, o);
-    json_w_key(&w, "compare");
+      json_w_null(w);
+    json_w_key(w, "hillshade");
+    json_w_object(w);
+    json_w_kv_str(w, "url", p->png);
+    json_w_key(w, "bounds"); /* Leaflet's [[south, west], [north, east]] */
+    json_w_array(w);
+    json_w_array(w);
+    json_w_fixed(w, p->bounds[0], 8);
+    json_w_fixed(w, p->bounds[1], 8);
+    json_w_array_end(w);
+    json_w_array(w);
+    json_w_fixed(w, p->bounds[2], 8);
+    json_w_fixed(w, p->bounds[3], 8);
+    json_w_array_end(w);
+    json_w_array_end(w);
+    json_w_object_end(w);
+    json_w_key(w, "score");
+    score_json(w, tiles, nt, 0, o);
+    json_w_key(w, "compare");
     if (req->compare) {
       size_t cf = 0, cv = 0, ci = 0;
-      json_w_object(&w);
-      json_w_key(&w, "method");
-      json_w_string(&w, ih_param_method_name(req->cmp.method));
-      json_w_key(&w, "interval");
-      json_w_number(&w, req->cmp.interval);
-      json_w_key(&w, "score");
-      score_json(&w, tiles, nt, 1, &req->cmp);
-      json_w_key(&w, "contours");
+      json_w_object(w);
+      json_w_kv_str(w, "method", ih_param_method_name(req->cmp.method));
+      json_w_kv_num(w, "interval", req->cmp.interval);
+      json_w_key(w, "score");
+      score_json(w, tiles, nt, 1, &req->cmp);
+      json_w_key(w, "contours");
       if (st == IH_OK)
-        st = collection_json(&w, tiles, nt, 1, tr, req->cmp.interval, &cf, &cv, &ci, &err);
-      json_w_key(&w, "features");
-      json_w_int(&w, (long long)cf);
-      json_w_object_end(&w);
+        st = collection_json(w, tiles, nt, 1, tr, req->cmp.interval, &cf, &cv, &ci, err);
+      json_w_kv_int(w, "features", (long long)cf);
+      json_w_object_end(w);
     } else {
-      json_w_null(&w);
+      json_w_null(w);
     }
-    options_applied(&w, o, in->kind == SERVE_DEM);
-    json_w_key(&w, "command");
-    json_w_string(&w, req->command);
+    options_applied(w, o, in->kind == SERVE_DEM);
+    json_w_kv_str(w, "command", req->command);
   }
-  t_json = 1e3 * ih_now_seconds();
-  if (st == IH_OK) {
-    json_w_key(&w, "stats");
-    json_w_object(&w);
-    json_w_key(&w, "features");
-    json_w_int(&w, (long long)nfeat);
-    json_w_key(&w, "index_features");
-    json_w_int(&w, (long long)nindex);
-    json_w_key(&w, "vertices");
-    json_w_int(&w, (long long)nvert);
-    json_w_key(&w, "basemap_features");
-    json_w_int(&w, (long long)nbase);
-    json_w_key(&w, "cells");
-    json_w_int(&w, (long long)((uc1 - uc0 + 1) * (long long)(ur1 - ur0 + 1)));
-    json_w_key(&w, "threads");
-    json_w_int(&w, threads);
-    json_w_key(&w, "optimize_limit_s");
-    json_w_number(&w, c.optimize_limit);
-    json_w_key(&w, "ms");
-    json_w_object(&w);
-    json_w_key(&w, "read");
-    json_w_fixed(&w, t_read - t0, 1);
-    json_w_key(&w, "tiles");
-    json_w_fixed(&w, t_tiles - t_read, 1);
-    json_w_key(&w, "hillshade");
-    json_w_fixed(&w, t_shade - t_tiles, 1);
-    json_w_key(&w, "geojson");
-    json_w_fixed(&w, t_json - t_shade, 1);
-    json_w_object_end(&w);
-    json_w_object_end(&w);
-    json_w_object_end(&w);
-    char *text = json_w_take(&w, NULL);
-    if (!text) {
-      st = ih_fail(&err, IH_ERR_NOMEM, "out of memory writing the preview");
-    } else if (!job_stale(job)) {
-      job_progress(job, c.total, c.total);
-      job_event(job, "result", text);
-    }
-    free(text);
-  }
-  if (st && st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
-  json_w_free(&w);
   ih_crs_transformer_free(tr);
   ih_crs_free(crs);
-  free(png);
-  free(shade);
-  ih_raster_free(&win);
-  for (size_t k = 0; k < nt; k++) {
-    ih_contour_set_free(&tiles[k].v[0].set);
-    ih_contour_set_free(&tiles[k].v[1].set);
-    ih_contour_set_free(&tiles[k].base);
+  return st;
+}
+
+/* The result's "stats" (sizes, threads, the time of each step), closing the body. */
+static void preview_write_stats(const preview_state *p, json_w *w) {
+  json_w_key(w, "stats");
+  json_w_object(w);
+  json_w_kv_int(w, "features", (long long)p->nfeat);
+  json_w_kv_int(w, "index_features", (long long)p->nindex);
+  json_w_kv_int(w, "vertices", (long long)p->nvert);
+  json_w_kv_int(w, "basemap_features", (long long)p->nbase);
+  json_w_kv_int(w, "cells", (long long)((p->uc1 - p->uc0 + 1) * (long long)(p->ur1 - p->ur0 + 1)));
+  json_w_kv_int(w, "threads", p->threads);
+  json_w_kv_num(w, "optimize_limit_s", p->c.optimize_limit);
+  json_w_key(w, "ms");
+  json_w_object(w);
+  json_w_kv_fixed(w, "read", p->t_read - p->t0, 1);
+  json_w_kv_fixed(w, "tiles", p->t_tiles - p->t_read, 1);
+  json_w_kv_fixed(w, "hillshade", p->t_shade - p->t_tiles, 1);
+  json_w_kv_fixed(w, "geojson", p->t_json - p->t_shade, 1);
+  json_w_object_end(w);
+  json_w_object_end(w);
+  json_w_object_end(w);
+}
+
+/* Serialise the result and send it (unless the job went stale meanwhile). */
+static ih_status preview_send_result(preview_state *p, ih_error *err) {
+  json_w w;
+  json_w_init(&w);
+  ih_status st = preview_write_result(p, &w, err);
+  p->t_json = 1e3 * ih_now_seconds();
+  char *text = NULL;
+  if (st == IH_OK) {
+    preview_write_stats(p, &w);
+    if (!(text = json_w_take(&w, NULL)))
+      st = ih_fail(err, IH_ERR_NOMEM, "out of memory writing the preview");
   }
-  for (int v = 0; v < 2; v++) free(c.mosaic_A[v]), free(c.mosaic_w[v]);
-  for (int k = 0; c.ws && k < threads; k++) ih_smooth_workspace_free(c.ws[k]);
-  free(c.ws);
-  pthread_mutex_destroy(&c.mu);
+  if (st == IH_OK && !job_stale(p->job)) {
+    job_progress(p->job, p->c.total, p->c.total);
+    job_event(p->job, "result", text);
+  }
+  free(text);
+  json_w_free(&w);
+  return st;
+}
+
+static void preview_state_free(preview_state *p) {
+  free(p->png);
+  ih_raster_free(&p->win);
+  for (size_t k = 0; k < p->nt; k++) {
+    ih_contour_set_free(&p->tiles[k].v[0].set);
+    ih_contour_set_free(&p->tiles[k].v[1].set);
+    ih_contour_set_free(&p->tiles[k].base);
+  }
+  for (int v = 0; v < 2; v++) free(p->c.mosaic_A[v]), free(p->c.mosaic_w[v]);
+  for (int k = 0; p->c.ws && k < p->threads; k++) ih_smooth_workspace_free(p->c.ws[k]);
+  free(p->c.ws);
+  if (p->c.total) pthread_mutex_destroy(&p->c.mu); /* set up with the tiles */
+}
+
+void preview_run(serve_job *job, void *arg) {
+  preview_state p = {.job = job, .req = arg, .t0 = 1e3 * ih_now_seconds()};
+  ih_error err = {0};
+  ih_status st = preview_check_input(&p, &err);
+  if (!st) st = preview_layout_tiles(&p, &err);
+  if (!st) st = preview_setup_workers(&p, &err);
+  if (!st) st = preview_read_window(&p, &err);
+  p.t_read = 1e3 * ih_now_seconds();
+  if (!st) st = preview_run_tiles(&p, &err);
+  p.t_tiles = 1e3 * ih_now_seconds();
+  if (!st) st = preview_hillshade(&p, &err);
+  p.t_shade = 1e3 * ih_now_seconds();
+  if (!st) st = preview_send_result(&p, &err);
+  if (st && st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
+  preview_state_free(&p);
 }
