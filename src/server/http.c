@@ -986,6 +986,22 @@ static void mhd_log(void *cls, const char *fmt, va_list ap) {
   vfprintf(stderr, fmt, ap);
 }
 
+/* How far serve_start got: what serve_unwind has to undo. */
+typedef enum serve_step { SERVE_UP_STATE, SERVE_UP_JOBS, SERVE_UP_DAEMON } serve_step;
+
+/* The one way down, for a failed start and for serve_stop: in reverse order of set-up,
+ * except that the job threads stop before the daemon (running jobs go stale and their
+ * streams end, so that the daemon's connection threads can finish). Then the preview
+ * cache, the Generate slot's mutex, the area, the server. */
+static void serve_unwind(serve_server *s, serve_step reached) {
+  if (reached >= SERVE_UP_JOBS) jobs_stop(&s->jobs);
+  if (reached >= SERVE_UP_DAEMON) MHD_stop_daemon(s->daemon);
+  preview_cache_free(&s->cache);
+  pthread_mutex_destroy(&s->slot.mu);
+  area_free(&s->area);
+  free(s);
+}
+
 ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out, ih_error *err) {
   *out = NULL;
   struct sockaddr_storage ss;
@@ -1014,21 +1030,21 @@ ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out
   area_init(&s->area);
   pthread_mutex_init(&s->slot.mu, NULL);
   preview_cache_init(&s->cache);
+  serve_step reached = SERVE_UP_STATE;
+  ih_status st = IH_OK;
   if (mkdir(cfg->out_dir, 0777) && errno != EEXIST) {
-    ih_status st = ih_fail(err, IH_ERR_IO, "%s: %s", cfg->out_dir, strerror(errno));
-    area_free(&s->area);
-    free(s);
-    return st;
+    st = ih_fail(err, IH_ERR_IO, "%s: %s", cfg->out_dir, strerror(errno));
+    goto fail;
   }
   char path[4200], warn[600];
   snprintf(path, sizeof path, "%s/area.geojson", cfg->out_dir);
   area_load(&s->area, path, warn, sizeof warn, err);
   if (warn[0]) fprintf(stderr, "isohyp serve: warning: %s\n", warn);
   if (jobs_start(&s->jobs, 2)) {
-    area_free(&s->area);
-    free(s);
-    return ih_fail(err, IH_ERR_NOMEM, "cannot start the job threads");
+    st = ih_fail(err, IH_ERR_NOMEM, "cannot start the job threads");
+    goto fail;
   }
+  reached = SERVE_UP_JOBS;
   unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_POLL_INTERNAL_THREAD | MHD_USE_ERROR_LOG;
   if (v6) flags |= MHD_USE_IPv6;
   s->daemon = MHD_start_daemon(
@@ -1038,23 +1054,19 @@ ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out
       MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)1024, MHD_OPTION_THREAD_STACK_SIZE,
       (size_t)(1 << 20), MHD_OPTION_END);
   if (!s->daemon) {
-    jobs_stop(&s->jobs);
-    area_free(&s->area);
-    free(s);
-    return ih_fail(err, IH_ERR_IO, "cannot listen on %s port %d (in use?)", cfg->host, cfg->port);
+    st = ih_fail(err, IH_ERR_IO, "cannot listen on %s port %d (in use?)", cfg->host, cfg->port);
+    goto fail;
   }
   const union MHD_DaemonInfo *info = MHD_get_daemon_info(s->daemon, MHD_DAEMON_INFO_BIND_PORT);
   s->port = info ? info->port : cfg->port;
   *port_out = s->port;
   *out = s;
   return IH_OK;
+fail:
+  serve_unwind(s, reached);
+  return st;
 }
 
 void serve_stop(serve_server *s) {
-  if (!s) return;
-  jobs_stop(&s->jobs); /* running jobs go stale, streams end */
-  MHD_stop_daemon(s->daemon);
-  area_free(&s->area);
-  preview_cache_free(&s->cache);
-  free(s);
+  if (s) serve_unwind(s, SERVE_UP_DAEMON);
 }
