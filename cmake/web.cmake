@@ -1,4 +1,4 @@
-# cmake/web.cmake: the web app of `isohyp serve`, built into the isohyp binary.
+# cmake/web.cmake: the web app of `isohyp serve`, built into the server library (isohyp_server), so into the isohyp binary.
 # Leaflet comes from npm at the version web/package-lock.json records: when
 # web/node_modules is missing, configuring runs `npm ci --prefix web` (needs node + npm
 # and the npm registry once; nothing of node is needed at run time). The files are then
@@ -29,4 +29,4 @@ add_custom_command(
           ${IH_LEAFLET_DIR}/package.json ${CMAKE_SOURCE_DIR}/cmake/embed_web.cmake
   COMMENT "Embedding the web app (web/, Leaflet)"
   VERBATIM)
-target_sources(isohyp PRIVATE ${IH_WEB_C})
+target_sources(isohyp_server PRIVATE ${IH_WEB_C})

@@ -29,7 +29,7 @@ foreach(name fuzz_las_file fuzz_copc)
   set_tests_properties(${name}_shared PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77)
 endforeach()
 # The JSON parser is part of the server front end (src/server/, not in libisohyp):
-# compile it into its fuzz target.
+# its fuzz target links the server library.
 if(TARGET fuzz_json)
-  target_sources(fuzz_json PRIVATE ${CMAKE_SOURCE_DIR}/src/server/json.c)
+  target_link_libraries(fuzz_json PRIVATE isohyp_server)
 endif()

@@ -1,9 +1,8 @@
 # Tests. Unit tests: every tests/unit/test_*.c is one executable and one ctest test,
 # labelled "unit" (the sanitizer build runs these). Integration tests: the shell scripts
 # in tests/*/ that run the `isohyp` program on ../shared data, labelled "data".
-# IH_SHARED is the shared data folder; tests skip (exit 77) when it is missing unless CI=true.
-get_filename_component(IH_SHARED_DEFAULT "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
-set(IH_SHARED "${IH_SHARED_DEFAULT}" CACHE PATH "The shared data folder (../shared)")
+# IH_SHARED (CMakeLists.txt) is the shared data folder; tests skip (exit 77) when it is
+# missing unless CI=true.
 
 file(GLOB IH_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.c)
 foreach(src ${IH_UNIT_TESTS})
@@ -48,9 +47,9 @@ else()
 endif()
 
 # The JSON writer/parser belongs to the server front end (src/server/, not in libisohyp):
-# compile it into its unit test.
+# its unit test links the server library.
 if(TARGET test_json)
-  target_sources(test_json PRIVATE ${CMAKE_SOURCE_DIR}/src/server/json.c)
+  target_link_libraries(test_json PRIVATE isohyp_server)
 endif()
 
 # ---- CGAL reference for the score's re-interpolation (test-only C++; libisohyp never

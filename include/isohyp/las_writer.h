@@ -47,7 +47,7 @@ typedef struct ih_las_writer_options {
   uint16_t creation_day;  /* day of year 1..366; with creation_year 0: today (UTC) */
   uint16_t creation_year;
   const char *system_identifier;   /* NULL: "OTHER" (at most 32 bytes are kept) */
-  const char *generating_software; /* NULL: "isohyp 0.1.0" */
+  const char *generating_software; /* NULL: "isohyp VERSION" */
 } ih_las_writer_options;
 
 /* Fill o with the defaults above. */

@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "ih_version.h"
 
 int cmd_demo(int argc, char **argv);
 int cmd_info(int argc, char **argv);
@@ -46,7 +47,7 @@ int main(int argc, char **argv) {
     return IH_EXIT_OK;
   }
   if (!strcmp(argv[1], "--version")) {
-    printf("isohyp 0.1.0\n");
+    printf("isohyp " IH_VERSION "\n");
     return IH_EXIT_OK;
   }
   for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)

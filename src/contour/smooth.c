@@ -92,6 +92,7 @@ static int stage_normals(void *ctx, size_t row, int worker) {
     int have[9];
     for (int k = 0; k < 8; k++) {
       long r = (long)row + NB_DR[k], cc = (long)c + NB_DC[k];
+      v[k] = zc; /* a missing neighbour reads as the centre (WBT); Horn skips it by have[] */
       have[k] = 0;
       if (r >= 0 && r < (long)ny && cc >= 0 && cc < (long)nx) {
         float z = in[(size_t)r * nx + (size_t)cc];
@@ -103,8 +104,6 @@ static int stage_normals(void *ctx, size_t row, int worker) {
     }
     double dzdx, dzdy;
     if (j->wbt) {
-      for (int k = 0; k < 8; k++)
-        if (!have[k]) v[k] = zc;
       double r8 = 8.0 * j->res;
       dzdx = ((v[2] + 2.0 * v[4] + v[7]) - (v[0] + 2.0 * v[3] + v[5])) / r8;
       dzdy = ((v[0] + 2.0 * v[1] + v[2]) - (v[5] + 2.0 * v[6] + v[7])) / r8;

@@ -506,7 +506,7 @@ static void build_geotiff(const ih_las_header *h, const char *name, ctxbox *box,
             proj_destroy(a);
             a = ref;
           } else {
-            char nn[256];
+            char nn[sizeof old + sizeof lname + sizeof " (axes in )"];
             snprintf(nn, sizeof nn, "%s (axes in %s)", old, lname);
             PJ *b = proj_alter_name(ctx, a, nn);
             if (b) {

@@ -22,6 +22,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "ih_version.h"
+
 #define IH_LASW_BUF (1u << 20) /* bytes buffered before a write() */
 
 struct ih_las_writer {
@@ -227,7 +229,7 @@ static ih_status write_start(ih_las_writer *w, const crs_info *ci, ih_error *err
   p[24] = 1;
   p[25] = (uint8_t)w->version_minor;
   put_text(p + 26, o->system_identifier ? o->system_identifier : "OTHER", 32);
-  put_text(p + 58, o->generating_software ? o->generating_software : "isohyp 0.1.0", 32);
+  put_text(p + 58, o->generating_software ? o->generating_software : "isohyp " IH_VERSION, 32);
   uint16_t day = o->creation_day, year = o->creation_year;
   if (year == 0) {
     time_t now = time(NULL);

@@ -27,6 +27,7 @@
 #include "server/json.h"
 #include "server/preview.h"
 #include "server/server.h"
+#include "ih_version.h"
 
 struct serve_server {
   serve_config cfg;
@@ -722,7 +723,7 @@ static enum MHD_Result get_status(serve_server *s, struct MHD_Connection *c) {
   json_w_init(&w);
   json_w_object(&w);
   json_w_key(&w, "version");
-  json_w_string(&w, "0.1.0");
+  json_w_string(&w, IH_VERSION);
   json_w_key(&w, "inputs");
   json_w_int(&w, (long long)s->cfg.catalog->n);
   json_w_key(&w, "out");

@@ -1,5 +1,5 @@
-/* tests/unit/contour_util.h: what the contour tests share: synthetic DEMs in closed
- * form and a few geometric helpers. Header-only (static functions). */
+/* tests/unit/contour_util.h: what the contour tests share besides test_util.h (whose
+ * make_grid samples the synthetic DEMs): a few geometric helpers. Header-only (static functions). */
 #ifndef IH_TESTS_CONTOUR_UTIL_H
 #define IH_TESTS_CONTOUR_UTIL_H
 
@@ -10,24 +10,7 @@
 
 #include "isohyp/contour.h"
 #include "isohyp/raster.h"
-
-typedef double (*field_fn)(double x, double y, const void *ctx);
-
-/* An nx x ny raster with origin (x0, y0) (north-west corner) and pixel size h, each
- * pixel the field at its centre. */
-static inline ih_raster make_grid(size_t nx, size_t ny, double x0, double y0, double h,
-                                  field_fn f, const void *ctx) {
-  ih_raster r;
-  ih_error err = {0};
-  if (ih_raster_alloc(&r, nx, ny, x0, y0, h, h, NULL, &err)) {
-    fprintf(stderr, "make_grid: %s\n", err.message);
-    exit(1);
-  }
-  for (size_t j = 0; j < ny; j++)
-    for (size_t i = 0; i < nx; i++)
-      r.z[j * nx + i] = (float)f(x0 + (i + 0.5) * h, y0 - (j + 0.5) * h, ctx);
-  return r;
-}
+#include "unit/test_util.h"
 
 /* Keep float values at least 1e-5 away from every level they are not exactly at
  * (gdal_contour moves values within 1e-6 of a level; isohyp only exact ones). */

@@ -15,17 +15,8 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/contour.h"
-
-static size_t files_in(const char *dir) {
-  DIR *d = opendir(dir);
-  size_t n = 0;
-  struct dirent *e;
-  while (d && (e = readdir(d)))
-    if (e->d_name[0] != '.') n++;
-  if (d) closedir(d);
-  return n;
-}
 
 static void rm_dir(const char *dir) {
   DIR *d = opendir(dir);
@@ -66,9 +57,9 @@ int main(void) {
     ih_error err = {0};
     ih_status st = ih_contours_write(&set, path, wkt, &err);
     CHECK_MSG(st == IH_OK, "%s: %s", exts[e], err.message);
-    CHECK_MSG(files_in(dir) == before + nfiles[e], "%s: %zu files in the folder", exts[e],
-              files_in(dir));
-    before = files_in(dir);
+    CHECK_MSG(test_files_in(dir) == before + nfiles[e], "%s: %zu files in the folder", exts[e],
+              test_files_in(dir));
+    before = test_files_in(dir);
     GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR, NULL, NULL, NULL);
     CHECK_MSG(ds != NULL, "%s: OGR cannot open it", exts[e]);
     if (!ds) continue;

@@ -16,24 +16,9 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "lidar/copc_internal.h"
 #include "lidar/las_internal.h"
-
-static uint8_t *slurp(const char *path, uint64_t *size) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  rewind(f);
-  uint8_t *b = malloc((size_t)n);
-  if (b && fread(b, 1, (size_t)n, f) != (size_t)n) {
-    free(b);
-    b = NULL;
-  }
-  fclose(f);
-  *size = (uint64_t)n;
-  return b;
-}
 
 static double rd(const uint8_t *p) {
   double d;
@@ -106,7 +91,7 @@ static void test_file(const char *shared, const copc_file *cf) {
   char path[1024];
   snprintf(path, sizeof path, "%s/data/lidar/%s", shared, cf->name);
   uint64_t size;
-  uint8_t *b = slurp(path, &size);
+  uint8_t *b = test_slurp(path, &size);
   CHECK_MSG(b != NULL, "%s unreadable", path);
   if (!b) return;
   ih_las_header h;
@@ -338,7 +323,7 @@ int main(void) {
   char path[1024];
   snprintf(path, sizeof path, "%s/data/lidar/laspy_simple.copc.laz", shared);
   uint64_t size;
-  uint8_t *b = slurp(path, &size);
+  uint8_t *b = test_slurp(path, &size);
   CHECK(b != NULL);
   if (b) {
     corrupt(path, b, size, c_root_past_end, "past the end");
@@ -358,7 +343,7 @@ int main(void) {
   }
   /* a file that is not COPC */
   snprintf(path, sizeof path, "%s/data/lidar/lazperf_point10.las", shared);
-  b = slurp(path, &size);
+  b = test_slurp(path, &size);
   if (b) {
     ih_las_header h;
     ih_error err = {0};

@@ -12,27 +12,12 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/crs.h"
 #include "lidar/las_internal.h"
 
 #define US_FT (1200.0 / 3937.0)
 #define PI 3.14159265358979323846
-
-static uint8_t *slurp(const char *path, uint64_t *size) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  rewind(f);
-  uint8_t *b = malloc((size_t)n);
-  if (b && fread(b, 1, (size_t)n, f) != (size_t)n) {
-    free(b);
-    b = NULL;
-  }
-  fclose(f);
-  *size = (uint64_t)n;
-  return b;
-}
 
 /* What MANIFEST.tsv says of each file. lat/lon NAN where it gives none. */
 typedef struct expect {
@@ -83,7 +68,7 @@ static void test_shared_files(const char *shared) {
     char path[1024];
     snprintf(path, sizeof path, "%s/data/lidar/%s", shared, e->file);
     uint64_t size;
-    uint8_t *b = slurp(path, &size);
+    uint8_t *b = test_slurp(path, &size);
     CHECK_MSG(b != NULL, "%s unreadable", path);
     if (!b) continue;
     ih_las_header h;
@@ -146,7 +131,7 @@ static void test_autzen_as_2994(const char *shared) {
   char path[1024];
   snprintf(path, sizeof path, "%s/data/lidar/pdal_autzen_trim.las", shared);
   uint64_t size;
-  uint8_t *b = slurp(path, &size);
+  uint8_t *b = test_slurp(path, &size);
   CHECK(b != NULL);
   if (!b) return;
   ih_las_header h;

@@ -18,19 +18,14 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "laz_encoder.h"
 #include "lidar/laz_arith.h"
 
 /* ---- random numbers ---- */
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
-static uint64_t next64(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return rng;
-}
-static uint32_t below(uint32_t n) { return (uint32_t)(next64() % n); }
+static uint32_t below(uint32_t n) { return (uint32_t)(test_xorshift64(&rng) % n); }
 
 /* A skewed symbol: mostly small ones, so the models adapt far from uniform. */
 static uint32_t skewed(uint32_t n) {
@@ -82,13 +77,13 @@ static void test_mixed_stream(unsigned seed, size_t n_ops) {
         break;
       case OP_BITS:
         bits = 1 + below(32);
-        v = (uint32_t)next64() & (bits == 32 ? 0xFFFFFFFFu : (1u << bits) - 1);
+        v = (uint32_t)test_xorshift64(&rng) & (bits == 32 ? 0xFFFFFFFFu : (1u << bits) - 1);
         enc_bits(&e, bits, (uint32_t)v);
         break;
       case OP_BYTE: v = below(256); enc_byte(&e, (uint32_t)v); break;
       case OP_SHORT: v = below(65536); enc_short(&e, (uint32_t)v); break;
-      case OP_INT: v = (uint32_t)next64(); enc_int(&e, (uint32_t)v); break;
-      default: v = next64(); enc_int64(&e, v); break;
+      case OP_INT: v = (uint32_t)test_xorshift64(&rng); enc_int(&e, (uint32_t)v); break;
+      default: v = test_xorshift64(&rng); enc_int64(&e, v); break;
     }
     ops[3 * i] = op;
     ops[3 * i + 1] = which;
@@ -210,7 +205,7 @@ static void test_integer(const icase *c, unsigned seed, size_t n) {
     uint32_t kind = below(100);
     if (kind < 50) r = p + (int64_t)(below(9)) - 4;                 /* tiny changes */
     else if (kind < 75) r = p + (int64_t)below(2001) - 1000;        /* moderate */
-    else if (kind < 85) r = (int64_t)(next64() % domain);           /* anything */
+    else if (kind < 85) r = (int64_t)(test_xorshift64(&rng) % domain);           /* anything */
     else if (kind < 90) r = p;                                      /* same */
     else if (kind < 95) r = 0;                                      /* an extreme */
     else r = (int64_t)domain - 1;

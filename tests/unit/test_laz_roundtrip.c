@@ -17,17 +17,12 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "laz_encoder.h"
 #include "lidar/laz_items.h"
 
 static uint64_t rng = 0x2545F4914F6CDD1Dull;
-static uint64_t next64(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return rng;
-}
-static uint32_t below(uint32_t n) { return (uint32_t)(next64() % n); }
+static uint32_t below(uint32_t n) { return (uint32_t)(test_xorshift64(&rng) % n); }
 static uint64_t ih_le64_test(const uint8_t *p) {
   uint64_t v = 0;
   for (int i = 7; i >= 0; i--) v = (v << 8) | p[i];
@@ -173,7 +168,7 @@ static void gps_sequence(uint64_t *t, size_t n) {
 }
 
 static void rgb_sequence(uint16_t (*c)[3], size_t n) {
-  for (int k = 0; k < 3; k++) c[0][k] = (uint16_t)next64();
+  for (int k = 0; k < 3; k++) c[0][k] = (uint16_t)test_xorshift64(&rng);
   for (size_t i = 1; i < n; i++) {
     uint32_t r = below(100);
     for (int k = 0; k < 3; k++) {
@@ -189,13 +184,13 @@ static void rgb_sequence(uint16_t (*c)[3], size_t n) {
 }
 
 static void byte_sequence(uint8_t (*b)[16], size_t n, uint32_t number) {
-  for (uint32_t k = 0; k < number; k++) b[0][k] = (uint8_t)next64();
+  for (uint32_t k = 0; k < number; k++) b[0][k] = (uint8_t)test_xorshift64(&rng);
   for (size_t i = 1; i < n; i++)
     for (uint32_t k = 0; k < number; k++) {
       uint32_t mode = k % 3; /* constant, random walk, noise */
-      if (mode == 0) b[i][k] = below(100) < 97 ? b[i - 1][k] : (uint8_t)next64();
+      if (mode == 0) b[i][k] = below(100) < 97 ? b[i - 1][k] : (uint8_t)test_xorshift64(&rng);
       else if (mode == 1) b[i][k] = (uint8_t)(b[i - 1][k] + below(7) - 3);
-      else b[i][k] = (uint8_t)next64();
+      else b[i][k] = (uint8_t)test_xorshift64(&rng);
     }
 }
 

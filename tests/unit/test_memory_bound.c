@@ -38,20 +38,10 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/las.h"
 #include "laz_test_file.h"
 #include "lidar/las_internal.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define IH_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-#define IH_SANITIZED 1
-#endif
-#endif
-#ifndef IH_SANITIZED
-#define IH_SANITIZED 0
-#endif
 
 extern char **environ;
 

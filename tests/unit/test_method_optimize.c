@@ -15,15 +15,10 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/method.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ULL;
-static double urand(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 9007199254740992.0;
-}
 
 int main(void) {
   size_t nx = 200, ny = 160, nc = nx * ny;
@@ -32,7 +27,7 @@ int main(void) {
   if (ih_raster_alloc(&T, nx, ny, 400000, 6000000, 0.5, 0.5, NULL, &err)) return 1;
   /* a smooth base, then a rough layer: per-cell noise of +-0.15 m, box-filtered once */
   float *noise = malloc(nc * sizeof *noise);
-  for (size_t c = 0; c < nc; c++) noise[c] = (float)(0.3 * (urand() - 0.5));
+  for (size_t c = 0; c < nc; c++) noise[c] = (float)(0.3 * (test_urand(&rng) - 0.5));
   CHECK(ih_box_mean(noise, nx, ny, 1, noise, 1, &err) == IH_OK);
   for (size_t j = 0; j < ny; j++)
     for (size_t i = 0; i < nx; i++) {

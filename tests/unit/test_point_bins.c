@@ -5,22 +5,17 @@
 #include <stdint.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "dem/point_bins.h"
 
 static uint64_t rng = 88172645463325252ull;
-static double urand(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (rng >> 11) * (1.0 / 9007199254740992.0);
-}
 
 static void run(size_t budget) {
   enum { N = 60000 };
   static ih_bin_point pts[N];
   for (int k = 0; k < N; k++) {
-    pts[k].x = 1000.0 + urand() * 700.0;
-    pts[k].y = -300.0 + urand() * 500.0;
+    pts[k].x = 1000.0 + test_urand(&rng) * 700.0;
+    pts[k].y = -300.0 + test_urand(&rng) * 500.0;
     pts[k].z = k;
   }
   /* a few points exactly on tile and overlap boundaries */

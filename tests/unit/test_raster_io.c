@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/raster.h"
 
 static int epsg_of(const char *wkt) {
@@ -24,16 +25,6 @@ static int epsg_of(const char *wkt) {
   int e = c ? atoi(c) : -1;
   OSRDestroySpatialReference(s);
   return e;
-}
-
-static size_t files_in(const char *dir) {
-  DIR *d = opendir(dir);
-  size_t n = 0;
-  struct dirent *e;
-  while (d && (e = readdir(d)))
-    if (e->d_name[0] != '.') n++;
-  if (d) closedir(d);
-  return n;
 }
 
 int main(void) {
@@ -80,7 +71,7 @@ int main(void) {
   r.nodata = -9999;
   snprintf(path, sizeof path, "%s/dem.tif", dir);
   CHECK_MSG(ih_raster_write_geotiff(path, &r, &err) == IH_OK, "%s", err.message);
-  CHECK(files_in(dir) == 1);
+  CHECK(test_files_in(dir) == 1);
   GDALAllRegister();
   GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
   CHECK(ds != NULL);
@@ -113,7 +104,7 @@ int main(void) {
   CHECK(ih_raster_write_geotiff(path, &r, &err) == IH_OK);
   CHECK(ih_raster_read(path, 1, &b, &err) == IH_OK && b.z[0] == 42);
   ih_raster_free(&b);
-  CHECK(files_in(dir) == 1);
+  CHECK(test_files_in(dir) == 1);
   ih_raster_free(&r);
   CPLFree(wkt);
   OSRDestroySpatialReference(srs);

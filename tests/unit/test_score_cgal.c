@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/contour.h"
 #include "isohyp/score.h"
 #include "score/score_internal.h"
@@ -24,12 +25,6 @@
 #endif
 
 static uint64_t rng = 0x9E3779B97F4A7C15ULL;
-static double urand(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 9007199254740992.0;
-}
 
 /* Compare at every step-th cell (both coordinates). */
 static void compare(const char *name, const sc_sites *S, size_t step) {
@@ -98,13 +93,13 @@ static void random_case(void) {
   int32_t cx[4] = {0, W, 0, W}, cy[4] = {0, 0, H, H};
   for (int k = 0; k < 4; k++) x[m] = cx[k], y[m] = cy[k], m++;
   for (size_t k = 0; k < n; k++, m++) {
-    x[m] = (int32_t)(urand() * W), y[m] = (int32_t)(urand() * H);
-    if (k % 12 == 0) y[m] = urand() < 0.5 ? 0 : H;
+    x[m] = (int32_t)(test_urand(&rng) * W), y[m] = (int32_t)(test_urand(&rng) * H);
+    if (k % 12 == 0) y[m] = test_urand(&rng) < 0.5 ? 0 : H;
   }
   for (size_t k = 0; k < m; k++) {
-    z[k] = 100 + 20 * urand();
-    gx[k] = (urand() - 0.5) * 2e-3;
-    gy[k] = (urand() - 0.5) * 2e-3;
+    z[k] = 100 + 20 * test_urand(&rng);
+    gx[k] = (test_urand(&rng) - 0.5) * 2e-3;
+    gy[k] = (test_urand(&rng) - 0.5) * 2e-3;
   }
   sc_sites S;
   ih_error err;

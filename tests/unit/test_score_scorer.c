@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/score.h"
 
 /* The same lines, vertex for vertex (both sorted by level, then first vertex)? */
@@ -39,12 +40,6 @@ static int same_lines(const ih_contour_set *a, const ih_contour_set *b) {
 }
 
 static uint64_t rng = 0x2545F4914F6CDD1DULL;
-static double urand(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 9007199254740992.0;
-}
 
 int main(void) {
   size_t nx = 180, ny = 150, nc = nx * ny;
@@ -79,8 +74,8 @@ int main(void) {
   double maxrel = 0, maxI = 0;
   int N = 25;
   for (int k = 0; k < N; k++) {
-    size_t ci = 9 + (size_t)(urand() * (nx - 18)), cj = 9 + (size_t)(urand() * (ny - 18));
-    double amp = (urand() < 0.5 ? -1 : 1) * 0.6;
+    size_t ci = 9 + (size_t)(test_urand(&rng) * (nx - 18)), cj = 9 + (size_t)(test_urand(&rng) * (ny - 18));
+    double amp = (test_urand(&rng) < 0.5 ? -1 : 1) * 0.6;
     for (size_t j = cj - 8; j <= cj + 8; j++)
       for (size_t i = ci - 8; i <= ci + 8; i++) {
         double r2 = ((double)i - ci) * ((double)i - ci) + ((double)j - cj) * ((double)j - cj);
@@ -115,7 +110,7 @@ int main(void) {
         float *A2 = malloc(nc * sizeof *A2);
         memcpy(J0, J, nc * sizeof *J0);
         memcpy(A2, A, nc * sizeof *A2);
-        size_t di = 9 + (size_t)(urand() * (nx - 18)), dj = 9 + (size_t)(urand() * (ny - 18));
+        size_t di = 9 + (size_t)(test_urand(&rng) * (nx - 18)), dj = 9 + (size_t)(test_urand(&rng) * (ny - 18));
         for (size_t j = dj - 8; j <= dj + 8; j++)
           for (size_t i = di - 8; i <= di + 8; i++) A2[j * nx + i] += 0.7f;
         ih_score c2, u;

@@ -18,17 +18,12 @@
 #include <string.h>
 
 #include "check.h"
+#include "unit/test_util.h"
 #include "isohyp/contour.h"
 #include "isohyp/score.h"
 #include "score/score_internal.h"
 
 static uint64_t rng = 88172645463325252ULL;
-static double urand(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 9007199254740992.0;
-}
 
 typedef struct {
   double a, b, c, d;
@@ -53,9 +48,9 @@ static int make_sites(sc_sites *S, size_t nx, size_t ny, size_t n, const quad *q
         x[m] = (int32_t)(i * IH_SC_UNITS), y[m] = (int32_t)(j * IH_SC_UNITS), m++;
   } else {
     for (size_t k = 0; k < n; k++) {
-      x[m] = (int32_t)(urand() * W);
-      y[m] = (int32_t)(urand() * H);
-      if (k % 10 == 0) x[m] = urand() < 0.5 ? 0 : W; /* some on the border */
+      x[m] = (int32_t)(test_urand(&rng) * W);
+      y[m] = (int32_t)(test_urand(&rng) * H);
+      if (k % 10 == 0) x[m] = test_urand(&rng) < 0.5 ? 0 : W; /* some on the border */
       m++;
     }
   }
@@ -65,9 +60,9 @@ static int make_sites(sc_sites *S, size_t nx, size_t ny, size_t n, const quad *q
       gx[k] = q->b + 2 * q->d * x[k];
       gy[k] = q->c + 2 * q->d * y[k];
     } else {
-      z[k] = 10 * urand();
-      gx[k] = (urand() - 0.5) * 1e-3;
-      gy[k] = (urand() - 0.5) * 1e-3;
+      z[k] = 10 * test_urand(&rng);
+      gx[k] = (test_urand(&rng) - 0.5) * 1e-3;
+      gy[k] = (test_urand(&rng) - 0.5) * 1e-3;
     }
   }
   ih_error err;
