@@ -11,26 +11,10 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "isohyp/carto.h"
 #include "isohyp/contour.h"
 #include "isohyp/raster.h"
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static double cpu(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 
 int main(int argc, char **argv) {
   int runs = 11, a = 1;
@@ -69,17 +53,17 @@ int main(int argc, char **argv) {
   ih_carto_stats s = {0};
   for (int r = 0; r < runs; r++) {
     ih_carto_set out;
-    double t0 = now(), c0 = cpu();
+    double t0 = bench_wall_seconds(), c0 = bench_thread_cpu_seconds();
     if (ih_carto_build(&cs, &dem, NULL, &o, &out, &s, &err)) {
       fprintf(stderr, "bench_carto: %s\n", err.message);
       return 1;
     }
-    t[r] = now() - t0;
-    c[r] = cpu() - c0;
+    t[r] = bench_wall_seconds() - t0;
+    c[r] = bench_thread_cpu_seconds() - c0;
     ih_carto_set_free(&out);
   }
-  qsort(t, runs, sizeof *t, cmp_double);
-  qsort(c, runs, sizeof *c, cmp_double);
+  qsort(t, runs, sizeof *t, bench_cmp_double);
+  qsort(c, runs, sizeof *c, bench_cmp_double);
   printf("dem %zux%zu, interval %g, rdp %g, bezier %g, threads %d: %zu lines, %zu vertices\n", dem.nx,
          dem.ny, interval, eps, o.bezier_error, o.threads, cs.count, ih_contour_set_vertices(&cs));
   printf("carto: wall median %.2f ms, min %.2f ms; this thread's CPU median %.2f ms, min %.2f ms; %d runs\n",

@@ -15,19 +15,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "isohyp/contour.h"
 #include "isohyp/raster.h"
-
-static double now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + t.tv_nsec * 1e-9;
-}
-
-static int cmpd(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
 
 static ih_contour_set copy_set(const ih_contour_set *s) {
   ih_contour_set c = *s;
@@ -63,25 +53,25 @@ int main(int argc, char **argv) {
   const char *outdir = argc > 4 ? argv[4] : NULL;
   ih_error err = {0};
   ih_raster r;
-  double t0 = now();
+  double t0 = bench_wall_seconds();
   if (ih_raster_read(argv[1], 1, &r, &err)) {
     fprintf(stderr, "%s\n", err.message);
     return 1;
   }
-  double t_read = now() - t0, mpx = (double)r.nx * (double)r.ny / 1e6;
+  double t_read = bench_wall_seconds() - t0, mpx = (double)r.nx * (double)r.ny / 1e6;
   ih_contour_options o = {iv, 0, IH_SADDLE_MEAN};
   ih_contour_set raw;
   double te[3], ts[3];
   for (int k = 0; k < 3; k++) {
-    t0 = now();
+    t0 = bench_wall_seconds();
     if (ih_contours_extract(&r, &o, &raw, &err)) {
       fprintf(stderr, "%s\n", err.message);
       return 1;
     }
-    te[k] = now() - t0;
+    te[k] = bench_wall_seconds() - t0;
     if (k < 2) ih_contour_set_free(&raw);
   }
-  qsort(te, 3, sizeof *te, cmpd);
+  qsort(te, 3, sizeof *te, bench_cmp_double);
   size_t nv = ih_contour_set_vertices(&raw);
   printf("DEM %zux%zu (%.1f Mpixel), interval %g: %zu lines, %zu vertices\n", r.nx, r.ny, mpx, iv,
          raw.count, nv);
@@ -92,21 +82,21 @@ int main(int argc, char **argv) {
   for (int k = 0; k < 3; k++) {
     if (k) ih_contour_set_free(&simp);
     simp = copy_set(&raw);
-    t0 = now();
+    t0 = bench_wall_seconds();
     ih_contours_simplify(&simp, eps, &st, &err);
-    ts[k] = now() - t0;
+    ts[k] = bench_wall_seconds() - t0;
   }
-  qsort(ts, 3, sizeof *ts, cmpd);
+  qsort(ts, 3, sizeof *ts, bench_cmp_double);
   printf("isohyp simplify   %8.3f s  eps %g: %zu -> %zu vertices, %zu shortcuts refused\n", ts[1],
          eps, st.vertices_in, st.vertices_out, st.topology_splits);
   GEOSContextHandle_t h = GEOS_init_r();
   if (getenv("IH_BENCH_NO_GEOS")) goto write;
-  t0 = now();
+  t0 = bench_wall_seconds();
   GEOSGeometry *g = to_geos(h, &raw);
-  double t_conv = now() - t0;
-  t0 = now();
+  double t_conv = bench_wall_seconds() - t0;
+  t0 = bench_wall_seconds();
   GEOSGeometry *gs = GEOSTopologyPreserveSimplify_r(h, g, eps);
-  double t_tps = now() - t0;
+  double t_tps = bench_wall_seconds() - t0;
   int gnv = gs ? GEOSGetNumCoordinates_r(h, gs) : -1;
   printf("GEOS TPS          %8.3f s  eps %g: %zu -> %d vertices (+ %.3f s to build the GEOS "
          "geometry)\n",
@@ -122,9 +112,9 @@ write:
   if (outdir) {
     char path[4096];
     snprintf(path, sizeof path, "%s/stages.geojson", outdir);
-    t0 = now();
+    t0 = bench_wall_seconds();
     if (ih_contours_write(&simp, path, r.crs_wkt, &err)) fprintf(stderr, "%s\n", err.message);
-    printf("write GeoJSON     %8.3f s  (%zu vertices)\n", now() - t0, st.vertices_out);
+    printf("write GeoJSON     %8.3f s  (%zu vertices)\n", bench_wall_seconds() - t0, st.vertices_out);
     ih_contour_set_free(&raw);
     raw = simp;
     simp.lines = NULL;

@@ -9,25 +9,15 @@
 #include <sys/resource.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "isohyp/las.h"
 #include "isohyp/parallel.h"
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 
 static int decode_once(const char *path, int threads, double *seconds, uint64_t *points) {
   ih_error err = {0};
   ih_las_reader *r;
   ih_las_open_options o = {.threads = threads};
-  double t0 = now();
+  double t0 = bench_wall_seconds();
   if (ih_las_open(path, &o, &r, &err)) {
     fprintf(stderr, "%s\n", err.message);
     return 1;
@@ -48,7 +38,7 @@ static int decode_once(const char *path, int threads, double *seconds, uint64_t 
     for (size_t i = 0; i < got; i++) sink += buf[i * rl];
     n += got;
   }
-  *seconds = now() - t0;
+  *seconds = bench_wall_seconds() - t0;
   *points = n + (sink & 0); /* keep the loop */
   free(buf);
   ih_las_close(r);
@@ -73,7 +63,7 @@ int main(int argc, char **argv) {
       uint64_t pts = 0;
       for (int i = 0; i < runs; i++)
         if (decode_once(argv[f], counts[c], &t[i], &pts)) return 1;
-      qsort(t, (size_t)runs, sizeof *t, cmp_double);
+      qsort(t, (size_t)runs, sizeof *t, bench_cmp_double);
       double med = t[runs / 2];
       printf("%s threads=%d points=%llu median_s=%.4f mpts_per_s=%.3f\n", argv[f], counts[c],
              (unsigned long long)pts, med, pts / med / 1e6);

@@ -37,6 +37,7 @@
 
 #include <cairo.h>
 
+#include "bench_util.h"
 #include "isohyp/contour.h"
 #include "isohyp/hillshade.h"
 #include "isohyp/method.h"
@@ -91,23 +92,9 @@ typedef struct ctx {
   result *res; /* [tile][interval][method] */
 } ctx;
 
-static double wall_now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-static double cpu_now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-static int cmpd(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 static double median(double *v, size_t n) {
   if (!n) return NAN;
-  qsort(v, n, sizeof *v, cmpd);
+  qsort(v, n, sizeof *v, bench_cmp_double);
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
@@ -276,10 +263,10 @@ static int work(void *vc, size_t item, int worker) {
     o.score.lambda = c->lambda;
     ih_method_stats st;
     r->ran = 1;
-    double c0 = cpu_now(), w0 = wall_now();
+    double c0 = bench_thread_cpu_seconds(), w0 = bench_wall_seconds();
     r->status = ih_method_tile(&T, &o, NULL, NULL, A, &st, &err);
-    r->cpu = cpu_now() - c0;
-    r->wall = wall_now() - w0;
+    r->cpu = bench_thread_cpu_seconds() - c0;
+    r->wall = bench_wall_seconds() - w0;
     if (r->status == IH_OK) r->status = ih_score_dem(&T, A, &o.score, &r->s, NULL, &err);
     if (r->status != IH_OK) {
       copy_str(r->msg, sizeof r->msg, err.message);
@@ -745,14 +732,14 @@ int main(int argc, char **argv) {
             c.src[s].unused);
   }
   c.res = calloc(c.ntiles * (size_t)c.niv * (size_t)c.nm + 1, sizeof *c.res);
-  double w0 = wall_now();
+  double w0 = bench_wall_seconds();
   int rc = ih_parallel_for(c.ntiles * (size_t)c.niv, jobs, work, &c);
   if (rc) {
     fprintf(stderr, "bench_quality: a tile failed (%s)\n", rc == 2 ? "writing its PNG" : "memory");
     return 1;
   }
   fprintf(stderr, "bench_quality: %zu tiles x %d intervals x %d methods in %.1f s wall (%d jobs)\n",
-          c.ntiles, c.niv, c.nm, wall_now() - w0, jobs);
+          c.ntiles, c.niv, c.nm, bench_wall_seconds() - w0, jobs);
   if (write_csv(&c) || write_tiles_md(&c) || write_summary(&c, nsrc)) {
     fprintf(stderr, "bench_quality: cannot write into %s\n", c.out);
     return 1;

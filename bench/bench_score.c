@@ -18,26 +18,13 @@
 #include <gdal.h>
 #include <gdal_utils.h>
 
+#include "bench_util.h"
 #include "isohyp/contour.h"
 #include "isohyp/raster.h"
 #include "isohyp/score.h"
 
-static double now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-static double cpu(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-static int cmpd(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 static double median(double *v, size_t n) {
-  qsort(v, n, sizeof *v, cmpd);
+  qsort(v, n, sizeof *v, bench_cmp_double);
   return n ? (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2])) : NAN;
 }
 
@@ -162,16 +149,16 @@ int main(int argc, char **argv) {
       o.interval = ivs[v];
       ih_score se, sf;
       o.exact = 1;
-      double a = now();
+      double a = bench_wall_seconds();
       if (ih_score_dem(T, NULL, &o, &se, NULL, &err)) return 1;
-      ex[t] = now() - a;
+      ex[t] = bench_wall_seconds() - a;
       o.exact = 0;
       double *w = malloc((size_t)reps * sizeof *w), *c = malloc((size_t)reps * sizeof *c);
       for (int r = 0; r < reps; r++) {
-        double b = now(), cb = cpu();
+        double b = bench_wall_seconds(), cb = bench_thread_cpu_seconds();
         if (ih_score_dem(T, NULL, &o, &sf, NULL, &err)) return 1;
-        w[r] = now() - b;
-        c[r] = cpu() - cb;
+        w[r] = bench_wall_seconds() - b;
+        c[r] = bench_thread_cpu_seconds() - cb;
       }
       fa[t] = median(w, (size_t)reps);
       fc[t] = median(c, (size_t)reps);
@@ -184,14 +171,14 @@ int main(int argc, char **argv) {
       ih_contour_options_default(&co);
       co.interval = ivs[v];
       ih_contour_set C;
-      double s0 = now();
+      double s0 = bench_wall_seconds();
       ih_contours_extract(T, &co, &C, &err);
-      double s1 = now();
+      double s1 = bench_wall_seconds();
       ih_contours_simplify(&C, 0.1, NULL, &err);
-      double s2 = now();
+      double s2 = bench_wall_seconds();
       float *I = malloc(256 * 256 * sizeof *I);
       ih_score_interpolate(T, &C, &o, I, &err);
-      double s3 = now();
+      double s3 = bench_wall_seconds();
       st[0][t] = s1 - s0, st[1][t] = s2 - s1, st[2][t] = s3 - s2;
       free(I);
       ih_contour_set_free(&C);
@@ -210,10 +197,10 @@ int main(int argc, char **argv) {
             double r2 = ((double)i - ci) * ((double)i - ci) + ((double)j - cj) * ((double)j - cj);
             A[j * 256 + i] += (float)(amp * exp(-r2 / 16));
           }
-        double b = now(), cb = cpu();
+        double b = bench_wall_seconds(), cb = bench_thread_cpu_seconds();
         if (ih_scorer_rescore(sc, A, ci - 8, cj - 8, 17, 17, &s, &err)) return 1;
-        re[nre] = now() - b;
-        rc[nre++] = cpu() - cb;
+        re[nre] = bench_wall_seconds() - b;
+        rc[nre++] = bench_thread_cpu_seconds() - cb;
         nlocal += ih_scorer_last_local(sc);
       }
       free(A);

@@ -11,24 +11,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "isohyp/smooth.h"
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static double cpu(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 
 int main(int argc, char **argv) {
   int runs = 11, a = 1;
@@ -83,20 +67,20 @@ int main(int argc, char **argv) {
   ih_error err = {0};
   ih_smooth_workspace *ws = ih_smooth_workspace_new();
   for (int k = 0; k < runs; k++) {
-    double t0 = now();
+    double t0 = bench_wall_seconds();
     if (ih_smooth_normals(z, nx, ny, res, &o, out, &err)) { /* fresh scratch memory */
       fprintf(stderr, "bench_smooth: %s\n", err.message);
       return 1;
     }
-    t[k] = now() - t0;
-    t0 = now();
-    double c0 = cpu();
+    t[k] = bench_wall_seconds() - t0;
+    t0 = bench_wall_seconds();
+    double c0 = bench_process_cpu_seconds();
     ih_smooth_normals_ws(ws, z, nx, ny, res, &o, out, &err); /* reused workspace */
-    tw[k] = now() - t0;
-    tc[k] = cpu() - c0;
-    t0 = now();
+    tw[k] = bench_wall_seconds() - t0;
+    tc[k] = bench_process_cpu_seconds() - c0;
+    t0 = bench_wall_seconds();
     ih_box_mean(z, nx, ny, 10, out, o.threads, NULL); /* overwritten below */
-    tb[k] = now() - t0;
+    tb[k] = bench_wall_seconds() - t0;
   }
   ih_smooth_workspace_free(ws);
   ih_smooth_normals(z, nx, ny, res, &o, out, &err);
@@ -109,10 +93,10 @@ int main(int argc, char **argv) {
       mx = fmax(mx, fabs(d));
       n++;
     }
-  qsort(t, runs, sizeof *t, cmp_double);
-  qsort(tb, runs, sizeof *tb, cmp_double);
-  qsort(tc, runs, sizeof *tc, cmp_double);
-  qsort(tw, runs, sizeof *tw, cmp_double);
+  qsort(t, runs, sizeof *t, bench_cmp_double);
+  qsort(tb, runs, sizeof *tb, bench_cmp_double);
+  qsort(tc, runs, sizeof *tc, bench_cmp_double);
+  qsort(tw, runs, sizeof *tw, bench_cmp_double);
   printf("grid %zux%zu filter=%d theta=%g iterations=%d wbt=%d midpoint=%d threads=%d: \n"
          "  smooth, fresh memory: wall median %.2f ms min %.2f ms\n"
          "  smooth, workspace: wall median %.2f ms min %.2f ms, CPU median %.2f ms\n"

@@ -22,6 +22,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench_util.h"
 #include "isohyp/tin.h"
 
 static uint64_t g_state;
@@ -42,20 +43,10 @@ static void make_points(size_t n, uint64_t seed, int32_t *x, int32_t *y, double 
   }
 }
 
-static double now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp_d(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 static double median(const double *v, int n) {
   double s[100];
   memcpy(s, v, (size_t)n * sizeof *s);
-  qsort(s, (size_t)n, sizeof *s, cmp_d);
+  qsort(s, (size_t)n, sizeof *s, bench_cmp_double);
   return s[n / 2];
 }
 
@@ -104,12 +95,12 @@ int main(int argc, char **argv) {
   make_points(n, 1, x, y, z);
   size_t mem = 0, sites = 0;
   for (int r = 0; r < reps; r++) {
-    double t0 = now();
+    double t0 = bench_wall_seconds();
     if (ih_tin_build(n, x, y, z, NULL, &T, &err)) {
       fprintf(stderr, "bench_tin: %s\n", err.message);
       return 1;
     }
-    tb[r] = now() - t0;
+    tb[r] = bench_wall_seconds() - t0;
     mem = ih_tin_memory(T);
     sites = ih_tin_site_count(T);
     ih_tin_free(T);
@@ -125,13 +116,13 @@ int main(int argc, char **argv) {
   double lo = 0.05 * (1 << 20), d = 0.9 * (1 << 20) / nx, check = 0;
   for (int r = 0; r < reps; r++) {
     size_t out;
-    double t0 = now();
+    double t0 = bench_wall_seconds();
     if (ih_tin_grid_z0(T, lo + 0.5 * d, lo + 0.5 * d, d, d, (size_t)nx, (size_t)nx, grid, &out,
                        &err)) {
       fprintf(stderr, "bench_tin: %s\n", err.message);
       return 1;
     }
-    tg[r] = now() - t0;
+    tg[r] = bench_wall_seconds() - t0;
     check = 0;
     for (int i = 0; i < nx * nx; i++) check += grid[i];
     cg[r] = have_cgal ? run_cgal(n, m, nx, "grid", "cgal_nn_cells_per_s") : NAN;
@@ -178,9 +169,9 @@ int main(int argc, char **argv) {
     double tgd[100];
     int ok = 1;
     for (int r = 0; r < reps && ok; r++) {
-      double t0 = now();
+      double t0 = bench_wall_seconds();
       ok = system(cmd) == 0;
-      tgd[r] = now() - t0;
+      tgd[r] = bench_wall_seconds() - t0;
     }
     if (ok) {
       double rate = (double)nx * nx / median(tgd, reps);

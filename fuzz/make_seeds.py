@@ -16,7 +16,7 @@ Every seed is synthetic, built here from the LAS 1.4 R15, LASzip and COPC 1.0 la
                   (EPSG codes, unit keys, user-defined with citations, vertical CRSs),
                   doubles, ASCII params, WKT1/WKT2 text, both kinds together.
 The chunk tables are arithmetic-coded: the encoder side of LASzip's arithmetic coder
-and IntegerCompressor is ported below (as tests/unit/laz_encoder.h, in Python) so the
+and IntegerCompressor is ported below (as tests/unit/laz_test_encoder.c, in Python) so the
 tables decode exactly. Run it again after changing it; it rewrites the seeds (the
 regression reproducers under fuzz/corpus/*/crash-* and regress-* are left alone)."""
 import os, struct, random

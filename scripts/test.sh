@@ -1,17 +1,37 @@
 #!/usr/bin/env bash
-# scripts/test.sh: install what is missing, build, and run the whole test suite:
-#   1. the release build, every test (unit + on ../shared data);
-#   2. an ASan + UBSan build, the unit tests and the fuzz-corpus replay;
-#   3. the libFuzzer targets (clang) replaying their seed corpora.
+# scripts/test.sh: install what is missing, then build and test isohyp in five builds, all
+# with warnings as errors (scripts/build.sh):
+#   1. GCC, Release (-O3): every test (unit, data on ../shared, and the installed binary
+#      from a temporary prefix, tests/install/); the benchmarks are built here only;
+#   2. GCC, the default build type (RelWithDebInfo): the unit tests;
+#   3. clang, Release: the unit tests;
+#   4. GCC, Debug + ASan/UBSan: the unit tests;
+#   5. clang, the default build type with the libFuzzer/ASan/UBSan instrumentation: the unit
+#      tests and the libFuzzer targets replaying their seed corpora (and the shared lidar).
+# Each step prints its wall time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh build
-(cd build && ctest --output-on-failure -j "$(nproc)")
-bash scripts/build.sh build-asan -DIH_SANITIZE=ON -DIH_BENCH=OFF
-(cd build-asan && ctest --output-on-failure -j "$(nproc)" -L unit)
+j=$(nproc)
+t0=$SECONDS
+step() { # NAME COMMAND...: run and time one step
+  local name=$1 s=$SECONDS; shift
+  echo "== scripts/test.sh: $name" >&2
+  "$@"
+  echo "== scripts/test.sh: $name: $((SECONDS - s)) s" >&2
+}
+ctest_in() { (cd "$1" && shift && ctest --output-on-failure -j "$j" "$@"); }
+
+step "1 build gcc Release" env CC=gcc CXX=g++ bash scripts/build.sh build-release -DCMAKE_BUILD_TYPE=Release
+step "1 test gcc Release (all)" ctest_in build-release
+step "2 build gcc RelWithDebInfo" env CC=gcc CXX=g++ bash scripts/build.sh build -DIH_BENCH=OFF
+step "2 test gcc RelWithDebInfo (unit)" ctest_in build -L unit
+step "3 build clang Release" env CC=clang CXX=clang++ bash scripts/build.sh build-clang -DCMAKE_BUILD_TYPE=Release -DIH_BENCH=OFF
+step "3 test clang Release (unit)" ctest_in build-clang -L unit
+step "4 build gcc Debug + ASan/UBSan" env CC=gcc CXX=g++ bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=Debug -DIH_SANITIZE=ON -DIH_BENCH=OFF
+step "4 test gcc Debug + ASan/UBSan (unit)" ctest_in build-asan -L unit
 if [ -d fuzz ] && ls fuzz/fuzz_*.c >/dev/null 2>&1; then
-  CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIH_FUZZ=ON -DIH_BENCH=OFF >/dev/null
-  cmake --build build-fuzz -j "$(nproc)" --target fuzz_all
-  (cd build-fuzz && ctest --output-on-failure -L fuzz)
+  step "5 build clang RelWithDebInfo + fuzz" env CC=clang CXX=clang++ bash scripts/build.sh build-fuzz -DIH_FUZZ=ON -DIH_BENCH=OFF
+  step "5 test clang RelWithDebInfo + fuzz (unit, fuzz)" ctest_in build-fuzz -L 'unit|fuzz'
 fi
+echo "== scripts/test.sh: all passed in $((SECONDS - t0)) s" >&2

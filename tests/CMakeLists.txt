@@ -24,6 +24,18 @@ foreach(src ${IH_SCRIPT_TESTS})
     ENVIRONMENT "IH_SHARED=${IH_SHARED};ISOHYP=$<TARGET_FILE:isohyp>;IH_BUILD=${CMAKE_BINARY_DIR};IH_SOURCE=${CMAKE_SOURCE_DIR}")
 endforeach()
 
+# The test-only LAZ encoder (tests/unit/laz_test_encoder.c), compiled once and linked into
+# the tests that write LAZ streams or files to decode.
+add_library(laz_test_encoder STATIC ${CMAKE_CURRENT_SOURCE_DIR}/unit/laz_test_encoder.c)
+target_include_directories(laz_test_encoder PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(laz_test_encoder PUBLIC isohyp_lib)
+foreach(name test_laz_arith test_laz_chunks test_laz_roundtrip test_laz_layered test_las_window
+             test_memory_bound)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE laz_test_encoder)
+  endif()
+endforeach()
+
 # The contour topology test checks crossings with GEOS, independently of the library
 # (which does not use GEOS): link it into that test alone.
 if(TARGET test_contour_topology)

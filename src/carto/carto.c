@@ -44,7 +44,7 @@ void ih_carto_options_default(ih_carto_options *o) {
   o->index_every = 5;
   o->slope_lines = IH_SLOPE_INNERMOST;
   o->bezier_error = 1.0;
-  o->corner_angle = 80 * M_PI / 180;
+  o->corner_angle = 80 * IH_PI / 180;
   o->threads = 1;
   o->form_threshold = 0.5;
   o->form_open_radius = 5;

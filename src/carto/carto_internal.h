@@ -7,12 +7,9 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "base/ih_base.h"
 #include "isohyp/carto.h"
 #include "isohyp/raster.h"
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 /* ---- bezier.c ---- */
 

@@ -252,8 +252,8 @@ ih_status ih_carto_min_rect(const double *xy, size_t n, ih_carto_rect *r, ih_err
     r->cy = oy + 0.5 * (h[0].y + h[1].y);
     r->length = hypot(h[1].x - h[0].x, h[1].y - h[0].y);
     double a = atan2(h[1].y - h[0].y, h[1].x - h[0].x);
-    if (a < 0) a += M_PI;
-    if (a >= M_PI) a -= M_PI;
+    if (a < 0) a += IH_PI;
+    if (a >= IH_PI) a -= IH_PI;
     r->angle = a;
   } else {
     h[m] = h[0];
@@ -285,8 +285,8 @@ ih_status ih_carto_min_rect(const double *xy, size_t n, ih_carto_rect *r, ih_err
           r->length = W, r->width = L;
           a = atan2(nv.y, nv.x);
         }
-        while (a < 0) a += M_PI;
-        while (a >= M_PI) a -= M_PI;
+        while (a < 0) a += IH_PI;
+        while (a >= IH_PI) a -= IH_PI;
         r->angle = a;
       }
     }

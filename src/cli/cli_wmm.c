@@ -16,11 +16,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/ih_base.h"
 #include "cli/cli.h"
-
-#ifndef PATH_MAX
-#define PATH_MAX 4096
-#endif
 
 static int is_file(const char *path) {
   struct stat sb;
@@ -41,8 +38,8 @@ int cli_wmm_load(const char *option, ih_wmm_model **out) {
   const char *env = getenv("ISOHYP_WMM");
   if (env && *env) return load_one(env, "ISOHYP_WMM", out);
 
-  char installed[PATH_MAX + 64] = "";
-  char exe[PATH_MAX];
+  char installed[IH_PATH_MAX + 64] = "";
+  char exe[IH_PATH_MAX];
   ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n > 0) {
     exe[n] = '\0';

@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/ih_base.h"
 #include "cli/cli.h"
 #include "isohyp/contour.h"
 #include "isohyp/method.h"
@@ -102,7 +103,7 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
   for (size_t y = 0; y < r.ny; y++)
     memcpy(r.z + y * r.nx, t->A + (t->core_row0 - t->row0 + y) * t->nx + (t->core_col0 - t->col0),
            r.nx * sizeof *r.z);
-  char name[64], path[4096];
+  char name[64], path[IH_PATH_MAX];
   snprintf(name, sizeof name, "tile_%04zu.geojson", t->index);
   snprintf(path, sizeof path, "%s/%s", to->dir, name);
   ih_contour_set set;
@@ -271,7 +272,7 @@ int cmd_contours(int argc, char **argv) {
   }
   if (!eps_given && dem.crs_wkt) { /* the default 0.1 m in degrees, about */
     OGRSpatialReferenceH srs = OSRNewSpatialReference(dem.crs_wkt);
-    if (srs && OSRIsGeographic(srs)) eps = 0.1 / 111320;
+    if (srs && OSRIsGeographic(srs)) eps = 0.1 / IH_METRES_PER_DEGREE;
     if (srs) OSRDestroySpatialReference(srs);
   }
   int rc = IH_EXIT_OK;
@@ -284,7 +285,7 @@ int cmd_contours(int argc, char **argv) {
   A.z = NULL;
   int own_A = 0;
   tiles_out to = {.dir = tiles_dir, .dem = &dem, .co = &co, .eps = eps};
-  char index_path[4096], index_tmp[4200];
+  char index_path[IH_PATH_MAX], index_tmp[4200];
   if (tiles_dir) {
     if (mkdir(tiles_dir, 0777) != 0 && errno != EEXIST) {
       fprintf(stderr, "isohyp: %s: cannot create the folder: %s\n", tiles_dir, strerror(errno));

@@ -12,6 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/ih_base.h"
 #include "cli/cli.h"
 #include "cli/cli_map.h"
 #include "cli/cli_wmm.h"
@@ -144,7 +145,7 @@ int cmd_demo(int argc, char **argv) {
   if (rc == IH_EXIT_OK) {
     printf("\n");
     fflush(stdout);
-    char omap[4096], png[4096];
+    char omap[IH_PATH_MAX], png[IH_PATH_MAX];
     snprintf(omap, sizeof omap, "%s/demo.omap", dir);
     snprintf(png, sizeof png, "%s/demo.png", dir);
     ih_map_options mo;

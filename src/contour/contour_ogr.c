@@ -23,6 +23,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/ih_base.h"
 #include "contour/contour_write.h"
 #include "isohyp/contour.h"
 
@@ -166,7 +167,7 @@ static void remove_dir(const char *d) {
 
 static ih_status write_shapefile(const ih_contour_set *set, const char *path, const char *crs_wkt,
                                  ih_error *err) {
-  char dir[4096], tdir[4200], file[4400];
+  char dir[IH_PATH_MAX], tdir[4200], file[4400];
   const char *base;
   split_path(path, dir, sizeof dir, &base);
   snprintf(tdir, sizeof tdir, "%s.%s.tmpXXXXXX", dir, base);
@@ -210,7 +211,7 @@ ih_status ih_contours_write(const ih_contour_set *set, const char *path, const c
   if (!strcmp(drv, "ESRI Shapefile")) {
     st = write_shapefile(set, path, crs_wkt, err);
   } else {
-    char dir[4096], tmp[8300];
+    char dir[IH_PATH_MAX], tmp[8300];
     const char *base;
     split_path(path, dir, sizeof dir, &base);
     snprintf(tmp, sizeof tmp, "%s.%.*s.tmp%ld%s", dir, (int)(strlen(base) - strlen(ext)), base,

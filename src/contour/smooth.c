@@ -25,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "isohyp/parallel.h"
 #include "isohyp/smooth.h"
 
@@ -46,8 +47,6 @@ int ih_smooth_radius(const ih_smooth_options *opt) {
   }
   return opt->iterations > 0 ? opt->filter / 2 + 1 + opt->iterations : 0;
 }
-
-#define SMOOTH_PI 3.14159265358979323846
 
 /* 3x3 neighbours k = 0..7: NW N NE W E SW S SE; the opposite of k is 7 - k. */
 static const int NB_DR[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
@@ -390,7 +389,7 @@ ih_status ih_smooth_normals_ws(ih_smooth_workspace *ws, const float *in, size_t 
                   .half = opt->filter / 2,
                   .wbt = opt->wbt_compat,
                   .midpoint = opt->midpoint,
-                  .cos_t = (float)cos(opt->threshold_deg * (SMOOTH_PI / 180.0)),
+                  .cos_t = (float)cos(opt->threshold_deg * (IH_PI / 180.0)),
                   .max_diff = opt->max_diff};
   /* 6 padded planes; 5 smoothed planes + 8 weights; k0 + 2 z grids; active; window sums */
   j.W = nx + 2 * (size_t)j.half + 8;

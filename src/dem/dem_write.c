@@ -18,6 +18,7 @@
 #include <gdal.h>
 #include <gdal_utils.h>
 
+#include "base/ih_base.h"
 #include "isohyp/dem.h"
 
 struct ih_dem_writer {
@@ -123,7 +124,7 @@ static ih_status tile(void *user, const ih_dem_tile *t, ih_error *err) {
   if (st) return st;
   for (size_t row = 0; row < t->core_n; row++)
     memcpy(c.z + row * t->core_n, core + row * r->nx, t->core_n * sizeof(float));
-  char name[64], full[4096];
+  char name[64], full[IH_PATH_MAX];
   snprintf(name, sizeof name, "tile_%d_%d.tif", (int)t->i, (int)t->j);
   snprintf(full, sizeof full, "%s/%s", w->tmp, name);
   st = ih_raster_write_geotiff(full, &c, err);
@@ -157,7 +158,7 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
       st = ih_fail(err, IH_ERR_IO, "%s: cannot rename into place: %s", w->path, strerror(errno));
   } else if (!st) {
     qsort(w->tiles, w->n_tiles, sizeof *w->tiles, cmp_str);
-    char full[4096], dst[4096];
+    char full[IH_PATH_MAX], dst[IH_PATH_MAX];
     char **paths = calloc(w->n_tiles + 1, sizeof *paths);
     if (!paths) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
     for (size_t k = 0; !st && k < w->n_tiles; k++) {
@@ -168,7 +169,7 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
     }
     if (!st) {
       /* the VRT names its tiles relative to itself */
-      char vrt_tmp[4096], vrt[4096], cwd[4096];
+      char vrt_tmp[IH_PATH_MAX], vrt[IH_PATH_MAX], cwd[IH_PATH_MAX];
       snprintf(vrt_tmp, sizeof vrt_tmp, "%s/.dem.vrt.partial", w->path);
       snprintf(vrt, sizeof vrt, "%s/dem.vrt", w->path);
       if (!getcwd(cwd, sizeof cwd) || chdir(w->path) != 0) {
@@ -210,7 +211,7 @@ void ih_dem_writer_abort(ih_dem_writer *w) {
     if (w->mosaic) {
       unlink(w->tmp);
     } else {
-      char full[4096];
+      char full[IH_PATH_MAX];
       for (size_t k = 0; k < w->n_tiles; k++) {
         snprintf(full, sizeof full, "%s/%s", w->tmp, w->tiles[k]);
         unlink(full);

@@ -2,6 +2,7 @@
  * Written here rather than taken from GDAL's DEMProcessing so that it works on a DEM in
  * memory (a preview tile, smoothed or not) without a GDAL dataset round trip; GDAL is
  * the reference it is tested against. Rows run in parallel (ih_parallel_for). */
+#include "base/ih_base.h"
 #include "isohyp/hillshade.h"
 
 #include <math.h>
@@ -67,7 +68,7 @@ ih_status ih_hillshade(const ih_raster *dem, const ih_hillshade_options *opt, ui
       !isfinite(opt->scale))
     return ih_fail(err, IH_ERR_ARG,
                    "hillshade: wants an azimuth, an altitude 0..90 and positive z factor and scale");
-  const double rad = 3.14159265358979323846 / 180;
+  const double rad = IH_DEG_TO_RAD;
   shade_ctx c = {dem, out, 1.0 / (8 * dem->dx * opt->scale), 1.0 / (8 * dem->dy * opt->scale),
                  opt->z_factor, sin(opt->altitude * rad),
                  sin(opt->azimuth * rad) * cos(opt->altitude * rad),

@@ -21,9 +21,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "demo/terrain_internal.h"
-
-#define PI 3.14159265358979323846
 
 void ih_demo_terrain_options_init(ih_demo_terrain_options *o) {
   memset(o, 0, sizeof *o);
@@ -83,7 +82,7 @@ double ih_demo_ground_local(const ih_demo_terrain *t, double u, double v) {
     if (beyond < 0) beyond = 0;
     double dd = rb * rb + beyond * beyond;
     if (dd < 25 * t->r_sigma * t->r_sigma) {
-      double crest = t->r_height * (1.0 + 0.25 * sin(PI * ra / t->r_half + t->r_phase));
+      double crest = t->r_height * (1.0 + 0.25 * sin(IH_PI * ra / t->r_half + t->r_phase));
       z += crest * exp(-dd / (2 * t->r_sigma * t->r_sigma));
     }
   }
@@ -166,7 +165,7 @@ static void add_feature(ih_demo_terrain *t, ih_demo_feature_kind kind, double u,
 static void place_lake(ih_demo_terrain *t, ih_rng *r, int side) {
   t->l_R = clampd(0.11 * t->S, 10.0, 60.0);
   t->l_aspect = ih_rng_range(r, 1.1, 1.5);
-  double ang = ih_rng_range(r, 0, PI);
+  double ang = ih_rng_range(r, 0, IH_PI);
   t->l_cos = cos(ang);
   t->l_sin = sin(ang);
   for (int k = 0; k < 400; k++) {
@@ -188,7 +187,7 @@ static void fill_lake(ih_demo_terrain *t) {
   for (int iter = 0; iter < 8; iter++) {
     double ring_min = INFINITY;
     for (int k = 0; k < 180; k++) {
-      double ang = 2 * PI * k / 180.0;
+      double ang = 2 * IH_PI * k / 180.0;
       double a = IH_DEMO_LAKE_WATER_R * t->l_R * cos(ang);
       double b = IH_DEMO_LAKE_WATER_R * t->l_R / t->l_aspect * sin(ang);
       double u = t->l_u + a * t->l_cos - b * t->l_sin, v = t->l_v + a * t->l_sin + b * t->l_cos;
@@ -209,7 +208,7 @@ static void place_ridge(ih_demo_terrain *t, ih_rng *r, int side) {
   t->r_sigma = clampd(0.05 * t->S, 5.0, 22.0);
   t->r_half = 0.22 * t->S;
   t->r_height = ih_rng_range(r, 6.0, 9.0);
-  t->r_phase = ih_rng_range(r, 0, 2 * PI);
+  t->r_phase = ih_rng_range(r, 0, 2 * IH_PI);
   for (int k = 0; k < 400; k++) {
     double ang = atan2(t->v_sin, t->v_cos) + ih_rng_range(r, -0.3, 0.3);
     double u, v;
@@ -239,7 +238,7 @@ static void place_bumps(ih_demo_terrain *t, ih_rng *r, size_t n, double h0, doub
     int elongated = ih_rng_uniform(r) < 0.4;
     double aspect = elongated ? ih_rng_range(r, 1.6, 2.6) : ih_rng_range(r, 1.0, 1.2);
     double sb = width / 4.3, sa = sb * aspect; /* visible to ~10 % of h: 4.3 σ across */
-    double ang = ih_rng_range(r, 0, PI);
+    double ang = ih_rng_range(r, 0, IH_PI);
     double u, v;
     draw_point(t, r, 3 * sa + 2, &u, &v);
     if (valley_dist(t, u, v) < 1.6 * t->v_sigma + 2 * sa) continue;
@@ -279,7 +278,7 @@ ih_status ih_demo_terrain_create(const ih_demo_terrain_options *opts, ih_demo_te
   if (!t) return ih_fail(err, IH_ERR_NOMEM, "demo terrain: out of memory");
   t->o = o;
   for (int i = 0; i < IH_DEMO_GRADS; i++) {
-    double a = 2 * PI * (i + 0.5) / IH_DEMO_GRADS;
+    double a = 2 * IH_PI * (i + 0.5) / IH_DEMO_GRADS;
     t->gx[i] = cos(a);
     t->gy[i] = sin(a);
   }
@@ -307,7 +306,7 @@ ih_status ih_demo_terrain_create(const ih_demo_terrain_options *opts, ih_demo_te
   }
 
   /* Valley axis through the centre; the regional slope falls along it. */
-  double vang = ih_rng_range(&r, 0, PI);
+  double vang = ih_rng_range(&r, 0, IH_PI);
   t->v_cos = cos(vang);
   t->v_sin = sin(vang);
   double fall = ih_rng_range(&r, 0.012, 0.025) * (ih_rng_uniform(&r) < 0.5 ? -1 : 1);
@@ -315,8 +314,8 @@ ih_status ih_demo_terrain_create(const ih_demo_terrain_options *opts, ih_demo_te
   t->slope_u = fall * t->v_cos - cross * t->v_sin;
   t->slope_v = fall * t->v_sin + cross * t->v_cos;
   t->v_amp = 0.06 * t->S;
-  t->v_k = 2 * PI / (0.7 * t->S) * ih_rng_range(&r, 0.8, 1.2);
-  t->v_phase = ih_rng_range(&r, 0, 2 * PI);
+  t->v_k = 2 * IH_PI / (0.7 * t->S) * ih_rng_range(&r, 0.8, 1.2);
+  t->v_phase = ih_rng_range(&r, 0, 2 * IH_PI);
   t->v_sigma = clampd(0.06 * t->S, 6.0, 30.0);
   t->v_depth = ih_rng_range(&r, 4.0, 7.0);
   t->v_side = ih_rng_range(&r, 0.03, 0.05);

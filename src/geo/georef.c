@@ -23,6 +23,7 @@
  * The elevation factor R / (R + h) is the thesis's; R is the Gaussian mean radius
  * sqrt(M N) of WGS84 at the reference latitude.
  */
+#include "base/ih_base.h"
 #include "isohyp/georef.h"
 
 #include <math.h>
@@ -30,10 +31,7 @@
 
 #include <proj.h>
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-#define DEG (M_PI / 180.0)
+#define DEG IH_DEG_TO_RAD
 
 #define WGS84_A 6378137.0
 #define WGS84_F (1.0 / 298.257223563)
@@ -205,9 +203,9 @@ void ih_georef_to_ground(const ih_georef *g, double px_um, double py_um, double 
 }
 
 double ih_georef_paper_rotation(const ih_georef *g, double angle_rad) {
-  double r = angle_rad + g->grivation * DEG - M_PI / 2;
-  r = fmod(r, 2 * M_PI);
-  if (r <= -M_PI) r += 2 * M_PI;
-  if (r > M_PI) r -= 2 * M_PI;
+  double r = angle_rad + g->grivation * DEG - IH_PI / 2;
+  r = fmod(r, 2 * IH_PI);
+  if (r <= -IH_PI) r += 2 * IH_PI;
+  if (r > IH_PI) r -= 2 * IH_PI;
   return r;
 }

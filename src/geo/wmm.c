@@ -20,6 +20,7 @@
  *   - the coefficient file is parsed strictly: a missing or repeated (n, m), a value
  *     that is not a number or a missing end line is an error naming the line.
  */
+#include "base/ih_base.h"
 #include "geo/wmm_internal.h"
 
 #include <errno.h>
@@ -31,10 +32,7 @@
 #define WGS84_A_KM 6378.137
 #define WGS84_F (1.0 / 298.257223563)
 #define WMM_REF_RADIUS_KM 6371.2
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-#define DEG (M_PI / 180.0)
+#define DEG IH_DEG_TO_RAD
 
 struct ih_wmm_model {
   char name[64];

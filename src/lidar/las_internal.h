@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "base/ih_base.h" /* ih_le16/32/64, ih_led */
 #include "isohyp/las.h"
 
 /* Parse the header, VLRs and EVLRs of the LAS file whose bytes are file[0..size).
@@ -22,20 +23,5 @@ const uint8_t *ih_las_reader_bytes(const ih_las_reader *r, uint64_t *size);
  * hold (threads × its slice budget), and what the window has allocated now. */
 size_t ih_las_reader_window_limit(const ih_las_reader *r);
 size_t ih_las_reader_window_capacity(const ih_las_reader *r);
-
-/* Little-endian loads from unaligned memory. */
-static inline uint16_t ih_le16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
-static inline uint32_t ih_le32(const uint8_t *p) {
-  return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-static inline uint64_t ih_le64(const uint8_t *p) {
-  return (uint64_t)ih_le32(p) | ((uint64_t)ih_le32(p + 4) << 32);
-}
-static inline double ih_led(const uint8_t *p) {
-  uint64_t u = ih_le64(p);
-  double d;
-  __builtin_memcpy(&d, &u, sizeof d);
-  return d;
-}
 
 #endif

@@ -25,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "isohyp/las.h"
 #include "lidar/laz_layered_items.h"
 #include "lidar/laz_median5.h"
@@ -83,10 +84,10 @@ typedef struct {
 } p14_point;
 
 static void p14_unpack(const uint8_t *b, p14_point *p) {
-  p->X = (int32_t)((uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24);
-  p->Y = (int32_t)((uint32_t)b[4] | (uint32_t)b[5] << 8 | (uint32_t)b[6] << 16 | (uint32_t)b[7] << 24);
-  p->Z = (int32_t)((uint32_t)b[8] | (uint32_t)b[9] << 8 | (uint32_t)b[10] << 16 | (uint32_t)b[11] << 24);
-  p->intensity = (uint16_t)(b[12] | b[13] << 8);
+  p->X = (int32_t)ih_le32(b);
+  p->Y = (int32_t)ih_le32(b + 4);
+  p->Z = (int32_t)ih_le32(b + 8);
+  p->intensity = ih_le16(b + 12);
   p->r = b[14] & 15;
   p->n = b[14] >> 4;
   p->class_flags = b[15] & 15;
@@ -95,8 +96,8 @@ static void p14_unpack(const uint8_t *b, p14_point *p) {
   p->edge = b[15] >> 7;
   p->classification = b[16];
   p->user_data = b[17];
-  p->scan_angle = (int16_t)(uint16_t)(b[18] | b[19] << 8);
-  p->source = (uint16_t)(b[20] | b[21] << 8);
+  p->scan_angle = (int16_t)ih_le16(b + 18);
+  p->source = ih_le16(b + 20);
   p->gps = 0;
   for (int i = 7; i >= 0; i--) p->gps = p->gps << 8 | b[22 + i];
   p->gps_change = 0;

@@ -40,11 +40,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "map/map_internal.h"
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 enum { C_BLACK, C_BLUE, C_BROWN, C_BLUE_AREA, C_BLUE50, C_WHITE_GREEN, C_GREEN, C_GREEN60,
        C_GREEN30, C_YELLOW, C_YELLOW50, NCOLORS };
@@ -251,7 +248,7 @@ static char *small_depression(const gen *g, int id) {
   const double r = (width - w) / 2, ro = r + w / 2, ri = r - w / 2;
   /* centroid of the inked half annulus lies 4(ro^3-ri^3)/(3 pi (ro^2-ri^2)) below the
    * diameter: put it at the origin */
-  const double yc = -4 * (ro * ro * ro - ri * ri * ri) / (3 * M_PI * (ro * ro - ri * ri));
+  const double yc = -4 * (ro * ro * ro - ri * ri * ri) / (3 * IH_PI * (ro * ro - ri * ri));
   const double k = KAPPA * r;
   const unsigned C = IH_MAP_CURVE_START;
   pt p[7] = {{r, yc, C},      {r, yc + k, 0},  {k, yc + r, 0}, {0, yc + r, C},

@@ -34,11 +34,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "method/method_internal.h"
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 typedef struct {
   const ih_raster *T;
@@ -266,7 +263,7 @@ static ih_status local_corrections(opt_ctx *c, ih_error *err) {
         for (long x = x0; x < x1; x++) {
           size_t i = (size_t)y * c->nx + (size_t)x;
           double d = sqrt((double)((x - px) * (x - px) + (y - py) * (y - py))) / (double)R;
-          double taper = d >= 1 ? 0 : 0.5 + 0.5 * cos(M_PI * d);
+          double taper = d >= 1 ? 0 : 0.5 + 0.5 * cos(IH_PI * d);
           if (!isnan(c->D[i])) c->B[i] = c->A[i] + (float)(ws[wi] * taper * free_w(c, i) * c->D[i]);
         }
       rc = try_local(c, (size_t)x0, (size_t)y0, (size_t)x1, (size_t)y1, &acc, err);

@@ -13,6 +13,7 @@
 #include <cairo.h>
 
 #include "pipeline/map_render.h"
+#include "base/ih_base.h"
 
 typedef struct view {
   double x0, y0;   /* ground of the picture's top-left corner */
@@ -143,7 +144,7 @@ ih_status ih_map_render_png(const char *path, const ih_raster *dem, const ih_car
     cairo_stroke(c);
   }
   cairo_destroy(c);
-  char tmp[4096];
+  char tmp[IH_PATH_MAX];
   snprintf(tmp, sizeof tmp, "%s.partial-%ld.png", path, (long)getpid());
   cairo_status_t cs_st = cairo_surface_write_to_png(s, tmp);
   cairo_surface_destroy(s);

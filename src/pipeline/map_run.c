@@ -12,6 +12,7 @@
 #include <ogr_api.h>
 #include <ogr_srs_api.h>
 
+#include "base/ih_base.h"
 #include "isohyp/parallel.h"
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
@@ -134,7 +135,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
-  char tmp[4096];
+  char tmp[IH_PATH_MAX];
   snprintf(tmp, sizeof tmp, "%s.partial-%ld.%s", path, (long)getpid(), gpkg ? "gpkg" : "geojson");
   GDALDriverH drv = GDALGetDriverByName(gpkg ? "GPKG" : "GeoJSON");
   GDALDatasetH ds = drv ? GDALCreate(drv, tmp, 0, 0, 0, GDT_Unknown, NULL) : NULL;

@@ -13,6 +13,7 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "base/ih_base.h"
 #include "isohyp/las.h"
 #include "server/json.h"
 
@@ -125,7 +126,7 @@ static void make_tiles(serve_input *in) {
     double px = in->gt[1];
     if (in->crs && ih_crs_is_geographic(in->crs)) {
       double lat = 0.5 * (in->min[1] + in->max[1]);
-      px *= 111320 * cos(lat * 3.14159265358979323846 / 180);
+      px *= IH_METRES_PER_DEGREE * cos(lat * IH_DEG_TO_RAD);
     } else if (u > 0) {
       px *= u;
     }
@@ -138,7 +139,7 @@ static void make_tiles(serve_input *in) {
     in->tiles_y = (in->height + t - 1) / t;
   } else {
     double s = SERVE_TILE_METRES / (u > 0 ? u : 1);
-    if (in->crs && ih_crs_is_geographic(in->crs)) s = SERVE_TILE_METRES / 111320;
+    if (in->crs && ih_crs_is_geographic(in->crs)) s = SERVE_TILE_METRES / IH_METRES_PER_DEGREE;
     in->tile_size = s;
     double w = in->max[0] - in->min[0], h = in->max[1] - in->min[1];
     in->tiles_x = isfinite(w) && w > 0 ? (int)fmin(ceil(w / s), 10000) : 1;

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "base/ih_base.h"
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
 #include "isohyp/hillshade.h"
@@ -670,7 +671,7 @@ void preview_run(serve_job *job, void *arg) {
     double u = in->unit_to_metre;
     if (!(u > 0)) { /* geographic: metres per degree at the tile's latitude */
       double lat = win.y0 - 0.5 * win.ny * win.dy;
-      u = 111320 * cos(lat * 3.14159265358979323846 / 180);
+      u = IH_METRES_PER_DEGREE * cos(lat * IH_DEG_TO_RAD);
       if (!(u > 1)) u = 1;
     }
     c.res_m = sqrt(win.dx * win.dy) * u;

@@ -9,12 +9,10 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "base/ih_base.h"
 #include "isohyp/carto.h"
 #include "unit/contour_util.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 /* The spline as a dense polyline: `per` samples per curve, straight segments as is.
  * Returns a malloc'd array of 2 * *ns doubles. */

@@ -1,8 +1,8 @@
 /* tests/unit/laz_test_file.h: synthetic LAS 1.4 / LAZ files for the reader's tests
  * (test_memory_bound.c, test_las_window.c): lidar-like point format 6 records, the
  * header, the laszip VLR of a layered (compressor 3) file, the chunk table (encoded with
- * laz_encoder.h) and a whole file made of copies of a few chunks encoded once with the
- * test-only layered encoder (laz_layered_encoder.h), plus a checksum of records. */
+ * laz_test_encoder.h) and a whole file made of copies of a few chunks encoded once with the
+ * test-only layered encoder (laz_test_encoder.h), plus a checksum of records. */
 #ifndef IH_TESTS_LAZ_TEST_FILE_H
 #define IH_TESTS_LAZ_TEST_FILE_H
 
@@ -11,8 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "laz_encoder.h"
-#include "laz_layered_encoder.h"
+#include "laz_test_encoder.h"
 #include "lidar/laz.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;

@@ -17,7 +17,7 @@
 #include "check.h"
 #include "unit/carto_util.h"
 
-static const double CORNER = 80 * M_PI / 180;
+static const double CORNER = 80 * IH_PI / 180;
 
 static double *circle_poly(double cx, double cy, double R, size_t n, double a0, double sweep, int closed,
                            size_t *np) {
@@ -42,7 +42,7 @@ static void test_circles(void) {
         for (int closed = 0; closed <= 1; closed++) {
           double R = Rs[ri], tol = tols[ti], cx = 296500.25, cy = 5500400.75;
           size_t n = ns[ni], np;
-          double sweep = closed ? 2 * M_PI : 1.5 * M_PI;
+          double sweep = closed ? 2 * IH_PI : 1.5 * IH_PI;
           double *xy = circle_poly(cx, cy, R, n, 0.3, sweep, closed, &np);
           ih_carto_vertex *v;
           size_t nv;
@@ -79,7 +79,7 @@ static void test_circles(void) {
 static void test_straight(void) {
   uint64_t seed = 7;
   for (int trial = 0; trial < 20; trial++) {
-    double a = urand(&seed) * 2 * M_PI, x0 = 297000 + 100 * urand(&seed), y0 = 5500000 + 100 * urand(&seed);
+    double a = urand(&seed) * 2 * IH_PI, x0 = 297000 + 100 * urand(&seed), y0 = 5500000 + 100 * urand(&seed);
     size_t n = 3 + (size_t)(urand(&seed) * 60);
     double *xy = malloc(2 * n * sizeof *xy), t = 0;
     for (size_t k = 0; k < n; k++) {
@@ -111,7 +111,7 @@ static void test_straight(void) {
 static void test_square(void) {
   const double angles[] = {0, 17, 45, 100};
   for (int ai = 0; ai < 4; ai++) {
-    double th = angles[ai] * M_PI / 180, side = 20, cx = 296321.5, cy = 5500123.25;
+    double th = angles[ai] * IH_PI / 180, side = 20, cx = 296321.5, cy = 5500123.25;
     size_t per = 10, n = 4 * per + 1;
     double *xy = malloc(2 * n * sizeof *xy), corners[8];
     for (int c = 0; c < 4; c++) {
@@ -163,7 +163,7 @@ static void test_sine(void) {
     for (size_t k = 0; k < n; k++) {
       double x = k * h;
       xy[2 * k] = 296000 + x;
-      xy[2 * k + 1] = 5500000 + A * sin(2 * M_PI * x / lam);
+      xy[2 * k + 1] = 5500000 + A * sin(2 * IH_PI * x / lam);
     }
     ih_carto_vertex *v;
     size_t nv;
@@ -176,12 +176,12 @@ static void test_sine(void) {
     double *f = malloc(2 * nf * sizeof *f);
     for (size_t k = 0; k < nf; k++) {
       double x = (double)k * (3 * lam) / (double)(nf - 1);
-      f[2 * k] = 296000 + x, f[2 * k + 1] = 5500000 + A * sin(2 * M_PI * x / lam);
+      f[2 * k] = 296000 + x, f[2 * k + 1] = 5500000 + A * sin(2 * IH_PI * x / lam);
     }
     size_t ns;
     double *s = spline_samples(v, nv, 50, &ns), dev = 0;
     for (size_t k = 0; k < ns; k += 3) dev = fmax(dev, poly_dist(f, nf, s[2 * k], s[2 * k + 1]));
-    double sag = A * pow(2 * M_PI / lam, 2) * h * h / 8; /* the polyline's own chord error */
+    double sag = A * pow(2 * IH_PI / lam, 2) * h * h / 8; /* the polyline's own chord error */
     CHECK_MSG(dev <= tol + sag + 1e-6, "sine tol %g: %g from the true curve", tol, dev);
     if (tol >= 0.25) CHECK_MSG(nv * 3 < n, "sine tol %g: %zu vertices of %zu", tol, nv, n);
     free(s);
@@ -195,7 +195,7 @@ static void test_noisy_circle(void) {
   /* a circle with noise well under the error: still within the error everywhere */
   uint64_t seed = 99;
   size_t n = 400, np;
-  double *xy = circle_poly(1000, 2000, 60, n, 0, 2 * M_PI, 1, &np);
+  double *xy = circle_poly(1000, 2000, 60, n, 0, 2 * IH_PI, 1, &np);
   for (size_t k = 0; k + 1 < np; k++) {
     xy[2 * k] += 0.3 * (urand(&seed) - 0.5);
     xy[2 * k + 1] += 0.3 * (urand(&seed) - 0.5);

@@ -130,8 +130,8 @@ static void test_round_pit(void) {
       if (f->kind != IH_CARTO_SLOPE_LINE) continue;
       if (rules[r] == IH_SLOPE_INNERMOST) CHECK(f->level == 90);
       /* towards the centre */
-      double a = atan2(p.cy - f->v[0].y, p.cx - f->v[0].x), d = fabs(remainder(f->angle - a, 2 * M_PI));
-      CHECK_MSG(d < 5 * M_PI / 180, "slope line %g deg off the centre", d * 180 / M_PI);
+      double a = atan2(p.cy - f->v[0].y, p.cx - f->v[0].x), d = fabs(remainder(f->angle - a, 2 * IH_PI));
+      CHECK_MSG(d < 5 * IH_PI / 180, "slope line %g deg off the centre", d * 180 / IH_PI);
     }
     ih_carto_set_free(&out);
   }

@@ -180,7 +180,7 @@ static void test_clip(void) {
   size_t n = 200;
   double *cxy = malloc(2 * (n + 1) * sizeof *cxy);
   for (size_t k = 0; k <= n; k++) {
-    double a = 2 * M_PI * (double)(k % n) / (double)n;
+    double a = 2 * IH_PI * (double)(k % n) / (double)n;
     cxy[2 * k] = 60 + 15 * cos(a), cxy[2 * k + 1] = 30 + 15 * sin(a);
   }
   ih_polyline cl = {2.5, 1, n + 1, cxy};
@@ -195,7 +195,7 @@ static void test_clip(void) {
     CHECK_NEAR(p->xy[1], 15, 1e-9);
     CHECK_NEAR(p->xy[2 * p->n - 2], 60, 1e-9);
     CHECK_NEAR(p->xy[2 * p->n - 1], 45, 1e-9);
-    CHECK_NEAR(line_len(p), M_PI * 15, 0.01 * M_PI * 15);
+    CHECK_NEAR(line_len(p), IH_PI * 15, 0.01 * IH_PI * 15);
     for (size_t k = 0; k < p->n; k++) CHECK(p->xy[2 * k] >= 60 - 1e-9);
   }
   ih_contour_set_free(&out);

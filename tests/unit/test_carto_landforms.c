@@ -141,7 +141,7 @@ static void test_elongated(void) {
   for (int k = 0; k < 3; k++) {
     /* a = 5, b = 2.2: the outer ring is an ellipse 9.46 x 4.16 (aspect 2.27, 124 m^2),
      * the inner ones 48 and 12.6 m^2 */
-    double th = ths[k] * M_PI / 180;
+    double th = ths[k] * IH_PI / 180;
     terrain t = {1, {{1049.6, 2051.2, 3, 5, 2.2, th}}};
     run r;
     run_terrain(&r, &t, &o, 0);
@@ -149,10 +149,10 @@ static void test_elongated(void) {
               r.out.count);
     const ih_carto_feature *f = first_code(&r.out, "110");
     if (f) {
-      double d = fmod(fabs(f->angle - th), M_PI);
-      d = fmin(d, M_PI - d);
-      CHECK_MSG(d < 2 * M_PI / 180, "elongated at %g deg: angle %g deg", ths[k], f->angle * 180 / M_PI);
-      CHECK(f->angle >= 0 && f->angle < M_PI);
+      double d = fmod(fabs(f->angle - th), IH_PI);
+      d = fmin(d, IH_PI - d);
+      CHECK_MSG(d < 2 * IH_PI / 180, "elongated at %g deg: angle %g deg", ths[k], f->angle * 180 / IH_PI);
+      CHECK(f->angle >= 0 && f->angle < IH_PI);
       CHECK_NEAR(f->v[0].x, 1049.6, 0.1);
       CHECK_NEAR(f->v[0].y, 2051.2, 0.1);
     }

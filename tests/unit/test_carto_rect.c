@@ -15,8 +15,8 @@
 #include "unit/carto_util.h"
 
 static double angle_diff(double a, double b) { /* modulo pi */
-  double d = fmod(fabs(a - b), M_PI);
-  return fmin(d, M_PI - d);
+  double d = fmod(fabs(a - b), IH_PI);
+  return fmin(d, IH_PI - d);
 }
 
 static void test_rectangles(void) {
@@ -25,7 +25,7 @@ static void test_rectangles(void) {
   for (int ai = 0; ai < 10; ai++)
     for (int shape = 0; shape < 3; shape++) {
       double w = shape == 0 ? 30 : shape == 1 ? 8 : 12, h = shape == 0 ? 10 : shape == 1 ? 20 : 12;
-      double th = angles[ai] * M_PI / 180, cx = 296500 + 10 * shape, cy = 5500500 - 3 * ai;
+      double th = angles[ai] * IH_PI / 180, cx = 296500 + 10 * shape, cy = 5500500 - 3 * ai;
       size_t n = 0;
       double xy[2 * 200];
       for (int side = 0; side < 4; side++)
@@ -51,11 +51,11 @@ static void test_rectangles(void) {
       CHECK_NEAR(r.width, fmin(w, h), 1e-7);
       CHECK_NEAR(r.cx, cx, 1e-7);
       CHECK_NEAR(r.cy, cy, 1e-7);
-      CHECK(r.angle >= 0 && r.angle < M_PI);
+      CHECK(r.angle >= 0 && r.angle < IH_PI);
       if (w != h) {
-        double want = w > h ? th : th + M_PI / 2;
+        double want = w > h ? th : th + IH_PI / 2;
         CHECK_MSG(angle_diff(r.angle, want) < 1e-9, "rect %gx%g at %g deg: angle %g", w, h, angles[ai],
-                  r.angle * 180 / M_PI);
+                  r.angle * 180 / IH_PI);
       }
     }
 }
@@ -65,11 +65,11 @@ static void test_ellipses(void) {
   const double ab[][2] = {{10, 5}, {30, 6}, {9, 3}};
   for (int ti = 0; ti < 6; ti++)
     for (int k = 0; k < 3; k++) {
-      double a = ab[k][0], b = ab[k][1], th = thetas[ti] * M_PI / 180;
+      double a = ab[k][0], b = ab[k][1], th = thetas[ti] * IH_PI / 180;
       size_t n = 1440;
       double *xy = malloc(2 * n * sizeof *xy);
       for (size_t q = 0; q < n; q++) {
-        double t = 2 * M_PI * (q + 0.37) / n, u = a * cos(t), v = b * sin(t);
+        double t = 2 * IH_PI * (q + 0.37) / n, u = a * cos(t), v = b * sin(t);
         xy[2 * q] = 1000 + u * cos(th) - v * sin(th);
         xy[2 * q + 1] = 2000 + u * sin(th) + v * cos(th);
       }
@@ -78,7 +78,7 @@ static void test_ellipses(void) {
       CHECK_NEAR(r.length / r.width, a / b, 1e-3 * a / b);
       CHECK_NEAR(r.length, 2 * a, 1e-3 * a);
       CHECK_MSG(angle_diff(r.angle, th) < 0.01, "ellipse %gx%g at %g deg: angle %g deg", a, b, thetas[ti],
-                r.angle * 180 / M_PI);
+                r.angle * 180 / IH_PI);
       CHECK_NEAR(r.cx, 1000, 1e-3 * a);
       CHECK_NEAR(r.cy, 2000, 1e-3 * a);
       free(xy);
@@ -133,7 +133,7 @@ static void test_degenerate(void) {
   CHECK(ih_carto_min_rect(line, 4, &r, NULL) == IH_OK);
   CHECK_NEAR(r.length, 3 * sqrt(2), 1e-12);
   CHECK(r.width == 0);
-  CHECK_NEAR(r.angle, M_PI / 4, 1e-12);
+  CHECK_NEAR(r.angle, IH_PI / 4, 1e-12);
   CHECK_NEAR(r.cx, 1.5, 1e-12);
   CHECK(ih_carto_min_rect(pt, 2, &r, NULL) == IH_OK && r.length == 0 && r.cx == 5 && r.cy == 5);
   CHECK(ih_carto_min_rect(pt, 0, &r, NULL) == IH_ERR_ARG);

@@ -11,13 +11,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "unit/test_util.h"
 #include "isohyp/crs.h"
 #include "lidar/las_internal.h"
 
 #define US_FT (1200.0 / 3937.0)
-#define PI 3.14159265358979323846
 
 /* What MANIFEST.tsv says of each file. lat/lon NAN where it gives none. */
 typedef struct expect {
@@ -406,7 +406,7 @@ static void test_transforms(void) {
   CHECK(ih_crs_from_user_string("EPSG:25832", &utm, &err) == IH_OK);
   /* Web Mercator closed form: x = R·λ, y = R·ln tan(π/4 + φ/2), R = 6378137 m; the
    * input is lon/lat although EPSG:4326 says lat/lon (axis order normalised) */
-  const double R = 6378137.0, d2r = PI / 180;
+  const double R = 6378137.0, d2r = IH_PI / 180;
   double lon[3] = {10, -123.07, 0.18}, lat[3] = {50, 44.05, 46.76};
   double x[3], y[3];
   memcpy(x, lon, sizeof x);
@@ -416,7 +416,7 @@ static void test_transforms(void) {
   CHECK(ih_crs_transformer_apply(t, x, y, 3, &err) == IH_OK);
   for (int i = 0; i < 3; i++) {
     CHECK_NEAR(x[i], R * lon[i] * d2r, 1e-6);
-    CHECK_NEAR(y[i], R * log(tan(PI / 4 + lat[i] * d2r / 2)), 1e-6);
+    CHECK_NEAR(y[i], R * log(tan(IH_PI / 4 + lat[i] * d2r / 2)), 1e-6);
   }
   ih_crs_transformer_free(t);
   /* UTM 32N: the central meridian 9°E at the equator is (500000, 0) */

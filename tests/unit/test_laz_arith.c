@@ -1,7 +1,7 @@
 /* tests/unit/test_laz_arith.c: the LASzip arithmetic decoder and integer decompressor
  * (src/lidar/laz_arith.h) against an independent encoder.
  *
- * The encoder (laz_encoder.h) is a port, for the tests only, of the compression side of
+ * The encoder (laz_test_encoder.h) is a port, for the tests only, of the compression side of
  * LASzip 3.4 (arithmeticencoder.cpp: encodeBit, encodeSymbol, writeBits/Byte/Short/Int/
  * Int64, done; integercompressor.cpp: compress/writeCorrector). Random streams of bits,
  * symbols (2..2048-symbol models, with and without the decoder's lookup table), raw
@@ -19,7 +19,7 @@
 
 #include "check.h"
 #include "unit/test_util.h"
-#include "laz_encoder.h"
+#include "laz_test_encoder.h"
 #include "lidar/laz_arith.h"
 
 /* ---- random numbers ---- */

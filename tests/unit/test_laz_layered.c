@@ -11,7 +11,7 @@
  * ../shared/data/lidar/EXPECTED.tsv (the reference decoder's text; COPC sorted).
  * Round trip: synthetic points (4 scanner channels, GPS sequences, odd returns, RGB,
  * NIR, wave packets, extra bytes, constant fields) through a test-only port of LASzip's
- * writer (laz_layered_encoder.h), item versions 3 and 4, decode exactly.
+ * writer (laz_test_encoder.h), item versions 3 and 4, decode exactly.
  * Then: partial decode calls equal one call; each IH_SKIP_* bit leaves every other
  * byte as the full decode has it and zeroes its own; skipping is faster (thread CPU
  * time); truncated, miscounted and corrupted chunks fail with IH_ERR_FORMAT (run it
@@ -31,7 +31,7 @@
 #include "lidar/laz.h"
 #include "lidar/laz_arith.h"
 #include "lidar/laz_layered.h"
-#include "laz_layered_encoder.h"
+#include "laz_test_encoder.h"
 
 /* ---------- sha256 (FIPS 180-4) ---------- */
 typedef struct {
@@ -574,7 +574,7 @@ static void check_corruption(const char *dir, const char *name, int iters) {
 }
 
 
-/* ---------- round trip through the test encoder (laz_layered_encoder.h) ---------- */
+/* ---------- round trip through the test encoder (laz_test_encoder.h) ---------- */
 
 static void st32(uint8_t *p, uint32_t v) {
   for (int i = 0; i < 4; i++) p[i] = (uint8_t)(v >> (8 * i));
@@ -652,8 +652,8 @@ static void synth(const tlayout *lay, size_t rs, uint8_t *recs, size_t n, int c)
       const ih_laz_item *item = &lay->items[it];
       if (item->type == IH_LAZ_ITEM_WAVEPACKET14) {
         uint8_t *w = o + off;
-        uint64_t wo = i ? (uint64_t)rd32(w - rs + 1) | (uint64_t)rd32(w - rs + 5) << 32 : 60000;
-        uint32_t wsize = i ? rd32(w - rs + 9) : 256, g = rnd() % 10;
+        uint64_t wo = i ? (uint64_t)ih_le32(w - rs + 1) | (uint64_t)ih_le32(w - rs + 5) << 32 : 60000;
+        uint32_t wsize = i ? ih_le32(w - rs + 9) : 256, g = rnd() % 10;
         if (g < 3) wo += wsize;
         else if (g < 5) wo += (uint64_t)(int64_t)(int32_t)(rnd() % 100000 - 50000);
         else if (g == 5) wo += (uint64_t)1 << (32 + rnd() % 20);
@@ -662,7 +662,7 @@ static void synth(const tlayout *lay, size_t rs, uint8_t *recs, size_t n, int c)
         st32(w + 1, (uint32_t)wo);
         st32(w + 5, (uint32_t)(wo >> 32));
         st32(w + 9, wsize);
-        for (int k = 0; k < 4; k++) st32(w + 13 + 4 * k, rnd() % 4 ? rd32(i ? w - rs + 13 + 4 * k : w) : rnd());
+        for (int k = 0; k < 4; k++) st32(w + 13 + 4 * k, rnd() % 4 ? ih_le32(i ? w - rs + 13 + 4 * k : w) : rnd());
       } else if (item->type == IH_LAZ_ITEM_BYTE14) {
         if (rnd() % 3 == 0) eb1 = (uint8_t)rnd();
         for (unsigned b = 0; b < item->size; b++) o[off + b] = b == 0 ? eb0 : (uint8_t)(eb1 + b);

@@ -3,7 +3,7 @@
  *
  * The writers are ported here, for this test only, from LASzip 3.4's
  * laswriteitemcompressed_v1.cpp / _v2.cpp (LASwriteItemCompressed_GPSTIME11_v1,
- * _RGB12_v1, _BYTE_v1, _BYTE_v2), on the encoder port of laz_encoder.h. Random but
+ * _RGB12_v1, _BYTE_v1, _BYTE_v2), on the encoder port of laz_test_encoder.h. Random but
  * lidar-like item sequences (regular GPS ticks with repeats, multiples, jumps of more
  * than 32 bits and negative steps; slowly varying colours; extra bytes that are
  * constant, walking or noise) are encoded as chunks of several lengths (the first
@@ -18,7 +18,7 @@
 
 #include "check.h"
 #include "unit/test_util.h"
-#include "laz_encoder.h"
+#include "laz_test_encoder.h"
 #include "lidar/laz_items.h"
 
 static uint64_t rng = 0x2545F4914F6CDD1Dull;

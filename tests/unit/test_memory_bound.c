@@ -4,8 +4,8 @@
  * released (MADV_DONTNEED) and LAZ chunks are decoded a bounded window at a time. This
  * test measures it from outside: it writes synthetic files of two sizes into a temporary
  * folder (removed at the end), a LAZ 1.4 file (point format 6, layered chunks of 50 000
- * points, the chunk encoded once with the test-only encoder of laz_layered_encoder.h and
- * repeated, the chunk table with laz_encoder.h's: laz_test_file.h) of 5 M and 20 M
+ * points, the chunk encoded once with the test-only encoder of laz_test_encoder.h and
+ * repeated, the chunk table with laz_test_encoder.h's: laz_test_file.h) of 5 M and 20 M
  * points and a plain LAS 1.4 file of 1 M and 4 M points, then decodes every point of each in a fresh process (this program,
  * run again with --decode) and takes that process's peak resident set size from the
  * kernel (wait4's ru_maxrss). Checked, for each kind:

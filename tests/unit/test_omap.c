@@ -34,10 +34,10 @@
 #include <libxml/parser.h>
 #include <libxml/tree.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "isohyp/omap.h"
 
-static const double PI = 3.14159265358979323846;
 static const double KAPPA = 0.5522847498;
 
 /* ---- the sample content (ground metres times unit, around the centre) ---- */
@@ -127,12 +127,12 @@ static void sample_content(ctx *c) {
   /* slope lines pointing downhill: outwards from the knoll (east), and south off the
    * form line */
   ok(c, ih_map_add_point(c->m, "101.1", c->cx + 60 * c->u, c->cy, 0.0, &err), &err);
-  ok(c, ih_map_add_point(c->m, "101.1", c->cx, c->cy - 60 * c->u, -PI / 2, &err), &err);
-  ok(c, ih_map_add_point(c->m, "103.1", c->cx + 240 * c->u, c->cy + 40 * c->u, -PI / 2, &err), &err);
+  ok(c, ih_map_add_point(c->m, "101.1", c->cx, c->cy - 60 * c->u, -IH_PI / 2, &err), &err);
+  ok(c, ih_map_add_point(c->m, "103.1", c->cx + 240 * c->u, c->cy + 40 * c->u, -IH_PI / 2, &err), &err);
   /* point features */
   ok(c, ih_map_add_point(c->m, "109", c->cx, c->cy, 0, &err), &err);
-  ok(c, ih_map_add_point(c->m, "110", c->cx + 200 * c->u, c->cy - 60 * c->u, PI / 6, &err), &err);
-  ok(c, ih_map_add_point(c->m, "110", c->cx + 230 * c->u, c->cy - 60 * c->u, PI / 2, &err), &err);
+  ok(c, ih_map_add_point(c->m, "110", c->cx + 200 * c->u, c->cy - 60 * c->u, IH_PI / 6, &err), &err);
+  ok(c, ih_map_add_point(c->m, "110", c->cx + 230 * c->u, c->cy - 60 * c->u, IH_PI / 2, &err), &err);
   ok(c, ih_map_add_point(c->m, "111", c->cx - 200 * c->u, c->cy + 40 * c->u, 0, &err), &err);
   ok(c, ih_map_add_point(c->m, "112", c->cx - 160 * c->u, c->cy + 40 * c->u, 0, &err), &err);
   /* cliffs */
@@ -409,7 +409,7 @@ static void test_write(const char *dir, const char *shared) {
       CHECK(sym && atoi(sym) == si.id);
       if (!strcmp(mo->code, "110")) {
         char want[32];
-        snprintf(want, sizeof want, "%.6g", 0.3 + 4.21 * PI / 180 - PI / 2);
+        snprintf(want, sizeof want, "%.6g", 0.3 + 4.21 * IH_PI / 180 - IH_PI / 2);
         CHECK_MSG(rot && !strcmp(rot, want), "rotation %s, want %s", rot ? rot : "(none)", want);
       } else {
         CHECK(rot == NULL);

@@ -12,11 +12,12 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "isohyp/score.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
+#ifndef IH_PI
+#define IH_PI 3.14159265358979323846
 #endif
 
 static double poly_energy(double *xy, size_t n, int closed) {
@@ -27,7 +28,7 @@ static double poly_energy(double *xy, size_t n, int closed) {
 static double circle_energy(double r, size_t n, double cx, double cy, double phase) {
   double *xy = malloc(2 * (n + 1) * sizeof *xy);
   for (size_t k = 0; k <= n; k++) {
-    double a = phase + 2 * M_PI * (double)(k % n) / (double)n;
+    double a = phase + 2 * IH_PI * (double)(k % n) / (double)n;
     xy[2 * k] = cx + r * cos(a);
     xy[2 * k + 1] = cy + r * sin(a);
   }
@@ -70,10 +71,10 @@ int main(void) {
   double r = 7.5, prev_err = INFINITY;
   for (size_t n = 8; n <= 4096; n *= 4) {
     double F = circle_energy(r, n, 1234.5, -987.25, 0.3);
-    double s = sin(M_PI / (double)n), want = (M_PI / (double)n) * (M_PI / (double)n) / (r * r * s * s);
+    double s = sin(IH_PI / (double)n), want = (IH_PI / (double)n) * (IH_PI / (double)n) / (r * r * s * s);
     CHECK_NEAR(F / want, 1.0, 1e-12);
     double err = fabs(F * r * r - 1);
-    CHECK_MSG(err < (M_PI / (double)n) * (M_PI / (double)n) / 3 * 1.05, "n=%zu err %g", n, err);
+    CHECK_MSG(err < (IH_PI / (double)n) * (IH_PI / (double)n) / 3 * 1.05, "n=%zu err %g", n, err);
     CHECK(err < prev_err);
     prev_err = err;
   }
@@ -93,29 +94,29 @@ int main(void) {
   /* one corner: open L, a = 3, b = 4; the ends carry no curvature */
   {
     double xy[6] = {0, 0, 3, 0, 3, 4};
-    double want = (M_PI / 2) * (M_PI / 2) / 3.5 / 7;
+    double want = (IH_PI / 2) * (IH_PI / 2) / 3.5 / 7;
     CHECK_NEAR(poly_energy(xy, 3, 0), want, 1e-14);
     double dup[10] = {0, 0, 0, 0, 3, 0, 3, 0, 3, 4}; /* repeated vertices count once */
     CHECK_NEAR(poly_energy(dup, 5, 0), want, 1e-14);
     double obtuse[6] = {0, 0, 2, 0, 3, 1}; /* 45° turn, m = (2 + √2)/2, L = 2 + √2 */
     double m = (2 + sqrt(2)) / 2;
-    CHECK_NEAR(poly_energy(obtuse, 3, 0), (M_PI / 4) * (M_PI / 4) / m / (2 * m), 1e-14);
+    CHECK_NEAR(poly_energy(obtuse, 3, 0), (IH_PI / 4) * (IH_PI / 4) / m / (2 * m), 1e-14);
   }
 
   /* a square ring of side s: 4 corners of π/2 */
   {
-    double s = 2.5, want = 4 * (M_PI / 2) * (M_PI / 2) / s / (4 * s);
+    double s = 2.5, want = 4 * (IH_PI / 2) * (IH_PI / 2) / s / (4 * s);
     double sq[10] = {0, 0, s, 0, s, s, 0, s, 0, 0};
     CHECK_NEAR(poly_energy(sq, 5, 1), want, 1e-14);
     double sq2[14] = {0, 0, s, 0, s, 0, s, s, 0, s, 0, s, 0, 0};
     CHECK_NEAR(poly_energy(sq2, 7, 1), want, 1e-14);
     /* the same as an open line is missing the term at its end vertex */
-    CHECK_NEAR(poly_energy(sq, 5, 0), 3 * (M_PI / 2) * (M_PI / 2) / s / (4 * s), 1e-14);
+    CHECK_NEAR(poly_energy(sq, 5, 0), 3 * (IH_PI / 2) * (IH_PI / 2) / s / (4 * s), 1e-14);
   }
 
   /* a sine wave: second-order convergence to the analytic value */
   {
-    double A = 2.0, k = 2 * M_PI / 20.0, X = 60.0; /* 3 wavelengths of 20 m */
+    double A = 2.0, k = 2 * IH_PI / 20.0, X = 60.0; /* 3 wavelengths of 20 m */
     double exact = simpson(sine_k2ds, 0, X, A, k) / simpson(sine_ds, 0, X, A, k);
     double e40 = fabs(sine_energy(A, k, X, 121) / exact - 1);  /* 40 points / wavelength */
     double e80 = fabs(sine_energy(A, k, X, 241) / exact - 1);

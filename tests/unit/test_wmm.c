@@ -20,6 +20,7 @@
 
 #include <proj.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "geo/wmm_internal.h"
 
@@ -85,8 +86,8 @@ static void test_legendre(void) {
   /* At the poles P/cos and dP/dphi are the limits of nearby values. */
   for (int s = -1; s <= 1; s += 2) {
     double q[IH_WMM_NCOEF], dq[IH_WMM_NCOEF], qc[IH_WMM_NCOEF];
-    ih_wmm_legendre_(12, s * M_PI / 2, p, dp, pc);
-    ih_wmm_legendre_(12, s * (M_PI / 2 - 1e-7), q, dq, qc);
+    ih_wmm_legendre_(12, s * IH_PI / 2, p, dp, pc);
+    ih_wmm_legendre_(12, s * (IH_PI / 2 - 1e-7), q, dq, qc);
     for (int i = 0; i < IH_WMM_INDEX(13, 0); i++) {
       CHECK(isfinite(p[i]) && isfinite(dp[i]) && isfinite(pc[i]));
       CHECK_NEAR(p[i], q[i], 1e-5);
@@ -102,8 +103,8 @@ static void test_geocentric(void) {
   ih_wmm_geocentric_(0, 0, &phi, &r);
   CHECK_NEAR(phi, 0, 1e-15);
   CHECK_NEAR(r, a, 1e-9);
-  ih_wmm_geocentric_(M_PI / 2, 10, &phi, &r);
-  CHECK_NEAR(phi, M_PI / 2, 1e-15);
+  ih_wmm_geocentric_(IH_PI / 2, 10, &phi, &r);
+  CHECK_NEAR(phi, IH_PI / 2, 1e-15);
   CHECK_NEAR(r, b + 10, 1e-9);
   ih_wmm_geocentric_(45 * RAD, 0, &phi, &r);
   CHECK_NEAR(tan(phi), 1 - e2, 1e-14); /* on the ellipsoid tan(phi') = (1 - e^2) tan(phi) */

@@ -1,71 +1,62 @@
-/* tests/unit/laz_layered_encoder.h: a test-only ENCODER for LASzip's layered chunks
- * (POINT14, RGB14, RGBNIR14, BYTE14, WAVEPACKET14; item versions 3 and 4), so that the decoder can be
- * checked on data the shared files lack: several scanner channels (context switches
- * back and forth, version 3's quirks), every GPS-time branch, odd return numbers,
- * unchanged (0-byte) layers, many chunks through one decoder.
- *
- * It follows the writer side of LASzip 3.4 (arithmeticencoder.cpp, integercompressor.cpp
- * compress/writeCorrector, laswriteitemcompressed_v3.cpp / _v4.cpp, laswritepoint.cpp),
- * written anew in C, independently of src/lidar/laz_*.c (only the adaptive model struct
- * and its update rule, shared by LASzip's encoder and decoder, come from laz_arith.h).
- * Deliberately simple: every model is allocated up front, nothing is optimised.
- */
-#ifndef IH_TEST_LAZ_LAYERED_ENCODER_H
-#define IH_TEST_LAZ_LAYERED_ENCODER_H
+/* tests/unit/laz_test_encoder.c: the test-only LAZ encoder of laz_test_encoder.h (LASzip
+ * 3.4's arithmetic encoder, integer compressor and layered point-14 writers, ported). */
+#include "laz_test_encoder.h"
 
-#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "lidar/laz.h"
-#include "lidar/laz_arith.h"
+#include "base/ih_base.h"
 
 /* ---------- byte buffer ---------- */
-typedef struct {
-  uint8_t *p;
-  size_t n, cap;
-} tbuf;
-
-static void tb_put(tbuf *b, uint8_t v) {
+void tb_put(tbuf *b, uint8_t v) {
   if (b->n == b->cap) {
     b->cap = b->cap ? 2 * b->cap : 256;
     b->p = realloc(b->p, b->cap);
   }
   b->p[b->n++] = v;
 }
-static void tb_put32(tbuf *b, uint32_t v) {
+void tb_put32(tbuf *b, uint32_t v) {
   for (int i = 0; i < 4; i++) tb_put(b, (uint8_t)(v >> (8 * i)));
 }
-static void tb_append(tbuf *b, const uint8_t *p, size_t n) {
+void tb_append(tbuf *b, const uint8_t *p, size_t n) {
   for (size_t i = 0; i < n; i++) tb_put(b, p[i]);
 }
 
 /* ---------- LASzip's ArithmeticEncoder ---------- */
-typedef struct {
-  tbuf out;
-  uint32_t base, length;
-} tenc;
+static void put(enc *e, uint8_t b) {
+  if (e->n == e->cap) {
+    e->cap = e->cap ? 2 * e->cap : 4096;
+    e->buf = realloc(e->buf, e->cap);
+    if (!e->buf) abort();
+  }
+  e->buf[e->n++] = b;
+}
 
-static void te_init(tenc *e) {
-  e->out.n = 0;
+void enc_init(enc *e) {
+  memset(e, 0, sizeof *e);
+  e->length = IH_AC_MAX_LENGTH;
+}
+
+void enc_restart(enc *e) {
+  e->n = 0;
   e->base = 0;
   e->length = IH_AC_MAX_LENGTH;
 }
-static void te_carry(tenc *e) {
-  size_t p = e->out.n - 1;
-  while (e->out.p[p] == 0xFF) {
-    e->out.p[p] = 0;
-    p--;
-  }
-  ++e->out.p[p];
+
+static void propagate_carry(enc *e) {
+  size_t i = e->n;
+  while (i > 0 && e->buf[i - 1] == 0xFF) e->buf[--i] = 0;
+  if (i > 0) e->buf[i - 1]++;
 }
-static void te_renorm(tenc *e) {
+
+static void renorm(enc *e) {
   do {
-    tb_put(&e->out, (uint8_t)(e->base >> 24));
+    put(e, (uint8_t)(e->base >> 24));
     e->base <<= 8;
   } while ((e->length <<= 8) < IH_AC_MIN_LENGTH);
 }
-static void te_done(tenc *e) {
+
+void enc_done(enc *e) {
   uint32_t init_base = e->base;
   int another = 1;
   if (e->length > 2 * IH_AC_MIN_LENGTH) {
@@ -76,13 +67,29 @@ static void te_done(tenc *e) {
     e->length = IH_AC_MIN_LENGTH >> 9;
     another = 0;
   }
-  if (init_base > e->base) te_carry(e);
-  te_renorm(e);
-  tb_put(&e->out, 0);
-  tb_put(&e->out, 0);
-  if (another) tb_put(&e->out, 0);
+  if (init_base > e->base) propagate_carry(e);
+  renorm(e);
+  put(e, 0);
+  put(e, 0);
+  if (another) put(e, 0);
 }
-static void te_symbol(tenc *e, ih_arith_model *m, uint32_t sym) {
+
+void enc_bit(enc *e, ih_arith_bit_model *m, uint32_t sym) {
+  uint32_t x = m->bit_0_prob * (e->length >> IH_BM_LENGTH_SHIFT);
+  if (sym == 0) {
+    e->length = x;
+    ++m->bit_0_count;
+  } else {
+    uint32_t init_base = e->base;
+    e->base += x;
+    e->length -= x;
+    if (init_base > e->base) propagate_carry(e);
+  }
+  if (e->length < IH_AC_MIN_LENGTH) renorm(e);
+  if (--m->bits_until_update == 0) ih_arith_bit_model_update(m);
+}
+
+void enc_symbol(enc *e, ih_arith_model *m, uint32_t sym) {
   uint32_t x, init_base = e->base;
   if (sym == m->last_symbol) {
     x = m->distribution[sym] * (e->length >> IH_DM_LENGTH_SHIFT);
@@ -93,70 +100,79 @@ static void te_symbol(tenc *e, ih_arith_model *m, uint32_t sym) {
     e->base += x;
     e->length = m->distribution[sym + 1] * e->length - x;
   }
-  if (init_base > e->base) te_carry(e);
-  if (e->length < IH_AC_MIN_LENGTH) te_renorm(e);
+  if (init_base > e->base) propagate_carry(e);
+  if (e->length < IH_AC_MIN_LENGTH) renorm(e);
   ++m->symbol_count[sym];
   if (--m->symbols_until_update == 0) ih_arith_model_update(m);
 }
-static void te_bit(tenc *e, ih_arith_bit_model *m, uint32_t sym) {
-  uint32_t x = m->bit_0_prob * (e->length >> IH_BM_LENGTH_SHIFT);
-  if (sym == 0) {
-    e->length = x;
-    ++m->bit_0_count;
-  } else {
-    uint32_t init_base = e->base;
-    e->base += x;
-    e->length -= x;
-    if (init_base > e->base) te_carry(e);
-  }
-  if (e->length < IH_AC_MIN_LENGTH) te_renorm(e);
-  if (--m->bits_until_update == 0) ih_arith_bit_model_update(m);
-}
-static void te_raw(tenc *e, uint32_t bits, uint32_t sym) { /* bits <= 19 */
+
+void enc_raw(enc *e, uint32_t shift, uint32_t sym) {
   uint32_t init_base = e->base;
-  e->base += sym * (e->length >>= bits);
-  if (init_base > e->base) te_carry(e);
-  if (e->length < IH_AC_MIN_LENGTH) te_renorm(e);
+  e->base += sym * (e->length >>= shift);
+  if (init_base > e->base) propagate_carry(e);
+  if (e->length < IH_AC_MIN_LENGTH) renorm(e);
 }
-static void te_bits(tenc *e, uint32_t bits, uint32_t sym) {
+
+void enc_short(enc *e, uint32_t v) { enc_raw(e, 16, v & 0xFFFF); }
+void enc_bits(enc *e, uint32_t bits, uint32_t sym) {
   if (bits > 19) {
-    te_raw(e, 16, sym & 0xFFFF);
+    enc_short(e, sym & 0xFFFF);
     sym >>= 16;
     bits -= 16;
   }
-  te_raw(e, bits, sym);
+  enc_raw(e, bits, sym);
 }
-static void te_int(tenc *e, uint32_t v) {
-  te_raw(e, 16, v & 0xFFFF);
-  te_raw(e, 16, v >> 16);
+void enc_byte(enc *e, uint32_t v) { enc_raw(e, 8, v & 0xFF); }
+void enc_int(enc *e, uint32_t v) {
+  enc_short(e, v & 0xFFFF);
+  enc_short(e, v >> 16);
+}
+void enc_int64(enc *e, uint64_t v) {
+  enc_int(e, (uint32_t)v);
+  enc_int(e, (uint32_t)(v >> 32));
 }
 
-/* ---------- IntegerCompressor, compression side (models in ih_int_decompressor) ---------- */
-static void tic_compress(ih_int_decompressor *ic, tenc *e, int32_t pred, int32_t real, uint32_t ctx) {
-  int32_t c = (int32_t)((uint32_t)real - (uint32_t)pred);
-  if (c < ic->corr_min) c = (int32_t)((uint32_t)c + ic->corr_range);
-  else if (c > ic->corr_max) c = (int32_t)((uint32_t)c - ic->corr_range);
-  uint32_t c1 = c <= 0 ? 0u - (uint32_t)c : (uint32_t)c - 1, k = 0;
+/* ---------- LASzip's IntegerCompressor, compression side ---------- */
+
+/* The corrector c of one integer, in the models of m (its bit count into m->k). */
+static void write_corrector(ih_int_decompressor *m, enc *e, int32_t c, ih_arith_model *mbits) {
+  uint32_t c1 = c <= 0 ? 0u - (uint32_t)c : (uint32_t)c - 1u;
+  uint32_t k = 0;
   while (c1) {
     c1 >>= 1;
     k++;
   }
-  ic->k = k;
-  te_symbol(e, &ic->m_bits[ctx], k);
+  m->k = k;
+  enc_symbol(e, mbits, k);
   if (k) {
     if (k < 32) {
-      uint32_t u = c < 0 ? (uint32_t)c + ((1u << k) - 1) : (uint32_t)c - 1;
-      if (k <= ic->bits_high) {
-        te_symbol(e, &ic->m_corr[k], u);
+      uint32_t u = (uint32_t)c;
+      if (c < 0) u += (uint32_t)((1u << k) - 1);
+      else u -= 1;
+      if (k <= m->bits_high) {
+        enc_symbol(e, &m->m_corr[k], u);
       } else {
-        uint32_t k1 = k - ic->bits_high;
-        te_symbol(e, &ic->m_corr[k], u >> k1);
-        te_bits(e, k1, u & ((1u << k1) - 1));
+        uint32_t k1 = k - m->bits_high;
+        uint32_t lo = u & ((1u << k1) - 1);
+        enc_symbol(e, &m->m_corr[k], u >> k1);
+        enc_bits(e, k1, lo);
       }
     }
   } else {
-    te_bit(e, &ic->m_corr0, (uint32_t)c);
+    enc_bit(e, &m->m_corr0, (uint32_t)c);
   }
+}
+
+void int_compress_models(ih_int_decompressor *m, enc *e, int32_t pred, int32_t real, uint32_t ctx) {
+  int32_t corr = (int32_t)((uint32_t)real - (uint32_t)pred);
+  if (corr < m->corr_min) corr = (int32_t)((uint32_t)corr + m->corr_range);
+  else if (corr > m->corr_max) corr = (int32_t)((uint32_t)corr - m->corr_range);
+  write_corrector(m, e, corr, &m->m_bits[ctx]);
+}
+
+void int_compress(intenc *ic, enc *e, int32_t pred, int32_t real, uint32_t ctx) {
+  int_compress_models(&ic->m, e, pred, real, ctx);
+  ic->k = ic->m.k;
 }
 
 /* ---------- the point, unpacked ---------- */
@@ -169,13 +185,10 @@ typedef struct {
   int gps_change;
 } tp14;
 
-static uint32_t rd32(const uint8_t *b) {
-  return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
-}
 static void tp14_read(const uint8_t *b, tp14 *p) {
-  p->X = (int32_t)rd32(b);
-  p->Y = (int32_t)rd32(b + 4);
-  p->Z = (int32_t)rd32(b + 8);
+  p->X = (int32_t)ih_le32(b);
+  p->Y = (int32_t)ih_le32(b + 4);
+  p->Z = (int32_t)ih_le32(b + 8);
   p->intensity = b[12] | b[13] << 8;
   p->r = b[14] & 15;
   p->n = b[14] >> 4;
@@ -187,7 +200,7 @@ static void tp14_read(const uint8_t *b, tp14 *p) {
   p->user_data = b[17];
   p->scan_angle = (int16_t)(b[18] | b[19] << 8);
   p->source = b[20] | b[21] << 8;
-  p->gps = (uint64_t)rd32(b + 22) | (uint64_t)rd32(b + 26) << 32;
+  p->gps = (uint64_t)ih_le32(b + 22) | (uint64_t)ih_le32(b + 26) << 32;
   p->gps_change = 0;
 }
 
@@ -259,7 +272,7 @@ typedef struct {
 
 typedef struct {
   unsigned version, cur;
-  tenc e[9];
+  enc e[9];
   int changed[9];
   tp14_ctx c[4];
 } tp14w;
@@ -312,7 +325,7 @@ static void tp14w_free(tp14w *w) {
     ih_intdec_free(&c->source);
     ih_intdec_free(&c->gps);
   }
-  for (int i = 0; i < 9; i++) free(w->e[i].out.p);
+  for (int i = 0; i < 9; i++) free(w->e[i].buf);
 }
 
 static void tp14w_ctx_init(tp14w *w, unsigned k, const tp14 *from) {
@@ -351,7 +364,7 @@ static void tp14w_ctx_init(tp14w *w, unsigned k, const tp14 *from) {
 static unsigned tp14w_init(tp14w *w, const uint8_t *item) {
   tp14 p;
   tp14_read(item, &p);
-  for (int i = 0; i < 9; i++) te_init(&w->e[i]), w->changed[i] = 0;
+  for (int i = 0; i < 9; i++) enc_restart(&w->e[i]), w->changed[i] = 0;
   for (int k = 0; k < 4; k++) w->c[k].unused = 1;
   w->cur = p.channel;
   tp14w_ctx_init(w, w->cur, &p);
@@ -361,27 +374,27 @@ static unsigned tp14w_init(tp14w *w, const uint8_t *item) {
 static int fits32(int64_t d) { return d == (int64_t)(int32_t)d; }
 
 static void tp14w_gps(tp14w *w, tp14_ctx *c, uint64_t t) {
-  tenc *e = &w->e[8];
+  enc *e = &w->e[8];
   uint32_t last = c->g_last;
   int64_t d64 = (int64_t)(t - c->g_time[last]);
   if (c->g_diff[last] == 0) {
     if (fits32(d64)) {
-      te_symbol(e, &c->gps_0diff, 0);
-      tic_compress(&c->gps, e, 0, (int32_t)d64, 0);
+      enc_symbol(e, &c->gps_0diff, 0);
+      int_compress_models(&c->gps, e, 0, (int32_t)d64, 0);
       c->g_diff[last] = (int32_t)d64;
       c->g_counter[last] = 0;
     } else {
       for (uint32_t i = 1; i < 4; i++) {
         if (fits32((int64_t)(t - c->g_time[(last + i) & 3]))) {
-          te_symbol(e, &c->gps_0diff, i + 1);
+          enc_symbol(e, &c->gps_0diff, i + 1);
           c->g_last = (last + i) & 3;
           tp14w_gps(w, c, t);
           return;
         }
       }
-      te_symbol(e, &c->gps_0diff, 1);
-      tic_compress(&c->gps, e, (int32_t)(uint32_t)(c->g_time[last] >> 32), (int32_t)(uint32_t)(t >> 32), 8);
-      te_int(e, (uint32_t)t);
+      enc_symbol(e, &c->gps_0diff, 1);
+      int_compress_models(&c->gps, e, (int32_t)(uint32_t)(c->g_time[last] >> 32), (int32_t)(uint32_t)(t >> 32), 8);
+      enc_int(e, (uint32_t)t);
       c->g_next = (c->g_next + 1) & 3;
       c->g_last = c->g_next;
       c->g_diff[c->g_last] = 0;
@@ -397,44 +410,44 @@ static void tp14w_gps(tp14w *w, tp14_ctx *c, uint64_t t) {
     if (mf > 1e9f) multi = 1000000;
     if (mf < -1e9f) multi = -1000000;
     if (multi == 1) {
-      te_symbol(e, &c->gps_multi, 1);
-      tic_compress(&c->gps, e, ld, diff, 1);
+      enc_symbol(e, &c->gps_multi, 1);
+      int_compress_models(&c->gps, e, ld, diff, 1);
       c->g_counter[last] = 0;
     } else if (multi > 0) {
       if (multi < 500) {
-        te_symbol(e, &c->gps_multi, (uint32_t)multi);
-        tic_compress(&c->gps, e, (int32_t)((uint32_t)multi * (uint32_t)ld), diff, multi < 10 ? 2 : 3);
+        enc_symbol(e, &c->gps_multi, (uint32_t)multi);
+        int_compress_models(&c->gps, e, (int32_t)((uint32_t)multi * (uint32_t)ld), diff, multi < 10 ? 2 : 3);
       } else {
-        te_symbol(e, &c->gps_multi, 500);
-        tic_compress(&c->gps, e, (int32_t)(500u * (uint32_t)ld), diff, 4);
+        enc_symbol(e, &c->gps_multi, 500);
+        int_compress_models(&c->gps, e, (int32_t)(500u * (uint32_t)ld), diff, 4);
         if (++c->g_counter[last] > 3) c->g_diff[last] = diff, c->g_counter[last] = 0;
       }
     } else if (multi < 0) {
       if (multi > -10) {
-        te_symbol(e, &c->gps_multi, (uint32_t)(500 - multi));
-        tic_compress(&c->gps, e, (int32_t)((uint32_t)multi * (uint32_t)ld), diff, 5);
+        enc_symbol(e, &c->gps_multi, (uint32_t)(500 - multi));
+        int_compress_models(&c->gps, e, (int32_t)((uint32_t)multi * (uint32_t)ld), diff, 5);
       } else {
-        te_symbol(e, &c->gps_multi, 510);
-        tic_compress(&c->gps, e, (int32_t)((uint32_t)-10 * (uint32_t)ld), diff, 6);
+        enc_symbol(e, &c->gps_multi, 510);
+        int_compress_models(&c->gps, e, (int32_t)((uint32_t)-10 * (uint32_t)ld), diff, 6);
         if (++c->g_counter[last] > 3) c->g_diff[last] = diff, c->g_counter[last] = 0;
       }
     } else {
-      te_symbol(e, &c->gps_multi, 0);
-      tic_compress(&c->gps, e, 0, diff, 7);
+      enc_symbol(e, &c->gps_multi, 0);
+      int_compress_models(&c->gps, e, 0, diff, 7);
       if (++c->g_counter[last] > 3) c->g_diff[last] = diff, c->g_counter[last] = 0;
     }
   } else {
     for (uint32_t i = 1; i < 4; i++) {
       if (fits32((int64_t)(t - c->g_time[(last + i) & 3]))) {
-        te_symbol(e, &c->gps_multi, 511 + i);
+        enc_symbol(e, &c->gps_multi, 511 + i);
         c->g_last = (last + i) & 3;
         tp14w_gps(w, c, t);
         return;
       }
     }
-    te_symbol(e, &c->gps_multi, 511);
-    tic_compress(&c->gps, e, (int32_t)(uint32_t)(c->g_time[last] >> 32), (int32_t)(uint32_t)(t >> 32), 8);
-    te_int(e, (uint32_t)t);
+    enc_symbol(e, &c->gps_multi, 511);
+    int_compress_models(&c->gps, e, (int32_t)(uint32_t)(c->g_time[last] >> 32), (int32_t)(uint32_t)(t >> 32), 8);
+    enc_int(e, (uint32_t)t);
     c->g_next = (c->g_next + 1) & 3;
     c->g_last = c->g_next;
     c->g_diff[c->g_last] = 0;
@@ -460,11 +473,11 @@ static unsigned tp14w_write(tp14w *w, const uint8_t *item) {
     else if (r == ((last_r + 15) & 15)) cv |= 2;
     else cv |= 3;
   }
-  tenc *exy = &w->e[0];
-  te_symbol(exy, &w->c[w->cur].changed[lpr], cv);
+  enc *exy = &w->e[0];
+  enc_symbol(exy, &w->c[w->cur].changed[lpr], cv);
   if (cv & 64) {
     int diff = (int)sc - (int)w->cur;
-    te_symbol(exy, &w->c[w->cur].channel, (uint32_t)(diff > 0 ? diff - 1 : diff + 4 - 1));
+    enc_symbol(exy, &w->c[w->cur].channel, (uint32_t)(diff > 0 ? diff - 1 : diff + 4 - 1));
     if (w->c[sc].unused) {
       tp14w_ctx_init(w, sc, &w->c[w->cur].last);
       last = &w->c[sc].last;
@@ -474,46 +487,46 @@ static unsigned tp14w_write(tp14w *w, const uint8_t *item) {
   }
   if (w->version >= 4) ctx_out = w->cur;
   tp14_ctx *c = &w->c[w->cur];
-  if (cv & 4) te_symbol(exy, &c->nor[last_n], n);
+  if (cv & 4) enc_symbol(exy, &c->nor[last_n], n);
   if ((cv & 3) == 3) {
-    if (gps_change) te_symbol(exy, &c->rn[last_r], r);
+    if (gps_change) enc_symbol(exy, &c->rn[last_r], r);
     else {
       int diff = (int)r - (int)last_r;
-      te_symbol(exy, &c->rn_gps_same, (uint32_t)(diff > 1 ? diff - 2 : diff + 16 - 2));
+      enc_symbol(exy, &c->rn_gps_same, (uint32_t)(diff > 1 ? diff - 2 : diff + 16 - 2));
     }
   }
   unsigned m = t_map6[n][r], l = t_level8(n, r);
   unsigned cpr = (r == 1 ? 2 : 0) + (r >= n ? 1 : 0);
   unsigned mi = (m << 1) | (unsigned)gps_change;
   int32_t diff = (int32_t)((uint32_t)p.X - (uint32_t)last->X);
-  tic_compress(&c->dx, exy, c->mx[mi].v[2], diff, n == 1);
+  int_compress_models(&c->dx, exy, c->mx[mi].v[2], diff, n == 1);
   tmed_add(&c->mx[mi], diff);
   uint32_t kb = c->dx.k;
   diff = (int32_t)((uint32_t)p.Y - (uint32_t)last->Y);
-  tic_compress(&c->dy, exy, c->my[mi].v[2], diff, (n == 1) + (kb < 20 ? (kb & ~1u) : 20));
+  int_compress_models(&c->dy, exy, c->my[mi].v[2], diff, (n == 1) + (kb < 20 ? (kb & ~1u) : 20));
   tmed_add(&c->my[mi], diff);
   kb = (c->dx.k + c->dy.k) / 2;
-  tic_compress(&c->z, &w->e[1], c->last_z[l], p.Z, (n == 1) + (kb < 18 ? (kb & ~1u) : 18));
+  int_compress_models(&c->z, &w->e[1], c->last_z[l], p.Z, (n == 1) + (kb < 18 ? (kb & ~1u) : 18));
   c->last_z[l] = p.Z;
   if (p.classification != last->classification) w->changed[2] = 1;
-  te_symbol(&w->e[2], &c->cls[((last->classification & 0x1F) << 1) + (cpr == 3)], p.classification);
+  enc_symbol(&w->e[2], &c->cls[((last->classification & 0x1F) << 1) + (cpr == 3)], p.classification);
   unsigned lf = last->edge << 5 | last->scan_dir << 4 | last->class_flags;
   unsigned f = p.edge << 5 | p.scan_dir << 4 | p.class_flags;
   if (f != lf) w->changed[3] = 1;
-  te_symbol(&w->e[3], &c->flg[lf], f);
+  enc_symbol(&w->e[3], &c->flg[lf], f);
   if (p.intensity != last->intensity) w->changed[4] = 1;
   unsigned ii = (cpr << 1) | (unsigned)gps_change;
-  tic_compress(&c->intensity, &w->e[4], (int32_t)c->last_intensity[ii], (int32_t)p.intensity, cpr);
+  int_compress_models(&c->intensity, &w->e[4], (int32_t)c->last_intensity[ii], (int32_t)p.intensity, cpr);
   c->last_intensity[ii] = p.intensity;
   if (sa_change) {
     w->changed[5] = 1;
-    tic_compress(&c->scan, &w->e[5], last->scan_angle, p.scan_angle, (uint32_t)gps_change);
+    int_compress_models(&c->scan, &w->e[5], last->scan_angle, p.scan_angle, (uint32_t)gps_change);
   }
   if (p.user_data != last->user_data) w->changed[6] = 1;
-  te_symbol(&w->e[6], &c->user[last->user_data / 4], p.user_data);
+  enc_symbol(&w->e[6], &c->user[last->user_data / 4], p.user_data);
   if (ps_change) {
     w->changed[7] = 1;
-    tic_compress(&c->source, &w->e[7], (int32_t)last->source, (int32_t)p.source, 0);
+    int_compress_models(&c->source, &w->e[7], (int32_t)last->source, (int32_t)p.source, 0);
   }
   if (gps_change) {
     w->changed[8] = 1;
@@ -534,7 +547,7 @@ typedef struct {
   ih_int_decompressor wic[4][4]; /* WAVEPACKET: offset diff, size, return point, xyz */
   int32_t w_last_diff[4];
   uint32_t w_sym[4];
-  tenc e[64];
+  enc e[64];
   int changed[64];
   unsigned n_layers;
 } tother;
@@ -564,7 +577,7 @@ static void to_free(tother *o) {
     for (int i = 0; i < 64; i++) ih_arith_model_free(&o->m[k][i]);
   for (int k = 0; k < 4; k++)
     for (int i = 0; i < 4; i++) ih_intdec_free(&o->wic[k][i]);
-  for (int i = 0; i < 64; i++) free(o->e[i].out.p);
+  for (int i = 0; i < 64; i++) free(o->e[i].buf);
 }
 static void to_ctx_init(tother *o, unsigned k, const uint8_t *from) {
   for (int i = 0; i < 64; i++)
@@ -579,7 +592,7 @@ static void to_ctx_init(tother *o, unsigned k, const uint8_t *from) {
   o->unused[k] = 0;
 }
 static void to_init(tother *o, const uint8_t *item, unsigned ctx) {
-  for (unsigned i = 0; i < o->n_layers; i++) te_init(&o->e[i]), o->changed[i] = 0;
+  for (unsigned i = 0; i < o->n_layers; i++) enc_restart(&o->e[i]), o->changed[i] = 0;
   for (int k = 0; k < 4; k++) o->unused[k] = 1;
   o->cur = ctx;
   to_ctx_init(o, ctx, item);
@@ -601,43 +614,43 @@ static void to_write(tother *o, const uint8_t *item, unsigned ctx) {
   ih_arith_model *m = o->m[o->cur];
   if (o->type == IH_LAZ_ITEM_WAVEPACKET14) {
     unsigned k = o->cur;
-    tenc *e = &o->e[0];
+    enc *e = &o->e[0];
     if (memcmp(item, last, 29)) o->changed[0] = 1;
-    te_symbol(e, &m[0], item[0]);
-    uint64_t off = (uint64_t)rd32(item + 1) | (uint64_t)rd32(item + 5) << 32;
-    uint64_t loff = (uint64_t)rd32(last + 1) | (uint64_t)rd32(last + 5) << 32;
+    enc_symbol(e, &m[0], item[0]);
+    uint64_t off = (uint64_t)ih_le32(item + 1) | (uint64_t)ih_le32(item + 5) << 32;
+    uint64_t loff = (uint64_t)ih_le32(last + 1) | (uint64_t)ih_le32(last + 5) << 32;
     int64_t d64 = (int64_t)(off - loff);
     if (fits32(d64)) {
       int32_t d = (int32_t)d64;
       if (d == 0) {
-        te_symbol(e, &m[1 + o->w_sym[k]], 0);
+        enc_symbol(e, &m[1 + o->w_sym[k]], 0);
         o->w_sym[k] = 0;
-      } else if (d == (int32_t)rd32(last + 9)) {
-        te_symbol(e, &m[1 + o->w_sym[k]], 1);
+      } else if (d == (int32_t)ih_le32(last + 9)) {
+        enc_symbol(e, &m[1 + o->w_sym[k]], 1);
         o->w_sym[k] = 1;
       } else {
-        te_symbol(e, &m[1 + o->w_sym[k]], 2);
+        enc_symbol(e, &m[1 + o->w_sym[k]], 2);
         o->w_sym[k] = 2;
-        tic_compress(&o->wic[k][0], e, o->w_last_diff[k], d, 0);
+        int_compress_models(&o->wic[k][0], e, o->w_last_diff[k], d, 0);
         o->w_last_diff[k] = d;
       }
     } else {
-      te_symbol(e, &m[1 + o->w_sym[k]], 3);
+      enc_symbol(e, &m[1 + o->w_sym[k]], 3);
       o->w_sym[k] = 3;
-      te_int(e, (uint32_t)off);
-      te_int(e, (uint32_t)(off >> 32));
+      enc_int(e, (uint32_t)off);
+      enc_int(e, (uint32_t)(off >> 32));
     }
-    tic_compress(&o->wic[k][1], e, (int32_t)rd32(last + 9), (int32_t)rd32(item + 9), 0);
-    tic_compress(&o->wic[k][2], e, (int32_t)rd32(last + 13), (int32_t)rd32(item + 13), 0);
+    int_compress_models(&o->wic[k][1], e, (int32_t)ih_le32(last + 9), (int32_t)ih_le32(item + 9), 0);
+    int_compress_models(&o->wic[k][2], e, (int32_t)ih_le32(last + 13), (int32_t)ih_le32(item + 13), 0);
     for (unsigned j = 0; j < 3; j++)
-      tic_compress(&o->wic[k][3], e, (int32_t)rd32(last + 17 + 4 * j), (int32_t)rd32(item + 17 + 4 * j), j);
+      int_compress_models(&o->wic[k][3], e, (int32_t)ih_le32(last + 17 + 4 * j), (int32_t)ih_le32(item + 17 + 4 * j), j);
     memcpy(last, item, 29);
     return;
   }
   if (o->type == IH_LAZ_ITEM_BYTE14) {
     for (unsigned i = 0; i < o->size; i++) {
       int d = item[i] - last[i];
-      te_symbol(&o->e[i], &m[i], fold8(d));
+      enc_symbol(&o->e[i], &m[i], fold8(d));
       if (d) o->changed[i] = 1, last[i] = item[i];
     }
     return;
@@ -649,42 +662,36 @@ static void to_write(tother *o, const uint8_t *item, unsigned ctx) {
                  ((L[2] & 0xFF) != (I[2] & 0xFF)) << 4 | ((L[2] & 0xFF00) != (I[2] & 0xFF00)) << 5;
   sym |= ((I[0] & 0xFF) != (I[1] & 0xFF) || (I[0] & 0xFF) != (I[2] & 0xFF) || (I[0] & 0xFF00) != (I[1] & 0xFF00) ||
           (I[0] & 0xFF00) != (I[2] & 0xFF00)) << 6;
-  tenc *e = &o->e[0];
-  te_symbol(e, &m[0], sym);
+  enc *e = &o->e[0];
+  enc_symbol(e, &m[0], sym);
   int dl = 0, dh = 0;
-  if (sym & 1) dl = (int)(I[0] & 255) - (int)(L[0] & 255), te_symbol(e, &m[1], fold8(dl));
-  if (sym & 2) dh = (int)(I[0] >> 8) - (int)(L[0] >> 8), te_symbol(e, &m[2], fold8(dh));
+  if (sym & 1) dl = (int)(I[0] & 255) - (int)(L[0] & 255), enc_symbol(e, &m[1], fold8(dl));
+  if (sym & 2) dh = (int)(I[0] >> 8) - (int)(L[0] >> 8), enc_symbol(e, &m[2], fold8(dh));
   if (sym & 64) {
-    if (sym & 4) te_symbol(e, &m[3], fold8((int)(I[1] & 255) - clamp8(dl + (int)(L[1] & 255))));
+    if (sym & 4) enc_symbol(e, &m[3], fold8((int)(I[1] & 255) - clamp8(dl + (int)(L[1] & 255))));
     if (sym & 16) {
       dl = (dl + (int)(I[1] & 255) - (int)(L[1] & 255)) / 2;
-      te_symbol(e, &m[5], fold8((int)(I[2] & 255) - clamp8(dl + (int)(L[2] & 255))));
+      enc_symbol(e, &m[5], fold8((int)(I[2] & 255) - clamp8(dl + (int)(L[2] & 255))));
     }
-    if (sym & 8) te_symbol(e, &m[4], fold8((int)(I[1] >> 8) - clamp8(dh + (int)(L[1] >> 8))));
+    if (sym & 8) enc_symbol(e, &m[4], fold8((int)(I[1] >> 8) - clamp8(dh + (int)(L[1] >> 8))));
     if (sym & 32) {
       dh = (dh + (int)(I[1] >> 8) - (int)(L[1] >> 8)) / 2;
-      te_symbol(e, &m[6], fold8((int)(I[2] >> 8) - clamp8(dh + (int)(L[2] >> 8))));
+      enc_symbol(e, &m[6], fold8((int)(I[2] >> 8) - clamp8(dh + (int)(L[2] >> 8))));
     }
   }
   if (sym) o->changed[0] = 1;
   if (o->type == IH_LAZ_ITEM_RGBNIR14) {
     unsigned s2 = ((L[3] & 0xFF) != (I[3] & 0xFF)) | ((L[3] & 0xFF00) != (I[3] & 0xFF00)) << 1;
-    te_symbol(&o->e[1], &m[7], s2);
-    if (s2 & 1) te_symbol(&o->e[1], &m[8], fold8((int)(I[3] & 255) - (int)(L[3] & 255)));
-    if (s2 & 2) te_symbol(&o->e[1], &m[9], fold8((int)(I[3] >> 8) - (int)(L[3] >> 8)));
+    enc_symbol(&o->e[1], &m[7], s2);
+    if (s2 & 1) enc_symbol(&o->e[1], &m[8], fold8((int)(I[3] & 255) - (int)(L[3] & 255)));
+    if (s2 & 2) enc_symbol(&o->e[1], &m[9], fold8((int)(I[3] >> 8) - (int)(L[3] >> 8)));
     if (s2) o->changed[1] = 1;
   }
   memcpy(last, item, o->size);
 }
 
 /* ---------- a whole chunk ---------- */
-typedef struct {
-  unsigned n_items;
-  ih_laz_item items[8];
-} tlayout;
-
-/* Encode recs[0..n) (record size = sum of item sizes) as one layered chunk into out. */
-static void t_encode_chunk(const tlayout *lay, const uint8_t *recs, size_t n, tbuf *out) {
+void t_encode_chunk(const tlayout *lay, const uint8_t *recs, size_t n, tbuf *out) {
   size_t rs = 0;
   for (unsigned i = 0; i < lay->n_items; i++) rs += lay->items[i].size;
   tp14w *pw = malloc(sizeof *pw);
@@ -712,23 +719,22 @@ static void t_encode_chunk(const tlayout *lay, const uint8_t *recs, size_t n, tb
   tb_put32(out, (uint32_t)n);
   /* POINT14: XY and Z always, the others only when they changed */
   for (int i = 0; i < 9; i++) {
-    if (i < 2 || pw->changed[i]) te_done(&pw->e[i]);
-    tb_put32(out, i < 2 || pw->changed[i] ? (uint32_t)pw->e[i].out.n : 0);
+    if (i < 2 || pw->changed[i]) enc_done(&pw->e[i]);
+    tb_put32(out, i < 2 || pw->changed[i] ? (uint32_t)pw->e[i].n : 0);
   }
   for (unsigned i = 1; i < lay->n_items; i++)
     for (unsigned j = 0; j < ow[i].n_layers; j++) {
-      if (ow[i].changed[j]) te_done(&ow[i].e[j]);
-      tb_put32(out, ow[i].changed[j] ? (uint32_t)ow[i].e[j].out.n : 0);
+      if (ow[i].changed[j]) enc_done(&ow[i].e[j]);
+      tb_put32(out, ow[i].changed[j] ? (uint32_t)ow[i].e[j].n : 0);
     }
   for (int i = 0; i < 9; i++)
-    if (i < 2 || pw->changed[i]) tb_append(out, pw->e[i].out.p, pw->e[i].out.n);
+    if (i < 2 || pw->changed[i]) tb_append(out, pw->e[i].buf, pw->e[i].n);
   for (unsigned i = 1; i < lay->n_items; i++)
     for (unsigned j = 0; j < ow[i].n_layers; j++)
-      if (ow[i].changed[j]) tb_append(out, ow[i].e[j].out.p, ow[i].e[j].out.n);
+      if (ow[i].changed[j]) tb_append(out, ow[i].e[j].buf, ow[i].e[j].n);
   tp14w_free(pw);
   for (unsigned i = 1; i < lay->n_items; i++) to_free(&ow[i]);
   free(pw);
   free(ow);
 }
 
-#endif
