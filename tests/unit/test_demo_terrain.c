@@ -13,6 +13,7 @@
  *   the lake's centre is water at the listed level, its ellipse's rim is dry. */
 #include <stdint.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "isohyp/demo.h"
 
@@ -186,7 +187,7 @@ static void test_points(uint64_t seed) {
     if (e->kind == IH_DEMO_KNOLL || e->kind == IH_DEMO_DEPRESSION) {
       double ring = 0;
       for (int k = 0; k < 16; k++) {
-        double ang = 2 * 3.14159265358979 * k / 16;
+        double ang = 2 * IH_PI * k / 16;
         double a = 3 * e->sigma_a * cos(ang), c = 3 * e->sigma_b * sin(ang);
         ring += ih_demo_terrain_height(t, e->x + a * ca - c * sa, e->y + a * sa + c * ca) / 16;
       }
@@ -208,7 +209,7 @@ static void test_points(uint64_t seed) {
       CHECK(ih_demo_terrain_ground(t, e->x, e->y) < e->amplitude - 1.0);
       int dry = 1;
       for (int k = 0; k < 64; k++) {
-        double ang = 2 * 3.14159265358979 * k / 64;
+        double ang = 2 * IH_PI * k / 64;
         double a = e->sigma_a * cos(ang), c = e->sigma_b * sin(ang);
         double x = e->x + a * ca - c * sa, y = e->y + a * sa + c * ca;
         if (ih_demo_terrain_is_water(t, x, y) || ih_demo_terrain_height(t, x, y) <= e->amplitude)

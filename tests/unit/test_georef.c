@@ -18,10 +18,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "isohyp/georef.h"
 
-static const double PI = 3.14159265358979323846;
 
 /* A hand-made georeferencing: no PROJ, only the transform. */
 static ih_georef synthetic(double grivation, double combined, unsigned scale) {
@@ -75,7 +75,7 @@ static void test_transform(void) {
    * of grid north */
   const double gv = 10;
   g = synthetic(gv, 1, 15000);
-  double s = sin(gv * PI / 180), c = cos(gv * PI / 180);
+  double s = sin(gv * IH_PI / 180), c = cos(gv * IH_PI / 180);
   ih_georef_to_paper(&g, g.ref_x + 150 * s, g.ref_y + 150 * c, &px, &py);
   CHECK_NEAR(px, 0, 1e-6); /* straight up on the paper */
   CHECK_NEAR(py, -10000, 1e-6);
@@ -93,20 +93,20 @@ static void test_transform(void) {
   for (int k = 0; k < 3; k++) {
     g = synthetic(gvs[k], 1.00002, 15000);
     for (int i = 0; i < 12; i++) {
-      double a = -PI + i * (2 * PI / 12) + 0.1;
+      double a = -IH_PI + i * (2 * IH_PI / 12) + 0.1;
       double x0, y0, x1, y1;
       ih_georef_to_paper(&g, g.ref_x, g.ref_y, &x0, &y0);
       ih_georef_to_paper(&g, g.ref_x + cos(a), g.ref_y + sin(a), &x1, &y1);
       double paper_angle = atan2(-(y1 - y0), x1 - x0); /* counter-clockwise, y up */
       double r = ih_georef_paper_rotation(&g, a);
-      CHECK(r > -PI - 1e-12 && r <= PI + 1e-12);
-      double d = remainder(paper_angle - (r + PI / 2), 2 * PI);
+      CHECK(r > -IH_PI - 1e-12 && r <= IH_PI + 1e-12);
+      double d = remainder(paper_angle - (r + IH_PI / 2), 2 * IH_PI);
       CHECK_NEAR(d, 0, 1e-9);
     }
   }
   /* grid-north axis with zero grivation: no rotation */
   g = synthetic(0, 1, 15000);
-  CHECK_NEAR(ih_georef_paper_rotation(&g, PI / 2), 0, 1e-15);
+  CHECK_NEAR(ih_georef_paper_rotation(&g, IH_PI / 2), 0, 1e-15);
 
   /* Mapper's rounding of MapCoord: half up, also for negative values */
   CHECK(ih_georef_round_um(2.5) == 3);

@@ -17,7 +17,6 @@
 #include "isohyp/score.h"
 
 #ifndef IH_PI
-#define IH_PI 3.14159265358979323846
 #endif
 
 static double poly_energy(double *xy, size_t n, int closed) {

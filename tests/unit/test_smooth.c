@@ -19,10 +19,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "check.h"
 #include "isohyp/smooth.h"
 
-#define PI 3.14159265358979323846
 
 static uint64_t rng_state = 88172645463325252ull;
 static double uniform(void) { /* xorshift64, in [0, 1) */
@@ -183,7 +183,7 @@ static void test_features(void) {
     }
     crest_loss /= nc;
     for (int i = 0; i < NX * NY; i++) worst = fmax(worst, fabs(s[i] - t[i]));
-    double gauss_loss = S * sigma_g * sqrt(2 / PI); /* E|X| for X ~ N(0, sigma^2) */
+    double gauss_loss = S * sigma_g * sqrt(2 / IH_PI); /* E|X| for X ~ N(0, sigma^2) */
     if (!noisy) {
       CHECK_MSG(worst <= 1e-4, "noise-free roof moved %g m", worst);
     } else {
@@ -211,7 +211,7 @@ static void test_features(void) {
     top /= NX - 30;
     foot /= NX - 30;
     for (int i = 0; i < NX * NY; i++) worst = fmax(worst, fabs(s[i] - t[i]));
-    double gauss = 1.0 * sigma_g / sqrt(2 * PI);
+    double gauss = 1.0 * sigma_g / sqrt(2 * IH_PI);
     if (!noisy) {
       CHECK_MSG(worst <= 1e-4, "noise-free scarp moved %g m", worst);
     } else {

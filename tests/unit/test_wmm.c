@@ -24,7 +24,7 @@
 #include "check.h"
 #include "geo/wmm_internal.h"
 
-static const double RAD = 3.14159265358979323846 / 180.0;
+static const double RAD = IH_DEG_TO_RAD;
 
 /* ---- Legendre functions from the definition ---- */
 
