@@ -1,9 +1,8 @@
 # Tests. Unit tests: every tests/unit/test_*.c is one executable and one ctest test,
 # labelled "unit" (the sanitizer build runs these). Integration tests: the shell scripts
 # in tests/*/ that run the `isohyp` program on ../shared data, labelled "data".
-# IH_SHARED is the shared data folder; tests skip (exit 77) when it is missing unless CI=true.
-get_filename_component(IH_SHARED_DEFAULT "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
-set(IH_SHARED "${IH_SHARED_DEFAULT}" CACHE PATH "The shared data folder (../shared)")
+# IH_SHARED (CMakeLists.txt) is the shared data folder; tests skip (exit 77) when it is
+# missing unless CI=true.
 
 file(GLOB IH_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.c)
 foreach(src ${IH_UNIT_TESTS})
@@ -23,6 +22,18 @@ foreach(src ${IH_SCRIPT_TESTS})
   add_test(NAME ${name} COMMAND bash ${src})
   set_tests_properties(${name} PROPERTIES LABELS data SKIP_RETURN_CODE 77
     ENVIRONMENT "IH_SHARED=${IH_SHARED};ISOHYP=$<TARGET_FILE:isohyp>;IH_BUILD=${CMAKE_BINARY_DIR};IH_SOURCE=${CMAKE_SOURCE_DIR}")
+endforeach()
+
+# The test-only LAZ encoder (tests/unit/laz_test_encoder.c), compiled once and linked into
+# the tests that write LAZ streams or files to decode.
+add_library(laz_test_encoder STATIC ${CMAKE_CURRENT_SOURCE_DIR}/unit/laz_test_encoder.c)
+target_include_directories(laz_test_encoder PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(laz_test_encoder PUBLIC isohyp_lib)
+foreach(name test_laz_arith test_laz_chunks test_laz_roundtrip test_laz_layered test_las_window
+             test_memory_bound)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE laz_test_encoder)
+  endif()
 endforeach()
 
 # The contour topology test checks crossings with GEOS, independently of the library
@@ -48,9 +59,9 @@ else()
 endif()
 
 # The JSON writer/parser belongs to the server front end (src/server/, not in libisohyp):
-# compile it into its unit test.
+# its unit test links the server library.
 if(TARGET test_json)
-  target_sources(test_json PRIVATE ${CMAKE_SOURCE_DIR}/src/server/json.c)
+  target_link_libraries(test_json PRIVATE isohyp_server)
 endif()
 
 # ---- CGAL reference for the score's re-interpolation (test-only C++; libisohyp never

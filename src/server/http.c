@@ -27,6 +27,7 @@
 #include "server/json.h"
 #include "server/preview.h"
 #include "server/server.h"
+#include "ih_version.h"
 
 struct serve_server {
   serve_config cfg;
@@ -751,7 +752,7 @@ static enum MHD_Result get_status(serve_server *s, struct MHD_Connection *c) {
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
-  json_w_kv_str(&w, "version", "0.1.0");
+  json_w_kv_str(&w, "version", IH_VERSION);
   json_w_kv_int(&w, "inputs", (long long)s->cfg.catalog->n);
   json_w_kv_str(&w, "out", s->cfg.out_dir);
   int can = s->cfg.wmm || s->cfg.have_declination;
