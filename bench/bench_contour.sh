@@ -22,10 +22,10 @@ median() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
 a=(); b=(); c=(); d=(); e=()
 for k in 1 2 3; do
   rm -f "$work"/*.geojson "$work"/*.gpkg
-  a+=("$(t "$isohyp" contours "$work/dem.tif" -o "$work/i.geojson" --interval 5 --simplify 0)")
+  a+=("$(t "$isohyp" contours "$work/dem.tif" -o "$work/i.geojson" --method raw --interval 5 --simplify 0)")
   b+=("$(t gdal_contour -q -i 5 -a level -f GeoJSON "$work/dem.tif" "$work/g.geojson")")
-  c+=("$(t "$isohyp" contours "$work/dem.tif" -o "$work/s.geojson" --interval 5)")
-  d+=("$(t "$isohyp" contours "$work/dem.tif" -o "$work/i.gpkg" --interval 5 --simplify 0)")
+  c+=("$(t "$isohyp" contours "$work/dem.tif" -o "$work/s.geojson" --method raw --interval 5)")
+  d+=("$(t "$isohyp" contours "$work/dem.tif" -o "$work/i.gpkg" --method raw --interval 5 --simplify 0)")
   e+=("$(t gdal_contour -q -i 5 -a level -f GPKG "$work/dem.tif" "$work/g.gpkg")")
 done
 ta=$(median "${a[@]}"); tb=$(median "${b[@]}"); tc=$(median "${c[@]}")

@@ -1,14 +1,14 @@
 /* isohyp/mapmaker.h: the whole way from lidar (or a DEM) to an orienteering map:
- * DEM tiles (dem.h) → the contour method (raw isolines or normal-field smoothing,
- * smooth.h) → contours (contour.h: marching squares + topology-preserving RDP) →
+ * DEM tiles (dem.h) → the contour method (method.h: raw isolines, normal-field
+ * smoothing, naive or optimize, through ih_method_run) → contours (contour.h: marching squares + topology-preserving RDP) →
  * cartography (carto.h: dot knolls, elongated knolls, depressions, index contours,
  * slope lines, Bézier curves) → a georeferenced .omap rotated to magnetic north
  * (omap.h, georef.h), and on request a GeoJSON of every object, the DEM as GeoTIFF
  * and a PNG preview.
  *
  * The DEM tiles are assembled into one raster in memory (4 bytes a cell: 16 MB a km²
- * at 0.5 m) and the method and contours run on the whole of it, so the map has no
- * tile seams at all. Areas larger than memory are for the batch mode (tile by tile
+ * at 0.5 m) and the method runs on the whole of it as a seamless mosaic (§4.1.2) and
+ * the contours on its result, so the map has no tile seams. Areas larger than memory are for the batch mode (tile by tile
  * with frozen overlaps), which this function does not do.
  */
 #ifndef ISOHYP_MAPMAKER_H
@@ -25,18 +25,17 @@
 extern "C" {
 #endif
 
-typedef struct ih_map_options {
+typedef struct ih_mapmaker_options {
   ih_dem_options dem;          /* the DEM stage (res, classes, polygon, crs, threads) */
-  ih_method method;            /* default smooth */
-  ih_smooth_options smooth;    /* the smoothing method's options (also the start of naive
-                                  and optimize) */
-  ih_naive_options naive;      /* method naive (method.h) */
-  ih_optimize_options optimize;/* method optimize (method.h) */
-  double lambda;               /* λ of the S_λ that naive and optimize use (default 0.01) */
-  double interval;             /* contour interval, metres (default 5) */
-  double base;                 /* levels are base + k·interval (default 0) */
-  double simplify;             /* RDP tolerance, metres (default 0.1) */
-  ih_carto_options carto;      /* knolls, index contours, slope lines, Bézier, form lines */
+  ih_method_options method;    /* the contour method (method.h; default smooth) and its
+                                  lengths in metres on the ground: method.score.interval
+                                  the contour interval (default 5), .base (levels are
+                                  base + k·interval, default 0), .simplify the RDP
+                                  tolerance (default 0.1), .lambda the λ of the S_λ that
+                                  naive and optimize use (default 0.01). The run converts
+                                  them to the DEM's units (ih_method_run) */
+  ih_carto_options carto;      /* knolls, index contours, slope lines, Bézier, form lines;
+                                  lengths in metres, areas in m² */
   int form_lines;              /* add form lines (thesis A.1): half-interval lines kept where
                                   dropping them worsens the Sibson Z1 re-interpolation error
                                   by more than carto.form_threshold */
@@ -52,30 +51,31 @@ typedef struct ih_map_options {
   double png_dpi;              /* default 300 */
   int png_hillshade;           /* draw a hillshade under the preview */
   ih_progress progress;        /* whole run, in per mille */
-} ih_map_options;
+} ih_mapmaker_options;
 
-void ih_map_options_default(ih_map_options *o);
+void ih_mapmaker_options_default(ih_mapmaker_options *o);
 
-/* The stage a run of ih_map_run with this method is in at a progress value (per mille of
+/* The stage a run of ih_mapmaker_run with this method is in at a progress value (per mille of
  * o->progress): "reading the points", "building the DEM", "contour method", "contours",
  * "cartography", "writing", "done". The split follows the stages' usual share of the time
  * (the naive and optimize methods take most of a run), so that time-left estimates from
  * the progress are about right. */
-const char *ih_map_stage_at(ih_method method, uint64_t permille);
+const char *ih_mapmaker_stage_at(ih_method method, uint64_t permille);
 
-typedef struct ih_map_summary {
+typedef struct ih_mapmaker_summary {
   ih_dem_summary dem;
   size_t contours, index_contours, knolls, elongated_knolls, depressions, slope_lines, form_lines;
   size_t objects;
   double declination, convergence, grivation; /* degrees, as written */
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_write;
-} ih_map_summary;
+} ih_mapmaker_summary;
 
-void ih_map_summary_free(ih_map_summary *s);
+void ih_mapmaker_summary_free(ih_mapmaker_summary *s);
 
-ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_options *o,
-                     ih_map_summary *s, ih_error *err);
+/* The run. Its names are ih_mapmaker_*: ih_map_* is the map document's (omap.h). */
+ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
+                          const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err);
 
 #ifdef __cplusplus
 }

@@ -22,6 +22,13 @@
  * so where weight is 1 the tile's A equals its neighbours' and their contours meet.
  * ih_method_mosaic() does the whole of a large DEM that way (see there).
  *
+ * Units. ih_method_tile() and ih_method_mosaic() read every length of ih_method_options
+ * in the units of the raster they are given, and take x, y and z in ONE unit (the cell
+ * size dx is the smoothing's cell size: slopes are dz/dx). The front ends (the map run,
+ * the preview, `isohyp contours`, Generate) do not call them: they call ih_method_run(),
+ * whose options are on the ground, in metres, and which converts them to the raster's
+ * units in one place (ih_method_options_in_units()).
+ *
  * NaN cells of T are missing data: they are NaN in A too. All functions are thread-safe
  * on distinct outputs; the library never prints.
  */
@@ -56,7 +63,8 @@ int ih_method_parse(const char *name, ih_method *m);
 typedef struct ih_naive_options {
   int steps;           /* updates, >= 0 (default 4) */
   int init_smooth;     /* 1: start from the smoothed DEM (default), 0: from T */
-  double radius;       /* r_0, the first averaging radius in map units, >= 0 (default 8 m) */
+  double radius;       /* r_0, the first averaging radius, >= 0 (default 8): metres for
+                        * ih_method_run, the raster's units for ih_method_tile/mosaic */
   double radius_decay; /* r_{k+1} = r_k · radius_decay, in (0, 1] (default 0.5) */
   double weight;       /* w_0, the first amplitude, > 0 (default 1) */
   double weight_decay; /* w_{k+1} = w_k · weight_decay, in (0, 1] (default 0.7) */
@@ -77,11 +85,14 @@ typedef struct ih_optimize_options {
 
 typedef struct ih_method_options {
   ih_method method;            /* default smooth */
-  ih_smooth_options smooth;    /* smooth, and the start of naive and optimize */
-  ih_naive_options naive;
+  ih_smooth_options smooth;    /* smooth, and the start of naive and optimize; its
+                                * max_diff is a length (of z) */
+  ih_naive_options naive;      /* its radius is a length */
   ih_optimize_options optimize;
   ih_score_options score;      /* interval, base, λ, ... of the S_λ that naive and optimize
-                                * use (their I, their target); also the contour levels */
+                                * use (their I, their target); also the contour levels.
+                                * Lengths: interval, base (of z) and simplify (the RDP
+                                * tolerance, on the ground); λ and min_slope have none */
 } ih_method_options;
 
 void ih_method_options_default(ih_method_options *o);
@@ -159,6 +170,48 @@ void ih_mosaic_options_default(ih_mosaic_options *o);
  * rows ...): "), IH_ERR_ARG on bad options, or IH_ERR_CANCELLED. mo NULL: defaults. */
 ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
                            const ih_mosaic_options *mo, float *A, ih_error *err);
+
+/* ---- The one entry point of the front ends ------------------------------------------ */
+
+/* The units of a raster, as metres per unit. For a projected CRS both are its linear
+ * unit's (1 for metres, 0.3048006096 for US survey feet: isohyp's DEMs keep z in the
+ * unit of x and y, as the lidar has it); for a geographic CRS xy is the metres per degree
+ * at the area's latitude and z is 1. */
+typedef struct ih_method_units {
+  double xy_metres; /* metres per unit of x, y and of the cell size */
+  double z_metres;  /* metres per unit of z */
+} ih_method_units;
+
+/* The units of a raster whose CRS has unit_to_metre metres per unit (crs.h; 0 or less for
+ * a geographic CRS, then the metres per degree at latitude lat_deg are used). */
+ih_method_units ih_method_units_of(double unit_to_metre, double lat_deg);
+
+/* The ONE conversion of the options' lengths from metres on the ground to the units of a
+ * raster with units u: the vertical ones (score.interval, score.base, smooth.max_diff)
+ * divided by u.z_metres, the horizontal ones (score.simplify, naive.radius) by
+ * u.xy_metres. ih_method_run() runs the methods with them; the map run, the preview and
+ * `isohyp contours` draw their contours on the raster with the converted score.interval,
+ * score.base and score.simplify, so that the lines are those the score sees. IH_ERR_ARG
+ * when a factor is not positive and finite. */
+ih_status ih_method_options_in_units(const ih_method_options *o, ih_method_units u,
+                                     ih_method_options *out, ih_error *err);
+
+/* Run the method o->method on T into A (T->nx * T->ny floats, caller's), with the
+ * options in metres (see above) converted to T's units u here. The one call of every
+ * front end:
+ *   mo NULL: T is one tile (ih_method_tile, nothing frozen); stats (may be NULL) gets
+ *            its statistics;
+ *   mo given: T is any size and runs as a seamless mosaic of tiles (ih_method_mosaic,
+ *            §4.1.2; raw and smooth on the whole of T at once); stats, when not NULL, gets
+ *            the sums of the tiles' steps and evaluations and the time (start and end
+ *            zero: per-tile scores come through mo->on_tile).
+ * When u.xy_metres differs from u.z_metres (a geographic CRS) the methods run on a copy
+ * of T's geometry scaled so that its cells are in z's unit (slopes are then dz/dx in one
+ * unit); A is on T's grid either way. Fails as ih_method_tile / ih_method_mosaic, or
+ * IH_ERR_ARG for bad units. */
+ih_status ih_method_run(const ih_raster *T, ih_method_units u, const ih_method_options *o,
+                        const ih_mosaic_options *mo, float *A, ih_method_stats *stats,
+                        ih_error *err);
 
 #ifdef __cplusplus
 }

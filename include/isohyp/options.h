@@ -28,9 +28,10 @@
  * boolean as the flag `--NAME` (on) or `--NAME=off`.
  *
  * ih_params is what a user tunes; the full configuration of a run (outputs, CRS, magnetic
- * model, ...) is the map pipeline's own options struct. The method values are the
- * pipeline's: IH_PARAM_RAW = 0 and IH_PARAM_SMOOTH = 1 as its raw/smooth, NAIVE and
- * OPTIMIZE after them.
+ * model, ...) is the map pipeline's own options struct. The method is method.h's
+ * ih_method. Lengths (interval, basemap, bezier-error, res) are metres on the ground, areas
+ * m², whatever the data's CRS: the method stage converts them to the raster's units
+ * (ih_method_run), the map run its cartography's.
  */
 #ifndef ISOHYP_OPTIONS_H
 #define ISOHYP_OPTIONS_H
@@ -38,21 +39,15 @@
 #include <stddef.h>
 
 #include "isohyp/error.h"
+#include "isohyp/method.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-typedef enum ih_param_method {
-  IH_PARAM_RAW = 0,
-  IH_PARAM_SMOOTH = 1,
-  IH_PARAM_NAIVE = 2,
-  IH_PARAM_OPTIMIZE = 3
-} ih_param_method;
-
 typedef struct ih_params {
   double interval;         /* m */
-  ih_param_method method;
+  ih_method method;
   int iterations;
   int naive_steps;
   int optimize_evaluations;
@@ -113,8 +108,6 @@ void ih_param_format_default(const ih_param_desc *d, char *buf, size_t size);
 /* Checks across options (every value in range, knoll-min <= knoll-max). IH_ERR_ARG. */
 ih_status ih_params_check(const ih_params *o, ih_error *err);
 
-const char *ih_param_method_name(ih_param_method m);
-
 /* The `isohyp map` command line for these options: "isohyp map IN... -o OUT --NAME VALUE
  * ...", inputs and output quoted for a POSIX shell where needed; options equal to their
  * default are left out unless `all`. out may be NULL (no -o). Writes at most size bytes
@@ -123,15 +116,22 @@ const char *ih_param_method_name(ih_param_method m);
 size_t ih_params_command(const ih_params *o, const char *const *inputs, size_t ninputs,
                               const char *out, int all, char *buf, size_t size);
 
-/* Put the parameters into a map run's options (include/isohyp/mapmaker.h): interval,
- * method, iterations (smooth.iterations), naive-steps (naive.steps),
- * optimize-evaluations/optimize-seed (optimize.max_evaluations/seed), lambda, form-lines,
- * knoll-min/knoll-max (carto.knoll_min_area/knoll_max_area), bezier-error
- * (carto.bezier_error), scale, and res (dem.res; a res other than the default also
- * resamples DEM inputs). basemap has no counterpart in a map run (the preview draws it)
- * and is left out. IH_ERR_ARG when ih_params_check fails. */
-struct ih_map_options;
-ih_status ih_params_apply(const ih_params *p, struct ih_map_options *o, ih_error *err);
+/* The parameters of the contour method (method.h) into mo: method, interval
+ * (score.interval, metres), lambda (score.lambda), iterations (smooth.iterations),
+ * naive-steps (naive.steps), optimize-evaluations/optimize-seed
+ * (optimize.max_evaluations/seed). The other fields of mo are left as they are. The one
+ * mapping of the table to the method, for the map run (ih_params_apply), the preview and
+ * `isohyp contours`. */
+void ih_params_method_options(const ih_params *p, ih_method_options *mo);
+
+/* Put the parameters into a map run's options (include/isohyp/mapmaker.h): the method's
+ * (ih_params_method_options into o->method), form-lines, knoll-min/knoll-max
+ * (carto.knoll_min_area/knoll_max_area), bezier-error (carto.bezier_error), scale, and
+ * res (dem.res; a res other than the default also resamples DEM inputs). basemap has no
+ * counterpart in a map run (the preview draws it) and is left out. IH_ERR_ARG when
+ * ih_params_check fails. */
+struct ih_mapmaker_options;
+ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_error *err);
 
 #ifdef __cplusplus
 }

@@ -48,8 +48,12 @@
  * every iteration; WhiteboxTools' command line leaves it off, its Python/GUI front ends
  * pass 0.5); --zfactor is not offered: the grids isohyp makes are in projected metres.
  *
- * NaN cells are nodata: they stay NaN and are never used. Cells are square, `res` metres;
- * row 0 is the northern edge; the grid is row-major (z[row * nx + col]).
+ * NaN cells are nodata: they stay NaN and are never used. Cells are square, `res` on a
+ * side, in the unit of z (the normals come from dz / res, so the angles are true only in
+ * one unit: a grid in US feet with z in feet takes res in feet). isohyp's DEMs keep x, y
+ * and z in one unit, so res is the raster's dx; ih_method_run (method.h) is what converts
+ * where they differ (a geographic CRS). Row 0 is the northern edge; the grid is row-major
+ * (z[row * nx + col]).
  */
 #ifndef ISOHYP_SMOOTH_H
 #define ISOHYP_SMOOTH_H
@@ -68,7 +72,8 @@ typedef struct ih_smooth_options {
   double threshold_deg; /* θt in degrees, (0, 180] (default 15) */
   int iterations;       /* elevation updates, >= 0; 0 returns the input (default 3, as in
                          * WhiteboxTools; the thesis left it to the user) */
-  double max_diff;      /* metres, > 0; INFINITY (the default) means no limit */
+  double max_diff;      /* in the unit of z, > 0; INFINITY (the default) means no limit
+                         * (ih_method_run takes it in metres) */
   int wbt_compat;       /* 0 (default) or 1, see above */
   int midpoint;         /* 0 (default, WhiteboxTools) or 1, see above */
   int threads;          /* <= 0: all cores. The result is the same for every value */

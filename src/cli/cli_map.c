@@ -24,7 +24,7 @@ enum {
 
 #define MAX_OPTS 64
 
-int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, cli_map_extra *x,
+int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options *o, cli_map_extra *x,
                      void (*help)(void), int demo) {
   static const struct option fixed[] = {
       {"output", required_argument, 0, 'o'}, {"base", required_argument, 0, O_BASE},
@@ -72,11 +72,11 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, 
         break;
       case O_BASE:
         if (cli_parse_double(optarg, &dv)) return cli_usage_error(cmd, "--base wants metres");
-        o->base = dv;
+        o->method.score.base = dv;
         break;
       case O_FILTER:
         if (cli_parse_int(optarg, &lv) || lv < 3 || lv > 101 || lv % 2 == 0) return cli_usage_error(cmd, "--filter wants an odd 3..101");
-        o->smooth.filter = (int)lv;
+        o->method.smooth.filter = (int)lv;
         break;
       case O_KNOLLS:
         if (cli_parse_double_list(optarg, v2, 2) != 2 || v2[0] < 0 || v2[1] < v2[0] ||
@@ -132,31 +132,32 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, 
   return -1;
 }
 
-void cli_map_options_help(void) {
-  for (size_t i = 0; i < ih_param_count(); i++) {
-    const ih_param_desc *d = ih_param_at(i);
-    char def[64], head[80], range[96] = "";
-    ih_param_format_default(d, def, sizeof def);
-    if (d->type == IH_PARAM_BOOL)
-      snprintf(head, sizeof head, "--%s[=off]", d->name);
-    else
-      snprintf(head, sizeof head, "--%s %s", d->name,
-               d->type == IH_PARAM_CHOICE ? "NAME" : d->type == IH_PARAM_INT ? "N" : "X");
-    if (d->type == IH_PARAM_NUMBER || d->type == IH_PARAM_INT)
-      snprintf(range, sizeof range, "%.15g..%.15g%s%s, ", d->min, d->max, *d->unit ? " " : "",
-               d->unit);
-    else if (d->type == IH_PARAM_CHOICE) {
-      size_t len = 0;
-      for (size_t k = 0; d->choices[k] && len < sizeof range; k++)
-        len += (size_t)snprintf(range + len, sizeof range - len, "%s%s", k ? "|" : "",
-                                d->choices[k]);
-      if (len + 2 < sizeof range) strcat(range, ", ");
-    }
-    printf("  %-26s %s (%sdefault %s)\n", head, d->help, range, def);
+void cli_param_help(const ih_param_desc *d) {
+  char def[64], head[80], range[96] = "";
+  ih_param_format_default(d, def, sizeof def);
+  if (d->type == IH_PARAM_BOOL)
+    snprintf(head, sizeof head, "--%s[=off]", d->name);
+  else
+    snprintf(head, sizeof head, "--%s %s", d->name,
+             d->type == IH_PARAM_CHOICE ? "NAME" : d->type == IH_PARAM_INT ? "N" : "X");
+  if (d->type == IH_PARAM_NUMBER || d->type == IH_PARAM_INT)
+    snprintf(range, sizeof range, "%.15g..%.15g%s%s, ", d->min, d->max, *d->unit ? " " : "",
+             d->unit);
+  else if (d->type == IH_PARAM_CHOICE) {
+    size_t len = 0;
+    for (size_t k = 0; d->choices[k] && len < sizeof range; k++)
+      len += (size_t)snprintf(range + len, sizeof range - len, "%s%s", k ? "|" : "",
+                              d->choices[k]);
+    if (len + 2 < sizeof range) strcat(range, ", ");
   }
+  printf("  %-26s %s (%sdefault %s)\n", head, d->help, range, def);
 }
 
-int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, const cli_map_extra *x) {
+void cli_map_options_help(void) {
+  for (size_t i = 0; i < ih_param_count(); i++) cli_param_help(ih_param_at(i));
+}
+
+int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o, const cli_map_extra *x) {
   ih_error err = {0};
   if (x->date) {
     if (ih_parse_decimal_year(x->date, &o->decimal_year, &err)) {
@@ -183,8 +184,8 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, cons
   cli_progress pr;
   cli_progress_init(&pr, "map");
   o->progress = (ih_progress){cli_progress_cb, &pr};
-  ih_map_summary s;
-  ih_status st = ih_map_run(inputs, n, o, &s, &err);
+  ih_mapmaker_summary s;
+  ih_status st = ih_mapmaker_run(inputs, n, o, &s, &err);
   cli_progress_done(&pr);
   ih_wmm_free(wmm);
   if (s.dem.warnings[0]) {
@@ -196,7 +197,7 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, cons
   }
   if (st) {
     cli_print_error(&err);
-    ih_map_summary_free(&s);
+    ih_mapmaker_summary_free(&s);
     return IH_EXIT_FAILED;
   }
   printf("%s: 1:%u, EPSG:%d, %zu contours (%zu index), %zu knolls, %zu elongated knolls, %zu depressions, "
@@ -208,6 +209,6 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, cons
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);
   fprintf(stderr, "isohyp: times: DEM %.2fs, method %.2fs, contours %.2fs, cartography %.2fs, writing %.2fs\n",
           s.seconds_dem, s.seconds_method, s.seconds_contours, s.seconds_carto, s.seconds_write);
-  ih_map_summary_free(&s);
+  ih_mapmaker_summary_free(&s);
   return IH_EXIT_OK;
 }

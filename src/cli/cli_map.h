@@ -4,6 +4,7 @@
 #define IH_CLI_MAP_H
 
 #include "isohyp/mapmaker.h"
+#include "isohyp/options.h"
 
 typedef struct cli_map_extra {
   const char *date, *wmm;
@@ -17,15 +18,18 @@ typedef struct cli_map_extra {
 
 /* Parse argv. Returns -1 to go on, or an exit code (help printed: 0; usage error: 2).
  * demo = 1 takes `demo`'s own options (-o DIR, --seed, --size, --density). */
-int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_map_options *o, cli_map_extra *x,
+int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options *o, cli_map_extra *x,
                      void (*help)(void), int demo);
 #define cli_map_parse(argc, argv, cmd, o, x, help) cli_map_parse_ex(argc, argv, cmd, o, x, help, 0)
 
-/* The table's parameters (include/isohyp/options.h) as help lines, one per option. */
+/* The table's parameters (include/isohyp/options.h) as help lines, one per option:
+ * "  --NAME X   help (MIN..MAX unit, default DEF)", the default from the table. */
 void cli_map_options_help(void);
+/* One of them. */
+void cli_param_help(const ih_param_desc *d);
 
 /* Load the magnetic model, run the map with a progress bar, print the summary and
  * the files written. Returns the exit code. */
-int cli_map_execute(const char *const *inputs, size_t n, ih_map_options *o, const cli_map_extra *x);
+int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o, const cli_map_extra *x);
 
 #endif

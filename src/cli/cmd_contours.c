@@ -9,7 +9,6 @@
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <getopt.h>
-#include <ogr_srs_api.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,57 +16,78 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "cli/cli_map.h"
 #include "isohyp/contour.h"
+#include "isohyp/crs.h"
 #include "isohyp/method.h"
+#include "isohyp/options.h"
 #include "isohyp/raster.h"
 
+/* The map tunables `contours` takes from the table (include/isohyp/options.h): the same
+ * names, defaults and ranges as `isohyp map` and the web app. */
+static const char *const table_names[] = {"method",    "interval",    "iterations",
+                                          "naive-steps", "optimize-evaluations",
+                                          "optimize-seed", "lambda"};
+#define NTABLE (sizeof table_names / sizeof *table_names)
+
+/* Older spellings, kept as aliases of the table's names. */
+static const struct {
+  const char *alias, *name;
+} aliases[] = {{"steps", "naive-steps"},
+               {"evaluations", "optimize-evaluations"},
+               {"seed", "optimize-seed"}};
+#define NALIAS (sizeof aliases / sizeof *aliases)
+
 static void help(void) {
-  printf("Usage: isohyp contours DEM -o OUT [--interval 5] [--base 0] [--simplify 0.1]\n"
-         "                         [--band 1] [--saddle mean|fixed]\n"
-         "                         [--method raw|smooth|naive|optimize] [--iterations N]\n"
-         "                         [--steps N] [--radius M] [--naive-start dem|smooth]\n"
-         "                         [--evaluations N] [--seed S]\n"
-         "                         [--lambda L] [--threads N] [--tile N] [--overlap N]\n"
-         "                         [--blend N] [--tiles-dir DIR]\n\n"
+  ih_method_options md;
+  ih_method_options_default(&md);
+  ih_mosaic_options zd;
+  ih_mosaic_options_default(&zd);
+  ih_contour_options cd;
+  ih_contour_options_default(&cd);
+  printf("Usage: isohyp contours DEM -o OUT [--method NAME] [--interval X] [--iterations N]\n"
+         "                         [--naive-steps N] [--optimize-evaluations N]\n"
+         "                         [--optimize-seed N] [--lambda X] [--base M]\n"
+         "                         [--simplify M] [--band 1] [--saddle mean|fixed]\n"
+         "                         [--radius M] [--naive-start dem|smooth] [--threads N]\n"
+         "                         [--tile N] [--overlap N] [--blend N] [--tiles-dir DIR]\n\n"
          "Contour lines of a DEM (any raster GDAL reads), one feature per line with the\n"
          "fields \"level\" and \"closed\" (0/1), higher ground on the right of each line.\n"
-         "Lines that reach the edge of the data stay open there.\n\n"
+         "Lines that reach the edge of the data stay open there. Lengths are metres on the\n"
+         "ground, whatever the DEM's CRS (a DEM in feet gets the same contours in metres\n"
+         "as `isohyp map`); the levels written are in the DEM's own z unit.\n\n"
          "  -o, --output OUT  output file; its extension picks the format: .geojson,\n"
-         "                    .json, .gpkg, .shp (ESRI Shapefile), .dxf (3D lines, z = level)\n"
-         "  --interval M      level spacing (default 5)\n"
-         "  --base M          levels are BASE + k*INTERVAL (default 0)\n"
-         "  --simplify EPS    Ramer-Douglas-Peucker tolerance in map units, 0 for the raw\n"
-         "                    marching-squares lines (default 0.1 m; in a geographic CRS\n"
-         "                    0.1/111320 degrees); never makes lines cross\n"
+         "                    .json, .gpkg, .shp (ESRI Shapefile), .dxf (3D lines, z = level)\n\n"
+         "The contour method (thesis ch. 4) and its parameters, from the table of `isohyp map`\n"
+         "and the web app, run over the DEM in overlapping windows from the centre outward,\n"
+         "each window's overlap with finished ones frozen, so that the lines have no seams:\n");
+  for (size_t i = 0; i < NTABLE; i++) cli_param_help(ih_param_find(table_names[i]));
+  for (size_t i = 0; i < NALIAS; i++)
+    printf("  --%-24s the same as --%s\n", aliases[i].alias, aliases[i].name);
+  printf("\nThe contours' own options:\n"
+         "  --base M          levels are BASE + k*INTERVAL (default %g)\n"
+         "  --simplify M      Ramer-Douglas-Peucker tolerance, 0 for the raw marching-squares\n"
+         "                    lines (default %g); never makes lines cross\n"
          "  --band N          raster band (default 1)\n"
-         "  --saddle RULE     saddle cells: mean (by the mean of the 4 corners, default) or\n"
-         "                    fixed (always cut the NE and SW corners, as gdal_contour)\n\n"
-         "Contour method (thesis ch. 4), run over the DEM in overlapping windows from the\n"
-         "centre outward, each window's overlap with finished ones frozen, so that the lines\n"
-         "have no seams:\n"
-         "  --method M        raw (the DEM's own isolines, the default here), smooth (normal-\n"
-         "                    field smoothing), naive (the thesis's re-interpolation error\n"
-         "                    correction, §4.1.3) or optimize (a descent on the score S)\n"
-         "  --iterations N    smoothing iterations (smooth, and the start of naive and\n"
-         "                    optimize; default 3)\n"
-         "  --steps N         naive: correction steps (default 4)\n"
-         "  --radius M        naive: first averaging radius in map units (default 8)\n"
-         "  --naive-start S   naive: start from the smoothed DEM (smooth, default) or\n"
-         "                    from the DEM itself (dem), the two starts of §4.1.3\n"
-         "  --evaluations N   optimize: budget in whole-tile scores per window (default 60)\n"
-         "  --seed S          optimize: seed of its random moves (default 1)\n"
-         "  --lambda L        weight of the energy term of the score (default 0.01)\n"
-         "  --threads N       windows at once (default: all cores; same result for any N)\n"
-         "  --tile N          window side in cells (default 256)\n"
-         "  --overlap N       cells shared by neighbouring windows, even (default 32)\n"
-         "  --blend N         cells of smooth-step blend beyond the frozen part (default 16)\n"
+         "  --saddle RULE     saddle cells: mean (by the mean of the 4 corners) or fixed\n"
+         "                    (always cut the NE and SW corners, as gdal_contour) (default %s)\n"
+         "  --radius M        naive: first averaging radius (default %g)\n"
+         "  --naive-start S   naive: start from the smoothed DEM (smooth) or from the DEM\n"
+         "                    itself (dem), the two starts of §4.1.3 (default %s)\n"
+         "  --threads N       windows at once (default %d: all cores; same result for any N)\n"
+         "  --tile N          window side in cells (default %d)\n"
+         "  --overlap N       cells shared by neighbouring windows, even (default %d)\n"
+         "  --blend N         cells of smooth-step blend beyond the frozen part (default %d)\n"
          "  --tiles-dir DIR   also write each window's own contours to DIR/tile_NNNN.geojson\n"
          "                    (its core plus the first column / row of the next windows) and\n"
          "                    DIR/tiles.tsv, one line per window: index, file, the x of its\n"
          "                    west and east and the y of its north and south border lines\n"
          "                    (pixel centres), and 1/0 for each of those four sides that\n"
          "                    meets another window\n"
-         "  -h, --help        this help\n");
+         "  -h, --help        this help\n",
+         md.score.base, md.score.simplify, cd.saddle == IH_SADDLE_FIXED ? "fixed" : "mean",
+         md.naive.radius, md.naive.init_smooth ? "smooth" : "dem", zd.threads, zd.tile,
+         zd.overlap, zd.blend);
 }
 
 typedef struct tiles_out {
@@ -125,83 +145,73 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
 }
 
 enum {
-  O_METHOD = 1000, O_ITER, O_STEPS, O_RADIUS, O_EVALS, O_SEED, O_LAMBDA, O_THREADS, O_TILE,
-  O_OVERLAP, O_BLEND, O_TILES_DIR, O_NAIVE_START
+  O_RADIUS = 1000, O_THREADS, O_TILE, O_OVERLAP, O_BLEND, O_TILES_DIR, O_NAIVE_START,
+  O_PARAM = 2000 /* + the index in table_names, then the aliases */
 };
 
 int cmd_contours(int argc, char **argv) {
-  static const struct option opts[] = {{"output", required_argument, 0, 'o'},
-                                       {"interval", required_argument, 0, 'i'},
-                                       {"base", required_argument, 0, 'b'},
-                                       {"simplify", required_argument, 0, 's'},
-                                       {"band", required_argument, 0, 'n'},
-                                       {"saddle", required_argument, 0, 'S'},
-                                       {"method", required_argument, 0, O_METHOD},
-                                       {"iterations", required_argument, 0, O_ITER},
-                                       {"steps", required_argument, 0, O_STEPS},
-                                       {"radius", required_argument, 0, O_RADIUS},
-                                       {"naive-start", required_argument, 0, O_NAIVE_START},
-                                       {"evaluations", required_argument, 0, O_EVALS},
-                                       {"seed", required_argument, 0, O_SEED},
-                                       {"lambda", required_argument, 0, O_LAMBDA},
-                                       {"threads", required_argument, 0, O_THREADS},
-                                       {"tile", required_argument, 0, O_TILE},
-                                       {"overlap", required_argument, 0, O_OVERLAP},
-                                       {"blend", required_argument, 0, O_BLEND},
-                                       {"tiles-dir", required_argument, 0, O_TILES_DIR},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
+  static const struct option fixed[] = {{"output", required_argument, 0, 'o'},
+                                        {"base", required_argument, 0, 'b'},
+                                        {"simplify", required_argument, 0, 's'},
+                                        {"band", required_argument, 0, 'n'},
+                                        {"saddle", required_argument, 0, 'S'},
+                                        {"radius", required_argument, 0, O_RADIUS},
+                                        {"naive-start", required_argument, 0, O_NAIVE_START},
+                                        {"threads", required_argument, 0, O_THREADS},
+                                        {"tile", required_argument, 0, O_TILE},
+                                        {"overlap", required_argument, 0, O_OVERLAP},
+                                        {"blend", required_argument, 0, O_BLEND},
+                                        {"tiles-dir", required_argument, 0, O_TILES_DIR},
+                                        {"help", no_argument, 0, 'h'}};
+  struct option opts[sizeof fixed / sizeof *fixed + NTABLE + NALIAS + 1];
+  size_t nopt = 0;
+  for (size_t i = 0; i < sizeof fixed / sizeof *fixed; i++) opts[nopt++] = fixed[i];
+  for (size_t i = 0; i < NTABLE; i++)
+    opts[nopt++] = (struct option){table_names[i], required_argument, 0, O_PARAM + (int)i};
+  for (size_t i = 0; i < NALIAS; i++)
+    opts[nopt++] = (struct option){aliases[i].alias, required_argument, 0,
+                                   O_PARAM + (int)(NTABLE + i)};
+  opts[nopt] = (struct option){0, 0, 0, 0};
   const char *out = NULL, *tiles_dir = NULL;
+  ih_params p;
+  ih_params_default(&p);
   ih_contour_options co;
   ih_contour_options_default(&co);
   ih_method_options mo;
   ih_method_options_default(&mo);
-  mo.method = IH_METHOD_RAW; /* `contours` keeps drawing the DEM's own isolines by default */
   ih_mosaic_options mz;
   ih_mosaic_options_default(&mz);
-  double eps = 0.1;
-  int eps_given = 0;
+  ih_error perr = {0};
   long band = 1, lv;
   int c;
   optind = 1;
   while ((c = getopt_long(argc, argv, "ho:", opts, NULL)) != -1) {
+    if (c >= O_PARAM && c < O_PARAM + (int)(NTABLE + NALIAS)) {
+      size_t k = (size_t)(c - O_PARAM);
+      const char *name = k < NTABLE ? table_names[k] : aliases[k - NTABLE].name;
+      if (ih_param_set_text(&p, name, optarg, &perr))
+        return cli_usage_error("contours", "--%s: %s",
+                               k < NTABLE ? name : aliases[k - NTABLE].alias, perr.message);
+      continue;
+    }
     switch (c) {
       case 'o': out = optarg; break;
-      case 'i':
-        if (cli_parse_double(optarg, &co.interval) || !(co.interval > 0))
-          return cli_usage_error("contours", "--interval wants a positive number");
-        break;
       case 'b':
-        if (cli_parse_double(optarg, &co.base))
+        if (cli_parse_double(optarg, &mo.score.base))
           return cli_usage_error("contours", "--base wants a number");
         break;
       case 's':
-        if (cli_parse_double(optarg, &eps) || eps < 0)
+        if (cli_parse_double(optarg, &mo.score.simplify) || mo.score.simplify < 0)
           return cli_usage_error("contours", "--simplify wants a tolerance >= 0");
-        eps_given = 1;
         break;
       case 'n':
         if (cli_parse_int(optarg, &band) || band < 1 || band > 65535)
           return cli_usage_error("contours", "--band wants a band number from 1");
         break;
       case 'S':
-        if (!strcmp(optarg, "mean")) co.saddle = IH_SADDLE_MEAN;
-        else if (!strcmp(optarg, "fixed")) co.saddle = IH_SADDLE_FIXED;
+        if (!strcmp(optarg, "mean")) mo.score.saddle = IH_SADDLE_MEAN;
+        else if (!strcmp(optarg, "fixed")) mo.score.saddle = IH_SADDLE_FIXED;
         else return cli_usage_error("contours", "--saddle wants mean or fixed");
-        break;
-      case O_METHOD:
-        if (ih_method_parse(optarg, &mo.method))
-          return cli_usage_error("contours", "--method wants raw, smooth, naive or optimize");
-        break;
-      case O_ITER:
-        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 1000)
-          return cli_usage_error("contours", "--iterations wants 0..1000");
-        mo.smooth.iterations = (int)lv;
-        break;
-      case O_STEPS:
-        if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 100)
-          return cli_usage_error("contours", "--steps wants 0..100");
-        mo.naive.steps = (int)lv;
         break;
       case O_NAIVE_START:
         if (!strcmp(optarg, "smooth")) mo.naive.init_smooth = 1;
@@ -211,26 +221,7 @@ int cmd_contours(int argc, char **argv) {
       case O_RADIUS:
         if (cli_parse_double(optarg, &mo.naive.radius) || !(mo.naive.radius >= 0) ||
             mo.naive.radius > 1e5)
-          return cli_usage_error("contours", "--radius wants map units >= 0");
-        break;
-      case O_EVALS:
-        if (cli_parse_int(optarg, &lv) || lv < 1 || lv > 100000000)
-          return cli_usage_error("contours", "--evaluations wants a number from 1");
-        mo.optimize.max_evaluations = (int)lv;
-        break;
-      case O_SEED: {
-        char *endp;
-        errno = 0;
-        unsigned long long v = strtoull(optarg, &endp, 10);
-        if (errno || endp == optarg || *endp || optarg[0] == '-')
-          return cli_usage_error("contours", "--seed wants a number >= 0");
-        mo.optimize.seed = (uint64_t)v;
-        break;
-      }
-      case O_LAMBDA:
-        if (cli_parse_double(optarg, &mo.score.lambda) || !(mo.score.lambda >= 0) ||
-            mo.score.lambda > 1e9)
-          return cli_usage_error("contours", "--lambda wants a number >= 0");
+          return cli_usage_error("contours", "--radius wants metres >= 0");
         break;
       case O_THREADS:
         if (cli_parse_int(optarg, &lv) || lv < 0 || lv > 1024)
@@ -257,6 +248,7 @@ int cmd_contours(int argc, char **argv) {
       default: return cli_usage_error("contours", "unknown option");
     }
   }
+  ih_params_method_options(&p, &mo);
   if (optind != argc - 1) return cli_usage_error("contours", "wants exactly one DEM");
   if (!out) return cli_usage_error("contours", "wants an output file (-o OUT)");
   if (2 * mz.overlap >= mz.tile)
@@ -269,20 +261,31 @@ int cmd_contours(int argc, char **argv) {
     cli_print_error(&err);
     return IH_EXIT_FAILED;
   }
-  if (!eps_given && dem.crs_wkt) { /* the default 0.1 m in degrees, about */
-    OGRSpatialReferenceH srs = OSRNewSpatialReference(dem.crs_wkt);
-    if (srs && OSRIsGeographic(srs)) eps = 0.1 / 111320;
-    if (srs) OSRDestroySpatialReference(srs);
+  /* the DEM's units: the options are metres on the ground (ih_method_run converts them;
+   * the contours here are drawn with the same converted levels and tolerance) */
+  double u2m = 1, lat = 0;
+  if (dem.crs_wkt) {
+    ih_crs *crs = NULL;
+    if (ih_crs_from_user_string(dem.crs_wkt, &crs, &err) == IH_OK) {
+      u2m = ih_crs_is_geographic(crs) ? 0 : ih_crs_unit_to_metre(crs);
+      lat = dem.y0 - 0.5 * (double)dem.ny * dem.dy;
+    }
+    ih_crs_free(crs);
   }
+  const ih_method_units units = ih_method_units_of(u2m, lat);
+  ih_method_options mu;
+  if (ih_method_options_in_units(&mo, units, &mu, &err)) {
+    cli_print_error(&err);
+    ih_raster_free(&dem);
+    return IH_EXIT_FAILED;
+  }
+  co.interval = mu.score.interval;
+  co.base = mu.score.base;
+  co.saddle = mu.score.saddle;
+  const double eps = mu.score.simplify;
   int rc = IH_EXIT_OK;
-  /* the method: A, on the DEM's grid */
-  mo.score.interval = co.interval;
-  mo.score.base = co.base;
-  mo.score.saddle = co.saddle;
-  mo.score.simplify = eps;
   ih_raster A = dem;
   A.z = NULL;
-  int own_A = 0;
   tiles_out to = {.dir = tiles_dir, .dem = &dem, .co = &co, .eps = eps};
   char index_path[4096], index_tmp[4200];
   if (tiles_dir) {
@@ -305,23 +308,18 @@ int cmd_contours(int argc, char **argv) {
   }
   cli_progress bar;
   cli_progress_init(&bar, ih_method_name(mo.method));
-  if (mo.method != IH_METHOD_RAW || tiles_dir) {
-    mz.progress = (ih_progress){cli_progress_cb, &bar};
-    A.z = malloc(dem.nx * dem.ny * sizeof *A.z);
-    own_A = 1;
-    A.has_nodata = 0;
-    ih_status st = A.z ? ih_method_mosaic(&dem, &mo, &mz, A.z, &err)
-                       : ih_fail(&err, IH_ERR_NOMEM, "out of memory for a %zu x %zu DEM",
-                                 dem.nx, dem.ny);
-    cli_progress_done(&bar);
-    if (st && to.failed) err = to.err;
-    if (st) {
-      ih_error_prefix(&err, "%s: %s method: ", argv[optind], ih_method_name(mo.method));
-      cli_print_error(&err);
-      rc = IH_EXIT_FAILED;
-    }
-  } else {
-    A.z = dem.z;
+  mz.progress = (ih_progress){cli_progress_cb, &bar};
+  A.z = malloc(dem.nx * dem.ny * sizeof *A.z);
+  A.has_nodata = 0;
+  ih_status st = A.z ? ih_method_run(&dem, units, &mo, &mz, A.z, NULL, &err)
+                     : ih_fail(&err, IH_ERR_NOMEM, "out of memory for a %zu x %zu DEM",
+                               dem.nx, dem.ny);
+  cli_progress_done(&bar);
+  if (st && to.failed) err = to.err;
+  if (st) {
+    ih_error_prefix(&err, "%s: %s method: ", argv[optind], ih_method_name(mo.method));
+    cli_print_error(&err);
+    rc = IH_EXIT_FAILED;
   }
   if (to.index) {
     int bad = fclose(to.index) != 0;
@@ -351,7 +349,7 @@ int cmd_contours(int argc, char **argv) {
     }
     ih_contour_set_free(&set);
   }
-  if (own_A) free(A.z);
+  free(A.z);
   ih_raster_free(&dem);
   return rc;
 }

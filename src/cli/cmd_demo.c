@@ -147,8 +147,8 @@ int cmd_demo(int argc, char **argv) {
     char omap[4096], png[4096];
     snprintf(omap, sizeof omap, "%s/demo.omap", dir);
     snprintf(png, sizeof png, "%s/demo.png", dir);
-    ih_map_options mo;
-    ih_map_options_default(&mo);
+    ih_mapmaker_options mo;
+    ih_mapmaker_options_default(&mo);
     mo.out_omap = omap;
     mo.out_png = png;
     mo.png_hillshade = 1;

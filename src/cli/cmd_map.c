@@ -37,8 +37,8 @@ static void help(void) {
 }
 
 int cmd_map(int argc, char **argv) {
-  ih_map_options o;
-  ih_map_options_default(&o);
+  ih_mapmaker_options o;
+  ih_mapmaker_options_default(&o);
   cli_map_extra x = {0};
   int rc = cli_map_parse(argc, argv, "map", &o, &x, help);
   if (rc >= 0) return rc;

@@ -22,25 +22,16 @@
 #include "isohyp/score.h"
 #include "pipeline/map_render.h"
 
-void ih_map_options_default(ih_map_options *o) {
+void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   memset(o, 0, sizeof *o);
   ih_dem_options_default(&o->dem);
-  o->method = IH_METHOD_SMOOTH;
-  ih_method_options mo;
-  ih_method_options_default(&mo);
-  o->smooth = mo.smooth;
-  o->naive = mo.naive;
-  o->optimize = mo.optimize;
-  o->lambda = mo.score.lambda;
-  o->interval = 5.0;
-  o->base = 0.0;
-  o->simplify = 0.1;
+  ih_method_options_default(&o->method);
   ih_carto_options_default(&o->carto);
   o->scale = 15000;
   o->png_dpi = 300;
 }
 
-void ih_map_summary_free(ih_map_summary *s) {
+void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
   if (s) ih_dem_summary_free(&s->dem);
 }
 
@@ -200,7 +191,7 @@ static ih_status form_error(void *user, const ih_contour_set *set, const ih_rast
 
 /* ---- the run ----------------------------------------------------------------------- */
 
-static int progress(const ih_map_options *o, uint64_t permille) {
+static int progress(const ih_mapmaker_options *o, uint64_t permille) {
   return o->progress.fn ? o->progress.fn(o->progress.user, permille, 1000) : 0;
 }
 
@@ -211,7 +202,7 @@ static const uint64_t *stage_ends(ih_method m) {
   return m == IH_METHOD_OPTIMIZE ? ends_opt : m == IH_METHOD_NAIVE ? ends_naive : ends_fast;
 }
 
-const char *ih_map_stage_at(ih_method method, uint64_t permille) {
+const char *ih_mapmaker_stage_at(ih_method method, uint64_t permille) {
   static const char *const names[] = {"reading the points", "building the DEM",
                                       "contour method",     "contours",
                                       "cartography",        "writing"};
@@ -223,7 +214,7 @@ const char *ih_map_stage_at(ih_method method, uint64_t permille) {
 }
 
 typedef struct stage_progress {
-  const ih_map_options *o;
+  const ih_mapmaker_options *o;
   uint64_t from, span;
 } stage_progress;
 
@@ -232,11 +223,12 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
   return total ? progress(p->o, p->from + p->span * done / total) : 0;
 }
 
-ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_options *o,
-                     ih_map_summary *s, ih_error *err) {
+ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
+                          const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
   memset(s, 0, sizeof *s);
   if (!o->out_omap) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
-  if (!(o->interval > 0)) return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
+  if (!(o->method.score.interval > 0))
+    return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
   if (o->scale != 15000 && o->scale != 10000)
     return ih_fail(err, IH_ERR_ARG, "scale 1:%u: isohyp's ISOM 2017-2 symbols are for 1:15000 and 1:10000", o->scale);
   double t0 = ih_now_seconds();
@@ -254,7 +246,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
    * cartography; writing ends at 1000), in proportion to the time the stages take on the
    * shared lidar tiles, so that a caller's estimate of the time left (the web app's
    * Generate) is about right: the naive and optimize methods take most of a run. */
-  const uint64_t *E = stage_ends(o->method);
+  const uint64_t *E = stage_ends(o->method.method);
   /* 1. DEM */
   ih_dem_options dopt = o->dem;
   stage_progress p_read = {o, 0, E[0]}, p_grid = {o, E[0], E[1] - E[0]};
@@ -280,43 +272,31 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   }
   const double u2m = s->dem.unit_to_metre > 0 ? s->dem.unit_to_metre : 1.0;
 
-  /* 2. the contour method */
+  /* 2. the contour method, window by window from the centre, seamless (ih_method_run as a
+   * mosaic, thesis §4.1.2; raw and smooth on the whole DEM at once), with the options'
+   * lengths in the DEM's units (mu: the one conversion, ih_method_options_in_units) */
   double t1 = ih_now_seconds();
-  const ih_raster *A = &m.r;
-  if (o->method == IH_METHOD_SMOOTH) {
-    st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
-    if (st) goto out;
-    ih_smooth_options so = o->smooth;
-    if (so.threads == 0) so.threads = o->dem.threads;
-    st = ih_smooth_normals(m.r.z, m.r.nx, m.r.ny, m.r.dx, &so, method_r.z, err);
-    if (st) goto out;
-    A = &method_r;
-  } else if (o->method == IH_METHOD_NAIVE || o->method == IH_METHOD_OPTIMIZE) {
-    /* window by window from the centre, seamless (ih_method_mosaic, thesis §4.1.2) */
-    st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
-    if (st) goto out;
-    ih_method_options meo;
-    ih_method_options_default(&meo);
-    meo.method = o->method;
-    meo.smooth = o->smooth;
-    meo.naive = o->naive;
-    meo.optimize = o->optimize;
-    meo.score.lambda = o->lambda;
-    meo.score.interval = o->interval / u2m;
-    meo.score.base = o->base / u2m;
-    meo.score.simplify = o->simplify / u2m;
+  const ih_method_units units = ih_method_units_of(u2m, 0);
+  ih_method_options mu;
+  if ((st = ih_method_options_in_units(&o->method, units, &mu, err))) goto out;
+  const ih_method m_id = o->method.method;
+  st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
+  if (st) goto out;
+  {
+    ih_method_options meo = o->method;
+    if (meo.smooth.threads == 0) meo.smooth.threads = o->dem.threads;
     ih_mosaic_options mzo;
     ih_mosaic_options_default(&mzo);
     mzo.threads = o->dem.threads;
     stage_progress p_method = {o, E[1], E[2] - E[1]};
     mzo.progress = (ih_progress){stage_cb, &p_method};
-    st = ih_method_mosaic(&m.r, &meo, &mzo, method_r.z, err);
+    st = ih_method_run(&m.r, units, &meo, &mzo, method_r.z, NULL, err);
     if (st) {
-      if (st != IH_ERR_CANCELLED) ih_error_prefix(err, "%s method: ", ih_method_name(o->method));
+      if (st != IH_ERR_CANCELLED) ih_error_prefix(err, "%s method: ", ih_method_name(m_id));
       goto out;
     }
-    A = &method_r;
   }
+  const ih_raster *A = &method_r;
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
@@ -327,13 +307,15 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   double t2 = ih_now_seconds();
   ih_contour_options co;
   ih_contour_options_default(&co);
-  co.interval = o->interval / u2m;
-  co.base = o->base / u2m;
+  co.interval = mu.score.interval;
+  co.base = mu.score.base;
+  co.saddle = mu.score.saddle;
   st = ih_contours_extract(A, &co, &cs_lines, err);
   if (st) goto out;
   have_lines = 1;
   ih_simplify_stats ss;
-  if (o->simplify > 0 && (st = ih_contours_simplify(&cs_lines, o->simplify / u2m, &ss, err))) goto out;
+  if (mu.score.simplify > 0 && (st = ih_contours_simplify(&cs_lines, mu.score.simplify, &ss, err)))
+    goto out;
   s->seconds_contours = ih_now_seconds() - t2;
   if (progress(o, E[3])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
@@ -363,7 +345,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
     ho.interval = co.interval / 2;
     if ((st = ih_contours_extract(A, &ho, &half, err))) goto out;
     have_half = 1;
-    if (o->simplify > 0 && (st = ih_contours_simplify(&half, o->simplify / u2m, &ss, err))) {
+    if (mu.score.simplify > 0 && (st = ih_contours_simplify(&half, mu.score.simplify, &ss, err))) {
       ih_contour_set_free(&half);
       goto out;
     }
@@ -411,7 +393,7 @@ ih_status ih_map_run(const char *const *inputs, size_t n_inputs, const ih_map_op
   if (st) goto out;
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
-           n_inputs > 1 ? " and more" : "", o->interval, ih_method_name(o->method));
+           n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
   if ((st = ih_omap_write(o->out_omap, map, &oo, err))) goto out;
   if (o->out_geojson && (st = write_geojson(o->out_geojson, &cs, s->dem.crs_wkt, err))) goto out;

@@ -34,8 +34,8 @@
 #include <strings.h>
 
 static const char *const method_names[] = {"raw", "smooth", "naive", "optimize", NULL};
-static const int method_values[] = {IH_PARAM_RAW, IH_PARAM_SMOOTH, IH_PARAM_NAIVE,
-                                    IH_PARAM_OPTIMIZE};
+static const int method_values[] = {IH_METHOD_RAW, IH_METHOD_SMOOTH, IH_METHOD_NAIVE,
+                                    IH_METHOD_OPTIMIZE};
 static const char *const scale_names[] = {"15000", "10000", NULL};
 static const int scale_values[] = {15000, 10000};
 
@@ -44,7 +44,7 @@ static const int scale_values[] = {15000, 10000};
 static const ih_param_desc table[] = {
     {"interval", IH_PARAM_NUMBER, 5, 0.1, 1000, "m", NULL, NULL, "Contour interval",
      "vertical distance between contours", OFF(interval)},
-    {"method", IH_PARAM_CHOICE, IH_PARAM_SMOOTH, 0, 0, "", method_names, method_values,
+    {"method", IH_PARAM_CHOICE, IH_METHOD_SMOOTH, 0, 0, "", method_names, method_values,
      "Method",
      "raw marching squares, normal-field smoothing, the naive interpolation correction, or "
      "the score optimiser",
@@ -98,19 +98,15 @@ const ih_param_desc *ih_param_find(const char *name) {
   return NULL;
 }
 
-const char *ih_param_method_name(ih_param_method m) {
-  return (unsigned)m < 4 ? method_names[m] : "unknown";
-}
-
 /* The field of o that d describes: a double for NUMBER, an int for the others (the enum
- * ih_param_method is int-sized: checked below). */
+ * ih_method is int-sized: checked below). */
 static double *fd(ih_params *o, const ih_param_desc *d) {
   return (double *)(void *)((char *)o + d->offset_);
 }
 static int *fi(ih_params *o, const ih_param_desc *d) {
   return (int *)(void *)((char *)o + d->offset_);
 }
-_Static_assert(sizeof(ih_param_method) == sizeof(int), "ih_param_method is stored as an int");
+_Static_assert(sizeof(ih_method) == sizeof(int), "ih_method is stored as an int");
 
 static void store(ih_params *o, const ih_param_desc *d, double v) {
   if (d->type == IH_PARAM_NUMBER)
@@ -346,21 +342,20 @@ size_t ih_params_command(const ih_params *o, const char *const *inputs, size_t n
   return b.len;
 }
 
-ih_status ih_params_apply(const ih_params *p, struct ih_map_options *o, ih_error *err) {
+void ih_params_method_options(const ih_params *p, ih_method_options *mo) {
+  mo->method = p->method;
+  mo->score.interval = p->interval;
+  mo->score.lambda = p->lambda;
+  mo->smooth.iterations = p->iterations;
+  mo->naive.steps = p->naive_steps;
+  mo->optimize.max_evaluations = p->optimize_evaluations;
+  mo->optimize.seed = (uint64_t)p->optimize_seed;
+}
+
+ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_error *err) {
   ih_status st = ih_params_check(p, err);
   if (st) return st;
-  _Static_assert((int)IH_PARAM_RAW == (int)IH_METHOD_RAW &&
-                     (int)IH_PARAM_SMOOTH == (int)IH_METHOD_SMOOTH &&
-                     (int)IH_PARAM_NAIVE == (int)IH_METHOD_NAIVE &&
-                     (int)IH_PARAM_OPTIMIZE == (int)IH_METHOD_OPTIMIZE,
-                 "the table's methods are the pipeline's");
-  o->interval = p->interval;
-  o->method = (ih_method)p->method;
-  o->smooth.iterations = p->iterations;
-  o->naive.steps = p->naive_steps;
-  o->optimize.max_evaluations = p->optimize_evaluations;
-  o->optimize.seed = (uint64_t)p->optimize_seed;
-  o->lambda = p->lambda;
+  ih_params_method_options(p, &o->method);
   o->form_lines = p->form_lines;
   o->carto.knoll_min_area = p->knoll_min;
   o->carto.knoll_max_area = p->knoll_max;

@@ -174,7 +174,7 @@ ih_status generate_area_to_crs(const char *feature, const char *wkt, char **out,
 typedef struct gen_progress {
   serve_job *job;
   double t0, last;
-  ih_method method; /* for the stage names (ih_map_stage_at) */
+  ih_method method; /* for the stage names (ih_mapmaker_stage_at) */
   pthread_mutex_t mu; /* the pipeline may report from its worker threads */
 } gen_progress;
 
@@ -195,7 +195,7 @@ static int on_progress(void *user, uint64_t done, uint64_t total) {
   if (pm >= 1000) snprintf(eta, sizeof eta, "0");
   snprintf(data, sizeof data,
            "{\"stage\":\"%s\",\"done\":%llu,\"total\":1000,\"elapsed_s\":%.1f,\"eta_s\":%s}",
-           ih_map_stage_at(p->method, pm), (unsigned long long)pm, el, eta);
+           ih_mapmaker_stage_at(p->method, pm), (unsigned long long)pm, el, eta);
   job_event(p->job, "progress", data);
   return 0;
 }
@@ -236,8 +236,8 @@ void generate_run(serve_job *job, void *arg) {
     snprintf(tmp[k], sizeof tmp[k], "%s/%s.%s", tmpdir, req->name, ext[k]);
     snprintf(dst[k], sizeof dst[k], "%s/%s.%s", req->out_dir, req->name, ext[k]);
   }
-  ih_map_options o;
-  ih_map_options_default(&o);
+  ih_mapmaker_options o;
+  ih_mapmaker_options_default(&o);
   ih_status st = ih_params_apply(&req->opt, &o, &err);
   if (st) {
     job_send_error(job, &err);
@@ -270,13 +270,13 @@ void generate_run(serve_job *job, void *arg) {
   o.out_dem = req->dem ? tmp[3] : NULL;
   o.png_hillshade = 1;
   o.png_dpi = 150;
-  gen_progress gp = {.job = job, .t0 = ih_now_seconds(), .last = 0, .method = o.method};
+  gen_progress gp = {.job = job, .t0 = ih_now_seconds(), .last = 0, .method = o.method.method};
   pthread_mutex_init(&gp.mu, NULL);
   o.progress = (ih_progress){on_progress, &gp};
   job_stage(job, "starting");
-  ih_map_summary s;
+  ih_mapmaker_summary s;
   memset(&s, 0, sizeof s);
-  if (!st) st = ih_map_run((const char *const *)req->inputs, req->n, &o, &s, &err);
+  if (!st) st = ih_mapmaker_run((const char *const *)req->inputs, req->n, &o, &s, &err);
   if (st && req->area) { /* the polygon is the page's area, not a file the user knows */
     char *p = strstr(err.message, tmp[4]);
     if (p) {
@@ -304,7 +304,7 @@ void generate_run(serve_job *job, void *arg) {
   double secs = ih_now_seconds() - gp.t0;
   if (st) {
     if (st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
-    ih_map_summary_free(&s);
+    ih_mapmaker_summary_free(&s);
     return;
   }
   (void)moved;
@@ -327,7 +327,7 @@ void generate_run(serve_job *job, void *arg) {
   }
   json_w_array_end(&w);
   json_w_key(&w, "method");
-  json_w_string(&w, ih_method_name(o.method));
+  json_w_string(&w, ih_method_name(o.method.method));
   json_w_key(&w, "epsg");
   json_w_int(&w, s.epsg);
   json_w_key(&w, "scale");
@@ -357,5 +357,5 @@ void generate_run(serve_job *job, void *arg) {
             "{\"stage\":\"done\",\"done\":1000,\"total\":1000,\"eta_s\":0}");
   job_event(job, "result", text ? text : "{\"files\":[]}");
   free(text);
-  ih_map_summary_free(&s);
+  ih_mapmaker_summary_free(&s);
 }

@@ -1,7 +1,7 @@
 /* src/server/generate.h: the Generate step of the web app (thesis §5.2): the whole area
  * (the chosen inputs, limited to the area polygon) to NAME.omap, and on request NAME.png,
  * NAME.geojson and NAME.tif, under the server's output folder, by the map pipeline
- * (include/isohyp/mapmaker.h, ih_map_run) with the parameters of the options table
+ * (include/isohyp/mapmaker.h, ih_mapmaker_run) with the parameters of the options table
  * (ih_params_apply), so that a generated map is the one `isohyp map` makes.
  *
  * Where files go: only OUT/NAME.EXT, NAME checked by generate_name_ok (letters, digits,

@@ -97,13 +97,15 @@ typedef struct run_ctx {
   const ih_raster *win;  /* the DEM read: the tiles' union and a margin */
   int wc0, wr0;          /* the window's first column and row in the input's grid */
   int radius;            /* smoothing overlap, cells */
-  double res_m;          /* cell size in metres, for the smoothing */
+  double res_m;          /* cell size in metres, for the hillshade */
   double eps;            /* RDP tolerance in map units */
+  ih_method_units units; /* of the window, for ih_method_run */
+  ih_method_options method_units[2]; /* each variant's method options in the window's units (the
+                            * contour levels and the score's are those) */
   tile_out *tiles;
   size_t ntiles;
-  ih_smooth_workspace **ws; /* one per worker */
   double optimize_limit;    /* seconds per window for method optimize (see preview_run) */
-  /* naive and optimize: A over the whole window, by ih_method_mosaic (seamless, as a
+  /* every method: A over the whole window, by ih_method_run as a seamless mosaic (as a
    * map makes it), per variant; and the stats of its windows */
   float *mosaic_A[2];
   ih_mosaic_tile *mosaic_w[2];
@@ -125,42 +127,15 @@ static void copy_block(const ih_raster *win, int x0, int y0, int nx, int ny, flo
     memcpy(dst + (size_t)r * nx, win->z + (size_t)(y0 + r) * win->nx + x0, (size_t)nx * sizeof *dst);
 }
 
-/* The method's options (method.h) for a set of the table's. */
-static void method_options(const ih_params *o, double eps, ih_method_options *mo) {
-  ih_method_options_default(mo);
-  mo->method = (ih_method)o->method;
-  mo->smooth.iterations = o->iterations;
-  mo->naive.steps = o->naive_steps;
-  mo->optimize.max_evaluations = o->optimize_evaluations;
-  mo->optimize.seed = (uint64_t)o->optimize_seed;
-  mo->score.interval = o->interval;
-  mo->score.simplify = eps;
-  mo->score.lambda = o->lambda;
-}
-
-/* The method of o on the block (bnx x bny cells whose first is window cell bx0, by0) into A. */
-static ih_status run_method(run_ctx *c, int worker, const ih_params *o, float *block, int bnx,
-                            int bny, int bx0, int by0, float *A, ih_method_stats *ms,
-                            ih_error *err) {
-  size_t n = (size_t)bnx * bny;
+/* The method's result of o on the block (bnx x bny cells whose first is window cell bx0,
+ * by0) into A: the block of the window's seamless A, and the stats of the window whose
+ * core holds the block's centre. */
+static ih_status run_method(run_ctx *c, const ih_params *o, int bnx, int bny, int bx0, int by0,
+                            float *A, ih_method_stats *ms, ih_error *err) {
   memset(ms, 0, sizeof *ms);
-  if (o->method == IH_PARAM_RAW || (o->method == IH_PARAM_SMOOTH && o->iterations == 0)) {
-    memcpy(A, block, n * sizeof *A);
-    return IH_OK;
-  }
-  if (o->method == IH_PARAM_SMOOTH) {
-    ih_smooth_options so;
-    ih_smooth_options_default(&so);
-    so.iterations = o->iterations;
-    so.threads = 1;
-    return ih_smooth_normals_ws(c->ws[worker], block, (size_t)bnx, (size_t)bny, c->res_m, &so, A,
-                                err);
-  }
-  /* naive, optimize: the block of the window's seamless A, and the stats of the window
-   * whose core holds the block's centre */
   const int v = o == &c->req->opt ? 0 : 1;
   if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_ARG, "preview: no result of method %s",
-                                      ih_param_method_name(o->method));
+                                      ih_method_name(o->method));
   for (int r = 0; r < bny; r++)
     memcpy(A + (size_t)r * bnx, c->mosaic_A[v] + (size_t)(by0 + r) * c->win->nx + bx0,
            (size_t)bnx * sizeof *A);
@@ -195,16 +170,19 @@ static int mosaic_window(void *user, const ih_mosaic_tile *t) {
   return job_stale(u->c->job);
 }
 
-/* naive / optimize of variant v over the whole window, in 3 x 3 seamless windows (the
- * test area's tiles and the margin), into c->mosaic_A[v]. */
+/* The method of variant v over the whole window (ih_method_run: naive and optimize in
+ * 3 x 3 seamless windows, the test area's tiles and the margin; raw and smooth on the
+ * whole window at once), into c->mosaic_A[v]. */
 static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
   const ih_params *o = v ? &c->req->cmp : &c->req->opt;
-  if (o->method != IH_PARAM_NAIVE && o->method != IH_PARAM_OPTIMIZE) return IH_OK;
   size_t n = c->win->nx * c->win->ny;
   c->mosaic_A[v] = malloc(n * sizeof *c->mosaic_A[v]);
   if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   ih_method_options mo;
-  method_options(o, c->eps, &mo);
+  ih_method_options_default(&mo);
+  ih_params_method_options(o, &mo);
+  ih_status st = ih_method_options_in_units(&mo, c->units, &c->method_units[v], err);
+  if (st) return st;
   ih_mosaic_options mzo;
   ih_mosaic_options_default(&mzo);
   size_t side = c->win->nx > c->win->ny ? c->win->nx : c->win->ny;
@@ -223,11 +201,11 @@ static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
   mzo.progress = (ih_progress){mosaic_progress, c};
   mzo.on_tile = mosaic_window;
   mzo.on_tile_user = &u;
-  ih_raster T = *c->win;
-  return ih_method_mosaic(&T, &mo, &mzo, c->mosaic_A[v], err);
+  return ih_method_run(c->win, c->units, &mo, &mzo, c->mosaic_A[v], NULL, err);
 }
 
 static int tile_work(void *vctx, size_t item, int worker) {
+  (void)worker;
   run_ctx *c = vctx;
   tile_out *t = &c->tiles[item];
   if (job_stale(c->job)) return 1;
@@ -267,7 +245,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
     const ih_params *o = v ? &c->req->cmp : &c->req->opt;
     tile_variant *tv = &t->v[v];
     double m0 = 1e3 * ih_now_seconds();
-    t->st = run_method(c, worker, o, block, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
+    t->st = run_method(c, o, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
     tv->method_ms = 1e3 * ih_now_seconds() - m0;
     if (t->st) break;
     for (int r = 0; r < cny; r++)
@@ -275,15 +253,15 @@ static int tile_work(void *vctx, size_t item, int worker) {
              (size_t)cnx * sizeof *core.z);
     ih_contour_options co;
     ih_contour_options_default(&co);
-    co.interval = o->interval;
+    co.interval = c->method_units[v].score.interval;
     t->st = ih_contours_extract(&core, &co, &tv->set, &t->err);
     if (t->st == IH_OK) t->st = ih_contours_simplify(&tv->set, c->eps, NULL, &t->err);
     /* the score of the contours drawn: S_λ(core | the tile's DEM) */
     if (t->st == IH_OK && valid > 0 && cnx >= 2 && cny >= 2) {
       ih_score_options so;
       ih_score_options_default(&so);
-      so.interval = o->interval;
-      so.lambda = o->lambda;
+      so.interval = c->method_units[v].score.interval;
+      so.lambda = c->method_units[v].score.lambda;
       so.simplify = c->eps;
       t->st = ih_score_contours(&truth, &tv->set, &so, &tv->score, NULL, &t->err);
       if (t->st == IH_OK) tv->scored = 1;
@@ -293,7 +271,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
   if (t->st == IH_OK && c->req->opt.basemap > 0) { /* the base map: raw contours, dense */
     ih_contour_options co;
     ih_contour_options_default(&co);
-    co.interval = c->req->opt.basemap;
+    co.interval = c->req->opt.basemap / c->units.z_metres;
     t->st = ih_contours_extract(&truth, &co, &t->base, &t->err);
     if (t->st == IH_OK) t->st = ih_contours_simplify(&t->base, c->eps, NULL, &t->err);
   }
@@ -489,9 +467,9 @@ static void options_applied(json_w *w, const ih_params *o, int dem_input) {
   json_w_array(w);
   json_w_string(w, "interval");
   json_w_string(w, "method");
-  if (o->method != IH_PARAM_RAW) json_w_string(w, "iterations");
-  if (o->method == IH_PARAM_NAIVE) json_w_string(w, "naive-steps");
-  if (o->method == IH_PARAM_OPTIMIZE) {
+  if (o->method != IH_METHOD_RAW) json_w_string(w, "iterations");
+  if (o->method == IH_METHOD_NAIVE) json_w_string(w, "naive-steps");
+  if (o->method == IH_METHOD_OPTIMIZE) {
     json_w_string(w, "optimize-evaluations");
     json_w_string(w, "optimize-seed");
   }
@@ -602,7 +580,7 @@ void preview_run(serve_job *job, void *arg) {
   ih_smooth_options so;
   ih_smooth_options_default(&so);
   so.iterations = o->iterations;
-  int any_method = o->method != IH_PARAM_RAW || (req->compare && req->cmp.method != IH_PARAM_RAW);
+  int any_method = o->method != IH_METHOD_RAW || (req->compare && req->cmp.method != IH_METHOD_RAW);
   if (req->compare && req->cmp.iterations > so.iterations) so.iterations = req->cmp.iterations;
   int radius = (any_method ? ih_smooth_radius(&so) : 0) + 1;
   int wc0 = uc0 - radius < 0 ? 0 : uc0 - radius, wr0 = ur0 - radius < 0 ? 0 : ur0 - radius;
@@ -624,16 +602,13 @@ void preview_run(serve_job *job, void *arg) {
   json_w_init(&w);
   int threads = ih_threads_resolve(req->threads);
   if (threads > (int)nt) threads = (int)nt;
-  c.ws = calloc((size_t)threads, sizeof *c.ws);
   /* The optimiser is the one method whose cost the user sets (its evaluations): in the
    * preview it also stops when the 3 x 3 area would take more than IH_PREVIEW_OPTIMIZE_S
    * seconds, so that tuning stays live (issue 7: 3 s); the map runs the full budget.
    * The response says so ("optimize_limit_s", for the whole area). */
   c.optimize_limit = IH_PREVIEW_OPTIMIZE_S;
   double t_read = 0, t_tiles = 0, t_shade = 0, t_json = 0;
-  ih_status st = c.ws ? IH_OK : ih_fail(&err, IH_ERR_NOMEM, "out of memory");
-  for (int k = 0; st == IH_OK && k < threads; k++)
-    if (!(c.ws[k] = ih_smooth_workspace_new())) st = ih_fail(&err, IH_ERR_NOMEM, "out of memory");
+  ih_status st = IH_OK;
 
   job_stage(job, in->kind == SERVE_LIDAR ? "building the DEM" : "reading");
   char what[160];
@@ -675,7 +650,8 @@ void preview_run(serve_job *job, void *arg) {
     }
     c.res_m = sqrt(win.dx * win.dy) * u;
     c.eps = 0.1 / u;
-    job_stage(job, o->method == IH_PARAM_RAW && !req->compare ? "contouring and scoring"
+    c.units = ih_method_units_of(in->unit_to_metre, win.y0 - 0.5 * win.ny * win.dy);
+    job_stage(job, o->method == IH_METHOD_RAW && !req->compare ? "contouring and scoring"
                    : "method, contours and score");
     for (int v = 0; v < 1 + req->compare && st == IH_OK; v++) st = run_mosaic(&c, v, threads, &err);
     if (st == IH_OK && job_stale(job)) st = IH_ERR_CANCELLED;
@@ -762,7 +738,7 @@ void preview_run(serve_job *job, void *arg) {
     }
     json_w_array_end(&w);
     json_w_key(&w, "method");
-    json_w_string(&w, ih_param_method_name(o->method));
+    json_w_string(&w, ih_method_name(o->method));
     json_w_key(&w, "interval");
     json_w_number(&w, o->interval);
     json_w_key(&w, "index_every");
@@ -797,7 +773,7 @@ void preview_run(serve_job *job, void *arg) {
       size_t cf = 0, cv = 0, ci = 0;
       json_w_object(&w);
       json_w_key(&w, "method");
-      json_w_string(&w, ih_param_method_name(req->cmp.method));
+      json_w_string(&w, ih_method_name(req->cmp.method));
       json_w_key(&w, "interval");
       json_w_number(&w, req->cmp.interval);
       json_w_key(&w, "score");
@@ -868,7 +844,5 @@ void preview_run(serve_job *job, void *arg) {
     ih_contour_set_free(&tiles[k].base);
   }
   for (int v = 0; v < 2; v++) free(c.mosaic_A[v]), free(c.mosaic_w[v]);
-  for (int k = 0; c.ws && k < threads; k++) ih_smooth_workspace_free(c.ws[k]);
-  free(c.ws);
   pthread_mutex_destroy(&c.mu);
 }

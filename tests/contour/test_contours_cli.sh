@@ -15,7 +15,7 @@ count() { ogrinfo -ro -so -al "$1" 2>/dev/null | sed -n 's/^Feature Count: //p' 
 has_crs() { ogrinfo -ro -so -al "$1" 2>/dev/null | grep -q 'ID\["EPSG",2948\]'; }
 
 for ext in geojson gpkg shp dxf; do
-  msg=$("$ISOHYP" contours "$DEM" -o "$OUT/c.$ext" --interval 5 --simplify 0.1 2>&1)
+  msg=$("$ISOHYP" contours "$DEM" -o "$OUT/c.$ext" --method raw --interval 5 --simplify 0.1 2>&1)
   check test $? -eq 0
   n=$(echo "$msg" | sed -n 's/.*: \([0-9]*\) contours.*/\1/p')
   check test -n "$n"
@@ -41,7 +41,7 @@ levels() {
   ogrinfo -ro -q -dialect sqlite -sql "SELECT $2, COUNT(*) AS n FROM $3 GROUP BY $2 ORDER BY $2" "$1" 2>/dev/null |
     grep -E "^ +($2|n) " | awk '{print $NF}' | paste -d' ' - -
 }
-"$ISOHYP" contours "$DEM" -o "$OUT/raw.gpkg" --interval 2.5 --base 1 --simplify 0 --saddle fixed >/dev/null
+"$ISOHYP" contours "$DEM" -o "$OUT/raw.gpkg" --method raw --interval 2.5 --base 1 --simplify 0 --saddle fixed >/dev/null
 check test $? -eq 0
 gdal_contour -q -i 2.5 -off 1 -a elev -f GPKG "$DEM" "$OUT/gdal.gpkg"
 a=$(levels "$OUT/raw.gpkg" level contours)
@@ -52,7 +52,7 @@ check test "$a" = "$b"
 
 # a geographic DEM (EPSG:4326): the default tolerance is 0.1 m in degrees, not 0.1
 # degrees (which would leave a small fraction of the vertices)
-msg=$("$ISOHYP" contours "$SHARED/data/dem/terra_elev.tif" -o "$OUT/terra.gpkg" --interval 25)
+msg=$("$ISOHYP" contours "$SHARED/data/dem/terra_elev.tif" -o "$OUT/terra.gpkg" --method raw --interval 25)
 check test $? -eq 0
 after=$(echo "$msg" | sed -n 's/.*closed), \([0-9]*\) vertices.*/\1/p')
 before=$(echo "$msg" | sed -n 's/.*(\([0-9]*\) before.*/\1/p')

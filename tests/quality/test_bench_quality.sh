@@ -22,7 +22,7 @@ check test -f "$T"
 check test $? -eq 0
 "$ISOHYP" score "$T" --interval 5 --json >"$TMP/score.json"
 check test $? -eq 0
-"$ISOHYP" contours "$T" -o "$TMP/c.geojson" --interval 5 >/dev/null
+"$ISOHYP" contours "$T" -o "$TMP/c.geojson" --method raw --interval 5 >/dev/null
 check test $? -eq 0
 check grep -q "| tile | 5 | 1 |" "$TMP/summary.txt"
 python3 - "$TMP/out/quality.csv" "$TMP/score.json" "$TMP/c.geojson" "$TMP/out/summary.md" \

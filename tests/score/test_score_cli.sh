@@ -24,7 +24,7 @@ answer() { local name=$1; shift; printf '%s\t' "$name" >>"$J"; "$@" >>"$J"; chec
 answer own "$ISOHYP" score "$T" --interval 2.5 --json
 answer exact "$ISOHYP" score "$T" --interval 2.5 --exact --json
 for ext in geojson gpkg shp dxf; do
-  "$ISOHYP" contours "$T" -o "$TMP/c.$ext" --interval 2.5 >/dev/null
+  "$ISOHYP" contours "$T" -o "$TMP/c.$ext" --method raw --interval 2.5 >/dev/null
   check test $? -eq 0
   answer "$ext" "$ISOHYP" score "$T" "$TMP/c.$ext" --interval 2.5 --json
 done

@@ -34,7 +34,7 @@ int main(void) {
   ih_error err;
   ih_params_default(&o);
   CHECK(ih_param_count() == 14);
-  CHECK(o.interval == 5 && o.method == IH_PARAM_SMOOTH && o.iterations == 3);
+  CHECK(o.interval == 5 && o.method == IH_METHOD_SMOOTH && o.iterations == 3);
   CHECK(o.basemap == 0 && o.knoll_min == 10 && o.knoll_max == 160 && o.bezier_error == 1);
   CHECK(o.naive_steps == 4 && o.optimize_evaluations == 60 && o.optimize_seed == 1);
   CHECK(o.form_lines == 0 && o.scale == 15000 && o.res == 0.5 && o.lambda == 0.01);
@@ -73,7 +73,7 @@ int main(void) {
   CHECK(ih_param_set_text(&o, "interval", "", &err) == IH_ERR_ARG);
   CHECK(ih_param_set_text(&o, "iterations", "2.5", &err) == IH_ERR_ARG);
   CHECK(ih_param_set_text(&o, "iterations", "7", &err) == IH_OK && o.iterations == 7);
-  CHECK(ih_param_set_text(&o, "method", "raw", &err) == IH_OK && o.method == IH_PARAM_RAW);
+  CHECK(ih_param_set_text(&o, "method", "raw", &err) == IH_OK && o.method == IH_METHOD_RAW);
   CHECK(ih_param_set_text(&o, "method", "best", &err) == IH_ERR_ARG);
   CHECK(strstr(err.message, "raw, smooth, naive, optimize") != NULL);
   CHECK(ih_param_set_text(&o, "scale", "10000", &err) == IH_OK && o.scale == 10000);
@@ -83,7 +83,7 @@ int main(void) {
   CHECK(ih_param_set_text(&o, "form-lines", "TRUE", &err) == IH_OK && o.form_lines == 1);
   CHECK(ih_param_set_text(&o, "form-lines", "maybe", &err) == IH_ERR_ARG);
   CHECK(ih_param_set_number(&o, "form-lines", 0.5, &err) == IH_ERR_ARG);
-  CHECK(strcmp(ih_param_method_name(IH_PARAM_OPTIMIZE), "optimize") == 0);
+  CHECK(strcmp(ih_method_name(IH_METHOD_OPTIMIZE), "optimize") == 0);
 
   /* knoll-min above knoll-max */
   ih_params_default(&o);
@@ -100,7 +100,7 @@ int main(void) {
   size_t n = ih_params_command(&o, in1, 1, "map.omap", 0, buf, sizeof buf);
   CHECK(strcmp(buf, "isohyp map a.laz -o map.omap") == 0 && n == strlen(buf));
   o.interval = 2.5;
-  o.method = IH_PARAM_RAW;
+  o.method = IH_METHOD_RAW;
   o.form_lines = 1;
   o.scale = 10000;
   o.knoll_max = 200;
@@ -127,17 +127,17 @@ int main(void) {
   CHECK(ih_params_command(&o, in1, 1, NULL, 1, small, sizeof small) == full);
   CHECK(strlen(small) == sizeof small - 1 && strncmp(small, buf, sizeof small - 1) == 0);
   /* into a map run's options: the defaults agree with the run's own, values go across */
-  ih_map_options mo, md;
-  ih_map_options_default(&mo);
-  ih_map_options_default(&md);
+  ih_mapmaker_options mo, md;
+  ih_mapmaker_options_default(&mo);
+  ih_mapmaker_options_default(&md);
   ih_params_default(&o);
   CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
-  CHECK(mo.interval == md.interval && mo.method == md.method && mo.scale == md.scale);
-  CHECK(mo.smooth.iterations == md.smooth.iterations && mo.dem.res == md.dem.res);
+  CHECK(mo.method.score.interval == md.method.score.interval && mo.method.method == md.method.method && mo.scale == md.scale);
+  CHECK(mo.method.smooth.iterations == md.method.smooth.iterations && mo.dem.res == md.dem.res);
   CHECK(mo.carto.knoll_min_area == md.carto.knoll_min_area && mo.carto.knoll_max_area == md.carto.knoll_max_area);
   CHECK(mo.carto.bezier_error == md.carto.bezier_error && mo.dem.resample == md.dem.resample);
-  CHECK(mo.naive.steps == md.naive.steps && mo.optimize.max_evaluations == md.optimize.max_evaluations);
-  CHECK(mo.optimize.seed == md.optimize.seed && mo.lambda == md.lambda && mo.form_lines == md.form_lines);
+  CHECK(mo.method.naive.steps == md.method.naive.steps && mo.method.optimize.max_evaluations == md.method.optimize.max_evaluations);
+  CHECK(mo.method.optimize.seed == md.method.optimize.seed && mo.method.score.lambda == md.method.score.lambda && mo.form_lines == md.form_lines);
   CHECK(ih_param_set_text(&o, "interval", "2.5", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "method", "raw", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "iterations", "7", &err) == IH_OK);
@@ -146,7 +146,7 @@ int main(void) {
   CHECK(ih_param_set_text(&o, "scale", "10000", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "res", "1", &err) == IH_OK);
   CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
-  CHECK(mo.interval == 2.5 && mo.method == IH_METHOD_RAW && mo.smooth.iterations == 7);
+  CHECK(mo.method.score.interval == 2.5 && mo.method.method == IH_METHOD_RAW && mo.method.smooth.iterations == 7);
   CHECK(mo.carto.knoll_max_area == 300 && mo.carto.bezier_error == 0.5 && mo.scale == 10000);
   CHECK(mo.dem.res == 1 && mo.dem.resample == 1);
   CHECK(ih_param_set_text(&o, "method", "naive", &err) == IH_OK);
@@ -154,21 +154,14 @@ int main(void) {
   CHECK(ih_param_set_text(&o, "lambda", "0.05", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "form-lines", "on", &err) == IH_OK);
   CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
-  CHECK(mo.method == IH_METHOD_NAIVE && mo.naive.steps == 6 && mo.lambda == 0.05 && mo.form_lines == 1);
+  CHECK(mo.method.method == IH_METHOD_NAIVE && mo.method.naive.steps == 6 && mo.method.score.lambda == 0.05 && mo.form_lines == 1);
   CHECK(ih_param_set_text(&o, "method", "optimize", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "optimize-evaluations", "50", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "optimize-seed", "7", &err) == IH_OK);
   CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
-  CHECK(mo.method == IH_METHOD_OPTIMIZE && mo.optimize.max_evaluations == 50 && mo.optimize.seed == 7);
+  CHECK(mo.method.method == IH_METHOD_OPTIMIZE && mo.method.optimize.max_evaluations == 50 && mo.method.optimize.seed == 7);
   /* what the table accepts, the method stage accepts */
-  ih_method_options meo;
-  ih_method_options_default(&meo);
-  meo.method = mo.method;
-  meo.smooth = mo.smooth;
-  meo.naive = mo.naive;
-  meo.optimize = mo.optimize;
-  meo.score.lambda = mo.lambda;
-  CHECK(ih_method_options_check(&meo, &err) == IH_OK);
+  CHECK(ih_method_options_check(&mo.method, &err) == IH_OK);
   o.optimize_evaluations = 0; /* set directly, out of range */
   CHECK(ih_params_apply(&o, &mo, &err) == IH_ERR_ARG && strstr(err.message, "optimize-evaluations"));
   /* the map's progress stages: every method passes all six in order, and optimize, the
@@ -179,13 +172,13 @@ int main(void) {
     int k = 0, ok = 1;
     unsigned in_method = 0;
     for (uint64_t pm = 0; pm < 1000; pm++) {
-      const char *n = ih_map_stage_at((ih_method)m, pm);
+      const char *n = ih_mapmaker_stage_at((ih_method)m, pm);
       while (k < 6 && strcmp(n, stages[k])) k++;
       ok &= k < 6;
       in_method += k == 2;
     }
     CHECK_MSG(ok && k == 5, "method %d: stages out of order", m);
-    CHECK(!strcmp(ih_map_stage_at((ih_method)m, 1000), "done"));
+    CHECK(!strcmp(ih_mapmaker_stage_at((ih_method)m, 1000), "done"));
     if (m == IH_METHOD_OPTIMIZE) CHECK(in_method >= 600);
   }
   return check_summary();

@@ -1,0 +1,81 @@
+#define _DEFAULT_SOURCE /* M_PI */
+/* src/method/method_run.c: ih_method_run(), the one entry point through which every front
+ * end (the map run, the preview, `isohyp contours`, Generate) runs a contour method
+ * (include/isohyp/method.h): the options' lengths from metres on the ground to the
+ * raster's units (ih_method_options_in_units, the only such conversion), then one tile
+ * (ih_method_tile) or the seamless mosaic of the thesis's §4.1.2 (ih_method_mosaic). */
+#include <math.h>
+#include <string.h>
+
+#include "isohyp/method.h"
+
+/* Metres per degree of latitude (the WGS 84 mean, as the map and the preview use it). */
+#define METRES_PER_DEGREE 111320.0
+
+ih_method_units ih_method_units_of(double unit_to_metre, double lat_deg) {
+  if (unit_to_metre > 0 && isfinite(unit_to_metre))
+    return (ih_method_units){unit_to_metre, unit_to_metre};
+  double u = METRES_PER_DEGREE * cos(lat_deg * M_PI / 180);
+  return (ih_method_units){u > 1 ? u : 1, 1};
+}
+
+static int good_factor(double f) { return f > 0 && isfinite(f); }
+
+ih_status ih_method_options_in_units(const ih_method_options *o, ih_method_units u,
+                                     ih_method_options *out, ih_error *err) {
+  if (!good_factor(u.xy_metres) || !good_factor(u.z_metres))
+    return ih_fail(err, IH_ERR_ARG, "contour method: units of %g / %g metres are not positive",
+                   u.xy_metres, u.z_metres);
+  *out = *o;
+  const double h = 1 / u.xy_metres, v = 1 / u.z_metres;
+  out->score.interval *= v;
+  out->score.base *= v;
+  if (isfinite(out->smooth.max_diff)) out->smooth.max_diff *= v;
+  out->score.simplify *= h;
+  out->naive.radius *= h;
+  return IH_OK;
+}
+
+typedef struct sum_stats {
+  const ih_mosaic_options *mo;
+  ih_method_stats *sum;
+} sum_stats;
+
+static int add_tile_stats(void *user, const ih_mosaic_tile *t) {
+  sum_stats *s = user;
+  s->sum->steps += t->stats.steps;
+  s->sum->evaluations += t->stats.evaluations;
+  return s->mo->on_tile ? s->mo->on_tile(s->mo->on_tile_user, t) : 0;
+}
+
+ih_status ih_method_run(const ih_raster *T, ih_method_units u, const ih_method_options *o,
+                        const ih_mosaic_options *mo, float *A, ih_method_stats *stats,
+                        ih_error *err) {
+  ih_method_options in_units;
+  ih_status rc = ih_method_options_in_units(o, u, &in_units, err);
+  if (rc) return rc;
+  if (!T) return ih_fail(err, IH_ERR_ARG, "contour method: no raster");
+  ih_raster S = *T;
+  const double scale = u.xy_metres / u.z_metres;
+  if (scale != 1) { /* x, y in z's unit, so that the slopes are dz/dx in one unit: the
+                     * raster's geometry and the horizontal lengths scale alike */
+    S.x0 *= scale;
+    S.y0 *= scale;
+    S.dx *= scale;
+    S.dy *= scale;
+    in_units.score.simplify *= scale;
+    in_units.naive.radius *= scale;
+  }
+  if (!mo) return ih_method_tile(&S, &in_units, NULL, NULL, A, stats, err);
+  ih_method_stats sum;
+  memset(&sum, 0, sizeof sum);
+  double t0 = ih_now_seconds();
+  ih_mosaic_options m = *mo;
+  sum_stats ss = {mo, &sum};
+  m.on_tile = add_tile_stats;
+  m.on_tile_user = &ss;
+  rc = ih_method_mosaic(&S, &in_units, &m, A, err);
+  sum.seconds = ih_now_seconds() - t0;
+  if (stats) *stats = sum;
+  return rc;
+}
