@@ -12,6 +12,8 @@
 #include "isohyp/mapmaker.h"
 
 static void help(void) {
+  ih_mapmaker_options d; /* the defaults shown are the library's */
+  ih_mapmaker_options_default(&d);
   printf("Usage: isohyp map INPUT... -o OUT.omap [options]\n\n"
          "Make an orienteering map from LAS/LAZ/COPC files (or a DEM raster): a DEM by Sibson\n"
          "natural-neighbour interpolation, contours by the chosen method, knolls, depressions,\n"
@@ -21,19 +23,19 @@ static void help(void) {
          "Parameters (the same names, defaults and ranges as the web app of isohyp serve):\n");
   cli_map_options_help();
   printf("  %-26s knoll-min and knoll-max at once, m²\n", "--knolls MIN,MAX");
-  printf(
-         "Run:\n"
-         "  --base M             levels are base + k*interval (default 0)\n"
-         "  --filter N           smoothing window, odd (default 15)\n"
+  printf("Run:\n"
+         "  --base M             levels are base + k*interval, metres (default %g)\n"
+         "  --filter N           smoothing window, odd (default %d)\n"
          "  --symbols FILE.omap  take colours and symbols by code from this symbol set\n"
          "  --date D             map date for the magnetic declination: YYYY-MM-DD or 2027.5 (default today)\n"
          "  --wmm FILE           World Magnetic Model coefficients (default: see isohyp magnetic --help)\n"
          "  --declination D      use this declination (degrees east) instead of the model\n"
          "  --geojson FILE       also write every object with its ISOM code (.gpkg: GeoPackage)\n"
-         "  --png FILE           also write a preview picture (--dpi N, default 300; --hillshade)\n"
+         "  --png FILE           also write a preview picture (--dpi N, default %g; --hillshade)\n"
          "  --dem FILE.tif       also write the DEM\n"
          "  --classes LIST, --polygon FILE, --crs DEF, --threads N: as for isohyp dem\n"
-         "  -h, --help           this help\n");
+         "  -h, --help           this help\n",
+         d.method.score.base, d.method.smooth.filter, d.png_dpi);
 }
 
 int cmd_map(int argc, char **argv) {
