@@ -1,8 +1,11 @@
 /* src/cli/cmd_contours.c: `isohyp contours DEM -o OUT`: contour lines of a DEM
  * (marching squares, then topology-preserving RDP), written with OGR in the format
- * OUT's extension names (.geojson, .gpkg, .shp, .dxf), with the DEM's CRS. With
- * --method the DEM first goes through a contour method (include/isohyp/method.h) over
- * the whole DEM in seamless windows (ih_method_mosaic); the lines are those of its result.
+ * OUT's extension names (.geojson, .gpkg, .shp, .dxf), with the DEM's CRS. The DEM
+ * first goes through a contour method (include/isohyp/method.h, default smooth as for
+ * `isohyp map`) over the whole DEM in seamless windows (ih_method_run with mosaic
+ * options); the lines are those of its result. The tunables are the options table's
+ * (include/isohyp/options.h), the other defaults the library's *_options_default(); all
+ * lengths are metres, converted to the DEM's units by ih_method_options_in_units.
  * --tiles-dir writes each window's own contours (its core plus the first column and row
  * of the next windows, from the window's OWN result) so that the seams can be checked
  * (tests/method/test_mosaic_seams.sh). */
@@ -65,13 +68,13 @@ static void help(void) {
   for (size_t i = 0; i < NALIAS; i++)
     printf("  --%-24s the same as --%s\n", aliases[i].alias, aliases[i].name);
   printf("\nThe contours' own options:\n"
-         "  --base M          levels are BASE + k*INTERVAL (default %g)\n"
-         "  --simplify M      Ramer-Douglas-Peucker tolerance, 0 for the raw marching-squares\n"
-         "                    lines (default %g); never makes lines cross\n"
+         "  --base M          levels are BASE + k*INTERVAL, metres (default %g)\n"
+         "  --simplify M      Ramer-Douglas-Peucker tolerance in metres, 0 for the raw marching-\n"
+         "                    squares lines (default %g); never makes lines cross\n"
          "  --band N          raster band (default 1)\n"
          "  --saddle RULE     saddle cells: mean (by the mean of the 4 corners) or fixed\n"
          "                    (always cut the NE and SW corners, as gdal_contour) (default %s)\n"
-         "  --radius M        naive: first averaging radius (default %g)\n"
+         "  --radius M        naive: first averaging radius, metres (default %g)\n"
          "  --naive-start S   naive: start from the smoothed DEM (smooth) or from the DEM\n"
          "                    itself (dem), the two starts of §4.1.3 (default %s)\n"
          "  --threads N       windows at once (default %d: all cores; same result for any N)\n"
