@@ -189,7 +189,9 @@ ih_method_units ih_method_units_of(double unit_to_metre, double lat_deg);
 /* The ONE conversion of the options' lengths from metres on the ground to the units of a
  * raster with units u: the vertical ones (score.interval, score.base, smooth.max_diff)
  * divided by u.z_metres, the horizontal ones (score.simplify, naive.radius) by
- * u.xy_metres. ih_method_run() runs the methods with them; the map run, the preview and
+ * u.xy_metres; a default (NaN) score.min_slope becomes the slope it stands for
+ * (interval / IH_SCORE_FLAT_SPACING in metres, score.h), a slope being the same in every
+ * unit. ih_method_run() runs the methods with them; the map run, the preview and
  * `isohyp contours` draw their contours on the raster with the converted score.interval,
  * score.base and score.simplify, so that the lines are those the score sees. IH_ERR_ARG
  * when a factor is not positive and finite. */

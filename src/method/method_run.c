@@ -27,6 +27,9 @@ ih_status ih_method_options_in_units(const ih_method_options *o, ih_method_units
     return ih_fail(err, IH_ERR_ARG, "contour method: units of %g / %g metres are not positive",
                    u.xy_metres, u.z_metres);
   *out = *o;
+  /* the score's default min_slope, interval / IH_SCORE_FLAT_SPACING, hides a length (the
+   * spacing, in metres): as a slope it is the same in every unit, so it is fixed here */
+  if (isnan(out->score.min_slope)) out->score.min_slope = ih_score_min_slope(&o->score);
   const double h = 1 / u.xy_metres, v = 1 / u.z_metres;
   out->score.interval *= v;
   out->score.base *= v;
@@ -67,6 +70,7 @@ ih_status ih_method_run(const ih_raster *T, ih_method_units u, const ih_method_o
     in_units.naive.radius *= scale;
   }
   if (!mo) return ih_method_tile(&S, &in_units, NULL, NULL, A, stats, err);
+  if (!stats) return ih_method_mosaic(&S, &in_units, mo, A, err);
   ih_method_stats sum;
   memset(&sum, 0, sizeof sum);
   double t0 = ih_now_seconds();

@@ -262,6 +262,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
       ih_score_options_default(&so);
       so.interval = c->method_units[v].score.interval;
       so.lambda = c->method_units[v].score.lambda;
+      so.min_slope = c->method_units[v].score.min_slope;
       so.simplify = c->eps;
       t->st = ih_score_contours(&truth, &tv->set, &so, &tv->score, NULL, &t->err);
       if (t->st == IH_OK) tv->scored = 1;
@@ -744,10 +745,12 @@ void preview_run(serve_job *job, void *arg) {
     json_w_key(&w, "index_every");
     json_w_int(&w, INDEX_EVERY);
     json_w_key(&w, "contours");
-    st = collection_json(&w, tiles, nt, 0, tr, o->interval, &nfeat, &nvert, &nindex, &err);
+    st = collection_json(&w, tiles, nt, 0, tr, c.method_units[0].score.interval, &nfeat, &nvert,
+                         &nindex, &err); /* levels in z's unit */
     json_w_key(&w, "basemap");
     if (o->basemap > 0 && st == IH_OK)
-      st = collection_json(&w, tiles, nt, -1, tr, o->basemap, &nbase, &nbv, &nbi, &err);
+      st = collection_json(&w, tiles, nt, -1, tr, o->basemap / c.units.z_metres, &nbase, &nbv,
+                           &nbi, &err);
     else
       json_w_null(&w);
     json_w_key(&w, "hillshade");
@@ -780,7 +783,8 @@ void preview_run(serve_job *job, void *arg) {
       score_json(&w, tiles, nt, 1, &req->cmp);
       json_w_key(&w, "contours");
       if (st == IH_OK)
-        st = collection_json(&w, tiles, nt, 1, tr, req->cmp.interval, &cf, &cv, &ci, &err);
+        st = collection_json(&w, tiles, nt, 1, tr, c.method_units[1].score.interval, &cf, &cv, &ci,
+                             &err);
       json_w_key(&w, "features");
       json_w_int(&w, (long long)cf);
       json_w_object_end(&w);

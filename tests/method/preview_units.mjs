@@ -50,6 +50,8 @@ try {
   const onGrid = [...P.keys()].every((l) => Math.abs(l * FOOT / interval - Math.round(l * FOOT / interval)) < 1e-6);
   check(onGrid, 'preview levels on the metre interval (in feet): ' + [...P.keys()].slice(0, 5));
   check([...P.keys()].every((l) => C.has(l)), 'every preview level is one of the contours\' levels');
+  check(pre.every((f) => f.properties.index === (Math.round(f.properties.level * FOOT / interval) % 5 === 0)),
+    'index contours every 5th metre level');
   const segDist = (p, a, b) => {
     const dx = b[0] - a[0], dy = b[1] - a[1], L = dx * dx + dy * dy;
     let t = L > 0 ? ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / L : 0;
