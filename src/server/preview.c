@@ -100,13 +100,14 @@ typedef struct run_ctx {
   double res_m;          /* cell size in metres, for the hillshade */
   double eps;            /* RDP tolerance in map units */
   ih_method_units units; /* of the window, for ih_method_run */
-  ih_method_options method_units[2]; /* each variant's method options in the window's units (the
-                            * contour levels and the score's are those) */
+  ih_method_options method_opts[2];  /* each variant's method options (metres) */
+  ih_method_options method_units[2]; /* and in the window's units (the contour levels and
+                                      * the score's are those) */
   tile_out *tiles;
   size_t ntiles;
   double optimize_limit;    /* seconds per window for method optimize (see preview_run) */
-  /* every method: A over the whole window, by ih_method_run as a seamless mosaic (as a
-   * map makes it), per variant; and the stats of its windows */
+  /* naive and optimize: A over the whole window, by ih_method_run as a seamless mosaic
+   * (as a map makes it), per variant; and the stats of its windows */
   float *mosaic_A[2];
   ih_mosaic_tile *mosaic_w[2];
   size_t mosaic_n[2];
@@ -127,13 +128,22 @@ static void copy_block(const ih_raster *win, int x0, int y0, int nx, int ny, flo
     memcpy(dst + (size_t)r * nx, win->z + (size_t)(y0 + r) * win->nx + x0, (size_t)nx * sizeof *dst);
 }
 
-/* The method's result of o on the block (bnx x bny cells whose first is window cell bx0,
- * by0) into A: the block of the window's seamless A, and the stats of the window whose
- * core holds the block's centre. */
-static ih_status run_method(run_ctx *c, const ih_params *o, int bnx, int bny, int bx0, int by0,
-                            float *A, ih_method_stats *ms, ih_error *err) {
+/* The method of o on the block (bnx x bny cells whose first is window cell bx0, by0) into
+ * A. raw and smooth: ih_method_run on the block as one tile (the block holds the
+ * smoothing radius around the core, so the core has the whole DEM's values, smooth.h);
+ * naive and optimize: the block of the window's seamless A, and the stats of the window
+ * whose core holds the block's centre. */
+static ih_status run_method(run_ctx *c, const ih_params *o, float *block, int bnx, int bny,
+                            int bx0, int by0, float *A, ih_method_stats *ms, ih_error *err) {
   memset(ms, 0, sizeof *ms);
   const int v = o == &c->req->opt ? 0 : 1;
+  if (o->method == IH_METHOD_RAW || o->method == IH_METHOD_SMOOTH) {
+    ih_raster B = {.z = block, .nx = (size_t)bnx, .ny = (size_t)bny, .dx = c->win->dx,
+                   .dy = c->win->dy, .x0 = c->win->x0 + bx0 * c->win->dx,
+                   .y0 = c->win->y0 - by0 * c->win->dy, .has_nodata = c->win->has_nodata,
+                   .nodata = c->win->nodata};
+    return ih_method_run(&B, c->units, &c->method_opts[v], NULL, A, ms, err);
+  }
   if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_ARG, "preview: no result of method %s",
                                       ih_method_name(o->method));
   for (int r = 0; r < bny; r++)
@@ -170,19 +180,21 @@ static int mosaic_window(void *user, const ih_mosaic_tile *t) {
   return job_stale(u->c->job);
 }
 
-/* The method of variant v over the whole window (ih_method_run: naive and optimize in
- * 3 x 3 seamless windows, the test area's tiles and the margin; raw and smooth on the
- * whole window at once), into c->mosaic_A[v]. */
+/* The method options of variant v (the one mapping of the table, then the one unit
+ * conversion), and for naive / optimize its run over the whole window (ih_method_run in
+ * 3 x 3 seamless windows: the test area's tiles and the margin) into c->mosaic_A[v]. */
 static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
   const ih_params *o = v ? &c->req->cmp : &c->req->opt;
+  ih_method_options *mo_v = &c->method_opts[v];
+  ih_method_options_default(mo_v);
+  ih_params_method_options(o, mo_v);
+  mo_v->smooth.threads = 1; /* the tiles run in parallel */
+  ih_status st = ih_method_options_in_units(mo_v, c->units, &c->method_units[v], err);
+  if (st || (o->method != IH_METHOD_NAIVE && o->method != IH_METHOD_OPTIMIZE)) return st;
   size_t n = c->win->nx * c->win->ny;
   c->mosaic_A[v] = malloc(n * sizeof *c->mosaic_A[v]);
   if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-  ih_method_options mo;
-  ih_method_options_default(&mo);
-  ih_params_method_options(o, &mo);
-  ih_status st = ih_method_options_in_units(&mo, c->units, &c->method_units[v], err);
-  if (st) return st;
+  ih_method_options mo = *mo_v;
   ih_mosaic_options mzo;
   ih_mosaic_options_default(&mzo);
   size_t side = c->win->nx > c->win->ny ? c->win->nx : c->win->ny;
@@ -245,7 +257,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
     const ih_params *o = v ? &c->req->cmp : &c->req->opt;
     tile_variant *tv = &t->v[v];
     double m0 = 1e3 * ih_now_seconds();
-    t->st = run_method(c, o, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
+    t->st = run_method(c, o, block, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
     tv->method_ms = 1e3 * ih_now_seconds() - m0;
     if (t->st) break;
     for (int r = 0; r < cny; r++)
