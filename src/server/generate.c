@@ -212,7 +212,7 @@ ih_dem_area_shape generate_area_shape(const generate_area *a) {
 typedef struct gen_progress {
   serve_job *job;
   double t0, last;
-  ih_method method; /* for the stage names (ih_map_stage_at) */
+  ih_method method; /* for the stage names (ih_mapmaker_stage_at) */
   pthread_mutex_t mu; /* the pipeline may report from its worker threads */
 } gen_progress;
 
@@ -233,7 +233,7 @@ static int on_progress(void *user, uint64_t done, uint64_t total) {
   if (pm >= 1000) snprintf(eta, sizeof eta, "0");
   snprintf(data, sizeof data,
            "{\"stage\":\"%s\",\"done\":%llu,\"total\":1000,\"elapsed_s\":%.1f,\"eta_s\":%s}",
-           ih_map_stage_at(p->method, pm), (unsigned long long)pm, el, eta);
+           ih_mapmaker_stage_at(p->method, pm), (unsigned long long)pm, el, eta);
   job_event(p->job, "progress", data);
   return 0;
 }
@@ -294,9 +294,9 @@ static void gen_paths_set(const generate_request *req, uint64_t job_id, gen_path
 
 /* The map pipeline's options: the table's parameters, the inputs' CRS, the area in
  * memory, the magnetic model and the files, written into the private folder. */
-static ih_status gen_options(const generate_request *req, const gen_paths *p, ih_map_options *o,
+static ih_status gen_options(const generate_request *req, const gen_paths *p, ih_mapmaker_options *o,
                              ih_error *err) {
-  ih_map_options_default(o);
+  ih_mapmaker_options_default(o);
   ih_status st = ih_params_apply(&req->opt, o, err);
   if (st) return st;
   o->dem.threads = req->threads;
@@ -349,7 +349,7 @@ static ih_status gen_move_into_place(const generate_request *req, const gen_path
 
 /* The "result" event: the files written and the map's summary. */
 static char *gen_result_json(const generate_request *req, const gen_paths *p,
-                             const ih_map_options *o, const ih_map_summary *s, double secs) {
+                             const ih_mapmaker_options *o, const ih_mapmaker_summary *s, double secs) {
   json_w w;
   json_w_init(&w);
   json_w_object(&w);
@@ -365,7 +365,7 @@ static char *gen_result_json(const generate_request *req, const gen_paths *p,
     json_w_object_end(&w);
   }
   json_w_array_end(&w);
-  json_w_kv_str(&w, "method", ih_method_name(o->method));
+  json_w_kv_str(&w, "method", ih_method_name(o->method.method));
   json_w_kv_int(&w, "epsg", s->epsg);
   json_w_kv_int(&w, "scale", o->scale);
   static const char *const counts[] = {"contours", "index_contours", "knolls", "elongated_knolls",
@@ -389,7 +389,7 @@ void generate_run(serve_job *job, void *arg) {
   ih_error err = {0};
   gen_paths p;
   gen_paths_set(req, job->id, &p);
-  ih_map_options o;
+  ih_mapmaker_options o;
   ih_status st = gen_options(req, &p, &o, &err);
   if (st) {
     job_send_error(job, &err);
@@ -400,14 +400,14 @@ void generate_run(serve_job *job, void *arg) {
     job_send_error(job, &err);
     return;
   }
-  gen_progress gp = {.job = job, .t0 = ih_now_seconds(), .last = 0, .method = o.method};
+  gen_progress gp = {.job = job, .t0 = ih_now_seconds(), .last = 0, .method = o.method.method};
   pthread_mutex_init(&gp.mu, NULL);
   o.progress = (ih_progress){on_progress, &gp};
   job_stage(job, "starting");
-  ih_map_summary s;
+  ih_mapmaker_summary s;
   memset(&s, 0, sizeof s);
   st = gen_write_area(req, &p, &err);
-  if (!st) st = ih_map_run((const char *const *)req->inputs, req->n, &o, &s, &err);
+  if (!st) st = ih_mapmaker_run((const char *const *)req->inputs, req->n, &o, &s, &err);
   if (!st && job_stale(job)) st = ih_fail(&err, IH_ERR_CANCELLED, "cancelled");
   if (!st) st = gen_move_into_place(req, &p, &err);
   remove_dir(p.tmpdir);
@@ -415,7 +415,7 @@ void generate_run(serve_job *job, void *arg) {
   double secs = ih_now_seconds() - gp.t0;
   if (st) {
     if (st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
-    ih_map_summary_free(&s);
+    ih_mapmaker_summary_free(&s);
     return;
   }
   char *text = gen_result_json(req, &p, &o, &s, secs);
@@ -423,5 +423,5 @@ void generate_run(serve_job *job, void *arg) {
             "{\"stage\":\"done\",\"done\":1000,\"total\":1000,\"eta_s\":0}");
   job_event(job, "result", text ? text : "{\"files\":[]}");
   free(text);
-  ih_map_summary_free(&s);
+  ih_mapmaker_summary_free(&s);
 }

@@ -98,14 +98,17 @@ typedef struct run_ctx {
   const ih_raster *win;  /* the DEM read: the tiles' union and a margin */
   int wc0, wr0;          /* the window's first column and row in the input's grid */
   int radius;            /* smoothing overlap, cells */
-  double res_m;          /* cell size in metres, for the smoothing */
+  double res_m;          /* cell size in metres, for the hillshade */
   double eps;            /* RDP tolerance in map units */
+  ih_method_units units; /* of the window, for ih_method_run */
+  ih_method_options method_opts[2];  /* each variant's method options (metres) */
+  ih_method_options method_units[2]; /* and in the window's units (the contour levels and
+                                      * the score's are those) */
   tile_out *tiles;
   size_t ntiles;
-  ih_smooth_workspace **ws; /* one per worker */
   double optimize_limit;    /* seconds per window for method optimize (see preview_run) */
-  /* naive and optimize: A over the whole window, by ih_method_mosaic (seamless, as a
-   * map makes it), per variant; and the stats of its windows */
+  /* naive and optimize: A over the whole window, by ih_method_run as a seamless mosaic
+   * (as a map makes it), per variant; and the stats of its windows */
   float *mosaic_A[2];
   ih_mosaic_tile *mosaic_w[2];
   size_t mosaic_n[2];
@@ -126,42 +129,24 @@ static void copy_block(const ih_raster *win, int x0, int y0, int nx, int ny, flo
     memcpy(dst + (size_t)r * nx, win->z + (size_t)(y0 + r) * win->nx + x0, (size_t)nx * sizeof *dst);
 }
 
-/* The method's options (method.h) for a set of the table's. */
-static void method_options(const ih_params *o, double eps, ih_method_options *mo) {
-  ih_method_options_default(mo);
-  mo->method = (ih_method)o->method;
-  mo->smooth.iterations = o->iterations;
-  mo->naive.steps = o->naive_steps;
-  mo->optimize.max_evaluations = o->optimize_evaluations;
-  mo->optimize.seed = (uint64_t)o->optimize_seed;
-  mo->score.interval = o->interval;
-  mo->score.simplify = eps;
-  mo->score.lambda = o->lambda;
-}
-
-/* The method of o on the block (bnx x bny cells whose first is window cell bx0, by0) into A. */
-static ih_status run_method(run_ctx *c, int worker, const ih_params *o, float *block, int bnx,
-                            int bny, int bx0, int by0, float *A, ih_method_stats *ms,
-                            ih_error *err) {
-  size_t n = (size_t)bnx * bny;
+/* The method of o on the block (bnx x bny cells whose first is window cell bx0, by0) into
+ * A. raw and smooth: ih_method_run on the block as one tile (the block holds the
+ * smoothing radius around the core, so the core has the whole DEM's values, smooth.h);
+ * naive and optimize: the block of the window's seamless A, and the stats of the window
+ * whose core holds the block's centre. */
+static ih_status run_method(run_ctx *c, const ih_params *o, float *block, int bnx, int bny,
+                            int bx0, int by0, float *A, ih_method_stats *ms, ih_error *err) {
   memset(ms, 0, sizeof *ms);
-  if (o->method == IH_PARAM_RAW || (o->method == IH_PARAM_SMOOTH && o->iterations == 0)) {
-    memcpy(A, block, n * sizeof *A);
-    return IH_OK;
-  }
-  if (o->method == IH_PARAM_SMOOTH) {
-    ih_smooth_options so;
-    ih_smooth_options_default(&so);
-    so.iterations = o->iterations;
-    so.threads = 1;
-    return ih_smooth_normals_ws(c->ws[worker], block, (size_t)bnx, (size_t)bny, c->res_m, &so, A,
-                                err);
-  }
-  /* naive, optimize: the block of the window's seamless A, and the stats of the window
-   * whose core holds the block's centre */
   const int v = o == &c->req->opt ? 0 : 1;
+  if (o->method == IH_METHOD_RAW || o->method == IH_METHOD_SMOOTH) {
+    ih_raster B = {.z = block, .nx = (size_t)bnx, .ny = (size_t)bny, .dx = c->win->dx,
+                   .dy = c->win->dy, .x0 = c->win->x0 + bx0 * c->win->dx,
+                   .y0 = c->win->y0 - by0 * c->win->dy, .has_nodata = c->win->has_nodata,
+                   .nodata = c->win->nodata};
+    return ih_method_run(&B, c->units, &c->method_opts[v], NULL, A, ms, err);
+  }
   if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_ARG, "preview: no result of method %s",
-                                      ih_param_method_name(o->method));
+                                      ih_method_name(o->method));
   for (int r = 0; r < bny; r++)
     memcpy(A + (size_t)r * bnx, c->mosaic_A[v] + (size_t)(by0 + r) * c->win->nx + bx0,
            (size_t)bnx * sizeof *A);
@@ -196,16 +181,21 @@ static int mosaic_window(void *user, const ih_mosaic_tile *t) {
   return job_stale(u->c->job);
 }
 
-/* naive / optimize of variant v over the whole window, in 3 x 3 seamless windows (the
- * test area's tiles and the margin), into c->mosaic_A[v]. */
+/* The method options of variant v (the one mapping of the table, then the one unit
+ * conversion), and for naive / optimize its run over the whole window (ih_method_run in
+ * 3 x 3 seamless windows: the test area's tiles and the margin) into c->mosaic_A[v]. */
 static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
   const ih_params *o = v ? &c->req->cmp : &c->req->opt;
-  if (o->method != IH_PARAM_NAIVE && o->method != IH_PARAM_OPTIMIZE) return IH_OK;
+  ih_method_options *mo_v = &c->method_opts[v];
+  ih_method_options_default(mo_v);
+  ih_params_method_options(o, mo_v);
+  mo_v->smooth.threads = 1; /* the tiles run in parallel */
+  ih_status st = ih_method_options_in_units(mo_v, c->units, &c->method_units[v], err);
+  if (st || (o->method != IH_METHOD_NAIVE && o->method != IH_METHOD_OPTIMIZE)) return st;
   size_t n = c->win->nx * c->win->ny;
   c->mosaic_A[v] = malloc(n * sizeof *c->mosaic_A[v]);
   if (!c->mosaic_A[v]) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-  ih_method_options mo;
-  method_options(o, c->eps, &mo);
+  ih_method_options mo = *mo_v;
   ih_mosaic_options mzo;
   ih_mosaic_options_default(&mzo);
   size_t side = c->win->nx > c->win->ny ? c->win->nx : c->win->ny;
@@ -224,11 +214,11 @@ static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
   mzo.progress = (ih_progress){mosaic_progress, c};
   mzo.on_tile = mosaic_window;
   mzo.on_tile_user = &u;
-  ih_raster T = *c->win;
-  return ih_method_mosaic(&T, &mo, &mzo, c->mosaic_A[v], err);
+  return ih_method_run(c->win, c->units, &mo, &mzo, c->mosaic_A[v], NULL, err);
 }
 
 static int tile_work(void *vctx, size_t item, int worker) {
+  (void)worker;
   run_ctx *c = vctx;
   tile_out *t = &c->tiles[item];
   if (job_stale(c->job)) return 1;
@@ -268,7 +258,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
     const ih_params *o = v ? &c->req->cmp : &c->req->opt;
     tile_variant *tv = &t->v[v];
     double m0 = 1e3 * ih_now_seconds();
-    t->st = run_method(c, worker, o, block, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
+    t->st = run_method(c, o, block, bnx, bny, bx0, by0, A, &tv->mstats, &t->err);
     tv->method_ms = 1e3 * ih_now_seconds() - m0;
     if (t->st) break;
     for (int r = 0; r < cny; r++)
@@ -276,15 +266,16 @@ static int tile_work(void *vctx, size_t item, int worker) {
              (size_t)cnx * sizeof *core.z);
     ih_contour_options co;
     ih_contour_options_default(&co);
-    co.interval = o->interval;
+    co.interval = c->method_units[v].score.interval;
     t->st = ih_contours_extract(&core, &co, &tv->set, &t->err);
     if (t->st == IH_OK) t->st = ih_contours_simplify(&tv->set, c->eps, NULL, &t->err);
     /* the score of the contours drawn: S_λ(core | the tile's DEM) */
     if (t->st == IH_OK && valid > 0 && cnx >= 2 && cny >= 2) {
       ih_score_options so;
       ih_score_options_default(&so);
-      so.interval = o->interval;
-      so.lambda = o->lambda;
+      so.interval = c->method_units[v].score.interval;
+      so.lambda = c->method_units[v].score.lambda;
+      so.min_slope = c->method_units[v].score.min_slope;
       so.simplify = c->eps;
       t->st = ih_score_contours(&truth, &tv->set, &so, &tv->score, NULL, &t->err);
       if (t->st == IH_OK) tv->scored = 1;
@@ -294,7 +285,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
   if (t->st == IH_OK && c->req->opt.basemap > 0) { /* the base map: raw contours, dense */
     ih_contour_options co;
     ih_contour_options_default(&co);
-    co.interval = c->req->opt.basemap;
+    co.interval = c->req->opt.basemap / c->units.z_metres;
     t->st = ih_contours_extract(&truth, &co, &t->base, &t->err);
     if (t->st == IH_OK) t->st = ih_contours_simplify(&t->base, c->eps, NULL, &t->err);
   }
@@ -484,9 +475,9 @@ static void options_applied(json_w *w, const ih_params *o, int dem_input) {
   json_w_array(w);
   json_w_string(w, "interval");
   json_w_string(w, "method");
-  if (o->method != IH_PARAM_RAW) json_w_string(w, "iterations");
-  if (o->method == IH_PARAM_NAIVE) json_w_string(w, "naive-steps");
-  if (o->method == IH_PARAM_OPTIMIZE) {
+  if (o->method != IH_METHOD_RAW) json_w_string(w, "iterations");
+  if (o->method == IH_METHOD_NAIVE) json_w_string(w, "naive-steps");
+  if (o->method == IH_METHOD_OPTIMIZE) {
     json_w_string(w, "optimize-evaluations");
     json_w_string(w, "optimize-seed");
   }
@@ -601,7 +592,7 @@ static ih_status preview_layout_tiles(preview_state *p, ih_error *err) {
   ih_smooth_options so;
   ih_smooth_options_default(&so);
   so.iterations = o->iterations;
-  int any_method = o->method != IH_PARAM_RAW || (req->compare && req->cmp.method != IH_PARAM_RAW);
+  int any_method = o->method != IH_METHOD_RAW || (req->compare && req->cmp.method != IH_METHOD_RAW);
   if (req->compare && req->cmp.iterations > so.iterations) so.iterations = req->cmp.iterations;
   int radius = (any_method ? ih_smooth_radius(&so) : 0) + 1;
   p->wc0 = p->uc0 - radius < 0 ? 0 : p->uc0 - radius;
@@ -616,19 +607,16 @@ static ih_status preview_layout_tiles(preview_state *p, ih_error *err) {
   return IH_OK;
 }
 
-/* The worker threads (at most one a tile) and a smoothing workspace for each. */
+/* The worker threads (at most one a tile). */
 static ih_status preview_setup_workers(preview_state *p, ih_error *err) {
   p->threads = ih_threads_resolve(p->req->threads);
   if (p->threads > (int)p->nt) p->threads = (int)p->nt;
-  p->c.ws = calloc((size_t)p->threads, sizeof *p->c.ws);
   /* The optimiser is the one method whose cost the user sets (its evaluations): in the
    * preview it also stops when the 3 x 3 area would take more than IH_PREVIEW_OPTIMIZE_S
    * seconds, so that tuning stays live (issue 7: 3 s); the map runs the full budget.
    * The response says so ("optimize_limit_s", for the whole area). */
   p->c.optimize_limit = IH_PREVIEW_OPTIMIZE_S;
-  if (!p->c.ws) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-  for (int k = 0; k < p->threads; k++)
-    if (!(p->c.ws[k] = ih_smooth_workspace_new())) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  (void)err;
   return IH_OK;
 }
 
@@ -685,7 +673,8 @@ static ih_status preview_run_tiles(preview_state *p, ih_error *err) {
   }
   c->res_m = sqrt(win->dx * win->dy) * u;
   c->eps = 0.1 / u;
-  job_stage(p->job, req->opt.method == IH_PARAM_RAW && !req->compare ? "contouring and scoring"
+  c->units = ih_method_units_of(in->unit_to_metre, win->y0 - 0.5 * win->ny * win->dy);
+  job_stage(p->job, req->opt.method == IH_METHOD_RAW && !req->compare ? "contouring and scoring"
                     : "method, contours and score");
   ih_status st = IH_OK;
   for (int v = 0; v < 1 + req->compare && st == IH_OK; v++) st = run_mosaic(c, v, p->threads, err);
@@ -784,14 +773,16 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
     json_w_array(w);
     for (size_t k = 0; k < nt; k++) json_w_int_pair(w, tiles[k].i, tiles[k].j);
     json_w_array_end(w);
-    json_w_kv_str(w, "method", ih_param_method_name(o->method));
+    json_w_kv_str(w, "method", ih_method_name(o->method));
     json_w_kv_num(w, "interval", o->interval);
     json_w_kv_int(w, "index_every", INDEX_EVERY);
     json_w_key(w, "contours");
-    st = collection_json(w, tiles, nt, 0, tr, o->interval, &p->nfeat, &p->nvert, &p->nindex, err);
+    st = collection_json(w, tiles, nt, 0, tr, p->c.method_units[0].score.interval, &p->nfeat,
+                         &p->nvert, &p->nindex, err); /* levels in z's unit */
     json_w_key(w, "basemap");
     if (o->basemap > 0 && st == IH_OK)
-      st = collection_json(w, tiles, nt, -1, tr, o->basemap, &p->nbase, &nbv, &nbi, err);
+      st = collection_json(w, tiles, nt, -1, tr, o->basemap / p->c.units.z_metres, &p->nbase, &nbv,
+                           &nbi, err);
     else
       json_w_null(w);
     json_w_key(w, "hillshade");
@@ -815,13 +806,14 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
     if (req->compare) {
       size_t cf = 0, cv = 0, ci = 0;
       json_w_object(w);
-      json_w_kv_str(w, "method", ih_param_method_name(req->cmp.method));
+      json_w_kv_str(w, "method", ih_method_name(req->cmp.method));
       json_w_kv_num(w, "interval", req->cmp.interval);
       json_w_key(w, "score");
       score_json(w, tiles, nt, 1, &req->cmp);
       json_w_key(w, "contours");
       if (st == IH_OK)
-        st = collection_json(w, tiles, nt, 1, tr, req->cmp.interval, &cf, &cv, &ci, err);
+        st = collection_json(w, tiles, nt, 1, tr, p->c.method_units[1].score.interval, &cf, &cv, &ci,
+                             err);
       json_w_kv_int(w, "features", (long long)cf);
       json_w_object_end(w);
     } else {
@@ -887,8 +879,6 @@ static void preview_state_free(preview_state *p) {
     ih_contour_set_free(&p->tiles[k].base);
   }
   for (int v = 0; v < 2; v++) free(p->c.mosaic_A[v]), free(p->c.mosaic_w[v]);
-  for (int k = 0; p->c.ws && k < p->threads; k++) ih_smooth_workspace_free(p->c.ws[k]);
-  free(p->c.ws);
   if (p->c.total) pthread_mutex_destroy(&p->c.mu); /* set up with the tiles */
 }
 
