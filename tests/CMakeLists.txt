@@ -69,3 +69,8 @@ if(CGAL_FOUND AND TARGET test_score_cgal)
 elseif(NOT CGAL_FOUND)
   message(WARNING "CGAL not found: test_score_cgal will fail (install libcgal-dev, see scripts/install-deps.sh)")
 endif()
+
+# tests/lidar/test_truncated_cli.sh preloads this library to truncate its input at a
+# fixed point of the read (see tests/lidar/truncate_shim.c).
+add_library(ih_truncate_shim MODULE ${CMAKE_CURRENT_SOURCE_DIR}/lidar/truncate_shim.c)
+target_link_libraries(ih_truncate_shim PRIVATE ${CMAKE_DL_LIBS})

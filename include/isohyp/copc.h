@@ -19,7 +19,7 @@
  * IH_ERR_FORMAT naming the file and the byte offset.
  *
  * Ownership: ih_copc_open() allocates, ih_copc_free() frees; an ih_copc reads from its
- * reader's mapping, so it must be freed before the reader is closed. Reading nodes
+ * reader's image of the file, so it must be freed before the reader is closed. Reading nodes
  * (ih_copc_read_node, ih_copc_node_begin/read) uses the ih_copc's one LAZ decoder: one
  * thread at a time per ih_copc; everything else only reads it.
  */

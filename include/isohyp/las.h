@@ -36,7 +36,7 @@ typedef struct ih_vlr {
   uint64_t length;       /* payload bytes */
   uint64_t data_offset;  /* where the payload starts in the file */
   int extended;          /* 1 for an EVLR */
-  const uint8_t *data;   /* payload, inside the reader's mapping of the file: valid until close */
+  const uint8_t *data;   /* payload, inside the reader's image of the file: valid until close */
 } ih_vlr;
 
 typedef struct ih_las_header {

@@ -4,6 +4,9 @@
  * Written here rather than taken from a library: the format is two small fixed-size
  * records; what matters is checking them against hostile files (see
  * include/isohyp/copc.h), and the decoding is the LAZ chunk decoder isohyp already has.
+ * Opened on a reader, each hierarchy page and node is read into the reader's image
+ * (ih_las_reader_load) just before it is parsed or decoded; a node's pages are given
+ * back when the next node begins.
  */
 #include <inttypes.h>
 #include <math.h>
@@ -16,6 +19,7 @@
 
 struct ih_copc {
   char *name;
+  const ih_las_reader *reader; /* NULL: file[] holds every byte already */
   const uint8_t *file;
   uint64_t size;
   const ih_las_header *h;
@@ -30,6 +34,7 @@ struct ih_copc {
   ih_laz_vlr vlr;
   ih_laz_decoder *dec;
   uint64_t left; /* records of the current node still to decode */
+  uint64_t loaded_at, loaded_bytes; /* the node last read into the reader's image */
 };
 
 int ih_copc_detect(const ih_las_header *h) { return ih_las_find_vlr(h, "copc", 1) != NULL; }
@@ -115,8 +120,11 @@ static void node_cube(const ih_copc_info *in, ih_copc_node *n) {
   }
 }
 
-ih_status ih_copc_parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
-                        const char *name, ih_copc **out, ih_error *err) {
+/* reader: each hierarchy page is read into its image before it is parsed (NULL: file[]
+ * holds everything). */
+static ih_status parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
+                       const char *name, const ih_las_reader *reader, ih_copc **out,
+                       ih_error *err) {
   *out = NULL;
   const ih_vlr *iv = ih_las_find_vlr(h, "copc", 1);
   if (!iv) return ih_fail(err, IH_ERR_FORMAT, "%s: not a COPC file (no 'copc' info VLR)", name);
@@ -128,6 +136,7 @@ ih_status ih_copc_parse(const uint8_t *file, uint64_t size, const ih_las_header 
     free(c);
     return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", name);
   }
+  c->reader = reader;
   c->file = file;
   c->size = size;
   c->h = h;
@@ -174,6 +183,7 @@ ih_status ih_copc_parse(const uint8_t *file, uint64_t size, const ih_las_header 
                                                 : "runs past the end of the file");
       goto done;
     }
+    if (reader && (st = ih_las_reader_load(reader, pg.offset, pg.size, err))) goto done;
     page_bytes += pg.size;
     if (page_bytes > size) {
       st = ih_fail(err, IH_ERR_FORMAT, "%s: the COPC hierarchy pages add up to more bytes than the "
@@ -305,10 +315,15 @@ done:
   return IH_OK;
 }
 
+ih_status ih_copc_parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
+                        const char *name, ih_copc **out, ih_error *err) {
+  return parse(file, size, h, name, NULL, out, err);
+}
+
 ih_status ih_copc_open(const ih_las_reader *r, ih_copc **out, ih_error *err) {
   uint64_t size;
-  const uint8_t *file = ih_las_reader_bytes(r, &size);
-  return ih_copc_parse(file, size, ih_las_get_header(r), ih_las_path(r), out, err);
+  const uint8_t *file = ih_las_reader_image(r, &size);
+  return parse(file, size, ih_las_get_header(r), ih_las_path(r), r, out, err);
 }
 
 typedef struct hit {
@@ -383,6 +398,13 @@ ih_status ih_copc_node_begin(ih_copc *c, size_t i, ih_error *err) {
   if (nd->points == 0) return IH_OK;
   ih_status st = ensure_decoder(c, err);
   if (st) return st;
+  if (c->reader) {
+    /* the previous node's pages go first: the new node may share its first page */
+    ih_las_reader_release(c->reader, c->loaded_at, c->loaded_bytes);
+    c->loaded_at = nd->offset;
+    c->loaded_bytes = nd->bytes;
+    if ((st = ih_las_reader_load(c->reader, nd->offset, nd->bytes, err))) return st;
+  }
   st = ih_laz_decoder_begin(c->dec, c->file + nd->offset, nd->bytes, nd->points, err);
   if (st)
     return ih_error_prefix(err, "%s: COPC node %d-%d-%d-%d (byte %" PRIu64 "): ", c->name, nd->depth,

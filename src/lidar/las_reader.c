@@ -1,12 +1,19 @@
 /* src/lidar/las_reader.c: stream the point records of a LAS or LAZ file.
  *
- * The file is mapped read-only (mmap); nothing is copied but the records handed out.
- * Plain LAS: records are copied from the mapping. LAZ: the chunk table gives
+ * The file is read with pread, never memory-mapped: a file that shrinks or changes
+ * while it is read is an error ("FILE changed or was truncated while reading"), not a
+ * SIGBUS. Its bytes are read into an image: an anonymous, lazily committed mapping as
+ * large as the file, in which each byte sits at its file offset, so the header, chunk
+ * table, COPC and decoder code index one buffer as they would the file. A region is
+ * read into the image (ih_las_reader_load) before it is used: the header and VLRs at
+ * open, the EVLRs, the chunk table, then each window of chunks just before it is
+ * decoded; size and mtime are checked against the open's at every load.
+ * Plain LAS: records are read straight into the caller's buffer. LAZ: the chunk table gives
  * independent chunks; a window of up to 2 × threads small chunks is decoded in
  * parallel (one decoder per thread), handed out in file order, then the next window.
  * Chunks larger than one slice (IH_SLICE records, and at most IH_SLICE_BYTES decoded:
  * COPC root nodes, old pointwise files with one stream for everything, chunks with
- * huge records) are decoded serially, a slice at a time. Pages of the mapping already
+ * huge records) are decoded serially, a slice at a time. Pages of the image already
  * consumed are released with madvise(MADV_DONTNEED), so the resident memory stays at
  * a few windows whatever the file's size.
  *
@@ -28,6 +35,7 @@
 #include <string.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "isohyp/parallel.h"
@@ -39,9 +47,11 @@
 
 struct ih_las_reader {
   char *path;
-  int fd;
-  const uint8_t *map;
+  int fd;                    /* -1: caller's memory (ih_las_open_memory) */
+  const uint8_t *map;        /* the file's bytes: the image, or the caller's memory */
+  uint8_t *image;            /* anonymous mapping of `size` bytes (fd >= 0) */
   uint64_t size;
+  struct timespec mtime;     /* at open: a later load that sees another one fails */
   ih_las_header h;
   int threads;
   unsigned skip;
@@ -58,15 +68,63 @@ struct ih_las_reader {
   uint8_t *window;           /* decoded records waiting to be handed out */
   size_t window_cap;         /* bytes */
   size_t window_records, window_pos;
-  uint64_t released_to;      /* mapping released below this offset */
-  int owns_map;              /* 1: mmap'ed by us (ih_las_open), 0: caller's memory */
+  uint64_t released_to;      /* image released below this offset */
 };
 
 const ih_las_header *ih_las_get_header(const ih_las_reader *r) { return &r->h; }
 const char *ih_las_path(const ih_las_reader *r) { return r->path; }
 const uint8_t *ih_las_reader_bytes(const ih_las_reader *r, uint64_t *size) {
   *size = r->size;
+  if (ih_las_reader_load(r, 0, r->size, NULL)) return NULL;
   return r->map;
+}
+
+const uint8_t *ih_las_reader_image(const ih_las_reader *r, uint64_t *size) {
+  *size = r->size;
+  return r->map;
+}
+
+static ih_status changed(const ih_las_reader *r, ih_error *err) {
+  return ih_fail(err, IH_ERR_IO, "%s changed or was truncated while reading", r->path);
+}
+
+/* pread n bytes at off into dst; a short read or a file whose size or mtime moved since
+ * the open is the file changing under the reader. */
+static ih_status read_at(const ih_las_reader *r, uint8_t *dst, uint64_t off, size_t n,
+                         ih_error *err) {
+  struct stat sb;
+  if (fstat(r->fd, &sb) != 0 || (uint64_t)sb.st_size != r->size ||
+      sb.st_mtim.tv_sec != r->mtime.tv_sec || sb.st_mtim.tv_nsec != r->mtime.tv_nsec)
+    return changed(r, err);
+  while (n > 0) {
+    ssize_t got = pread(r->fd, dst, n, (off_t)off);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0)
+      return ih_fail(err, IH_ERR_IO, "%s: read error at byte %" PRIu64 ": %s", r->path, off,
+                     strerror(errno));
+    if (got == 0) return changed(r, err);
+    dst += got;
+    off += (uint64_t)got;
+    n -= (size_t)got;
+  }
+  return IH_OK;
+}
+
+ih_status ih_las_reader_load(const ih_las_reader *r, uint64_t offset, uint64_t bytes,
+                             ih_error *err) {
+  if (r->fd < 0) return IH_OK; /* the caller's memory holds everything */
+  if (offset > r->size || bytes > r->size - offset)
+    return ih_fail(err, IH_ERR_FORMAT, "%s: bytes %" PRIu64 "..%" PRIu64 " lie outside the file's %"
+                   PRIu64, r->path, offset, offset + bytes, r->size);
+  return read_at(r, r->image + offset, offset, (size_t)bytes, err);
+}
+
+void ih_las_reader_release(const ih_las_reader *r, uint64_t offset, uint64_t bytes) {
+  if (r->fd < 0 || offset > r->size) return;
+  if (bytes > r->size - offset) bytes = r->size - offset;
+  uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE);
+  uint64_t from = (offset + page - 1) / page * page, to = (offset + bytes) / page * page;
+  if (to > from) madvise(r->image + from, (size_t)(to - from), MADV_DONTNEED);
 }
 
 void ih_las_close(ih_las_reader *r) {
@@ -78,10 +136,27 @@ void ih_las_close(ih_las_reader *r) {
   free(r->chunks);
   free(r->window);
   ih_las_header_free(&r->h);
-  if (r->owns_map && r->map && r->size) munmap((void *)r->map, r->size);
+  if (r->image) munmap(r->image, r->size);
   if (r->fd >= 0) close(r->fd);
   free(r->path);
   free(r);
+}
+
+/* Read what ih_laz_chunks_read looks at: the table's offset at the start of the point
+ * data (or in the last 8 bytes), and the table from there to the end of the file.
+ * Offsets it would refuse are left for it to refuse. */
+static ih_status load_chunk_table(ih_las_reader *r, ih_error *err) {
+  uint64_t start = r->h.offset_to_point_data, size = r->size;
+  if (r->fd < 0 || r->h.point_count == 0 || start + 8 > size) return IH_OK;
+  ih_status st = ih_las_reader_load(r, start, 8, err);
+  if (st) return st;
+  int64_t table = (int64_t)ih_le64(r->map + start);
+  if (table == -1 && size >= start + 16) {
+    if ((st = ih_las_reader_load(r, size - 8, 8, err))) return st;
+    table = (int64_t)ih_le64(r->map + size - 8);
+  }
+  if (table < (int64_t)(start + 8) || (uint64_t)table > size - 8) return IH_OK;
+  return ih_las_reader_load(r, (uint64_t)table, size - (uint64_t)table, err);
 }
 
 static ih_status open_laz(ih_las_reader *r, ih_error *err) {
@@ -95,6 +170,8 @@ static ih_status open_laz(ih_las_reader *r, ih_error *err) {
   if (rs != r->h.record_length)
     return ih_fail(err, IH_ERR_FORMAT, "%s: LAZ items make %zu-byte records but the header says %u",
                    r->path, rs, r->h.record_length);
+  st = load_chunk_table(r, err);
+  if (st) return st;
   st = ih_laz_chunks_read(r->map, r->size, &r->h, &r->vlr, &r->chunks, &r->n_chunks, err);
   if (st) return ih_error_prefix(err, "%s: ", r->path);
   r->decoders = calloc((size_t)r->threads, sizeof *r->decoders);
@@ -107,10 +184,28 @@ static ih_status open_laz(ih_las_reader *r, ih_error *err) {
   return IH_OK;
 }
 
+/* Read what ih_las_header_parse looks at: the header, the VLRs up to the point data
+ * and (LAS 1.4) the EVLRs from their offset to the end of the file. */
+static ih_status load_header(ih_las_reader *r, ih_error *err) {
+  uint64_t size = r->size;
+  ih_status st = ih_las_reader_load(r, 0, size < 375 ? size : 375, err);
+  if (st || size < 227) return st;
+  uint64_t points_at = ih_le32(r->map + 96);
+  if ((st = ih_las_reader_load(r, 0, points_at < size ? points_at : size, err))) return st;
+  if (size >= 375 && r->map[24] == 1 && r->map[25] >= 4 && ih_le32(r->map + 243) > 0) {
+    uint64_t evlrs_at = ih_le64(r->map + 235);
+    if (evlrs_at < size) st = ih_las_reader_load(r, evlrs_at, size - evlrs_at, err);
+  }
+  return st;
+}
+
 /* Parse the header and prepare the point stream of r->map[0..r->size). */
 static ih_status open_mapped(ih_las_reader *r, ih_error *err) {
-  ih_status st = ih_las_header_parse(r->map, r->size, r->path, &r->h, err);
+  ih_status st = load_header(r, err);
   if (st) return st;
+  st = ih_las_header_parse(r->map, r->size, r->path, &r->h, err);
+  if (st) return st;
+  r->released_to = r->h.offset_to_point_data;
   if (r->h.compressed) return open_laz(r, err);
   uint64_t avail = (r->size - r->h.offset_to_point_data) / r->h.record_length;
   if (r->h.point_count > avail)
@@ -162,20 +257,23 @@ ih_status ih_las_open(const char *path, const ih_las_open_options *opts, ih_las_
     return ih_fail(err, IH_ERR_IO, "%s: not a regular file", path);
   }
   r->size = (uint64_t)sb.st_size;
+  r->mtime = sb.st_mtim;
   if (r->size == 0) {
     ih_las_close(r);
     return ih_fail(err, IH_ERR_FORMAT, "%s: empty file", path);
   }
-  void *m = mmap(NULL, r->size, PROT_READ, MAP_PRIVATE, r->fd, 0);
+  /* Nothing is committed until a page is written; released pages are given back. */
+  void *m = r->size > SIZE_MAX ? MAP_FAILED
+                               : mmap(NULL, (size_t)r->size, PROT_READ | PROT_WRITE,
+                                      MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
   if (m == MAP_FAILED) {
     int e = errno;
-    r->size = 0;
     ih_las_close(r);
-    return ih_fail(err, IH_ERR_IO, "%s: cannot map: %s", path, strerror(e));
+    return ih_fail(err, IH_ERR_NOMEM, "%s: cannot reserve %" PRIu64 " bytes to read it into: %s",
+                   path, r->size, strerror(e));
   }
+  r->image = m;
   r->map = m;
-  r->owns_map = 1;
-  madvise(m, r->size, MADV_SEQUENTIAL);
   ih_status st = open_mapped(r, err);
   if (st) {
     ih_las_close(r);
@@ -213,19 +311,17 @@ ih_status ih_las_rewind(ih_las_reader *r, ih_error *err) {
   r->in_big_chunk = 0;
   r->big_left = 0;
   r->window_records = r->window_pos = 0;
-  r->released_to = 0;
+  r->released_to = r->h.offset_to_point_data;
   return IH_OK;
 }
 
+/* Give back the image's pages of the point data consumed below offset (never the header,
+ * VLRs, chunk table or EVLRs: released pages read as zero until loaded again). */
 static void release_below(ih_las_reader *r, uint64_t offset) {
-  if (!r->owns_map) return;
-  long page = sysconf(_SC_PAGESIZE);
-  uint64_t from = r->released_to - r->released_to % (uint64_t)page;
-  uint64_t to = offset - offset % (uint64_t)page;
-  if (to > from) {
-    madvise((void *)(r->map + from), (size_t)(to - from), MADV_DONTNEED);
-    r->released_to = to;
-  }
+  uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE), to = offset - offset % page;
+  if (r->fd < 0 || to <= r->released_to) return;
+  ih_las_reader_release(r, r->released_to, to - r->released_to);
+  r->released_to = to;
 }
 
 static ih_status window_reserve(ih_las_reader *r, size_t bytes, ih_error *err) {
@@ -297,7 +393,9 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   if (r->next_chunk >= r->n_chunks) return IH_OK;
   const ih_laz_chunk *c = &r->chunks[r->next_chunk];
   if (c->points > slice) {
-    ih_status st = ih_laz_decoder_begin(r->decoders[0], r->map + c->offset, (size_t)c->bytes,
+    ih_status st = ih_las_reader_load(r, c->offset, c->bytes, err);
+    if (st) return st;
+    st = ih_laz_decoder_begin(r->decoders[0], r->map + c->offset, (size_t)c->bytes,
                                         c->points, err);
     if (st) return ih_error_prefix(err, "%s: chunk %zu (byte %" PRIu64 "): ", r->path,
                                    r->next_chunk, c->offset);
@@ -320,6 +418,9 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
     n++;
   }
   ih_status st = window_reserve(r, (size_t)total * rl, err);
+  if (st) return st;
+  const ih_laz_chunk *first = &r->chunks[r->next_chunk], *end = &r->chunks[r->next_chunk + n - 1];
+  st = ih_las_reader_load(r, first->offset, end->offset + end->bytes - first->offset, err);
   if (st) return st;
   ih_error *errs = calloc((size_t)r->threads, sizeof *errs);
   size_t *err_chunk = malloc((size_t)r->threads * sizeof *err_chunk);
@@ -360,10 +461,14 @@ ih_status ih_las_read_records(ih_las_reader *r, uint8_t *buf, size_t max_records
     uint64_t left = r->h.point_count - r->next_point;
     size_t n = left < max_records ? (size_t)left : max_records;
     uint64_t off = r->h.offset_to_point_data + r->next_point * rl;
-    memcpy(buf, r->map + off, n * rl);
+    if (r->fd >= 0) {
+      ih_status st = read_at(r, buf, off, n * rl, err);
+      if (st) return st;
+    } else {
+      memcpy(buf, r->map + off, n * rl);
+    }
     r->next_point += n;
     *got = n;
-    release_below(r, off + n * rl);
     return IH_OK;
   }
   while (*got < max_records) {

@@ -81,7 +81,7 @@ typedef struct ih_laz_chunk {
   uint64_t points;
 } ih_laz_chunk;
 
-/* The chunks of a LAZ file whose bytes are `file[0..file_size)` (the whole file, mapped).
+/* The chunks of a LAZ file whose bytes are `file[0..file_size)` (the whole file, as the reader reads it in).
  * Chunked files: from the chunk table (a missing table, as a writer that died leaves
  * it, is an error). Pointwise files (compressor 1): one chunk with every point.
  * Every chunk lies inside the point data; the counts add up to h->point_count.
