@@ -28,6 +28,10 @@ foreach(name fuzz_las_file fuzz_copc)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_shared.sh $<TARGET_FILE:${name}> ${IH_SHARED})
   set_tests_properties(${name}_shared PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77)
 endforeach()
+# The .omap/.xmap reader also replays the shared Mapper files (../shared/data/omap).
+add_test(NAME fuzz_omap_shared
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_shared.sh $<TARGET_FILE:fuzz_omap> ${IH_SHARED} omap)
+set_tests_properties(fuzz_omap_shared PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77)
 # The JSON parser is part of the server front end (src/server/, not in libisohyp):
 # compile it into its fuzz target.
 if(TARGET fuzz_json)

@@ -18,6 +18,7 @@
  * The file's CRS is not transformed: the lines must be in the DEM's map coordinates.
  * Written here because OGR gives geometries, not contours: levels, clipping and
  * direction are the scorer's conventions. */
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -304,20 +305,76 @@ static int do_geom(reader *R, OGRGeometryH g, int have_field, double lv) {
  * of the transform src/geo/georef.c writes), Bézier segments flattened to 8 chords.
  * Levels come from the DEM (the file has none), directions are checked against it. */
 
-static double attr_d(xmlNodePtr n, const char *name, double fallback) {
-  xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
-  double d = v ? strtod((const char *)v, NULL) : fallback;
-  xmlFree(v);
-  return d;
+/* The text of attribute `name` of n into buf (at most size - 1 bytes), from its text
+ * children only: an entity reference in the value adds nothing (entities are never
+ * expanded, see read_omap). 0 when n has no such attribute. */
+static int attr_text(xmlNodePtr n, const char *name, char *buf, size_t size) {
+  xmlAttrPtr a = xmlHasProp(n, (const xmlChar *)name);
+  size_t len = 0;
+  buf[0] = '\0';
+  if (!a || a->type != XML_ATTRIBUTE_NODE) return 0;
+  for (xmlNodePtr t = a->children; t; t = t->next) {
+    if (t->type != XML_TEXT_NODE || !t->content) continue;
+    size_t k = strlen((const char *)t->content);
+    if (k > size - 1 - len) k = size - 1 - len;
+    memcpy(buf + len, t->content, k);
+    len += k;
+  }
+  buf[len] = '\0';
+  return 1;
 }
 
-static xmlNodePtr find_node(xmlNodePtr n, const char *name) {
-  for (; n; n = n->next) {
-    if (n->type == XML_ELEMENT_NODE && !strcmp((const char *)n->name, name)) return n;
-    xmlNodePtr c = find_node(n->children, name);
-    if (c) return c;
+static double attr_d(xmlNodePtr n, const char *name, double fallback) {
+  char v[128];
+  return attr_text(n, name, v, sizeof v) ? strtod(v, NULL) : fallback;
+}
+
+/* An integer attribute; `fallback` when missing, not a number or outside [lo, hi]. */
+static long attr_l(xmlNodePtr n, const char *name, long lo, long hi, long fallback) {
+  double d = attr_d(n, name, NAN);
+  return d >= (double)lo && d <= (double)hi ? (long)d : fallback;
+}
+
+/* The first element called `name` among `first`, its following siblings and their
+ * element descendants, depth first (document order). Iterative, so the depth of the
+ * document costs no stack, and it goes down into elements only: never into an entity
+ * reference's content. */
+static xmlNodePtr find_node(xmlNodePtr first, const char *name) {
+  if (!first) return NULL;
+  xmlNodePtr top = first->parent, n = first;
+  while (n) {
+    if (n->type == XML_ELEMENT_NODE) {
+      if (!strcmp((const char *)n->name, name)) return n;
+      if (n->children) {
+        n = n->children;
+        continue;
+      }
+    }
+    while (!n->next) {
+      n = n->parent;
+      if (!n || n == top) return NULL;
+    }
+    n = n->next;
   }
   return NULL;
+}
+
+/* The text and CDATA children of n, joined (malloc'd; NULL when out of memory). */
+static char *element_text(xmlNodePtr n) {
+  size_t len = 0;
+  for (xmlNodePtr t = n->children; t; t = t->next)
+    if ((t->type == XML_TEXT_NODE || t->type == XML_CDATA_SECTION_NODE) && t->content)
+      len += strlen((const char *)t->content);
+  char *s = malloc(len + 1), *p = s;
+  if (!s) return NULL;
+  for (xmlNodePtr t = n->children; t; t = t->next)
+    if ((t->type == XML_TEXT_NODE || t->type == XML_CDATA_SECTION_NODE) && t->content) {
+      size_t k = strlen((const char *)t->content);
+      memcpy(p, t->content, k);
+      p += k;
+    }
+  *p = '\0';
+  return s;
 }
 
 static int omap_object(reader *R, const ih_georef *g, const char *text) {
@@ -381,8 +438,18 @@ static int omap_object(reader *R, const ih_georef *g, const char *text) {
   return rc;
 }
 
-static ih_status read_omap(reader *R, const char *path, ih_error *err) {
-  xmlDocPtr doc = xmlReadFile(path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE);
+/* The file is untrusted XML: parsed without network access (XML_PARSE_NONET), without
+ * loading an external DTD or substituting entities (no XML_PARSE_DTDLOAD, no
+ * XML_PARSE_NOENT: an entity reference stays a node, which nothing here reads), within
+ * libxml2's default limits (no XML_PARSE_HUGE: depth, text and entity amplification), and
+ * without libxml2 printing anything. data: the file's bytes, or NULL to read `path`. */
+static ih_status read_omap(reader *R, const char *path, const char *data, size_t size,
+                           ih_error *err) {
+  const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING;
+  if (data && size > INT_MAX)
+    return ih_fail(err, IH_ERR_FORMAT, "%s: too large for an .omap file (%zu bytes)", path, size);
+  xmlDocPtr doc = data ? xmlReadMemory(data, (int)size, path, NULL, options)
+                       : xmlReadFile(path, NULL, options);
   if (!doc) return ih_fail(err, IH_ERR_FORMAT, "%s: not a readable .omap (XML) file", path);
   xmlNodePtr root = xmlDocGetRootElement(doc);
   xmlNodePtr geo = find_node(root, "georeferencing"), ref = geo ? find_node(geo->children, "ref_point") : NULL;
@@ -392,7 +459,7 @@ static ih_status read_omap(reader *R, const char *path, ih_error *err) {
   }
   ih_georef g;
   memset(&g, 0, sizeof g);
-  g.scale = (unsigned)attr_d(geo, "scale", 15000);
+  g.scale = (unsigned)attr_l(geo, "scale", 1, 100000000, 15000);
   g.combined_scale_factor = attr_d(geo, "grid_scale_factor", 1.0);
   g.grivation = attr_d(geo, "grivation", 0.0);
   g.ref_x = attr_d(ref, "x", 0);
@@ -402,11 +469,10 @@ static ih_status read_omap(reader *R, const char *path, ih_error *err) {
   xmlNodePtr syms = find_node(root, "symbols");
   for (xmlNodePtr sy = syms ? syms->children : NULL; sy; sy = sy->next) {
     if (sy->type != XML_ELEMENT_NODE || strcmp((const char *)sy->name, "symbol")) continue;
-    xmlChar *code = xmlGetProp(sy, (const xmlChar *)"code");
-    if (code && (!strcmp((const char *)code, "101") || !strcmp((const char *)code, "102") ||
-                 !strcmp((const char *)code, "103")) && nids < 64)
-      ids[nids++] = (int)attr_d(sy, "id", -1);
-    xmlFree(code);
+    char code[16];
+    if (attr_text(sy, "code", code, sizeof code) &&
+        (!strcmp(code, "101") || !strcmp(code, "102") || !strcmp(code, "103")) && nids < 64)
+      ids[nids++] = (int)attr_l(sy, "id", 0, INT_MAX, -1);
   }
   int rc = 0;
   for (xmlNodePtr part = find_node(root, "parts"); part && !rc; part = NULL)
@@ -414,13 +480,13 @@ static ih_status read_omap(reader *R, const char *path, ih_error *err) {
       xmlNodePtr objs = pa->type == XML_ELEMENT_NODE ? find_node(pa->children, "objects") : NULL;
       for (xmlNodePtr ob = objs ? objs->children : NULL; ob && !rc; ob = ob->next) {
         if (ob->type != XML_ELEMENT_NODE || strcmp((const char *)ob->name, "object")) continue;
-        int sid = (int)attr_d(ob, "symbol", -1), keep = 0;
+        int sid = (int)attr_l(ob, "symbol", 0, INT_MAX, -1), keep = 0;
         for (int k = 0; k < nids; k++) keep |= ids[k] == sid;
         xmlNodePtr coords = keep ? find_node(ob->children, "coords") : NULL;
         if (!coords) continue;
-        xmlChar *text = xmlNodeGetContent(coords);
-        if (text) rc = omap_object(R, &g, (const char *)text);
-        xmlFree(text);
+        char *text = element_text(coords);
+        rc = text ? omap_object(R, &g, text) : -1;
+        free(text);
       }
     }
   xmlFreeDoc(doc);
@@ -435,8 +501,12 @@ static int cmp_rline(const void *a, const void *b) {
   return (x->off > y->off) - (x->off < y->off);
 }
 
-ih_status ih_contours_read(const char *path, const ih_raster *dem, double interval, double base,
-                           ih_contour_set *out, ih_contour_read_stats *stats, ih_error *err) {
+/* data: the bytes of an .omap/.xmap file named path (ih_omap_contours_parse), or NULL:
+ * read the file at path, by its extension. */
+static ih_status read_contours(const char *path, const char *data, size_t size,
+                               const ih_raster *dem, double interval, double base,
+                               ih_contour_set *out, ih_contour_read_stats *stats,
+                               ih_error *err) {
   memset(out, 0, sizeof *out);
   if (stats) memset(stats, 0, sizeof *stats);
   if (!dem || !dem->z || dem->nx < 2 || dem->ny < 2)
@@ -444,8 +514,8 @@ ih_status ih_contours_read(const char *path, const ih_raster *dem, double interv
   if (!(interval > 0) || !isfinite(base))
     return ih_fail(err, IH_ERR_ARG, "%s: bad interval or base", path);
   const char *ext = strrchr(path, '.');
-  int is_omap = ext && (!strcasecmp(ext, ".omap") || !strcasecmp(ext, ".xmap"));
-  GDALAllRegister();
+  int is_omap = data || (ext && (!strcasecmp(ext, ".omap") || !strcasecmp(ext, ".xmap")));
+  if (!is_omap) GDALAllRegister();
   GDALDatasetH ds = is_omap ? NULL : GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, NULL, NULL);
   if (!ds && !is_omap) return ih_fail(err, IH_ERR_IO, "%s: cannot open as a vector file (%s)", path, CPLGetLastErrorMsg());
   reader R;
@@ -459,7 +529,7 @@ ih_status ih_contours_read(const char *path, const ih_raster *dem, double interv
   R.ymin = dem->y0 - ((double)dem->ny - 0.5) * dem->dy;
   int rc = 0;
   if (is_omap) {
-    ih_status st = read_omap(&R, path, err);
+    ih_status st = read_omap(&R, path, data, size, err);
     if (st) {
       free(R.pool), free(R.lines);
       return st;
@@ -484,7 +554,7 @@ ih_status ih_contours_read(const char *path, const ih_raster *dem, double interv
     free(R.pool), free(R.lines);
     return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory reading the contours", path);
   }
-  qsort(R.lines, R.nlines, sizeof *R.lines, cmp_rline);
+  if (R.nlines) qsort(R.lines, R.nlines, sizeof *R.lines, cmp_rline); /* NULL when none */
   out->lines = calloc(R.nlines ? R.nlines : 1, sizeof *out->lines);
   if (!out->lines) {
     free(R.pool), free(R.lines);
@@ -504,4 +574,16 @@ ih_status ih_contours_read(const char *path, const ih_raster *dem, double interv
   free(R.lines);
   if (stats) *stats = R.st;
   return IH_OK;
+}
+
+ih_status ih_contours_read(const char *path, const ih_raster *dem, double interval, double base,
+                           ih_contour_set *out, ih_contour_read_stats *stats, ih_error *err) {
+  return read_contours(path, NULL, 0, dem, interval, base, out, stats, err);
+}
+
+ih_status ih_omap_contours_parse(const char *data, size_t size, const char *name,
+                                 const ih_raster *dem, double interval, double base,
+                                 ih_contour_set *out, ih_contour_read_stats *stats,
+                                 ih_error *err) {
+  return read_contours(name, data ? data : "", size, dem, interval, base, out, stats, err);
 }

@@ -119,4 +119,11 @@ static inline int ih_clip_segment(double x0, double y0, double dx, double dy, do
   return 1;
 }
 
+/* ih_contours_read on the bytes data[0..size) of an OpenOrienteering Mapper file (.omap
+ * or .xmap XML) named `name` (for messages), for the fuzz target fuzz/fuzz_omap.c. */
+ih_status ih_omap_contours_parse(const char *data, size_t size, const char *name,
+                                 const ih_raster *dem, double interval, double base,
+                                 ih_contour_set *out, ih_contour_read_stats *stats,
+                                 ih_error *err);
+
 #endif
