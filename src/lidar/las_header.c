@@ -119,10 +119,11 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
   uint64_t pos = h->header_size;
   for (uint32_t i = 0; i < h->vlr_count_declared; i++) {
     if (pos + 54 > h->offset_to_point_data) {
-      ih_las_header_free(h);
-      return ih_fail(err, IH_ERR_FORMAT, "%s: VLR %u of %u at byte %" PRIu64
+            ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: VLR %u of %u at byte %" PRIu64
                      " runs past the start of the point data (byte %u)", name, i + 1,
                      h->vlr_count_declared, pos, h->offset_to_point_data);
+      ih_las_header_free(h); /* after the message: it zeroes h */
+      return st;
     }
     ih_vlr v = {0};
     copy_text(v.user_id, f + pos + 2, 16);
@@ -131,10 +132,11 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
     copy_text(v.description, f + pos + 22, 32);
     v.data_offset = pos + 54;
     if (v.data_offset + v.length > h->offset_to_point_data) {
-      ih_las_header_free(h);
-      return ih_fail(err, IH_ERR_FORMAT, "%s: VLR '%s'/%u at byte %" PRIu64 " claims %" PRIu64
+            ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: VLR '%s'/%u at byte %" PRIu64 " claims %" PRIu64
                      " bytes, past the start of the point data (byte %u)", name, v.user_id,
                      v.record_id, pos, v.length, h->offset_to_point_data);
+      ih_las_header_free(h); /* after the message: it zeroes h */
+      return st;
     }
     v.data = v.length ? f + v.data_offset : NULL;
     if (add_vlr(h, &cap, &v, name, err)) {
@@ -148,15 +150,17 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
   if (h->evlr_count > 0) {
     pos = h->evlr_offset;
     if (pos < h->offset_to_point_data || pos > size) {
-      ih_las_header_free(h);
-      return ih_fail(err, IH_ERR_FORMAT, "%s: EVLRs start at byte %" PRIu64
+            ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: EVLRs start at byte %" PRIu64
                      ", outside the file's %" PRIu64 " bytes after the point data", name, pos, size);
+      ih_las_header_free(h); /* after the message: it zeroes h */
+      return st;
     }
     for (uint32_t i = 0; i < h->evlr_count; i++) {
       if (pos + 60 > size) {
-        ih_las_header_free(h);
-        return ih_fail(err, IH_ERR_FORMAT, "%s: truncated: EVLR %u of %u at byte %" PRIu64
+                ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: truncated: EVLR %u of %u at byte %" PRIu64
                        " runs past the end of the file", name, i + 1, h->evlr_count, pos);
+        ih_las_header_free(h); /* after the message: it zeroes h */
+        return st;
       }
       ih_vlr v = {0};
       v.extended = 1;
@@ -166,10 +170,11 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
       copy_text(v.description, f + pos + 28, 32);
       v.data_offset = pos + 60;
       if (v.length > size - v.data_offset) {
-        ih_las_header_free(h);
-        return ih_fail(err, IH_ERR_FORMAT, "%s: truncated: EVLR '%s'/%u at byte %" PRIu64
+                ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: truncated: EVLR '%s'/%u at byte %" PRIu64
                        " claims %" PRIu64 " bytes, past the end of the file", name, v.user_id,
                        v.record_id, pos, v.length);
+        ih_las_header_free(h); /* after the message: it zeroes h */
+        return st;
       }
       v.data = v.length ? f + v.data_offset : NULL;
       if (add_vlr(h, &cap, &v, name, err)) {

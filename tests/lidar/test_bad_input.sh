@@ -42,6 +42,10 @@ expect_fail "$TMP/count.las" "truncated|points"
 
 cp "$las" "$TMP/vlrs.las"; patch "$TMP/vlrs.las" 100 ffffff7f
 expect_fail "$TMP/vlrs.las" "VLR"
+# the message gives the header's counts, not those of a header already zeroed ("VLR 5 of 0
+# ... (byte 0)"): lazperf_point10.las has 4 VLRs ending where the points start, byte 1207
+cp "$las" "$TMP/vlr5.las"; patch "$TMP/vlr5.las" 100 05000000
+expect_fail "$TMP/vlr5.las" "VLR 5 of 5 at byte 1207 runs past the start of the point data \(byte 1207\)"
 
 cp "$las" "$TMP/version.las"; patch "$TMP/version.las" 24 0209
 expect_fail "$TMP/version.las" "version"
