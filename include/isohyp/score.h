@@ -109,7 +109,9 @@ ih_status ih_score_interpolate(const ih_raster *T, const ih_contour_set *C,
                                const ih_score_options *opt, float *out, ih_error *err);
 
 /* S of a given contour set against T (C is used as it is: not simplified here).
- * interp (NULL or nx*ny floats) receives I. */
+ * interp (NULL or nx*ny floats) receives I. A result that is not finite (a level such as
+ * 1e308 overflows the squared error) fails with IH_ERR_ARG: *out is never NaN or inf on
+ * success. */
 ih_status ih_score_contours(const ih_raster *T, const ih_contour_set *C,
                             const ih_score_options *opt, ih_score *out, float *interp,
                             ih_error *err);

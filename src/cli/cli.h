@@ -46,4 +46,11 @@ int cli_info_file(const char *path, int json, int threads);
 /* JSON string with escapes. */
 void cli_json_string(FILE *f, const char *s);
 
+/* A number of a file's facts in JSON (%.17g), or null when it is not finite (NaN and
+ * infinities are not JSON). Results are checked before they are printed: a non-finite
+ * result is an error, see cmd_score.c. */
+void cli_json_number(FILE *f, double v);
+/* n numbers as a JSON array, each as cli_json_number writes it. */
+void cli_json_numbers(FILE *f, const double *v, int n);
+
 #endif

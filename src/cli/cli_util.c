@@ -91,6 +91,20 @@ void cli_progress_done(cli_progress *p) {
                                                ih_now_seconds() - p->start, "");
 }
 
+void cli_json_number(FILE *f, double v) {
+  if (isfinite(v)) fprintf(f, "%.17g", v);
+  else fputs("null", f);
+}
+
+void cli_json_numbers(FILE *f, const double *v, int n) {
+  fputc('[', f);
+  for (int i = 0; i < n; i++) {
+    if (i) fputc(',', f);
+    cli_json_number(f, v[i]);
+  }
+  fputc(']', f);
+}
+
 void cli_json_string(FILE *f, const char *s) {
   fputc('"', f);
   for (const unsigned char *c = (const unsigned char *)s; *c; c++) {

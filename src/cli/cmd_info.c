@@ -134,13 +134,14 @@ static void print_crs_json(const file_facts *ff) {
     cli_json_string(stdout, ih_crs_unit_name(c));
     printf(",\"unit_to_metre\":");
     if (ih_crs_unit_to_metre(c) > 0)
-      printf("%.17g", ih_crs_unit_to_metre(c));
+      cli_json_number(stdout, ih_crs_unit_to_metre(c));
     else
       printf("null");
     printf(",\"vertical_unit\":");
     cli_json_string(stdout, ih_crs_vertical_unit_name(c));
-    printf(",\"vertical_unit_to_metre\":%.17g,\"vertical_unit_known\":%s,",
-           ih_crs_vertical_unit_to_metre(c), ih_crs_vertical_unit_known(c) ? "true" : "false");
+    printf(",\"vertical_unit_to_metre\":");
+    cli_json_number(stdout, ih_crs_vertical_unit_to_metre(c));
+    printf(",\"vertical_unit_known\":%s,", ih_crs_vertical_unit_known(c) ? "true" : "false");
     printf("\"wkt\":");
     if (ih_crs_wkt(c))
       cli_json_string(stdout, ih_crs_wkt(c));
@@ -171,12 +172,19 @@ static void print_crs_json(const file_facts *ff) {
 
 static void print_copc_json(const ih_copc *c) {
   const ih_copc_info *in = ih_copc_get_info(c);
-  printf(",\"copc\":{\"center\":[%.17g,%.17g,%.17g],\"halfsize\":%.17g,\"spacing\":%.17g,",
-         in->center[0], in->center[1], in->center[2], in->halfsize, in->spacing);
+  printf(",\"copc\":{\"center\":");
+  cli_json_numbers(stdout, in->center, 3);
+  printf(",\"halfsize\":");
+  cli_json_number(stdout, in->halfsize);
+  printf(",\"spacing\":");
+  cli_json_number(stdout, in->spacing);
+  printf(",");
   printf("\"root_hierarchy\":{\"offset\":%" PRIu64 ",\"size\":%" PRIu64 "},", in->root_hier_offset,
          in->root_hier_size);
-  printf("\"gpstime\":[%.17g,%.17g],\"nodes\":%zu,\"max_depth\":%d,", in->gpstime_min,
-         in->gpstime_max, ih_copc_node_count(c), ih_copc_max_depth(c));
+  double gps[2] = {in->gpstime_min, in->gpstime_max};
+  printf("\"gpstime\":");
+  cli_json_numbers(stdout, gps, 2);
+  printf(",\"nodes\":%zu,\"max_depth\":%d,", ih_copc_node_count(c), ih_copc_max_depth(c));
   printf("\"nodes_per_level\":[");
   for (int d = 0; d <= ih_copc_max_depth(c); d++)
     printf("%s%zu", d ? "," : "", ih_copc_nodes_at_depth(c, d));
@@ -201,13 +209,23 @@ static void print_json(const char *path, ih_las_reader *r, const ih_las_stats *s
          h->compressed ? "true" : "false", s->points, h->point_count);
   printf("\"generating_software\":");
   cli_json_string(stdout, h->generating_software);
-  printf(",\"scale\":[%.17g,%.17g,%.17g],\"offset\":[%.17g,%.17g,%.17g],", h->scale[0],
-         h->scale[1], h->scale[2], h->offset[0], h->offset[1], h->offset[2]);
-  if (s->points)
-    printf("\"bounds\":{\"min\":[%.17g,%.17g,%.17g],\"max\":[%.17g,%.17g,%.17g]},", s->min[0],
-           s->min[1], s->min[2], s->max[0], s->max[1], s->max[2]);
-  printf("\"header_bounds\":{\"min\":[%.17g,%.17g,%.17g],\"max\":[%.17g,%.17g,%.17g]},", h->min[0],
-         h->min[1], h->min[2], h->max[0], h->max[1], h->max[2]);
+  printf(",\"scale\":");
+  cli_json_numbers(stdout, h->scale, 3);
+  printf(",\"offset\":");
+  cli_json_numbers(stdout, h->offset, 3);
+  printf(",");
+  if (s->points) {
+    printf("\"bounds\":{\"min\":");
+    cli_json_numbers(stdout, s->min, 3);
+    printf(",\"max\":");
+    cli_json_numbers(stdout, s->max, 3);
+    printf("},");
+  }
+  printf("\"header_bounds\":{\"min\":");
+  cli_json_numbers(stdout, h->min, 3);
+  printf(",\"max\":");
+  cli_json_numbers(stdout, h->max, 3);
+  printf("},");
   printf("\"classes\":{");
   int first = 1;
   for (int c = 0; c < 256; c++)

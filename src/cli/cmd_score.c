@@ -138,6 +138,11 @@ int cmd_score(int argc, char **argv) {
     ih_error_prefix(&err, "%s: ", dem_path);
     goto fail;
   }
+  if (!(isfinite(s.mse) && isfinite(s.energy) && isfinite(s.S))) { /* never printed */
+    ih_fail(&err, IH_ERR_ARG, "%s: the score is not finite (mse %g, energy %g, S %g)", dem_path,
+            s.mse, s.energy, s.S);
+    goto fail;
+  }
   if (png && ih_score_error_png(png, &T, I, clip, &err)) goto fail;
   double ms = ih_score_min_slope(&so);
   if (json) {

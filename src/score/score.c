@@ -81,6 +81,12 @@ ih_status ih_score_contours(const ih_raster *T, const ih_contour_set *C,
     out->lambda = opt->lambda;
     out->lines = C ? C->count : 0;
     out->S = out->mse + opt->lambda * out->energy;
+    if (!st && !(isfinite(out->mse) && isfinite(out->energy) && isfinite(out->S)))
+      st = ih_fail(err, IH_ERR_ARG,
+                   "score: the result is not finite (mse %g, energy %g, S %g): a contour level "
+                   "or a DEM value is too large for the re-interpolation (levels %g to %g)",
+                   out->mse, out->energy, out->S, C && C->count ? C->lines[0].level : 0.0,
+                   C && C->count ? C->lines[C->count - 1].level : 0.0);
   }
   free(I);
   return st;

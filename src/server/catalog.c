@@ -377,11 +377,13 @@ static void file_json(json_w *w, const serve_input *in, size_t id) {
   json_w_object(w);
   json_w_key(w, "min");
   json_w_array(w);
-  for (int k = 0; k < 3; k++) json_w_number(w, in->min[k]);
+  for (int k = 0; k < 3; k++) /* a header's bounds: NaN there is the file's, not a value */
+    isfinite(in->min[k]) ? json_w_number(w, in->min[k]) : json_w_null(w);
   json_w_array_end(w);
   json_w_key(w, "max");
   json_w_array(w);
-  for (int k = 0; k < 3; k++) json_w_number(w, in->max[k]);
+  for (int k = 0; k < 3; k++)
+    isfinite(in->max[k]) ? json_w_number(w, in->max[k]) : json_w_null(w);
   json_w_array_end(w);
   json_w_key(w, "from");
   json_w_string(w, in->kind == SERVE_LIDAR ? "header" : "raster extent");

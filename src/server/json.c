@@ -172,8 +172,8 @@ void json_w_string(json_w *w, const char *s) {
 }
 
 void json_w_number(json_w *w, double v) {
-  if (!isfinite(v)) {
-    json_w_null(w);
+  if (!isfinite(v)) { /* not JSON: refused, the document fails */
+    w->failed = 1;
     return;
   }
   if (!before_value(w)) return;
@@ -184,8 +184,8 @@ void json_w_number(json_w *w, double v) {
 }
 
 void json_w_fixed(json_w *w, double v, int decimals) {
-  if (!isfinite(v)) {
-    json_w_null(w);
+  if (!isfinite(v)) { /* not JSON: refused, the document fails */
+    w->failed = 1;
     return;
   }
   if (!before_value(w)) return;

@@ -8,7 +8,8 @@
  * have no value-count limit.
  *
  * Writer: json_w appends to a growing buffer it owns; commas and colons are placed by
- * the writer. Non-finite numbers are written as null. Strings must be UTF-8; control
+ * the writer. A non-finite number is refused: it fails the document (w->failed), as NaN
+ * and infinities are not JSON and must not pass for a value. Strings must be UTF-8; control
  * characters, '"' and '\' are escaped, and so are U+2028/U+2029 (for JavaScript), and
  * '<' so that the text can sit inside HTML. On allocation failure or misuse (a value
  * where a key is due, too deep) the writer sets w->failed and ignores the rest.
@@ -50,9 +51,11 @@ void json_w_array_end(json_w *w);
 void json_w_key(json_w *w, const char *key);
 void json_w_string(json_w *w, const char *s);
 void json_w_string_n(json_w *w, const char *s, size_t n);
-/* Shortest text that reads back as the same double (%.15g, else %.17g). */
+/* Shortest text that reads back as the same double (%.15g, else %.17g). Not finite:
+ * nothing is written and w->failed is set (write json_w_null for a missing value). */
 void json_w_number(json_w *w, double v);
-/* v rounded to `decimals` decimals (trailing zeros removed): coordinates. */
+/* v rounded to `decimals` decimals (trailing zeros removed): coordinates. Not finite: as
+ * json_w_number. */
 void json_w_fixed(json_w *w, double v, int decimals);
 void json_w_int(json_w *w, long long v);
 void json_w_bool(json_w *w, int v);

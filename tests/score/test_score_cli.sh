@@ -7,7 +7,8 @@
 # lines reversed and without their level field (a python3 rewrite of the GeoJSON) get
 # their levels from the DEM and are all turned back, scoring the same; gdal_contour's
 # lines (ELEV field, its own direction convention) need no reversal; --error-png writes a
-# 256 x 256 PNG (gdalinfo); usage errors exit 2, a missing file 1.
+# 256 x 256 PNG (gdalinfo); usage errors exit 2, a missing file 1; an .omap with nested
+# entities exit 1, and so does a contour at level 1e308 (a non-finite score).
 source "$(dirname "$0")/../lib.sh"
 need_shared
 T=$TMP/t.tif
@@ -106,4 +107,24 @@ import json, sys
 a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
 print("omap S %.5f, geojson S %.5f" % (a["S"], b["S"]))
 sys.exit(0 if a["read"]["features"] == b["read"]["level_field"] > 0 and abs(a["S"] - b["S"]) <= 0.01 * b["S"] else 1)' "$so" "$sg"
+# an .omap whose DTD has an entity that refers to another, referenced in the body (the
+# 84-byte probe of issue 12): a clean error, exit 1, not a stack overflow (exit 139)
+printf '<?xml version="1.0"?><!DOCTYPE map [<!ENTITY a "x"><!ENTITY b "&a;">]><map>&b;</map>' >"$TMP/ent.omap"
+"$ISOHYP" score "$T" "$TMP/ent.omap" >/dev/null 2>"$TMP/err"; rc=$?
+check test $rc -eq 1
+grep -q "ent.omap" "$TMP/err"; check test $? -eq 0
+# a contour at level 1e308: the squared error overflows; that is an error (exit 1, "not
+# finite"), never "S -nan" with exit 0, nor "mse":-nan in the JSON
+gdalinfo -json "$T" | python3 -c '
+import json, sys
+gt = json.load(sys.stdin)["geoTransform"]; x, y = gt[0], gt[3]
+line = [[x + 5, y - 5], [x + 30, y - 20], [x + 60, y - 50]]
+json.dump({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"level": 1e308},
+           "geometry": {"type": "LineString", "coordinates": line}}]}, open(sys.argv[1], "w"))' "$TMP/huge.geojson"
+for fmt in text --json; do
+  "$ISOHYP" score "$T" "$TMP/huge.geojson" $([ $fmt = --json ] && echo --json) >"$TMP/out" 2>"$TMP/err"; rc=$?
+  check test $rc -eq 1
+  grep -q "not finite" "$TMP/err"; check test $? -eq 0
+  grep -qi "nan" "$TMP/out"; check test $? -ne 0
+done
 finish

@@ -31,7 +31,6 @@ static void writer(void) {
   json_w_array(&w);
   json_w_number(&w, 0.1);
   json_w_number(&w, 1e300);
-  json_w_number(&w, NAN);
   json_w_fixed(&w, -67.6123456789, 7);
   json_w_fixed(&w, 2.5, 7);
   json_w_fixed(&w, -0.00000001, 7);
@@ -46,7 +45,7 @@ static void writer(void) {
   json_w_object_end(&w);
   size_t len;
   char *t = json_w_take(&w, &len);
-  const char *want = "{\"a\":-3,\"b\":[0.1,1e+300,null,-67.6123457,2.5,0,true,null],"
+  const char *want = "{\"a\":-3,\"b\":[0.1,1e+300,-67.6123457,2.5,0,true,null],"
                      "\"s\":\"q\\\"b\\\\n\\n\\t\\u0001\\u003c\\u2028\xc3\xa9\",\"e\":{}}";
   CHECK_MSG(t && strcmp(t, want) == 0, "%s", t ? t : "(null)");
   CHECK(t && len == strlen(t));
@@ -61,7 +60,7 @@ static void writer(void) {
     snprintf(cmd, sizeof cmd,
              "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); "
              "sys.exit(0 if d[\"s\"]==\"q\\\"b\\\\n\\n\\t\\x01<\\u2028\\xe9\" and d[\"b\"][0]==0.1 "
-             "and d[\"b\"][3]==-67.6123457 else 1)' %s",
+             "and d[\"b\"][2]==-67.6123457 else 1)' %s",
              path);
     CHECK_MSG(system(cmd) == 0, "python3 json disagrees: %s", t);
     remove(path);
@@ -189,8 +188,41 @@ static void parser_limits(void) {
   free(wide);
 }
 
+/* NaN and infinities are not JSON: json_w_number and json_w_fixed refuse them and the
+ * document fails (the writer used to put null, and the CLI printed -nan); a null written
+ * on purpose still goes through. */
+static void writer_non_finite(void) {
+  const double bad[] = {NAN, -NAN, INFINITY, -INFINITY};
+  for (int k = 0; k < 8; k++) {
+    json_w w;
+    json_w_init(&w);
+    json_w_object(&w);
+    json_w_key(&w, "mse");
+    if (k < 4) json_w_number(&w, bad[k]);
+    else json_w_fixed(&w, bad[k - 4], 3);
+    json_w_key(&w, "S");
+    json_w_number(&w, 1.5);
+    json_w_object_end(&w);
+    size_t len;
+    char *t = json_w_take(&w, &len);
+    CHECK_MSG(t == NULL, "value %d: written as %s", k, t ? t : "");
+    free(t);
+  }
+  json_w w;
+  json_w_init(&w);
+  json_w_array(&w);
+  json_w_null(&w);
+  json_w_number(&w, -0.25);
+  json_w_array_end(&w);
+  size_t len;
+  char *t = json_w_take(&w, &len);
+  CHECK_MSG(t && strcmp(t, "[null,-0.25]") == 0, "%s", t ? t : "(null)");
+  free(t);
+}
+
 int main(void) {
   writer();
+  writer_non_finite();
   parser_values();
   parser_rejects();
   parser_limits();
