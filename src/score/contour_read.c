@@ -27,6 +27,8 @@
 #include <gdal.h>
 #include <ogr_api.h>
 #include <libxml/parser.h>
+#include <libxml/xmlerror.h>
+#include <libxml/globals.h>
 #include <libxml/tree.h>
 
 #include "isohyp/georef.h"
@@ -443,14 +445,32 @@ static int omap_object(reader *R, const ih_georef *g, const char *text) {
  * XML_PARSE_NOENT: an entity reference stays a node, which nothing here reads), within
  * libxml2's default limits (no XML_PARSE_HUGE: depth, text and entity amplification), and
  * without libxml2 printing anything. data: the file's bytes, or NULL to read `path`. */
+static void silent(void *ctx, const char *fmt, ...) {
+  (void)ctx;
+  (void)fmt;
+}
+
 static ih_status read_omap(reader *R, const char *path, const char *data, size_t size,
                            ih_error *err) {
   const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING;
   if (data && size > INT_MAX)
     return ih_fail(err, IH_ERR_FORMAT, "%s: too large for an .omap file (%zu bytes)", path, size);
+  /* encoding and I/O errors go to the generic handler whatever the options: silenced for
+   * this parse (the handler is per thread) */
+  xmlGenericErrorFunc saved = xmlGenericError;
+  void *saved_ctx = xmlGenericErrorContext;
+  xmlSetGenericErrorFunc(NULL, silent);
+  xmlResetLastError();
   xmlDocPtr doc = data ? xmlReadMemory(data, (int)size, path, NULL, options)
                        : xmlReadFile(path, NULL, options);
-  if (!doc) return ih_fail(err, IH_ERR_FORMAT, "%s: not a readable .omap (XML) file", path);
+  xmlSetGenericErrorFunc(saved_ctx, saved);
+  if (!doc) {
+    const xmlError *e = xmlGetLastError();
+    size_t k = e && e->message ? strlen(e->message) : 0;
+    while (k > 0 && e->message[k - 1] == '\n') k--;
+    return ih_fail(err, IH_ERR_FORMAT, "%s: not a readable .omap (XML) file%s%.*s", path,
+                   k ? ": " : "", (int)(k > 200 ? 200 : k), k ? e->message : "");
+  }
   xmlNodePtr root = xmlDocGetRootElement(doc);
   xmlNodePtr geo = find_node(root, "georeferencing"), ref = geo ? find_node(geo->children, "ref_point") : NULL;
   if (!geo || !ref) {
