@@ -43,7 +43,7 @@ static int copy_line(sc_line *d, const ih_polyline *p) {
   d->n = p->n;
   d->xy = malloc((p->n ? p->n : 1) * 2 * sizeof *d->xy);
   if (!d->xy) return -1;
-  memcpy(d->xy, p->xy, p->n * 2 * sizeof *d->xy);
+  if (p->n) memcpy(d->xy, p->xy, p->n * 2 * sizeof *d->xy); /* p->xy may be NULL */
   return 0;
 }
 
@@ -88,8 +88,10 @@ static int rebuild_view(sc_lines *L, double interval, double base) {
     idx[j] = t;
   }
   for (size_t i = 0; i < n; i++) r[i] = L->raw[idx[i]], s[i] = L->simp[idx[i]];
-  memcpy(L->raw, r, n * sizeof *r);
-  memcpy(L->simp, s, n * sizeof *s);
+  if (n) { /* with no line L->raw and L->simp are NULL */
+    memcpy(L->raw, r, n * sizeof *r);
+    memcpy(L->simp, s, n * sizeof *s);
+  }
   for (size_t i = 0; i < n; i++)
     v[i] = (ih_polyline){L->simp[i].level, L->simp[i].closed, L->simp[i].n, L->simp[i].xy};
   free(L->view.lines);
