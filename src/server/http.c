@@ -115,19 +115,28 @@ static unsigned status_of(ih_status s) {
 
 /* ---- access ---- */
 
-static int token_equal(const char *given, const char *token) {
+/* given[0..len) is the token: every byte of it, a NUL included (?token=T%00zz is not T),
+ * compared in constant time (only the length, which is public, can end it early). */
+static int token_equal(const char *given, size_t len, const char *token) {
   size_t n = strlen(token);
-  if (!given || strlen(given) != n) return 0;
+  if (!given || len != n) return 0;
   unsigned char diff = 0;
   for (size_t i = 0; i < n; i++) diff |= (unsigned char)(given[i] ^ token[i]);
   return diff == 0;
 }
 
 static int authorized(const serve_server *s, struct MHD_Connection *c) {
-  const char *auth = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION);
-  if (auth && !strncmp(auth, "Bearer ", 7) && token_equal(auth + 7, s->cfg.token)) return 1;
-  const char *q = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "token");
-  return token_equal(q, s->cfg.token);
+  const char *v = NULL;
+  size_t len = 0;
+  if (MHD_lookup_connection_value_n(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION,
+                                    strlen(MHD_HTTP_HEADER_AUTHORIZATION), &v, &len) == MHD_YES &&
+      v && len >= 7 && !strncmp(v, "Bearer ", 7) && token_equal(v + 7, len - 7, s->cfg.token))
+    return 1;
+  v = NULL;
+  len = 0;
+  if (MHD_lookup_connection_value_n(c, MHD_GET_ARGUMENT_KIND, "token", 5, &v, &len) != MHD_YES)
+    return 0;
+  return token_equal(v, len, s->cfg.token);
 }
 
 /* On a loopback address, the Host header must name a loopback host (a page elsewhere that

@@ -39,6 +39,11 @@ try {
   check(r.status === 401, 'not Bearer: 401');
   r = await request(s, 'GET', '/api/files?token=' + s.token.toUpperCase());
   check(r.status === 401, 'wrong-case token in the query: 401');
+  // the whole value is compared: a NUL does not end it (it used to be cut there)
+  r = await request(s, 'GET', '/api/files?token=' + s.token + '%00zz');
+  check(r.status === 401, 'token + %00zz in the query: 401, got ' + r.status);
+  r = await request(s, 'GET', '/api/files?token=' + s.token.slice(0, 31) + '%00');
+  check(r.status === 401, 'token prefix + %00 in the query: 401, got ' + r.status);
   r = await request(s, 'POST', '/api/preview', { headers: { 'Content-Type': 'application/json' }, body: '{"file":0}' });
   check(r.status === 401, 'preview without a token: 401');
   r = await request(s, 'GET', '/');
