@@ -2,20 +2,20 @@
  *
  * The file is read with pread, never memory-mapped: a file that shrinks or changes
  * while it is read is an error ("FILE changed or was truncated while reading"), not a
- * SIGBUS. Its bytes are read into an image: an anonymous, lazily committed mapping as
- * large as the file, in which each byte sits at its file offset, so the header, chunk
- * table, COPC and decoder code index one buffer as they would the file. A region is
- * read into the image (ih_las_reader_load) before it is used: the header and VLRs at
- * open, the EVLRs, the chunk table, then each window of chunks just before it is
- * decoded; size and mtime are checked against the open's at every load.
- * Plain LAS: records are read straight into the caller's buffer. LAZ: the chunk table gives
+ * SIGBUS; size and mtime are checked against the open's at every read. What the header,
+ * chunk table and COPC parsers index by file offset (the header and VLRs, the EVLRs, the
+ * chunk table, COPC hierarchy pages and nodes) is read into an image: an anonymous,
+ * lazily committed mapping as large as the file, each byte at its file offset, filled
+ * only where read (ih_las_reader_load), so those parsers work on one buffer as they
+ * would on the file. Point data never goes through the image: plain LAS records are
+ * read straight into the caller's buffer, and the compressed bytes of each window of
+ * LAZ chunks into one reused buffer (`packed`), so the resident memory stays at a few
+ * windows whatever the file's size. LAZ: the chunk table gives
  * independent chunks; a window of up to 2 × threads small chunks is decoded in
  * parallel (one decoder per thread), handed out in file order, then the next window.
  * Chunks larger than one slice (IH_SLICE records, and at most IH_SLICE_BYTES decoded:
  * COPC root nodes, old pointwise files with one stream for everything, chunks with
- * huge records) are decoded serially, a slice at a time. Pages of the image already
- * consumed are released with madvise(MADV_DONTNEED), so the resident memory stays at
- * a few windows whatever the file's size.
+ * huge records) are decoded serially, a slice at a time, from the chunk read whole.
  *
  * Memory bound: the window never holds more than max(1, threads) × IH_SLICE_BYTES
  * decoded bytes (a small chunk is at most one slice, and the window takes chunks only
@@ -68,7 +68,9 @@ struct ih_las_reader {
   uint8_t *window;           /* decoded records waiting to be handed out */
   size_t window_cap;         /* bytes */
   size_t window_records, window_pos;
-  uint64_t released_to;      /* image released below this offset */
+  uint8_t *packed;           /* the compressed bytes of the window's chunks (fd >= 0) */
+  size_t packed_cap;
+  uint64_t packed_at;        /* file offset of packed[0] */
 };
 
 const ih_las_header *ih_las_get_header(const ih_las_reader *r) { return &r->h; }
@@ -135,6 +137,7 @@ void ih_las_close(ih_las_reader *r) {
   }
   free(r->chunks);
   free(r->window);
+  free(r->packed);
   ih_las_header_free(&r->h);
   if (r->image) munmap(r->image, r->size);
   if (r->fd >= 0) close(r->fd);
@@ -205,7 +208,6 @@ static ih_status open_mapped(ih_las_reader *r, ih_error *err) {
   if (st) return st;
   st = ih_las_header_parse(r->map, r->size, r->path, &r->h, err);
   if (st) return st;
-  r->released_to = r->h.offset_to_point_data;
   if (r->h.compressed) return open_laz(r, err);
   uint64_t avail = (r->size - r->h.offset_to_point_data) / r->h.record_length;
   if (r->h.point_count > avail)
@@ -311,17 +313,29 @@ ih_status ih_las_rewind(ih_las_reader *r, ih_error *err) {
   r->in_big_chunk = 0;
   r->big_left = 0;
   r->window_records = r->window_pos = 0;
-  r->released_to = r->h.offset_to_point_data;
   return IH_OK;
 }
 
-/* Give back the image's pages of the point data consumed below offset (never the header,
- * VLRs, chunk table or EVLRs: released pages read as zero until loaded again). */
-static void release_below(ih_las_reader *r, uint64_t offset) {
-  uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE), to = offset - offset % page;
-  if (r->fd < 0 || to <= r->released_to) return;
-  ih_las_reader_release(r, r->released_to, to - r->released_to);
-  r->released_to = to;
+/* The compressed bytes [offset, offset + bytes) of a run of chunks: read into the reused
+ * `packed` buffer (a reader of memory points into it instead). chunk_data() then gives
+ * where a chunk of the run starts. */
+static ih_status read_chunks(ih_las_reader *r, uint64_t offset, uint64_t bytes, ih_error *err) {
+  r->packed_at = offset;
+  if (r->fd < 0) return IH_OK;
+  if (bytes > SIZE_MAX) return ih_fail(err, IH_ERR_NOMEM, "%s: chunks too large", r->path);
+  if (bytes > r->packed_cap) {
+    uint8_t *p = realloc(r->packed, (size_t)bytes);
+    if (!p)
+      return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory for %" PRIu64 " compressed bytes",
+                     r->path, bytes);
+    r->packed = p;
+    r->packed_cap = (size_t)bytes;
+  }
+  return read_at(r, r->packed, offset, (size_t)bytes, err);
+}
+
+static const uint8_t *chunk_data(const ih_las_reader *r, const ih_laz_chunk *c) {
+  return r->fd < 0 ? r->map + c->offset : r->packed + (c->offset - r->packed_at);
 }
 
 static ih_status window_reserve(ih_las_reader *r, size_t bytes, ih_error *err) {
@@ -357,7 +371,7 @@ static int decode_one_chunk(void *ctx, size_t i, int worker) {
   }
   ih_laz_decoder *d = r->decoders[worker];
   uint8_t *out = r->window + job->out_offset[i] * r->h.record_length;
-  if (ih_laz_decoder_begin(d, r->map + c->offset, (size_t)c->bytes, c->points, &e) ||
+  if (ih_laz_decoder_begin(d, chunk_data(r, c), (size_t)c->bytes, c->points, &e) ||
       ih_laz_decoder_decode(d, out, (size_t)c->points, &e)) {
     ih_error_prefix(&e, "%s: chunk %zu (byte %" PRIu64 "): ", r->path, job->first_chunk + i,
                     c->offset);
@@ -381,11 +395,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
     st = ih_laz_decoder_decode(r->decoders[0], r->window, n, err);
     if (st) return ih_error_prefix(err, "%s: chunk %zu: ", r->path, r->next_chunk - 1);
     r->big_left -= n;
-    if (r->big_left == 0) {
-      r->in_big_chunk = 0;
-      const ih_laz_chunk *c = &r->chunks[r->next_chunk - 1];
-      release_below(r, c->offset + c->bytes);
-    }
+    if (r->big_left == 0) r->in_big_chunk = 0;
     r->window_records = n;
     return IH_OK;
   }
@@ -393,9 +403,9 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   if (r->next_chunk >= r->n_chunks) return IH_OK;
   const ih_laz_chunk *c = &r->chunks[r->next_chunk];
   if (c->points > slice) {
-    ih_status st = ih_las_reader_load(r, c->offset, c->bytes, err);
+    ih_status st = read_chunks(r, c->offset, c->bytes, err);
     if (st) return st;
-    st = ih_laz_decoder_begin(r->decoders[0], r->map + c->offset, (size_t)c->bytes,
+    st = ih_laz_decoder_begin(r->decoders[0], chunk_data(r, c), (size_t)c->bytes,
                                         c->points, err);
     if (st) return ih_error_prefix(err, "%s: chunk %zu (byte %" PRIu64 "): ", r->path,
                                    r->next_chunk, c->offset);
@@ -420,7 +430,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   ih_status st = window_reserve(r, (size_t)total * rl, err);
   if (st) return st;
   const ih_laz_chunk *first = &r->chunks[r->next_chunk], *end = &r->chunks[r->next_chunk + n - 1];
-  st = ih_las_reader_load(r, first->offset, end->offset + end->bytes - first->offset, err);
+  st = read_chunks(r, first->offset, end->offset + end->bytes - first->offset, err);
   if (st) return st;
   ih_error *errs = calloc((size_t)r->threads, sizeof *errs);
   size_t *err_chunk = malloc((size_t)r->threads * sizeof *err_chunk);
@@ -446,8 +456,6 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   }
   free(errs);
   free(err_chunk);
-  const ih_laz_chunk *last = &r->chunks[r->next_chunk + n - 1];
-  release_below(r, last->offset + last->bytes);
   r->next_chunk += n;
   r->window_records = (size_t)total;
   return IH_OK;
