@@ -140,6 +140,9 @@ ih_status ih_dem_build(const char *const *inputs, size_t n_inputs, const ih_dem_
 typedef struct ih_dem_writer ih_dem_writer;
 ih_status ih_dem_writer_open_mosaic(const char *path, ih_dem_writer **out, ih_error *err);
 ih_status ih_dem_writer_open_dir(const char *dir, ih_dem_writer **out, ih_error *err);
+/* The folder writer's tiles are written into the temporary folder of DIR/IH_DEM_DIR_TEMP_ROOT
+ * (named as src/base/output_set.h names temporaries), then moved into DIR. */
+#define IH_DEM_DIR_TEMP_ROOT "tiles"
 /* The callbacks to pass to ih_dem_build with the writer as user. */
 extern const ih_dem_callbacks ih_dem_writer_callbacks;
 /* Finish: close and rename into place. */

@@ -22,6 +22,20 @@ void cli_print_error(const ih_error *err);
 /* Print "isohyp CMD: <printf message>" plus a hint to try --help; returns IH_EXIT_USAGE. */
 int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* Refuse (usage error, message names both paths; returns IH_EXIT_USAGE) an output that is
+ * one of the inputs, or the same file through a hard link or a symlink (st_dev/st_ino of
+ * existing files; for an output not yet there, its resolved folder and name), or two
+ * outputs that are the same file. NULL entries are skipped. When all is well, removes
+ * the temporaries of each output that a killed earlier run left (ih_temp_sweep) and
+ * returns IH_EXIT_OK. Every subcommand that writes calls it before any work. */
+int cli_outputs_check(const char *cmd, const char *const *inputs, size_t n_inputs,
+                      const char *const *outputs, size_t n_outputs);
+
+/* Install the handler of SIGINT, SIGTERM and SIGHUP that removes the registered
+ * temporaries (base/output_set.h) and dies of the signal (main.c, for every command but
+ * serve). A signal that was ignored (nohup) stays ignored. */
+void cli_install_signal_cleanup(void);
+
 /* Strict number parsing: the whole string must be a number; returns 0 on success. */
 int cli_parse_double(const char *s, double *out);
 int cli_parse_int(const char *s, long *out);

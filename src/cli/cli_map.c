@@ -159,6 +159,19 @@ void cli_map_options_help(void) {
 
 int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o, const cli_map_extra *x) {
   ih_error err = {0};
+  const char **ins = malloc((n + 3) * sizeof *ins);
+  if (!ins) {
+    fprintf(stderr, "isohyp: out of memory\n");
+    return IH_EXIT_FAILED;
+  }
+  for (size_t k = 0; k < n; k++) ins[k] = inputs[k];
+  ins[n] = o->dem.polygon;
+  ins[n + 1] = o->symbols;
+  ins[n + 2] = x->wmm;
+  const char *outs[4] = {o->out_omap, o->out_geojson, o->out_dem, o->out_png};
+  int rc = cli_outputs_check(x->demo_dir ? "demo" : "map", ins, n + 3, outs, 4);
+  free(ins);
+  if (rc) return rc;
   if (x->date) {
     if (ih_parse_decimal_year(x->date, &o->decimal_year, &err)) {
       cli_print_error(&err);

@@ -259,6 +259,9 @@ int cmd_contours(int argc, char **argv) {
     return cli_usage_error("contours", "--overlap %d wants to be below half the tile (%d)",
                            mz.overlap, mz.tile);
   if (mz.blend > mz.tile) return cli_usage_error("contours", "--blend wants at most the tile");
+  const char *ins[1] = {argv[optind]}, *outs[2] = {out, tiles_dir};
+  int orc = cli_outputs_check("contours", ins, 1, outs, 2);
+  if (orc) return orc;
   ih_error err = {0};
   ih_raster dem;
   if (ih_raster_read(argv[optind], (int)band, &dem, &err)) {

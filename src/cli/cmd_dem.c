@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "cli/cli.h"
 #include "isohyp/dem.h"
 
@@ -82,6 +83,23 @@ int cmd_dem(int argc, char **argv) {
   }
   if (!out) return cli_usage_error("dem", "wants -o OUT.tif or -o DIR/");
   if (optind >= argc) return cli_usage_error("dem", "wants at least one INPUT");
+  {
+    size_t n_in = (size_t)(argc - optind);
+    const char **ins = malloc((n_in + 1) * sizeof *ins);
+    if (!ins) return IH_EXIT_FAILED;
+    for (size_t k = 0; k < n_in; k++) ins[k] = argv[optind + (int)k];
+    ins[n_in] = o.polygon;
+    /* a folder: also sweep its writer's temporaries (the tiles' folder, the VRT) */
+    char tiles[IH_PATH_MAX], vrt[IH_PATH_MAX];
+    size_t ol = strlen(out);
+    int dir = ol && out[ol - 1] == '/';
+    snprintf(tiles, sizeof tiles, "%s%s", out, IH_DEM_DIR_TEMP_ROOT);
+    snprintf(vrt, sizeof vrt, "%sdem.vrt", out);
+    const char *outs[3] = {out, dir ? tiles : NULL, dir ? vrt : NULL};
+    int orc = cli_outputs_check("dem", ins, n_in + 1, outs, 3);
+    free(ins);
+    if (orc) return orc;
+  }
   ih_error err = {0};
   ih_dem_writer *w = NULL;
   size_t len = strlen(out);

@@ -109,6 +109,9 @@ int cmd_score(int argc, char **argv) {
   int nargs = argc - optind;
   if (nargs < 1 || nargs > 2) return cli_usage_error("score", "wants a DEM and optionally a contour file");
   const char *dem_path = argv[optind], *cpath = nargs == 2 ? argv[optind + 1] : NULL;
+  const char *ins[2] = {dem_path, cpath}, *outs[1] = {png};
+  int orc = cli_outputs_check("score", ins, 2, outs, 1);
+  if (orc) return orc;
   ih_error err = {0};
   ih_raster T;
   if (ih_raster_read(dem_path, (int)band, &T, &err)) {

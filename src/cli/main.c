@@ -51,7 +51,10 @@ int main(int argc, char **argv) {
     return IH_EXIT_OK;
   }
   for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
-    if (!strcmp(argv[1], commands[i].name)) return commands[i].run(argc - 1, argv + 1);
+    if (!strcmp(argv[1], commands[i].name)) {
+      if (commands[i].run != cmd_serve) cli_install_signal_cleanup();
+      return commands[i].run(argc - 1, argv + 1);
+    }
   fprintf(stderr, "isohyp: unknown command '%s'\n\n", argv[1]);
   usage(stderr);
   return IH_EXIT_USAGE;

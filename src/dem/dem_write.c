@@ -4,7 +4,9 @@
  * (aligned with the tiles when tile_cells is 256), DEFLATE with the floating-point
  * predictor, NaN nodata; each tile core is written with one RasterIO call; blocks no
  * tile wrote read as nodata. Output goes to a temporary name and is renamed on finish;
- * abort removes it. */
+ * abort removes it. The temporaries (the mosaic's file; the folder's temporary folder
+ * and each tile in it) are named and registered as base/output_set.h says, so that a
+ * program's signal handler removes them. */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <math.h>
@@ -20,6 +22,7 @@
 
 #include "base/ih_base.h"
 #include "isohyp/dem.h"
+#include "base/output_set.h"
 
 struct ih_dem_writer {
   int mosaic;
@@ -30,6 +33,8 @@ struct ih_dem_writer {
   int32_t min_i, max_j;
   int tile_cells;
   char **tiles;    /* dir: file names written into tmp */
+  ih_temp **tile_regs; /* dir: each of them registered as a temporary */
+  ih_temp *tmp_reg;    /* tmp registered as a temporary */
   size_t n_tiles, cap_tiles;
   char *crs_wkt;
   int begun;
@@ -40,7 +45,7 @@ static ih_status writer_new(const char *path, int mosaic, ih_dem_writer **out, i
   if (!w) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   w->mosaic = mosaic;
   w->path = strdup(path);
-  size_t len = strlen(path) + 64;
+  size_t len = 2 * strlen(path) + 80;
   w->tmp = malloc(len);
   if (!w->path || !w->tmp) {
     ih_dem_writer_abort(w);
@@ -53,7 +58,12 @@ static ih_status writer_new(const char *path, int mosaic, ih_dem_writer **out, i
 ih_status ih_dem_writer_open_mosaic(const char *path, ih_dem_writer **out, ih_error *err) {
   ih_status st = writer_new(path, 1, out, err);
   if (st) return st;
-  snprintf((*out)->tmp, strlen(path) + 64, "%s.partial-%ld.tif", path, (long)getpid());
+  if ((st = ih_temp_name(path, (*out)->tmp, 2 * strlen(path) + 80, err))) {
+    ih_dem_writer_abort(*out);
+    *out = NULL;
+    return st;
+  }
+  (*out)->tmp_reg = ih_temp_register((*out)->tmp, 0);
   return IH_OK;
 }
 
@@ -62,8 +72,15 @@ ih_status ih_dem_writer_open_dir(const char *dir, ih_dem_writer **out, ih_error 
     return ih_fail(err, IH_ERR_IO, "%s: cannot make the folder: %s", dir, strerror(errno));
   ih_status st = writer_new(dir, 0, out, err);
   if (st) return st;
-  snprintf((*out)->tmp, strlen(dir) + 64, "%s/.partial-%ld", dir, (long)getpid());
-  if (mkdir((*out)->tmp, 0777) != 0) {
+  char tiles_name[IH_PATH_MAX];
+  snprintf(tiles_name, sizeof tiles_name, "%s/%s", dir, IH_DEM_DIR_TEMP_ROOT);
+  if ((st = ih_temp_name(tiles_name, (*out)->tmp, 2 * strlen(dir) + 80, err))) {
+    ih_dem_writer_abort(*out);
+    *out = NULL;
+    return st;
+  }
+  if (mkdir((*out)->tmp, 0777) == 0) (*out)->tmp_reg = ih_temp_register((*out)->tmp, 1);
+  else {
     int e = errno;
     ih_dem_writer_abort(*out);
     *out = NULL;
@@ -127,17 +144,30 @@ static ih_status tile(void *user, const ih_dem_tile *t, ih_error *err) {
   char name[64], full[IH_PATH_MAX];
   snprintf(name, sizeof name, "tile_%d_%d.tif", (int)t->i, (int)t->j);
   snprintf(full, sizeof full, "%s/%s", w->tmp, name);
-  st = ih_raster_write_geotiff(full, &c, err);
-  ih_raster_free(&c);
-  if (st) return st;
   if (w->n_tiles == w->cap_tiles) {
     size_t nc = w->cap_tiles ? 2 * w->cap_tiles : 64;
     char **nt = realloc(w->tiles, nc * sizeof *nt);
-    if (!nt) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-    w->tiles = nt;
+    ih_temp **nr = nt ? realloc(w->tile_regs, nc * sizeof *nr) : NULL;
+    if (nt) w->tiles = nt;
+    if (nr) w->tile_regs = nr;
+    if (!nr) {
+      ih_raster_free(&c);
+      return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    }
     w->cap_tiles = nc;
   }
-  if (!(w->tiles[w->n_tiles] = strdup(name))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  w->tile_regs[w->n_tiles] = ih_temp_register(full, 0); /* before it exists */
+  st = ih_raster_write_geotiff(full, &c, err);
+  ih_raster_free(&c);
+  if (st) {
+    ih_temp_release(w->tile_regs[w->n_tiles]);
+    return st;
+  }
+  if (!(w->tiles[w->n_tiles] = strdup(name))) {
+    ih_temp_release(w->tile_regs[w->n_tiles]);
+    unlink(full);
+    return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  }
   w->n_tiles++;
   return IH_OK;
 }
@@ -165,31 +195,44 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
       snprintf(full, sizeof full, "%s/%s", w->tmp, w->tiles[k]);
       snprintf(dst, sizeof dst, "%s/%s", w->path, w->tiles[k]);
       if (rename(full, dst) != 0) st = ih_fail(err, IH_ERR_IO, "%s: cannot move into place: %s", dst, strerror(errno));
+      else {
+        ih_temp_release(w->tile_regs[k]);
+        w->tile_regs[k] = NULL;
+      }
       paths[k] = strdup(w->tiles[k]);
     }
     if (!st) {
       /* the VRT names its tiles relative to itself */
-      char vrt_tmp[IH_PATH_MAX], vrt[IH_PATH_MAX], cwd[IH_PATH_MAX];
-      snprintf(vrt_tmp, sizeof vrt_tmp, "%s/.dem.vrt.partial", w->path);
+      char vrt[IH_PATH_MAX], cwd[IH_PATH_MAX];
       snprintf(vrt, sizeof vrt, "%s/dem.vrt", w->path);
-      if (!getcwd(cwd, sizeof cwd) || chdir(w->path) != 0) {
+      ih_temp_file vt;
+      if ((st = ih_temp_file_begin(&vt, vrt, err))) {
+      } else if (!getcwd(cwd, sizeof cwd) || chdir(w->path) != 0) {
+        ih_temp_file_discard(&vt);
         st = ih_fail(err, IH_ERR_IO, "%s: cannot enter the folder", w->path);
       } else {
         int usage = 0;
-        GDALDatasetH v = GDALBuildVRT(".dem.vrt.partial", (int)w->n_tiles, NULL,
+        GDALDatasetH v = GDALBuildVRT(strrchr(vt.path, '/') + 1, (int)w->n_tiles, NULL,
                                       (const char *const *)paths, NULL, &usage);
         CPLErrorReset();
         if (v) GDALClose(v);
         if (!v || CPLGetLastErrorType() >= CE_Failure)
           st = ih_fail(err, IH_ERR_IO, "%s: writing the VRT failed", vrt);
         if (chdir(cwd) != 0 && !st) st = ih_fail(err, IH_ERR_IO, "cannot return to %s", cwd);
-        if (!st && rename(vrt_tmp, vrt) != 0)
-          st = ih_fail(err, IH_ERR_IO, "%s: cannot rename into place: %s", vrt, strerror(errno));
+        if (!st) st = ih_temp_file_commit(&vt, err);
+        else ih_temp_file_discard(&vt);
       }
     }
     for (size_t k = 0; paths && k < w->n_tiles; k++) free(paths[k]);
     free(paths);
-    rmdir(w->tmp);
+    if (rmdir(w->tmp) == 0) {
+      ih_temp_release(w->tmp_reg);
+      w->tmp_reg = NULL;
+    }
+  }
+  if (!st && w->mosaic) {
+    ih_temp_release(w->tmp_reg);
+    w->tmp_reg = NULL;
   }
   if (st) {
     ih_dem_writer_abort(w);
@@ -197,6 +240,7 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
   }
   for (size_t k = 0; k < w->n_tiles; k++) free(w->tiles[k]);
   free(w->tiles);
+  free(w->tile_regs);
   free(w->crs_wkt);
   free(w->path);
   free(w->tmp);
@@ -215,12 +259,15 @@ void ih_dem_writer_abort(ih_dem_writer *w) {
       for (size_t k = 0; k < w->n_tiles; k++) {
         snprintf(full, sizeof full, "%s/%s", w->tmp, w->tiles[k]);
         unlink(full);
+        ih_temp_release(w->tile_regs[k]);
       }
       rmdir(w->tmp);
     }
   }
+  ih_temp_release(w->tmp_reg);
   for (size_t k = 0; k < w->n_tiles; k++) free(w->tiles[k]);
   free(w->tiles);
+  free(w->tile_regs);
   free(w->crs_wkt);
   free(w->path);
   free(w->tmp);

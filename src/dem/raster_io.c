@@ -8,6 +8,7 @@
  */
 #define _DEFAULT_SOURCE
 #include "isohyp/raster.h"
+#include "base/output_set.h"
 
 #include <gdal.h>
 #include <cpl_conv.h>
@@ -214,19 +215,15 @@ static ih_status write_tiff(const char *tmp, const char *path, const ih_raster *
 ih_status ih_raster_write_geotiff(const char *path, const ih_raster *r, ih_error *err) {
   if (!r || !r->z || r->nx == 0 || r->ny == 0)
     return ih_fail(err, IH_ERR_ARG, "%s: nothing to write (empty raster)", path);
-  size_t len = strlen(path) + 32;
-  char *tmp = malloc(len);
-  if (!tmp) return ih_fail(err, IH_ERR_NOMEM, "no memory");
-  snprintf(tmp, len, "%s.tmp%ld", path, (long)getpid());
+  ih_temp_file tf;
+  ih_status st = ih_temp_file_begin(&tf, path, err);
+  if (st) return st;
   GDALAllRegister();
   CPLPushErrorHandler(CPLQuietErrorHandler);
   CPLErrorReset();
-  ih_status st = write_tiff(tmp, path, r, err);
+  st = write_tiff(tf.path, path, r, err);
   CPLPopErrorHandler();
-  if (!st && rename(tmp, path) != 0)
-    st = ih_fail(err, IH_ERR_IO, "%s: renaming %s into place failed: %s", path, tmp,
-                 strerror(errno));
-  if (st) unlink(tmp);
-  free(tmp);
+  if (!st) st = ih_temp_file_commit(&tf, err);
+  else ih_temp_file_discard(&tf);
   return st;
 }

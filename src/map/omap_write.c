@@ -19,6 +19,7 @@
  * <color>/<symbol> elements are written as the raw text they are kept as.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +29,7 @@
 
 #include <libxml/xmlwriter.h>
 
+#include "base/output_set.h"
 #include "map/map_internal.h"
 
 #define MAPPER_NS "http://openorienteering.org/apps/mapper/xml/v2"
@@ -284,19 +286,14 @@ ih_status ih_omap_write(const char *path, const ih_map *map, const ih_omap_optio
   if (!path || !map || !opt || !opt->georef || !opt->symbols)
     return ih_fail(err, IH_ERR_ARG, "omap: missing map, path, georeferencing or symbol set");
   xmlInitParser();
-  size_t n = strlen(path);
-  char *tmp = malloc(n + 16);
-  if (!tmp) return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", path);
-  memcpy(tmp, path, n);
-  memcpy(tmp + n, ".tmp.XXXXXX", 12);
-  int fd = mkstemp(tmp);
-  /* mkstemp makes the file 0600; a map is shared like any document (the umask is not
-   * read: umask() would change it for every thread for a moment) */
-  if (fd >= 0) fchmod(fd, 0644);
+  ih_temp_file tf; /* the temporary beside it, named and registered as base/output_set.h says */
+  ih_status st0 = ih_temp_file_begin(&tf, path, err);
+  if (st0) return st0;
+  int fd = open(tf.path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) {
     ih_status st = ih_fail(err, IH_ERR_IO, "%s: cannot create a temporary file beside it: %s", path,
                            strerror(errno));
-    free(tmp);
+    ih_temp_file_discard(&tf);
     return st;
   }
   FILE *f = fdopen(fd, "wb");
@@ -319,9 +316,7 @@ ih_status ih_omap_write(const char *path, const ih_map *map, const ih_omap_optio
     close(fd);
   }
   if (!st && (!wr.ok || io_err)) st = ih_fail(err, IH_ERR_IO, "%s: write failed: %s", path, strerror(errno));
-  if (!st && rename(tmp, path) != 0)
-    st = ih_fail(err, IH_ERR_IO, "%s: cannot rename %s into place: %s", path, tmp, strerror(errno));
-  if (st) unlink(tmp);
-  free(tmp);
+  if (!st) st = ih_temp_file_commit(&tf, err);
+  else ih_temp_file_discard(&tf);
   return st;
 }

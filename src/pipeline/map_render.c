@@ -14,6 +14,7 @@
 
 #include "pipeline/map_render.h"
 #include "base/ih_base.h"
+#include "base/output_set.h"
 
 typedef struct view {
   double x0, y0;   /* ground of the picture's top-left corner */
@@ -144,17 +145,17 @@ ih_status ih_map_render_png(const char *path, const ih_raster *dem, const ih_car
     cairo_stroke(c);
   }
   cairo_destroy(c);
-  char tmp[IH_PATH_MAX];
-  snprintf(tmp, sizeof tmp, "%s.partial-%ld.png", path, (long)getpid());
-  cairo_status_t cs_st = cairo_surface_write_to_png(s, tmp);
+  ih_temp_file tf;
+  ih_status st = ih_temp_file_begin(&tf, path, err);
+  if (st) {
+    cairo_surface_destroy(s);
+    return st;
+  }
+  cairo_status_t cs_st = cairo_surface_write_to_png(s, tf.path);
   cairo_surface_destroy(s);
   if (cs_st != CAIRO_STATUS_SUCCESS) {
-    unlink(tmp);
+    ih_temp_file_discard(&tf);
     return ih_fail(err, IH_ERR_IO, "%s: writing the PNG failed: %s", path, cairo_status_to_string(cs_st));
   }
-  if (rename(tmp, path) != 0) {
-    unlink(tmp);
-    return ih_fail(err, IH_ERR_IO, "%s: cannot rename into place", path);
-  }
-  return IH_OK;
+  return ih_temp_file_commit(&tf, err);
 }

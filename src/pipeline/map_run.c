@@ -13,6 +13,7 @@
 #include <ogr_srs_api.h>
 
 #include "base/ih_base.h"
+#include "base/output_set.h"
 #include "isohyp/parallel.h"
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
@@ -126,11 +127,16 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
-  char tmp[IH_PATH_MAX];
-  snprintf(tmp, sizeof tmp, "%s.partial-%ld.%s", path, (long)getpid(), gpkg ? "gpkg" : "geojson");
+  ih_temp_file tf;
+  ih_status st = ih_temp_file_begin(&tf, path, err);
+  if (st) return st;
+  const char *tmp = tf.path;
   GDALDriverH drv = GDALGetDriverByName(gpkg ? "GPKG" : "GeoJSON");
   GDALDatasetH ds = drv ? GDALCreate(drv, tmp, 0, 0, 0, GDT_Unknown, NULL) : NULL;
-  if (!ds) return ih_fail(err, IH_ERR_IO, "%s: cannot create (GDAL: %s)", path, CPLGetLastErrorMsg());
+  if (!ds) {
+    ih_temp_file_discard(&tf);
+    return ih_fail(err, IH_ERR_IO, "%s: cannot create (GDAL: %s)", path, CPLGetLastErrorMsg());
+  }
   OGRSpatialReferenceH srs = wkt ? OSRNewSpatialReference(wkt) : NULL;
   OGRLayerH layer = GDALDatasetCreateLayer(ds, "map", srs, wkbUnknown, NULL);
   if (srs) OSRDestroySpatialReference(srs);
@@ -142,7 +148,6 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
   OGR_Fld_Destroy(fc);
   OGR_Fld_Destroy(fl);
   OGR_Fld_Destroy(fa);
-  ih_status st = IH_OK;
   for (size_t k = 0; k < cs->count && !st; k++) {
     const ih_carto_feature *f = &cs->features[k];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
@@ -168,9 +173,12 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
     OGR_F_Destroy(feat);
   }
+  CPLErrorReset();
   GDALClose(ds);
-  if (!st && rename(tmp, path) != 0) st = ih_fail(err, IH_ERR_IO, "%s: cannot rename into place", path);
-  if (st) unlink(tmp);
+  if (!st && CPLGetLastErrorType() >= CE_Failure)
+    st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", path, CPLGetLastErrorMsg());
+  if (!st) st = ih_temp_file_commit(&tf, err);
+  else ih_temp_file_discard(&tf);
   return st;
 }
 
@@ -396,11 +404,23 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
            n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
-  if ((st = ih_omap_write(o->out_omap, map, &oo, err))) goto out;
-  if (o->out_geojson && (st = write_geojson(o->out_geojson, &cs, s->dem.crs_wkt, err))) goto out;
-  if (o->out_dem && (st = ih_raster_write_geotiff(o->out_dem, &m.r, err))) goto out;
-  if (o->out_png && (st = ih_map_render_png(o->out_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)))
-    goto out;
+  /* all outputs or none: each is written to its temporary, then all are renamed */
+  ih_output_set outs;
+  ih_output_set_init(&outs);
+  const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
+  if (!(st = ih_output_set_add(&outs, o->out_omap, &t_omap, err)) &&
+      !(st = o->out_geojson ? ih_output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
+      !(st = o->out_dem ? ih_output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
+      !(st = o->out_png ? ih_output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
+      !(st = ih_omap_write(t_omap, map, &oo, err)) &&
+      !(st = t_geojson ? write_geojson(t_geojson, &cs, s->dem.crs_wkt, err) : IH_OK) &&
+      !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
+      !(st = t_png ? ih_map_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
+                   : IH_OK))
+    st = ih_output_set_commit(&outs, err);
+  else
+    ih_output_set_abort(&outs);
+  if (st) goto out;
   s->seconds_write = ih_now_seconds() - t4;
   progress(o, 1000);
 out:

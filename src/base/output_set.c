@@ -1,0 +1,247 @@
+/* src/base/output_set.c: temporaries named in one way, registered for a signal handler,
+ * swept after a kill, and output sets committed together (see output_set.h). */
+#define _DEFAULT_SOURCE
+#include "base/output_set.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "base/ih_base.h"
+
+#define TEMP_TAG ".isohyp-"
+
+/* ---- names -------------------------------------------------------------------------- */
+
+/* If base (a file name) is a temporary name, the length of the original name inside it
+ * (after the leading '.'), else 0. Form: "." ROOT ".isohyp-" PID "-" SEQ [EXT]. With pid
+ * the pid parsed from it. */
+static size_t temp_root(const char *base, long *pid) {
+  if (base[0] != '.') return 0;
+  const char *tag = NULL;
+  for (const char *p = strstr(base + 1, TEMP_TAG); p; p = strstr(p + 1, TEMP_TAG)) tag = p;
+  if (!tag || tag == base + 1) return 0;
+  const char *q = tag + strlen(TEMP_TAG);
+  char *end;
+  long v = strtol(q, &end, 10);
+  if (end == q || *end != '-' || v <= 0) return 0;
+  q = end + 1;
+  strtol(q, &end, 10);
+  if (end == q) return 0;
+  size_t root_len = (size_t)(tag - (base + 1));
+  const char *dot = NULL; /* the root's extension must be what follows, or nothing */
+  for (size_t k = 1; k < root_len; k++)
+    if (base[1 + k] == '.') dot = base + 1 + k;
+  size_t ext_len = dot ? (size_t)(tag - dot) : 0;
+  if (*end && (!dot || strlen(end) != ext_len || strncmp(end, dot, ext_len))) return 0;
+  if (pid) *pid = v;
+  return root_len;
+}
+
+ih_status ih_temp_name(const char *final_path, char *out, size_t cap, ih_error *err) {
+  static atomic_ulong seq;
+  const char *slash = strrchr(final_path, '/');
+  size_t dir_len = slash ? (size_t)(slash - final_path) + 1 : 0;
+  const char *base = final_path + dir_len;
+  if (!*base) return ih_fail(err, IH_ERR_ARG, "%s: wants a file name, not a folder", final_path);
+  size_t root_len = temp_root(base, NULL);
+  const char *root = root_len ? base + 1 : base;
+  if (!root_len) root_len = strlen(base);
+  const char *ext = NULL;
+  for (size_t k = 1; k < root_len; k++)
+    if (root[k] == '.') ext = root + k;
+  int ext_len = ext ? (int)(root + root_len - ext) : 0;
+  int n = snprintf(out, cap, "%.*s.%.*s" TEMP_TAG "%ld-%lu%.*s", (int)dir_len, final_path,
+                   (int)root_len, root, (long)getpid(), (unsigned long)++seq, ext_len,
+                   ext ? ext : "");
+  if (n < 0 || (size_t)n >= cap) return ih_fail(err, IH_ERR_ARG, "%s: the path is too long", final_path);
+  return IH_OK;
+}
+
+/* ---- the registry --------------------------------------------------------------------
+ * A list of nodes that only grows (nodes are reused, never freed), so that a signal
+ * handler can walk it at any moment: state FREE, CLAIMED (being filled), FILE or DIR. */
+
+enum { FREE, CLAIMED, IS_FILE, IS_DIR };
+
+struct ih_temp {
+  atomic_int state;
+  struct ih_temp *next;
+  char path[IH_PATH_MAX];
+};
+
+static _Atomic(struct ih_temp *) registry;
+
+ih_temp *ih_temp_register(const char *path, int is_dir) {
+  if (strlen(path) >= IH_PATH_MAX) return NULL;
+  struct ih_temp *t = NULL;
+  for (struct ih_temp *p = atomic_load(&registry); p && !t; p = p->next) {
+    int expect = FREE;
+    if (atomic_compare_exchange_strong(&p->state, &expect, CLAIMED)) t = p;
+  }
+  if (!t) {
+    if (!(t = calloc(1, sizeof *t))) return NULL;
+    atomic_init(&t->state, CLAIMED);
+    t->next = atomic_load(&registry);
+    while (!atomic_compare_exchange_weak(&registry, &t->next, t)) {
+    }
+  }
+  strcpy(t->path, path);
+  atomic_store(&t->state, is_dir ? IS_DIR : IS_FILE);
+  return t;
+}
+
+void ih_temp_release(ih_temp *t) {
+  if (t) atomic_store(&t->state, FREE);
+}
+
+void ih_temp_unlink_all(void) {
+  for (int pass = 0; pass < 2; pass++)
+    for (struct ih_temp *p = atomic_load(&registry); p; p = p->next) {
+      int s = atomic_load(&p->state);
+      if (pass == 0 && s == IS_FILE) unlink(p->path);
+      if (pass == 1 && s == IS_DIR) rmdir(p->path);
+    }
+}
+
+/* ---- one file ------------------------------------------------------------------------- */
+
+ih_status ih_temp_file_begin(ih_temp_file *t, const char *final_path, ih_error *err) {
+  t->final_path = final_path;
+  t->reg = NULL;
+  ih_status st = ih_temp_name(final_path, t->path, sizeof t->path, err);
+  if (st) return st;
+  unlink(t->path); /* a name of this pid and sequence can only be a dead process's */
+  t->reg = ih_temp_register(t->path, 0);
+  return IH_OK;
+}
+
+ih_status ih_temp_file_commit(ih_temp_file *t, ih_error *err) {
+  if (rename(t->path, t->final_path) != 0) {
+    int e = errno;
+    ih_temp_file_discard(t);
+    return ih_fail(err, IH_ERR_IO, "%s: cannot rename %s into place: %s", t->final_path, t->path,
+                   strerror(e));
+  }
+  ih_temp_release(t->reg);
+  t->reg = NULL;
+  return IH_OK;
+}
+
+void ih_temp_file_discard(ih_temp_file *t) {
+  unlink(t->path);
+  ih_temp_release(t->reg);
+  t->reg = NULL;
+}
+
+/* ---- sweeping after a kill ----------------------------------------------------------- */
+
+static int pid_alive(long pid) {
+  if (pid == (long)getpid()) return 1;
+  return kill((pid_t)pid, 0) == 0 || errno != ESRCH;
+}
+
+static void remove_tree_one_level(const char *path) {
+  if (unlink(path) == 0 || (errno != EISDIR && errno != EPERM)) return;
+  DIR *d = opendir(path);
+  if (d) {
+    struct dirent *e;
+    char full[IH_PATH_MAX];
+    while ((e = readdir(d)))
+      if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") &&
+          snprintf(full, sizeof full, "%s/%s", path, e->d_name) < (int)sizeof full)
+        unlink(full);
+    closedir(d);
+  }
+  rmdir(path);
+}
+
+int ih_temp_sweep(const char *final_path) {
+  const char *slash = strrchr(final_path, '/');
+  size_t dir_len = slash ? (size_t)(slash - final_path) : 0;
+  const char *base = slash ? slash + 1 : final_path;
+  char dir[IH_PATH_MAX];
+  if (!*base || dir_len >= sizeof dir) return 0;
+  if (slash) {
+    memcpy(dir, final_path, dir_len ? dir_len : 1);
+    dir[dir_len ? dir_len : 1] = '\0';
+  } else {
+    strcpy(dir, ".");
+  }
+  DIR *d = opendir(dir);
+  if (!d) return 0;
+  size_t base_len = strlen(base);
+  int removed = 0;
+  struct dirent *e;
+  char full[IH_PATH_MAX];
+  while ((e = readdir(d))) {
+    long pid = 0;
+    size_t root_len = temp_root(e->d_name, &pid);
+    if (root_len != base_len || strncmp(e->d_name + 1, base, base_len) || pid_alive(pid)) continue;
+    if (snprintf(full, sizeof full, "%s/%s", dir, e->d_name) >= (int)sizeof full) continue;
+    remove_tree_one_level(full);
+    removed++;
+  }
+  closedir(d);
+  return removed;
+}
+
+/* ---- output sets ---------------------------------------------------------------------- */
+
+struct ih_output_item {
+  char *final_path;
+  ih_temp_file tmp;
+};
+
+void ih_output_set_init(ih_output_set *s) { memset(s, 0, sizeof *s); }
+
+ih_status ih_output_set_add(ih_output_set *s, const char *final_path, const char **tmp_path,
+                            ih_error *err) {
+  if (s->n == s->cap) {
+    size_t cap = s->cap ? 2 * s->cap : 4;
+    struct ih_output_item *ni = realloc(s->items, cap * sizeof *ni);
+    if (!ni) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    s->items = ni;
+    s->cap = cap;
+  }
+  struct ih_output_item *it = &s->items[s->n];
+  if (!(it->final_path = strdup(final_path))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  ih_status st = ih_temp_file_begin(&it->tmp, it->final_path, err);
+  if (st) {
+    free(it->final_path);
+    return st;
+  }
+  s->n++;
+  *tmp_path = it->tmp.path;
+  return IH_OK;
+}
+
+static void set_free(ih_output_set *s) {
+  for (size_t k = 0; k < s->n; k++) free(s->items[k].final_path);
+  free(s->items);
+  memset(s, 0, sizeof *s);
+}
+
+ih_status ih_output_set_commit(ih_output_set *s, ih_error *err) {
+  ih_status st = IH_OK;
+  struct stat sb;
+  for (size_t k = 0; k < s->n && !st; k++)
+    if (lstat(s->items[k].tmp.path, &sb) != 0)
+      st = ih_fail(err, IH_ERR_IO, "%s: was not written", s->items[k].final_path);
+  size_t k = 0;
+  for (; k < s->n && !st; k++) st = ih_temp_file_commit(&s->items[k].tmp, err);
+  for (; k < s->n; k++) ih_temp_file_discard(&s->items[k].tmp);
+  set_free(s);
+  return st;
+}
+
+void ih_output_set_abort(ih_output_set *s) {
+  for (size_t k = 0; k < s->n; k++) ih_temp_file_discard(&s->items[k].tmp);
+  set_free(s);
+}
