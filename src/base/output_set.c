@@ -234,6 +234,8 @@ ih_status ih_output_set_commit(ih_output_set *s, ih_error *err) {
   for (size_t k = 0; k < s->n && !st; k++)
     if (lstat(s->items[k].tmp.path, &sb) != 0)
       st = ih_fail(err, IH_ERR_IO, "%s: was not written", s->items[k].final_path);
+    else if (stat(s->items[k].final_path, &sb) == 0 && S_ISDIR(sb.st_mode))
+      st = ih_fail(err, IH_ERR_IO, "%s: is a folder", s->items[k].final_path);
   size_t k = 0;
   for (; k < s->n && !st; k++) st = ih_temp_file_commit(&s->items[k].tmp, err);
   for (; k < s->n; k++) ih_temp_file_discard(&s->items[k].tmp);

@@ -61,7 +61,8 @@ void ih_output_set_init(ih_output_set *s);
 ih_status ih_output_set_add(ih_output_set *s, const char *final_path, const char **tmp_path,
                             ih_error *err);
 /* Rename every temporary into place (in the order added), then free the set. A temporary
- * that is missing (its writer did not run) fails the commit before anything is renamed;
+ * that is missing (its writer did not run) or a final path that is a folder fails the
+ * commit before anything is renamed;
  * on failure every temporary not yet renamed is removed. */
 ih_status ih_output_set_commit(ih_output_set *s, ih_error *err);
 /* Remove every temporary and free the set. */
