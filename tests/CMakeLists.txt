@@ -85,3 +85,8 @@ endif()
 # fixed point of the read (see tests/lidar/truncate_shim.c).
 add_library(ih_truncate_shim MODULE ${CMAKE_CURRENT_SOURCE_DIR}/lidar/truncate_shim.c)
 target_link_libraries(ih_truncate_shim PRIVATE ${CMAKE_DL_LIBS})
+
+# tests/cli/test_atomic_outputs.sh preloads this library to make the disk look full for
+# one output (see tests/cli/enospc_shim.c).
+add_library(ih_enospc_shim MODULE ${CMAKE_CURRENT_SOURCE_DIR}/cli/enospc_shim.c)
+target_link_libraries(ih_enospc_shim PRIVATE ${CMAKE_DL_LIBS})
