@@ -15,10 +15,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "base/ih_base.h"
+#include "base/output_set.h"
 #include "cli/cli.h"
 #include "cli/cli_map.h"
 #include "isohyp/contour.h"
@@ -100,6 +102,7 @@ typedef struct tiles_out {
   const ih_contour_options *co;
   double eps;
   FILE *index;
+  ih_output_set *outputs; /* the tiles, tiles.tsv and OUT, committed together */
   ih_error err;
   int failed;
 } tiles_out;
@@ -126,11 +129,13 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
   for (size_t y = 0; y < r.ny; y++)
     memcpy(r.z + y * r.nx, t->A + (t->core_row0 - t->row0 + y) * t->nx + (t->core_col0 - t->col0),
            r.nx * sizeof *r.z);
-  char name[64], path[IH_PATH_MAX];
+  char name[64], final_path[IH_PATH_MAX];
   snprintf(name, sizeof name, "tile_%04zu.geojson", t->index);
-  snprintf(path, sizeof path, "%s/%s", to->dir, name);
+  snprintf(final_path, sizeof final_path, "%s/%s", to->dir, name);
+  const char *path = NULL;
   ih_contour_set set;
-  ih_status st = ih_contours_extract(&r, to->co, &set, &to->err);
+  ih_status st = ih_output_set_add(to->outputs, final_path, &path, &to->err);
+  if (!st) st = ih_contours_extract(&r, to->co, &set, &to->err);
   if (!st) {
     st = ih_contours_simplify(&set, to->eps, NULL, &to->err);
     if (!st) st = ih_contours_write(&set, path, d->crs_wkt, &to->err);
@@ -293,19 +298,32 @@ int cmd_contours(int argc, char **argv) {
   int rc = IH_EXIT_OK;
   ih_raster A = dem;
   A.z = NULL;
-  tiles_out to = {.dir = tiles_dir, .dem = &dem, .co = &co, .eps = eps};
-  char index_path[IH_PATH_MAX], index_tmp[4200];
+  /* every output to a temporary, all renamed into place at the end (base/output_set.h) */
+  ih_output_set outputs;
+  ih_output_set_init(&outputs);
+  tiles_out to = {.dir = tiles_dir, .dem = &dem, .co = &co, .eps = eps, .outputs = &outputs};
+  char index_path[IH_PATH_MAX];
+  const char *index_tmp = NULL;
+  int made_dir = 0;
   if (tiles_dir) {
-    if (mkdir(tiles_dir, 0777) != 0 && errno != EEXIST) {
+    if (mkdir(tiles_dir, 0777) == 0) made_dir = 1;
+    else if (errno != EEXIST) {
       fprintf(stderr, "isohyp: %s: cannot create the folder: %s\n", tiles_dir, strerror(errno));
       ih_raster_free(&dem);
       return IH_EXIT_FAILED;
     }
     snprintf(index_path, sizeof index_path, "%s/tiles.tsv", tiles_dir);
-    snprintf(index_tmp, sizeof index_tmp, "%s.partial-%ld", index_path, (long)getpid());
+    if (ih_output_set_add(&outputs, index_path, &index_tmp, &err)) {
+      cli_print_error(&err);
+      if (made_dir) rmdir(tiles_dir);
+      ih_raster_free(&dem);
+      return IH_EXIT_FAILED;
+    }
     to.index = fopen(index_tmp, "w");
     if (!to.index) {
-      fprintf(stderr, "isohyp: %s: cannot create: %s\n", index_tmp, strerror(errno));
+      fprintf(stderr, "isohyp: %s: cannot create: %s\n", index_path, strerror(errno));
+      ih_output_set_abort(&outputs);
+      if (made_dir) rmdir(tiles_dir);
       ih_raster_free(&dem);
       return IH_EXIT_FAILED;
     }
@@ -330,18 +348,24 @@ int cmd_contours(int argc, char **argv) {
   }
   if (to.index) {
     int bad = fclose(to.index) != 0;
-    if (rc == IH_EXIT_OK && (bad || rename(index_tmp, index_path) != 0)) {
+    if (rc == IH_EXIT_OK && bad) {
       fprintf(stderr, "isohyp: %s: cannot write\n", index_path);
       rc = IH_EXIT_FAILED;
     }
-    if (rc != IH_EXIT_OK) unlink(index_tmp);
   }
   ih_contour_set set = {0};
   ih_simplify_stats ss = {0};
   if (rc == IH_EXIT_OK) {
+    /* a shapefile is several files, which ih_contours_write renames into place itself:
+     * it is written last, just before the others are committed */
+    size_t ol = strlen(out);
+    int shp = ol >= 4 && !strcasecmp(out + ol - 4, ".shp");
+    const char *out_tmp = out;
     if (ih_contours_extract(&A, &co, &set, &err) ||
         ih_contours_simplify(&set, eps, &ss, &err) ||
-        ih_contours_write(&set, out, dem.crs_wkt, &err)) {
+        (!shp && ih_output_set_add(&outputs, out, &out_tmp, &err)) ||
+        ih_contours_write(&set, out_tmp, dem.crs_wkt, &err) ||
+        ih_output_set_commit(&outputs, &err)) {
       ih_error_prefix(&err, "%s: ", argv[optind]);
       cli_print_error(&err);
       rc = IH_EXIT_FAILED;
@@ -355,6 +379,10 @@ int cmd_contours(int argc, char **argv) {
       printf("\n");
     }
     ih_contour_set_free(&set);
+  }
+  if (rc != IH_EXIT_OK) {
+    ih_output_set_abort(&outputs); /* nothing when committed */
+    if (made_dir) rmdir(tiles_dir);
   }
   free(A.z);
   ih_raster_free(&dem);

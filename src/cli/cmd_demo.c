@@ -105,6 +105,13 @@ int cmd_demo(int argc, char **argv) {
     return IH_EXIT_FAILED;
   }
   snprintf(path, plen, "%s/demo.las", dir);
+  {
+    char omap[IH_PATH_MAX], png[IH_PATH_MAX]; /* what a killed earlier demo left is swept */
+    snprintf(omap, sizeof omap, "%s/demo.omap", dir);
+    snprintf(png, sizeof png, "%s/demo.png", dir);
+    const char *outs[3] = {path, omap, png};
+    cli_outputs_check("demo", NULL, 0, outs, 3);
+  }
 
   ih_error err = {0};
   ih_demo_terrain_options to;

@@ -2,9 +2,10 @@
  * Shapefile, DXF), the driver picked by the output's extension; GeoJSON has its own
  * streaming writer (contour_geojson.c: OGR's GeoJSON driver was 80-90% of the run time).
  *
- * No partial output: single-file formats are written to ".NAME.tmpPID.EXT" beside the
- * target and renamed over it; a shapefile (several files) is written into a temporary
- * folder beside the target, then each of its files is renamed into place. GDAL's error
+ * No partial output: single-file formats are written to a temporary beside the target
+ * and renamed over it; a shapefile (several files) is written into a temporary folder
+ * beside the target, then each of its files is renamed into place. The temporaries are
+ * named and registered as base/output_set.h says (a signal handler removes them). GDAL's error
  * printing is silenced for the duration (the handler stack is per thread) and its
  * messages end up in the ih_error.
  */
@@ -24,6 +25,7 @@
 #include <unistd.h>
 
 #include "base/ih_base.h"
+#include "base/output_set.h"
 #include "contour/contour_write.h"
 #include "isohyp/contour.h"
 
@@ -167,14 +169,24 @@ static void remove_dir(const char *d) {
 
 static ih_status write_shapefile(const ih_contour_set *set, const char *path, const char *crs_wkt,
                                  ih_error *err) {
-  char dir[IH_PATH_MAX], tdir[4200], file[4400];
+  char dir[IH_PATH_MAX], tdir[IH_PATH_MAX], file[4400];
   const char *base;
   split_path(path, dir, sizeof dir, &base);
-  snprintf(tdir, sizeof tdir, "%s.%s.tmpXXXXXX", dir, base);
-  if (!mkdtemp(tdir))
+  ih_status st = ih_temp_name(path, tdir, sizeof tdir, err);
+  if (st) return st;
+  if (mkdir(tdir, 0777) != 0)
     return ih_fail(err, IH_ERR_IO, "%s: cannot make a temporary folder: %s", path, strerror(errno));
+  /* the folder and the files the driver makes in it, for a signal handler */
+  static const char *const parts[] = {".shp", ".shx", ".dbf", ".prj", ".cpg", ".qix"};
+  enum { NPARTS = sizeof parts / sizeof *parts };
+  ih_temp *regs[NPARTS + 1] = {ih_temp_register(tdir, 1)};
+  size_t stem = strlen(base) - 4; /* base ends in .shp */
+  for (int k = 0; k < NPARTS; k++) {
+    snprintf(file, sizeof file, "%s/%.*s%s", tdir, (int)stem, base, parts[k]);
+    regs[k + 1] = ih_temp_register(file, 0);
+  }
   snprintf(file, sizeof file, "%s/%s", tdir, base);
-  ih_status st = write_layer(set, "ESRI Shapefile", file, path, crs_wkt, err);
+  st = write_layer(set, "ESRI Shapefile", file, path, crs_wkt, err);
   if (!st) {
     DIR *dh = opendir(tdir);
     struct dirent *e;
@@ -191,6 +203,7 @@ static ih_status write_shapefile(const ih_contour_set *set, const char *path, co
     if (dh) closedir(dh);
   }
   remove_dir(tdir);
+  for (int k = 0; k <= NPARTS; k++) ih_temp_release(regs[k]);
   return st;
 }
 
@@ -211,18 +224,14 @@ ih_status ih_contours_write(const ih_contour_set *set, const char *path, const c
   if (!strcmp(drv, "ESRI Shapefile")) {
     st = write_shapefile(set, path, crs_wkt, err);
   } else {
-    char dir[IH_PATH_MAX], tmp[8300];
-    const char *base;
-    split_path(path, dir, sizeof dir, &base);
-    snprintf(tmp, sizeof tmp, "%s.%.*s.tmp%ld%s", dir, (int)(strlen(base) - strlen(ext)), base,
-             (long)getpid(), ext);
-    unlink(tmp);
-    st = !strcmp(drv, "GeoJSON") ? ih_contours_write_geojson_file(set, tmp, path, crs_wkt, err)
-                                 : write_layer(set, drv, tmp, path, crs_wkt, err);
-    if (!st && rename(tmp, path) != 0)
-      st = ih_fail(err, IH_ERR_IO, "%s: renaming %s into place failed: %s", path, tmp,
-                   strerror(errno));
-    if (st) unlink(tmp);
+    ih_temp_file tf;
+    st = ih_temp_file_begin(&tf, path, err);
+    if (!st) {
+      st = !strcmp(drv, "GeoJSON") ? ih_contours_write_geojson_file(set, tf.path, path, crs_wkt, err)
+                                   : write_layer(set, drv, tf.path, path, crs_wkt, err);
+      if (!st) st = ih_temp_file_commit(&tf, err);
+      else ih_temp_file_discard(&tf);
+    }
   }
   CPLPopErrorHandler();
   return st;

@@ -10,6 +10,7 @@
  */
 #define _DEFAULT_SOURCE
 #include "isohyp/las_writer.h"
+#include "base/output_set.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -29,6 +30,7 @@
 struct ih_las_writer {
   char *path;     /* target */
   char *tmp;      /* temporary file beside it */
+  ih_temp *tmp_reg; /* tmp registered for a signal handler (base/output_set.h) */
   int fd;
   int failed;
   ih_las_writer_options o;
@@ -293,7 +295,7 @@ ih_status ih_las_writer_open(const char *path, const ih_las_writer_options *opts
   if (w) {
     w->fd = -1;
     w->path = strdup(path);
-    w->tmp = malloc(plen + 48);
+    w->tmp = malloc(2 * plen + 80);
     w->buf = malloc(IH_LASW_BUF);
   }
   if (!w || !w->path || !w->tmp || !w->buf) {
@@ -307,14 +309,17 @@ ih_status ih_las_writer_open(const char *path, const ih_las_writer_options *opts
   w->record_length = (uint16_t)ih_las_format_size(f);
   for (int i = 0; i < 3; i++) w->imin[i] = INT32_MAX, w->imax[i] = INT32_MIN;
 
-  /* The temporary name: unique among concurrent writers (pid, this object's address,
-   * a retry counter), created exclusively so nothing else is overwritten. */
+  /* The temporary name: base/output_set.h's (pid and a sequence number: unique among
+   * concurrent writers), created exclusively so nothing else is overwritten. */
   for (unsigned k = 0; k < 100 && w->fd < 0; k++) {
-    snprintf(w->tmp, plen + 48, "%s.tmp-%ld-%lx-%u", path, (long)getpid(),
-             (unsigned long)(uintptr_t)w & 0xffffffu, k);
+    if (ih_temp_name(path, w->tmp, 2 * plen + 80, NULL)) {
+      errno = ENAMETOOLONG;
+      break;
+    }
     w->fd = open(w->tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (w->fd < 0 && errno != EEXIST) break;
   }
+  if (w->fd >= 0) w->tmp_reg = ih_temp_register(w->tmp, 0);
   if (w->fd < 0) {
     int e = errno;
     free(ci.wkt);
@@ -408,6 +413,7 @@ void ih_las_writer_abort(ih_las_writer *w) {
   if (!w) return;
   if (w->fd >= 0) close(w->fd);
   if (w->tmp) unlink(w->tmp);
+  ih_temp_release(w->tmp_reg);
   free(w->tmp);
   free(w->path);
   free(w->buf);
@@ -477,6 +483,6 @@ ih_status ih_las_writer_close(ih_las_writer *w, ih_error *err) {
   }
   free(w->tmp);
   w->tmp = NULL;
-  ih_las_writer_abort(w); /* frees what is left, removes nothing */
+  ih_las_writer_abort(w); /* frees what is left, removes nothing, releases tmp_reg */
   return IH_OK;
 }

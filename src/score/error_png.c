@@ -11,6 +11,7 @@
 #include <cpl_error.h>
 #include <gdal.h>
 
+#include "base/output_set.h"
 #include "isohyp/score.h"
 
 static int cmp_double(const void *a, const void *b) {
@@ -96,14 +97,10 @@ ih_status ih_score_error_png(const char *path, const ih_raster *T, const float *
                        3, (GSpacing)(3 * nx), NULL) != CE_None)
       st = ih_fail(err, IH_ERR_IO, "%s: writing the image failed", path);
   }
-  char *tmp = NULL;
+  ih_temp_file tf; /* named and registered as base/output_set.h says */
+  if (!st) st = ih_temp_file_begin(&tf, path, err);
   if (!st) {
-    size_t L = strlen(path) + 16;
-    tmp = malloc(L);
-    if (!tmp) st = ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", path);
-    else snprintf(tmp, L, "%s.tmp.png", path);
-  }
-  if (!st) {
+    const char *tmp = tf.path;
     char *opts[] = {"WORLDFILE=NO", NULL};
     GDALDatasetH out = GDALCreateCopy(png, tmp, ds, FALSE, opts, NULL, NULL);
     if (!out) st = ih_fail(err, IH_ERR_IO, "%s: %s", path, CPLGetLastErrorMsg());
@@ -113,11 +110,10 @@ ih_status ih_score_error_png(const char *path, const ih_raster *T, const float *
       if (CPLGetLastErrorType() >= CE_Failure)
         st = ih_fail(err, IH_ERR_IO, "%s: writing failed (%s)", path, CPLGetLastErrorMsg());
     }
-    if (!st && rename(tmp, path) != 0) st = ih_fail(err, IH_ERR_IO, "%s: cannot rename into place", path);
-    if (st) remove(tmp);
+    if (!st) st = ih_temp_file_commit(&tf, err);
+    else ih_temp_file_discard(&tf);
   }
   if (ds) GDALClose(ds);
-  free(tmp);
   free(rgb);
   return st;
 }
