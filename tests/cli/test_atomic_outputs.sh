@@ -4,6 +4,7 @@
 #   folder of tiles + VRT) and `map` leave no temporary and the old outputs unchanged;
 # - a late output that fails (the --png into a missing folder, onto a folder, or a full
 #   disk simulated by enospc_shim.so on the PNG) leaves the old .omap untouched, exit 1;
+#   contours whose OUT fails leaves the old --tiles-dir index and writes no tile;
 # - a stale temporary of a dead process next to an output is swept by the next run, and
 #   a live process's or another output's is not.
 source "$(dirname "$0")/../lib.sh"
@@ -70,6 +71,16 @@ if [ -f "$SHIM" ]; then
 else
   fail "$SHIM is not built"
 fi
+check [ -z "$(leftovers)" ]
+# contours: the --tiles-dir tiles and tiles.tsv are committed with OUT, or not at all
+mkdir td && echo old-index > td/tiles.tsv
+"$ISOHYP" contours "$SHARED/data/dem/terra_elev.tif" -o missing/c.gpkg --tiles-dir td --tile 64 --overlap 8 >/dev/null 2>run.err
+check [ $? = 1 ]
+check [ "$(cat td/tiles.tsv)" = old-index ]
+check [ -z "$(ls td | grep -v tiles.tsv)" ]
+check "$ISOHYP" contours "$SHARED/data/dem/terra_elev.tif" -o c.gpkg --tiles-dir td --tile 64 --overlap 8
+check [ "$(cat td/tiles.tsv)" != old-index ]
+check [ -s td/tile_0000.geojson ]
 check [ -z "$(leftovers)" ]
 
 # 3. stale temporaries of a dead process are swept, others are kept
