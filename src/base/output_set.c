@@ -44,7 +44,7 @@ static size_t temp_root(const char *base, long *pid) {
   return root_len;
 }
 
-ih_status ih_temp_name(const char *final_path, char *out, size_t cap, ih_error *err) {
+ih_status ih__temp_name(const char *final_path, char *out, size_t cap, ih_error *err) {
   static atomic_ulong seq;
   const char *slash = strrchr(final_path, '/');
   size_t dir_len = slash ? (size_t)(slash - final_path) + 1 : 0;
@@ -70,18 +70,18 @@ ih_status ih_temp_name(const char *final_path, char *out, size_t cap, ih_error *
 
 enum { FREE, CLAIMED, IS_FILE, IS_DIR };
 
-struct ih_temp {
+struct ih__temp {
   atomic_int state;
-  struct ih_temp *next;
+  struct ih__temp *next;
   char path[IH_PATH_MAX];
 };
 
-static _Atomic(struct ih_temp *) registry;
+static _Atomic(struct ih__temp *) registry;
 
-ih_temp *ih_temp_register(const char *path, int is_dir) {
+ih__temp *ih__temp_register(const char *path, int is_dir) {
   if (strlen(path) >= IH_PATH_MAX) return NULL;
-  struct ih_temp *t = NULL;
-  for (struct ih_temp *p = atomic_load(&registry); p && !t; p = p->next) {
+  struct ih__temp *t = NULL;
+  for (struct ih__temp *p = atomic_load(&registry); p && !t; p = p->next) {
     int expect = FREE;
     if (atomic_compare_exchange_strong(&p->state, &expect, CLAIMED)) t = p;
   }
@@ -97,13 +97,13 @@ ih_temp *ih_temp_register(const char *path, int is_dir) {
   return t;
 }
 
-void ih_temp_release(ih_temp *t) {
+void ih__temp_release(ih__temp *t) {
   if (t) atomic_store(&t->state, FREE);
 }
 
-void ih_temp_unlink_all(void) {
+void ih__temp_unlink_all(void) {
   for (int pass = 0; pass < 2; pass++)
-    for (struct ih_temp *p = atomic_load(&registry); p; p = p->next) {
+    for (struct ih__temp *p = atomic_load(&registry); p; p = p->next) {
       int s = atomic_load(&p->state);
       if (pass == 0 && s == IS_FILE) unlink(p->path);
       if (pass == 1 && s == IS_DIR) rmdir(p->path);
@@ -112,31 +112,31 @@ void ih_temp_unlink_all(void) {
 
 /* ---- one file ------------------------------------------------------------------------- */
 
-ih_status ih_temp_file_begin(ih_temp_file *t, const char *final_path, ih_error *err) {
+ih_status ih__temp_file_begin(ih__temp_file *t, const char *final_path, ih_error *err) {
   t->final_path = final_path;
   t->reg = NULL;
-  ih_status st = ih_temp_name(final_path, t->path, sizeof t->path, err);
+  ih_status st = ih__temp_name(final_path, t->path, sizeof t->path, err);
   if (st) return st;
   unlink(t->path); /* a name of this pid and sequence can only be a dead process's */
-  t->reg = ih_temp_register(t->path, 0);
+  t->reg = ih__temp_register(t->path, 0);
   return IH_OK;
 }
 
-ih_status ih_temp_file_commit(ih_temp_file *t, ih_error *err) {
+ih_status ih__temp_file_commit(ih__temp_file *t, ih_error *err) {
   if (rename(t->path, t->final_path) != 0) {
     int e = errno;
-    ih_temp_file_discard(t);
+    ih__temp_file_discard(t);
     return ih_fail(err, IH_ERR_IO, "%s: cannot rename %s into place: %s", t->final_path, t->path,
                    strerror(e));
   }
-  ih_temp_release(t->reg);
+  ih__temp_release(t->reg);
   t->reg = NULL;
   return IH_OK;
 }
 
-void ih_temp_file_discard(ih_temp_file *t) {
+void ih__temp_file_discard(ih__temp_file *t) {
   unlink(t->path);
-  ih_temp_release(t->reg);
+  ih__temp_release(t->reg);
   t->reg = NULL;
 }
 
@@ -162,7 +162,7 @@ static void remove_tree_one_level(const char *path) {
   rmdir(path);
 }
 
-int ih_temp_sweep(const char *final_path) {
+int ih__temp_sweep(const char *final_path) {
   const char *slash = strrchr(final_path, '/');
   size_t dir_len = slash ? (size_t)(slash - final_path) : 0;
   const char *base = slash ? slash + 1 : final_path;
@@ -194,25 +194,25 @@ int ih_temp_sweep(const char *final_path) {
 
 /* ---- output sets ---------------------------------------------------------------------- */
 
-struct ih_output_item {
+struct ih__output_item {
   char *final_path;
-  ih_temp_file tmp;
+  ih__temp_file tmp;
 };
 
-void ih_output_set_init(ih_output_set *s) { memset(s, 0, sizeof *s); }
+void ih__output_set_init(ih__output_set *s) { memset(s, 0, sizeof *s); }
 
-ih_status ih_output_set_add(ih_output_set *s, const char *final_path, const char **tmp_path,
+ih_status ih__output_set_add(ih__output_set *s, const char *final_path, const char **tmp_path,
                             ih_error *err) {
   if (s->n == s->cap) {
     size_t cap = s->cap ? 2 * s->cap : 4;
-    struct ih_output_item *ni = realloc(s->items, cap * sizeof *ni);
+    struct ih__output_item *ni = realloc(s->items, cap * sizeof *ni);
     if (!ni) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
     s->items = ni;
     s->cap = cap;
   }
-  struct ih_output_item *it = &s->items[s->n];
+  struct ih__output_item *it = &s->items[s->n];
   if (!(it->final_path = strdup(final_path))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-  ih_status st = ih_temp_file_begin(&it->tmp, it->final_path, err);
+  ih_status st = ih__temp_file_begin(&it->tmp, it->final_path, err);
   if (st) {
     free(it->final_path);
     return st;
@@ -222,13 +222,13 @@ ih_status ih_output_set_add(ih_output_set *s, const char *final_path, const char
   return IH_OK;
 }
 
-static void set_free(ih_output_set *s) {
+static void set_free(ih__output_set *s) {
   for (size_t k = 0; k < s->n; k++) free(s->items[k].final_path);
   free(s->items);
   memset(s, 0, sizeof *s);
 }
 
-ih_status ih_output_set_commit(ih_output_set *s, ih_error *err) {
+ih_status ih__output_set_commit(ih__output_set *s, ih_error *err) {
   ih_status st = IH_OK;
   struct stat sb;
   for (size_t k = 0; k < s->n && !st; k++)
@@ -237,13 +237,13 @@ ih_status ih_output_set_commit(ih_output_set *s, ih_error *err) {
     else if (stat(s->items[k].final_path, &sb) == 0 && S_ISDIR(sb.st_mode))
       st = ih_fail(err, IH_ERR_IO, "%s: is a folder", s->items[k].final_path);
   size_t k = 0;
-  for (; k < s->n && !st; k++) st = ih_temp_file_commit(&s->items[k].tmp, err);
-  for (; k < s->n; k++) ih_temp_file_discard(&s->items[k].tmp);
+  for (; k < s->n && !st; k++) st = ih__temp_file_commit(&s->items[k].tmp, err);
+  for (; k < s->n; k++) ih__temp_file_discard(&s->items[k].tmp);
   set_free(s);
   return st;
 }
 
-void ih_output_set_abort(ih_output_set *s) {
-  for (size_t k = 0; k < s->n; k++) ih_temp_file_discard(&s->items[k].tmp);
+void ih__output_set_abort(ih__output_set *s) {
+  for (size_t k = 0; k < s->n; k++) ih__temp_file_discard(&s->items[k].tmp);
   set_free(s);
 }

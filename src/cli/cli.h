@@ -26,7 +26,7 @@ int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format
  * one of the inputs, or the same file through a hard link or a symlink (st_dev/st_ino of
  * existing files; for an output not yet there, its resolved folder and name), or two
  * outputs that are the same file. NULL entries are skipped. When all is well, removes
- * the temporaries of each output that a killed earlier run left (ih_temp_sweep) and
+ * the temporaries of each output that a killed earlier run left (ih__temp_sweep) and
  * returns IH_EXIT_OK. Every subcommand that writes calls it before any work. */
 int cli_outputs_check(const char *cmd, const char *const *inputs, size_t n_inputs,
                       const char *const *outputs, size_t n_outputs);

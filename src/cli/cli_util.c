@@ -189,7 +189,7 @@ int cli_outputs_check(const char *cmd, const char *const *inputs, size_t n_input
   free(ids);
   if (rc == IH_EXIT_OK)
     for (size_t o = 0; o < n_outputs; o++)
-      if (outputs[o]) ih_temp_sweep(outputs[o]);
+      if (outputs[o]) ih__temp_sweep(outputs[o]);
   return rc;
 }
 
@@ -198,7 +198,7 @@ int cli_outputs_check(const char *cmd, const char *const *inputs, size_t n_input
  * and delivered when the handler returns). Only async-signal-safe calls. */
 static void on_fatal_signal(int sig) {
   int saved = errno;
-  ih_temp_unlink_all();
+  ih__temp_unlink_all();
   raise(sig);
   errno = saved;
 }

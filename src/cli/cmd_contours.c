@@ -102,7 +102,7 @@ typedef struct tiles_out {
   const ih_contour_options *co;
   double eps;
   FILE *index;
-  ih_output_set *outputs; /* the tiles, tiles.tsv and OUT, committed together */
+  ih__output_set *outputs; /* the tiles, tiles.tsv and OUT, committed together */
   ih_error err;
   int failed;
 } tiles_out;
@@ -134,7 +134,7 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
   snprintf(final_path, sizeof final_path, "%s/%s", to->dir, name);
   const char *path = NULL;
   ih_contour_set set;
-  ih_status st = ih_output_set_add(to->outputs, final_path, &path, &to->err);
+  ih_status st = ih__output_set_add(to->outputs, final_path, &path, &to->err);
   if (!st) st = ih_contours_extract(&r, to->co, &set, &to->err);
   if (!st) {
     st = ih_contours_simplify(&set, to->eps, NULL, &to->err);
@@ -299,8 +299,8 @@ int cmd_contours(int argc, char **argv) {
   ih_raster A = dem;
   A.z = NULL;
   /* every output to a temporary, all renamed into place at the end (base/output_set.h) */
-  ih_output_set outputs;
-  ih_output_set_init(&outputs);
+  ih__output_set outputs;
+  ih__output_set_init(&outputs);
   tiles_out to = {.dir = tiles_dir, .dem = &dem, .co = &co, .eps = eps, .outputs = &outputs};
   char index_path[IH_PATH_MAX];
   const char *index_tmp = NULL;
@@ -313,7 +313,7 @@ int cmd_contours(int argc, char **argv) {
       return IH_EXIT_FAILED;
     }
     snprintf(index_path, sizeof index_path, "%s/tiles.tsv", tiles_dir);
-    if (ih_output_set_add(&outputs, index_path, &index_tmp, &err)) {
+    if (ih__output_set_add(&outputs, index_path, &index_tmp, &err)) {
       cli_print_error(&err);
       if (made_dir) rmdir(tiles_dir);
       ih_raster_free(&dem);
@@ -322,7 +322,7 @@ int cmd_contours(int argc, char **argv) {
     to.index = fopen(index_tmp, "w");
     if (!to.index) {
       fprintf(stderr, "isohyp: %s: cannot create: %s\n", index_path, strerror(errno));
-      ih_output_set_abort(&outputs);
+      ih__output_set_abort(&outputs);
       if (made_dir) rmdir(tiles_dir);
       ih_raster_free(&dem);
       return IH_EXIT_FAILED;
@@ -363,9 +363,9 @@ int cmd_contours(int argc, char **argv) {
     const char *out_tmp = out;
     if (ih_contours_extract(&A, &co, &set, &err) ||
         ih_contours_simplify(&set, eps, &ss, &err) ||
-        (!shp && ih_output_set_add(&outputs, out, &out_tmp, &err)) ||
+        (!shp && ih__output_set_add(&outputs, out, &out_tmp, &err)) ||
         ih_contours_write(&set, out_tmp, dem.crs_wkt, &err) ||
-        ih_output_set_commit(&outputs, &err)) {
+        ih__output_set_commit(&outputs, &err)) {
       ih_error_prefix(&err, "%s: ", argv[optind]);
       cli_print_error(&err);
       rc = IH_EXIT_FAILED;
@@ -381,7 +381,7 @@ int cmd_contours(int argc, char **argv) {
     ih_contour_set_free(&set);
   }
   if (rc != IH_EXIT_OK) {
-    ih_output_set_abort(&outputs); /* nothing when committed */
+    ih__output_set_abort(&outputs); /* nothing when committed */
     if (made_dir) rmdir(tiles_dir);
   }
   free(A.z);

@@ -172,18 +172,18 @@ static ih_status write_shapefile(const ih_contour_set *set, const char *path, co
   char dir[IH_PATH_MAX], tdir[IH_PATH_MAX], file[4400];
   const char *base;
   split_path(path, dir, sizeof dir, &base);
-  ih_status st = ih_temp_name(path, tdir, sizeof tdir, err);
+  ih_status st = ih__temp_name(path, tdir, sizeof tdir, err);
   if (st) return st;
   if (mkdir(tdir, 0777) != 0)
     return ih_fail(err, IH_ERR_IO, "%s: cannot make a temporary folder: %s", path, strerror(errno));
   /* the folder and the files the driver makes in it, for a signal handler */
   static const char *const parts[] = {".shp", ".shx", ".dbf", ".prj", ".cpg", ".qix"};
   enum { NPARTS = sizeof parts / sizeof *parts };
-  ih_temp *regs[NPARTS + 1] = {ih_temp_register(tdir, 1)};
+  ih__temp *regs[NPARTS + 1] = {ih__temp_register(tdir, 1)};
   size_t stem = strlen(base) - 4; /* base ends in .shp */
   for (int k = 0; k < NPARTS; k++) {
     snprintf(file, sizeof file, "%s/%.*s%s", tdir, (int)stem, base, parts[k]);
-    regs[k + 1] = ih_temp_register(file, 0);
+    regs[k + 1] = ih__temp_register(file, 0);
   }
   snprintf(file, sizeof file, "%s/%s", tdir, base);
   st = write_layer(set, "ESRI Shapefile", file, path, crs_wkt, err);
@@ -203,7 +203,7 @@ static ih_status write_shapefile(const ih_contour_set *set, const char *path, co
     if (dh) closedir(dh);
   }
   remove_dir(tdir);
-  for (int k = 0; k <= NPARTS; k++) ih_temp_release(regs[k]);
+  for (int k = 0; k <= NPARTS; k++) ih__temp_release(regs[k]);
   return st;
 }
 
@@ -224,13 +224,13 @@ ih_status ih_contours_write(const ih_contour_set *set, const char *path, const c
   if (!strcmp(drv, "ESRI Shapefile")) {
     st = write_shapefile(set, path, crs_wkt, err);
   } else {
-    ih_temp_file tf;
-    st = ih_temp_file_begin(&tf, path, err);
+    ih__temp_file tf;
+    st = ih__temp_file_begin(&tf, path, err);
     if (!st) {
       st = !strcmp(drv, "GeoJSON") ? ih_contours_write_geojson_file(set, tf.path, path, crs_wkt, err)
                                    : write_layer(set, drv, tf.path, path, crs_wkt, err);
-      if (!st) st = ih_temp_file_commit(&tf, err);
-      else ih_temp_file_discard(&tf);
+      if (!st) st = ih__temp_file_commit(&tf, err);
+      else ih__temp_file_discard(&tf);
     }
   }
   CPLPopErrorHandler();

@@ -33,8 +33,8 @@ struct ih_dem_writer {
   int32_t min_i, max_j;
   int tile_cells;
   char **tiles;    /* dir: file names written into tmp */
-  ih_temp **tile_regs; /* dir: each of them registered as a temporary */
-  ih_temp *tmp_reg;    /* tmp registered as a temporary */
+  ih__temp **tile_regs; /* dir: each of them registered as a temporary */
+  ih__temp *tmp_reg;    /* tmp registered as a temporary */
   size_t n_tiles, cap_tiles;
   char *crs_wkt;
   int begun;
@@ -58,12 +58,12 @@ static ih_status writer_new(const char *path, int mosaic, ih_dem_writer **out, i
 ih_status ih_dem_writer_open_mosaic(const char *path, ih_dem_writer **out, ih_error *err) {
   ih_status st = writer_new(path, 1, out, err);
   if (st) return st;
-  if ((st = ih_temp_name(path, (*out)->tmp, 2 * strlen(path) + 80, err))) {
+  if ((st = ih__temp_name(path, (*out)->tmp, 2 * strlen(path) + 80, err))) {
     ih_dem_writer_abort(*out);
     *out = NULL;
     return st;
   }
-  (*out)->tmp_reg = ih_temp_register((*out)->tmp, 0);
+  (*out)->tmp_reg = ih__temp_register((*out)->tmp, 0);
   return IH_OK;
 }
 
@@ -74,12 +74,12 @@ ih_status ih_dem_writer_open_dir(const char *dir, ih_dem_writer **out, ih_error 
   if (st) return st;
   char tiles_name[IH_PATH_MAX];
   snprintf(tiles_name, sizeof tiles_name, "%s/%s", dir, IH_DEM_DIR_TEMP_ROOT);
-  if ((st = ih_temp_name(tiles_name, (*out)->tmp, 2 * strlen(dir) + 80, err))) {
+  if ((st = ih__temp_name(tiles_name, (*out)->tmp, 2 * strlen(dir) + 80, err))) {
     ih_dem_writer_abort(*out);
     *out = NULL;
     return st;
   }
-  if (mkdir((*out)->tmp, 0777) == 0) (*out)->tmp_reg = ih_temp_register((*out)->tmp, 1);
+  if (mkdir((*out)->tmp, 0777) == 0) (*out)->tmp_reg = ih__temp_register((*out)->tmp, 1);
   else {
     int e = errno;
     ih_dem_writer_abort(*out);
@@ -147,7 +147,7 @@ static ih_status tile(void *user, const ih_dem_tile *t, ih_error *err) {
   if (w->n_tiles == w->cap_tiles) {
     size_t nc = w->cap_tiles ? 2 * w->cap_tiles : 64;
     char **nt = realloc(w->tiles, nc * sizeof *nt);
-    ih_temp **nr = nt ? realloc(w->tile_regs, nc * sizeof *nr) : NULL;
+    ih__temp **nr = nt ? realloc(w->tile_regs, nc * sizeof *nr) : NULL;
     if (nt) w->tiles = nt;
     if (nr) w->tile_regs = nr;
     if (!nr) {
@@ -156,15 +156,15 @@ static ih_status tile(void *user, const ih_dem_tile *t, ih_error *err) {
     }
     w->cap_tiles = nc;
   }
-  w->tile_regs[w->n_tiles] = ih_temp_register(full, 0); /* before it exists */
+  w->tile_regs[w->n_tiles] = ih__temp_register(full, 0); /* before it exists */
   st = ih_raster_write_geotiff(full, &c, err);
   ih_raster_free(&c);
   if (st) {
-    ih_temp_release(w->tile_regs[w->n_tiles]);
+    ih__temp_release(w->tile_regs[w->n_tiles]);
     return st;
   }
   if (!(w->tiles[w->n_tiles] = strdup(name))) {
-    ih_temp_release(w->tile_regs[w->n_tiles]);
+    ih__temp_release(w->tile_regs[w->n_tiles]);
     unlink(full);
     return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
@@ -196,7 +196,7 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
       snprintf(dst, sizeof dst, "%s/%s", w->path, w->tiles[k]);
       if (rename(full, dst) != 0) st = ih_fail(err, IH_ERR_IO, "%s: cannot move into place: %s", dst, strerror(errno));
       else {
-        ih_temp_release(w->tile_regs[k]);
+        ih__temp_release(w->tile_regs[k]);
         w->tile_regs[k] = NULL;
       }
       paths[k] = strdup(w->tiles[k]);
@@ -205,10 +205,10 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
       /* the VRT names its tiles relative to itself */
       char vrt[IH_PATH_MAX], cwd[IH_PATH_MAX];
       snprintf(vrt, sizeof vrt, "%s/dem.vrt", w->path);
-      ih_temp_file vt;
-      if ((st = ih_temp_file_begin(&vt, vrt, err))) {
+      ih__temp_file vt;
+      if ((st = ih__temp_file_begin(&vt, vrt, err))) {
       } else if (!getcwd(cwd, sizeof cwd) || chdir(w->path) != 0) {
-        ih_temp_file_discard(&vt);
+        ih__temp_file_discard(&vt);
         st = ih_fail(err, IH_ERR_IO, "%s: cannot enter the folder", w->path);
       } else {
         int usage = 0;
@@ -219,19 +219,19 @@ ih_status ih_dem_writer_finish(ih_dem_writer *w, ih_error *err) {
         if (!v || CPLGetLastErrorType() >= CE_Failure)
           st = ih_fail(err, IH_ERR_IO, "%s: writing the VRT failed", vrt);
         if (chdir(cwd) != 0 && !st) st = ih_fail(err, IH_ERR_IO, "cannot return to %s", cwd);
-        if (!st) st = ih_temp_file_commit(&vt, err);
-        else ih_temp_file_discard(&vt);
+        if (!st) st = ih__temp_file_commit(&vt, err);
+        else ih__temp_file_discard(&vt);
       }
     }
     for (size_t k = 0; paths && k < w->n_tiles; k++) free(paths[k]);
     free(paths);
     if (rmdir(w->tmp) == 0) {
-      ih_temp_release(w->tmp_reg);
+      ih__temp_release(w->tmp_reg);
       w->tmp_reg = NULL;
     }
   }
   if (!st && w->mosaic) {
-    ih_temp_release(w->tmp_reg);
+    ih__temp_release(w->tmp_reg);
     w->tmp_reg = NULL;
   }
   if (st) {
@@ -259,12 +259,12 @@ void ih_dem_writer_abort(ih_dem_writer *w) {
       for (size_t k = 0; k < w->n_tiles; k++) {
         snprintf(full, sizeof full, "%s/%s", w->tmp, w->tiles[k]);
         unlink(full);
-        ih_temp_release(w->tile_regs[k]);
+        ih__temp_release(w->tile_regs[k]);
       }
       rmdir(w->tmp);
     }
   }
-  ih_temp_release(w->tmp_reg);
+  ih__temp_release(w->tmp_reg);
   for (size_t k = 0; k < w->n_tiles; k++) free(w->tiles[k]);
   free(w->tiles);
   free(w->tile_regs);

@@ -215,15 +215,15 @@ static ih_status write_tiff(const char *tmp, const char *path, const ih_raster *
 ih_status ih_raster_write_geotiff(const char *path, const ih_raster *r, ih_error *err) {
   if (!r || !r->z || r->nx == 0 || r->ny == 0)
     return ih_fail(err, IH_ERR_ARG, "%s: nothing to write (empty raster)", path);
-  ih_temp_file tf;
-  ih_status st = ih_temp_file_begin(&tf, path, err);
+  ih__temp_file tf;
+  ih_status st = ih__temp_file_begin(&tf, path, err);
   if (st) return st;
   GDALAllRegister();
   CPLPushErrorHandler(CPLQuietErrorHandler);
   CPLErrorReset();
   st = write_tiff(tf.path, path, r, err);
   CPLPopErrorHandler();
-  if (!st) st = ih_temp_file_commit(&tf, err);
-  else ih_temp_file_discard(&tf);
+  if (!st) st = ih__temp_file_commit(&tf, err);
+  else ih__temp_file_discard(&tf);
   return st;
 }

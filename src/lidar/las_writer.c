@@ -30,7 +30,7 @@
 struct ih_las_writer {
   char *path;     /* target */
   char *tmp;      /* temporary file beside it */
-  ih_temp *tmp_reg; /* tmp registered for a signal handler (base/output_set.h) */
+  ih__temp *tmp_reg; /* tmp registered for a signal handler (base/output_set.h) */
   int fd;
   int failed;
   ih_las_writer_options o;
@@ -312,14 +312,14 @@ ih_status ih_las_writer_open(const char *path, const ih_las_writer_options *opts
   /* The temporary name: base/output_set.h's (pid and a sequence number: unique among
    * concurrent writers), created exclusively so nothing else is overwritten. */
   for (unsigned k = 0; k < 100 && w->fd < 0; k++) {
-    if (ih_temp_name(path, w->tmp, 2 * plen + 80, NULL)) {
+    if (ih__temp_name(path, w->tmp, 2 * plen + 80, NULL)) {
       errno = ENAMETOOLONG;
       break;
     }
     w->fd = open(w->tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (w->fd < 0 && errno != EEXIST) break;
   }
-  if (w->fd >= 0) w->tmp_reg = ih_temp_register(w->tmp, 0);
+  if (w->fd >= 0) w->tmp_reg = ih__temp_register(w->tmp, 0);
   if (w->fd < 0) {
     int e = errno;
     free(ci.wkt);
@@ -413,7 +413,7 @@ void ih_las_writer_abort(ih_las_writer *w) {
   if (!w) return;
   if (w->fd >= 0) close(w->fd);
   if (w->tmp) unlink(w->tmp);
-  ih_temp_release(w->tmp_reg);
+  ih__temp_release(w->tmp_reg);
   free(w->tmp);
   free(w->path);
   free(w->buf);

@@ -286,14 +286,14 @@ ih_status ih_omap_write(const char *path, const ih_map *map, const ih_omap_optio
   if (!path || !map || !opt || !opt->georef || !opt->symbols)
     return ih_fail(err, IH_ERR_ARG, "omap: missing map, path, georeferencing or symbol set");
   xmlInitParser();
-  ih_temp_file tf; /* the temporary beside it, named and registered as base/output_set.h says */
-  ih_status st0 = ih_temp_file_begin(&tf, path, err);
+  ih__temp_file tf; /* the temporary beside it, named and registered as base/output_set.h says */
+  ih_status st0 = ih__temp_file_begin(&tf, path, err);
   if (st0) return st0;
   int fd = open(tf.path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) {
     ih_status st = ih_fail(err, IH_ERR_IO, "%s: cannot create a temporary file beside it: %s", path,
                            strerror(errno));
-    ih_temp_file_discard(&tf);
+    ih__temp_file_discard(&tf);
     return st;
   }
   FILE *f = fdopen(fd, "wb");
@@ -316,7 +316,7 @@ ih_status ih_omap_write(const char *path, const ih_map *map, const ih_omap_optio
     close(fd);
   }
   if (!st && (!wr.ok || io_err)) st = ih_fail(err, IH_ERR_IO, "%s: write failed: %s", path, strerror(errno));
-  if (!st) st = ih_temp_file_commit(&tf, err);
-  else ih_temp_file_discard(&tf);
+  if (!st) st = ih__temp_file_commit(&tf, err);
+  else ih__temp_file_discard(&tf);
   return st;
 }

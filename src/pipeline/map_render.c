@@ -145,8 +145,8 @@ ih_status ih_map_render_png(const char *path, const ih_raster *dem, const ih_car
     cairo_stroke(c);
   }
   cairo_destroy(c);
-  ih_temp_file tf;
-  ih_status st = ih_temp_file_begin(&tf, path, err);
+  ih__temp_file tf;
+  ih_status st = ih__temp_file_begin(&tf, path, err);
   if (st) {
     cairo_surface_destroy(s);
     return st;
@@ -154,8 +154,8 @@ ih_status ih_map_render_png(const char *path, const ih_raster *dem, const ih_car
   cairo_status_t cs_st = cairo_surface_write_to_png(s, tf.path);
   cairo_surface_destroy(s);
   if (cs_st != CAIRO_STATUS_SUCCESS) {
-    ih_temp_file_discard(&tf);
+    ih__temp_file_discard(&tf);
     return ih_fail(err, IH_ERR_IO, "%s: writing the PNG failed: %s", path, cairo_status_to_string(cs_st));
   }
-  return ih_temp_file_commit(&tf, err);
+  return ih__temp_file_commit(&tf, err);
 }

@@ -127,14 +127,14 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
-  ih_temp_file tf;
-  ih_status st = ih_temp_file_begin(&tf, path, err);
+  ih__temp_file tf;
+  ih_status st = ih__temp_file_begin(&tf, path, err);
   if (st) return st;
   const char *tmp = tf.path;
   GDALDriverH drv = GDALGetDriverByName(gpkg ? "GPKG" : "GeoJSON");
   GDALDatasetH ds = drv ? GDALCreate(drv, tmp, 0, 0, 0, GDT_Unknown, NULL) : NULL;
   if (!ds) {
-    ih_temp_file_discard(&tf);
+    ih__temp_file_discard(&tf);
     return ih_fail(err, IH_ERR_IO, "%s: cannot create (GDAL: %s)", path, CPLGetLastErrorMsg());
   }
   OGRSpatialReferenceH srs = wkt ? OSRNewSpatialReference(wkt) : NULL;
@@ -177,8 +177,8 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
   GDALClose(ds);
   if (!st && CPLGetLastErrorType() >= CE_Failure)
     st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", path, CPLGetLastErrorMsg());
-  if (!st) st = ih_temp_file_commit(&tf, err);
-  else ih_temp_file_discard(&tf);
+  if (!st) st = ih__temp_file_commit(&tf, err);
+  else ih__temp_file_discard(&tf);
   return st;
 }
 
@@ -405,21 +405,21 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
            n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
   /* all outputs or none: each is written to its temporary, then all are renamed */
-  ih_output_set outs;
-  ih_output_set_init(&outs);
+  ih__output_set outs;
+  ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
-  if (!(st = ih_output_set_add(&outs, o->out_omap, &t_omap, err)) &&
-      !(st = o->out_geojson ? ih_output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
-      !(st = o->out_dem ? ih_output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
-      !(st = o->out_png ? ih_output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
+  if (!(st = ih__output_set_add(&outs, o->out_omap, &t_omap, err)) &&
+      !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
+      !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
+      !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
       !(st = ih_omap_write(t_omap, map, &oo, err)) &&
       !(st = t_geojson ? write_geojson(t_geojson, &cs, s->dem.crs_wkt, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_png ? ih_map_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
                    : IH_OK))
-    st = ih_output_set_commit(&outs, err);
+    st = ih__output_set_commit(&outs, err);
   else
-    ih_output_set_abort(&outs);
+    ih__output_set_abort(&outs);
   if (st) goto out;
   s->seconds_write = ih_now_seconds() - t4;
   progress(o, 1000);

@@ -97,8 +97,8 @@ ih_status ih_score_error_png(const char *path, const ih_raster *T, const float *
                        3, (GSpacing)(3 * nx), NULL) != CE_None)
       st = ih_fail(err, IH_ERR_IO, "%s: writing the image failed", path);
   }
-  ih_temp_file tf; /* named and registered as base/output_set.h says */
-  if (!st) st = ih_temp_file_begin(&tf, path, err);
+  ih__temp_file tf; /* named and registered as base/output_set.h says */
+  if (!st) st = ih__temp_file_begin(&tf, path, err);
   if (!st) {
     const char *tmp = tf.path;
     char *opts[] = {"WORLDFILE=NO", NULL};
@@ -110,8 +110,8 @@ ih_status ih_score_error_png(const char *path, const ih_raster *T, const float *
       if (CPLGetLastErrorType() >= CE_Failure)
         st = ih_fail(err, IH_ERR_IO, "%s: writing failed (%s)", path, CPLGetLastErrorMsg());
     }
-    if (!st) st = ih_temp_file_commit(&tf, err);
-    else ih_temp_file_discard(&tf);
+    if (!st) st = ih__temp_file_commit(&tf, err);
+    else ih__temp_file_discard(&tf);
   }
   if (ds) GDALClose(ds);
   free(rgb);
