@@ -11,9 +11,9 @@
  * calls (unlink, rmdir). ih__temp_sweep removes the temporaries of a path whose process is
  * gone (after SIGKILL).
  *
- * An output set commits several outputs together (library-private: ih__ names, README layout): each final path gets a temporary;
+ * An output set commits several outputs together: each final path gets a temporary;
  * the writers write the temporaries; commit renames all of them into place, abort
- * removes all of them. */
+ * removes all of them. Library-private (ih__ names): the CLI and the library use it. */
 #ifndef IH_OUTPUT_SET_H
 #define IH_OUTPUT_SET_H
 
