@@ -75,6 +75,10 @@ typedef struct ih_dem_options {
   uint8_t classes[256];  /* 1 = use this class (default 2 ground and 9 water) */
   int threads;           /* <= 0: all cores */
   size_t memory_budget;  /* bytes of binned points before spilling (default 256 MiB) */
+  size_t memory_limit;   /* bytes the gridding may plan to use: the bins plus one unit's
+                            raster, masks and triangulation per thread, estimated before
+                            the first unit (cost.h); over it the run fails with IH_ERR_ARG.
+                            0 (default): half the physical memory */
   const char *temp_dir;  /* for spill files (NULL: $TMPDIR or /tmp) */
   const char *crs;       /* override every input's CRS ("EPSG:3006"); NULL: from the files */
   const char *polygon;   /* GeoJSON (any OGR vector) area: only tiles touching it; NULL: all */

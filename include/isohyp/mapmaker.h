@@ -51,6 +51,9 @@ typedef struct ih_mapmaker_options {
   double png_dpi;              /* default 300 */
   int png_hillshade;           /* draw a hillshade under the preview */
   ih_progress progress;        /* whole run, in per mille */
+  size_t memory_budget;        /* bytes the run may plan to use (cost.h); 0: half the
+                                  physical memory. Checked when the DEM's extent is known,
+                                  before any tile is gridded */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);

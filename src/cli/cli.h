@@ -23,6 +23,13 @@ void cli_print_error(const ih_error *err);
 int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 /* Strict number parsing: the whole string must be a number; returns 0 on success. */
+/* Bounded work before any (include/isohyp/cost.h): the levels base + k·interval in the
+ * DEM's heights (interval 0: not checked) and the DEM's cells against the memory budget
+ * (memory_mib, 0: half the physical memory). Prints the estimate and returns non-zero
+ * when either is too large (a usage error: exit 2). */
+struct ih_raster;
+int cli_check_cost(const struct ih_raster *dem, double base, double interval, double memory_mib,
+                   const char *cmd);
 int cli_parse_double(const char *s, double *out);
 int cli_parse_int(const char *s, long *out);
 /* "a,b,c,d" into up to max doubles; returns how many, or -1 on a bad number. */

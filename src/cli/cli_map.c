@@ -198,7 +198,7 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
   if (st) {
     cli_print_error(&err);
     ih_mapmaker_summary_free(&s);
-    return IH_EXIT_FAILED;
+    return st == IH_ERR_ARG ? IH_EXIT_USAGE : IH_EXIT_FAILED; /* a value that cannot work */
   }
   printf("%s: 1:%u, EPSG:%d, %zu contours (%zu index), %zu knolls, %zu elongated knolls, %zu depressions, "
          "%zu slope lines, %zu form lines; declination %.2f°, convergence %.2f°, grivation %.2f°\n",

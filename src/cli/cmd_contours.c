@@ -31,7 +31,7 @@
  * names, defaults and ranges as `isohyp map` and the web app. */
 static const char *const table_names[] = {"method",    "interval",    "iterations",
                                           "naive-steps", "optimize-evaluations",
-                                          "optimize-seed", "lambda"};
+                                          "optimize-seed", "lambda", "memory"};
 #define NTABLE (sizeof table_names / sizeof *table_names)
 
 /* Older spellings, kept as aliases of the table's names. */
@@ -286,6 +286,10 @@ int cmd_contours(int argc, char **argv) {
   co.interval = mu.score.interval;
   co.base = mu.score.base;
   co.saddle = mu.score.saddle;
+  if (cli_check_cost(&dem, co.base, co.interval, p.memory, "contours")) {
+    ih_raster_free(&dem);
+    return IH_EXIT_USAGE;
+  }
   const double eps = mu.score.simplify;
   int rc = IH_EXIT_OK;
   ih_raster A = dem;

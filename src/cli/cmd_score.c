@@ -39,6 +39,8 @@ static void help(void) {
          "  --error-png F    write T - I as a PNG (blue: I above T, red: below) over a hillshade\n"
          "  --clip M         |T - I| that saturates the PNG's colours (default: 99th percentile)\n"
          "  --band N         raster band of the DEM (default 1)\n"
+         "  --memory MIB     memory budget; a DEM that needs more is refused before any work\n"
+         "                   (default: half of the physical memory)\n"
          "  -h, --help       this help\n");
 }
 
@@ -54,6 +56,7 @@ int cmd_score(int argc, char **argv) {
                                        {"error-png", required_argument, 0, 'p'},
                                        {"clip", required_argument, 0, 'c'},
                                        {"band", required_argument, 0, 'n'},
+                                       {"memory", required_argument, 0, 'M'},
                                        {"help", no_argument, 0, 'h'},
                                        {0, 0, 0, 0}};
   ih_score_options so;
@@ -62,6 +65,7 @@ int cmd_score(int argc, char **argv) {
   const char *png = NULL;
   double clip = 0;
   long band = 1;
+  double memory = 0;
   optind = 1;
   while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
     switch (c) {
@@ -102,6 +106,10 @@ int cmd_score(int argc, char **argv) {
         if (cli_parse_int(optarg, &band) || band < 1 || band > 65535)
           return cli_usage_error("score", "--band wants a band number from 1");
         break;
+      case 'M':
+        if (cli_parse_double(optarg, &memory) || !(memory >= 0) || memory > 16777216)
+          return cli_usage_error("score", "--memory wants MiB, 0..16777216");
+        break;
       case 'h': help(); return IH_EXIT_OK;
       default: return cli_usage_error("score", "unknown option");
     }
@@ -114,6 +122,11 @@ int cmd_score(int argc, char **argv) {
   if (ih_raster_read(dem_path, (int)band, &T, &err)) {
     cli_print_error(&err);
     return IH_EXIT_FAILED;
+  }
+  /* bounded work: the DEM's own isolines are levels x cells */
+  if (cli_check_cost(&T, so.base, cpath ? 0 : so.interval, memory, "score")) {
+    ih_raster_free(&T);
+    return IH_EXIT_USAGE;
   }
   int rc = IH_EXIT_OK;
   ih_contour_set C = {0};

@@ -45,6 +45,7 @@
 #include <string.h>
 
 #include "isohyp/contour.h"
+#include "isohyp/cost.h"
 
 enum { SLOT_DEAD = -1 };
 enum { ST_OPEN = 0, ST_CLOSED = 1, ST_FREE = 2 };
@@ -319,6 +320,8 @@ static ih_status extract(const ih_raster *r, const ih_contour_options *o, ih_con
     return ih_fail(err, IH_ERR_ARG,
                    "levels %g + k*%g are too far from or too dense in the DEM's range %g..%g",
                    o->base, o->interval, zmin, zmax);
+  /* bounded work: levels x cells (include/isohyp/cost.h) */
+  if ((st = ih_cost_check_levels(zmin, zmax, o->base, o->interval, NULL, err))) return st;
   m.r = r;
   m.base = o->base;
   m.iv = o->interval;

@@ -15,6 +15,7 @@
 #include "dem/gap_mask.h"
 #include "dem/ghost.h"
 #include "dem/point_bins.h"
+#include "isohyp/cost.h"
 #include "isohyp/crs.h"
 #include "isohyp/dem.h"
 #include "isohyp/las.h"
@@ -148,6 +149,12 @@ static ih_status read_points(ih_las_reader *r, const ih_dem_options *o, ih_bins 
   free(pts);
   return st;
 }
+
+/* What gridding one unit holds: per raster cell the raster (4 bytes) and the gap and hull
+ * masks' scratch; per point its bin copy, the integer coordinates and the triangulation
+ * (dem.h: about 150 bytes a point). */
+#define DEM_BYTES_PER_UNIT_CELL 16.0
+#define DEM_BYTES_PER_POINT 150.0
 
 /* ---- gridding the units ------------------------------------------------------------- */
 
@@ -435,7 +442,6 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
     if (keys[t].j < s->tile_min_j) s->tile_min_j = keys[t].j;
     if (keys[t].j > s->tile_max_j) s->tile_max_j = keys[t].j;
   }
-  if (cb && cb->begin && (st = cb->begin(user, s, err))) goto out;
   /* grid */
   int threads = ih_threads_resolve(o->threads);
   grid_job job = {.o = o, .cb = cb, .user = user, .bins = bins, .keys = keys, .n_keys = n_keys,
@@ -443,6 +449,20 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
                   .res = s->res_units, .core = (size_t)o->tile_cells,
                   .cells = (size_t)o->tile_cells + 2 * (size_t)llround(s->overlap_units / s->res_units),
                   .crs_wkt = s->crs_wkt, .s = s, .max_gap = o->max_gap / u2m};
+  /* bounded work: the plan's memory before the first unit (include/isohyp/cost.h) */
+  {
+    double units_at_once = threads < (int)n_keys ? threads : (double)n_keys;
+    double unit = (double)job.cells * (double)job.cells * DEM_BYTES_PER_UNIT_CELL +
+                  (double)ih_bins_point_copies(bins) / (double)n_keys * DEM_BYTES_PER_POINT;
+    double need = (double)ih_bins_memory_in_use(bins) + units_at_once * unit;
+    char detail[200];
+    snprintf(detail, sizeof detail, "%.0f work units at once of %zu x %zu cells at %g m (tile %d + "
+             "overlap), %.0f bytes a cell", units_at_once, job.cells, job.cells, o->res,
+             o->tile_cells, DEM_BYTES_PER_UNIT_CELL);
+    size_t limit = o->memory_limit ? o->memory_limit : ih_cost_memory_budget(0);
+    if ((st = ih_cost_check_bytes(need, limit, "the DEM", detail, err))) goto out;
+  }
+  if (cb && cb->begin && (st = cb->begin(user, s, err))) goto out;
   /* integer unit: the finest input scale, coarsened until a unit spans under 2^29 */
   double span = s->tile_size_units + 2 * (s->overlap_units + margin_units);
   job.quantum = min_scale > 0 ? min_scale : 0.001;

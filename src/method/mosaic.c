@@ -51,8 +51,9 @@
  * Memory (beyond T and A, the caller's): F (4 bytes a cell); per worker thread a crop
  * of T, frozen values and weights (3 · tile² floats) plus what ih_method_tile()
  * allocates for one tile; per batch of windows in flight (4 · threads at most) their
- * results (tile² floats each). raw and smooth run on the whole DEM instead (smooth:
- * ih_smooth_normals' ~100 bytes per cell, plus a NaN copy of T when T has a nodata
+ * results (tile² floats each). raw and smooth run on the whole DEM instead (smooth: in
+ * blocks of 512² cells with the smoothing's radius as halo, exactly the whole-grid
+ * values; before that ih_smooth_normals' ~100 bytes per cell, plus a NaN copy of T when T has a nodata
  * marker). */
 #include <math.h>
 #include <stdlib.h>
@@ -275,6 +276,13 @@ static void sort_order(size_t *order, const win *wins, size_t n) {
     }
 }
 
+/* The smoothing in blocks of SMOOTH_BLOCK² cells, each smoothed with a halo of
+ * ih_smooth_radius() cells: exactly the whole-grid values (smooth.h), in a working set
+ * of one block's scratch (about 100 bytes a cell of (SMOOTH_BLOCK + 2·radius)², 30 MB)
+ * instead of 100 bytes a cell of the whole DEM. wbt_compat's in-place scan has no such
+ * radius: it runs on the whole DEM. */
+#define SMOOTH_BLOCK 512
+
 static ih_status whole_dem(const ih_raster *T, const ih_method_options *o,
                            const ih_mosaic_options *mo, float *A, ih_error *err) {
   size_t n = T->nx * T->ny;
@@ -282,20 +290,52 @@ static ih_status whole_dem(const ih_raster *T, const ih_method_options *o,
     for (size_t c = 0; c < n; c++) A[c] = ih_raster_missing(T, T->z[c]) ? NAN : T->z[c];
     return IH_OK;
   }
-  const float *in = T->z;
-  float *copy = NULL;
-  if (T->has_nodata) {
-    copy = malloc(n * sizeof *copy);
-    if (!copy)
-      return ih_fail(err, IH_ERR_NOMEM, "smoothing: out of memory for a %zu x %zu DEM", T->nx,
-                     T->ny);
-    for (size_t c = 0; c < n; c++) copy[c] = ih_raster_missing(T, T->z[c]) ? NAN : T->z[c];
-    in = copy;
-  }
   ih_smooth_options so = o->smooth;
   so.threads = mo->threads;
-  ih_status rc = ih_smooth_normals(in, T->nx, T->ny, T->dx, &so, A, err);
-  free(copy);
+  const size_t R = (size_t)ih_smooth_radius(&so);
+  const int blocks = !so.wbt_compat && (T->nx > SMOOTH_BLOCK + 2 * R || T->ny > SMOOTH_BLOCK + 2 * R);
+  if (!blocks) {
+    const float *in = T->z;
+    float *copy = NULL;
+    if (T->has_nodata) {
+      copy = malloc(n * sizeof *copy);
+      if (!copy)
+        return ih_fail(err, IH_ERR_NOMEM, "smoothing: out of memory for a %zu x %zu DEM", T->nx,
+                       T->ny);
+      for (size_t c = 0; c < n; c++) copy[c] = ih_raster_missing(T, T->z[c]) ? NAN : T->z[c];
+      in = copy;
+    }
+    ih_status rc = ih_smooth_normals(in, T->nx, T->ny, T->dx, &so, A, err);
+    free(copy);
+    return rc;
+  }
+  const size_t W = SMOOTH_BLOCK + 2 * R;
+  float *in = malloc(W * W * sizeof *in), *out = malloc(W * W * sizeof *out);
+  ih_smooth_workspace *ws = ih_smooth_workspace_new();
+  ih_status rc = IH_OK;
+  if (!in || !out || !ws)
+    rc = ih_fail(err, IH_ERR_NOMEM, "smoothing: out of memory for a %zu x %zu block", W, W);
+  for (size_t by = 0; !rc && by < T->ny; by += SMOOTH_BLOCK)
+    for (size_t bx = 0; !rc && bx < T->nx; bx += SMOOTH_BLOCK) {
+      size_t cnx = T->nx - bx < SMOOTH_BLOCK ? T->nx - bx : SMOOTH_BLOCK;
+      size_t cny = T->ny - by < SMOOTH_BLOCK ? T->ny - by : SMOOTH_BLOCK;
+      size_t x0 = bx > R ? bx - R : 0, y0 = by > R ? by - R : 0;
+      size_t x1 = bx + cnx + R < T->nx ? bx + cnx + R : T->nx;
+      size_t y1 = by + cny + R < T->ny ? by + cny + R : T->ny;
+      size_t wx = x1 - x0, wy = y1 - y0;
+      for (size_t y = 0; y < wy; y++)
+        for (size_t x = 0; x < wx; x++) {
+          float v = T->z[(y0 + y) * T->nx + x0 + x];
+          in[y * wx + x] = ih_raster_missing(T, v) ? NAN : v;
+        }
+      rc = ih_smooth_normals_ws(ws, in, wx, wy, T->dx, &so, out, err);
+      for (size_t y = 0; !rc && y < cny; y++)
+        memcpy(A + (by + y) * T->nx + bx, out + (by - y0 + y) * wx + (bx - x0),
+               cnx * sizeof *A);
+    }
+  ih_smooth_workspace_free(ws);
+  free(in);
+  free(out);
   return rc;
 }
 

@@ -15,6 +15,7 @@
 #include "base/ih_base.h"
 #include "isohyp/parallel.h"
 #include "isohyp/contour.h"
+#include "isohyp/cost.h"
 #include "isohyp/crs.h"
 #include "isohyp/georef.h"
 #include "isohyp/mapmaker.h"
@@ -42,16 +43,28 @@ typedef struct mosaic {
   ih_raster r;
   int32_t min_i, max_j;
   int tile_cells;
+  size_t budget; /* bytes (cost.h) */
+  ih_method method;
 } mosaic;
+
+/* What a map run holds per DEM cell, besides a bounded working set (src/method/mosaic.c:
+ * the smoothing in blocks, naive/optimize per window): the DEM mosaic and the method's
+ * result (4 + 4 bytes), naive/optimize's first-cover values (4), and the contours and
+ * cartography on them; measured with bench/bench_map_memory.sh. */
+#define MAP_BYTES_PER_CELL 24.0
+#define MAP_BYTES_FIXED (256.0 * 1048576)
 
 static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *err) {
   mosaic *m = user;
   double T = plan->tile_size_units;
   size_t nx = (size_t)(plan->tile_max_i - plan->tile_min_i + 1) * (size_t)plan->tile_cells;
   size_t ny = (size_t)(plan->tile_max_j - plan->tile_min_j + 1) * (size_t)plan->tile_cells;
-  if ((double)nx * (double)ny * 4.0 > 8.0 * (1u << 30))
-    return ih_fail(err, IH_ERR_NOMEM, "the area is %zu x %zu cells (%.1f GB): too large for one map; "
-                   "limit it with --polygon", nx, ny, nx * (double)ny * 4e-9);
+  double need = (double)nx * (double)ny * MAP_BYTES_PER_CELL + MAP_BYTES_FIXED;
+  char detail[160];
+  snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
+           plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
+  ih_status st = ih_cost_check_bytes(need, m->budget, "the map", detail, err);
+  if (st) return st;
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
   m->tile_cells = plan->tile_cells;
@@ -250,6 +263,16 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   const uint64_t *E = stage_ends(o->method.method);
   /* 1. DEM */
   ih_dem_options dopt = o->dem;
+  m.budget = o->memory_budget ? o->memory_budget : ih_cost_memory_budget(0);
+  m.method = o->method.method;
+  if (!dopt.memory_limit) dopt.memory_limit = m.budget;
+  /* a fine res: tiles wide enough for the overlap and margin (dem.h), which a map user
+   * does not choose */
+  if (dopt.res > 0 && dopt.overlap + dopt.margin >= 0.5 * dopt.res * dopt.tile_cells) {
+    double cells = floor(2 * (dopt.overlap + dopt.margin) / dopt.res) + 1;
+    cells = ceil(cells / 16) * 16;
+    if (cells <= 8192) dopt.tile_cells = (int)cells;
+  }
   stage_progress p_read = {o, 0, E[0]}, p_grid = {o, E[0], E[1] - E[0]};
   dopt.progress_read = (ih_progress){stage_cb, &p_read};
   dopt.progress_grid = (ih_progress){stage_cb, &p_grid};
@@ -281,6 +304,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_method_options mu;
   if ((st = ih_method_options_in_units(&o->method, units, &mu, err))) goto out;
   const ih_method m_id = o->method.method;
+  /* bounded work: the contour levels in the DEM's heights, before the method runs */
+  if ((st = ih_cost_check_raster_levels(&m.r, mu.score.base, mu.score.interval,
+                                        u2m == 1 ? "m" : s->dem.unit_name, err)))
+    goto out;
   st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
   if (st) goto out;
   {
