@@ -117,6 +117,9 @@ typedef struct ih_dem_summary {
   char unit_name[32];
   char *crs_wkt;             /* malloc'ed, NULL when no input has a CRS; ih_dem_summary_free */
   uint64_t spilled_bytes;
+  int has_data_box;          /* data_box is known (raster inputs): the tiles' cells outside
+                                it hold no data, so a caller need not keep them */
+  double data_box[4];        /* xmin, ymin, xmax, ymax of the inputs, CRS units */
   char warnings[2048];       /* one per line */
 } ih_dem_summary;
 

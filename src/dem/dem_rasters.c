@@ -117,6 +117,11 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
   s->tile_min_i = s->tile_min_j = 0;
   s->tile_max_i = (int32_t)nti - 1;
   s->tile_max_j = (int32_t)ntj - 1;
+  s->has_data_box = 1;
+  s->data_box[0] = in.x0;
+  s->data_box[1] = in.y0 - (double)in.ny * in.dy;
+  s->data_box[2] = in.x0 + (double)in.nx * in.dx;
+  s->data_box[3] = in.y0;
   for (size_t k = 0; k < in.nx * in.ny; k++)
     if (!ih_raster_missing(&in, in.z[k])) s->points_read++;
   if (s->points_read == 0) {

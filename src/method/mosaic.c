@@ -322,13 +322,18 @@ static ih_status whole_dem(const ih_raster *T, const ih_method_options *o,
       size_t x0 = bx > R ? bx - R : 0, y0 = by > R ? by - R : 0;
       size_t x1 = bx + cnx + R < T->nx ? bx + cnx + R : T->nx;
       size_t y1 = by + cny + R < T->ny ? by + cny + R : T->ny;
-      size_t wx = x1 - x0, wy = y1 - y0;
+      size_t wx = x1 - x0, wy = y1 - y0, valid = 0;
       for (size_t y = 0; y < wy; y++)
         for (size_t x = 0; x < wx; x++) {
           float v = T->z[(y0 + y) * T->nx + x0 + x];
-          in[y * wx + x] = ih_raster_missing(T, v) ? NAN : v;
+          int missing = ih_raster_missing(T, v);
+          in[y * wx + x] = missing ? NAN : v;
+          valid += !missing;
         }
-      rc = ih_smooth_normals_ws(ws, in, wx, wy, T->dx, &so, out, err);
+      if (!valid) /* nothing to smooth: NaN stays NaN */
+        for (size_t c = 0; c < wx * wy; c++) out[c] = NAN;
+      else
+        rc = ih_smooth_normals_ws(ws, in, wx, wy, T->dx, &so, out, err);
       for (size_t y = 0; !rc && y < cny; y++)
         memcpy(A + (by + y) * T->nx + bx, out + (by - y0 + y) * wx + (bx - x0),
                cnx * sizeof *A);

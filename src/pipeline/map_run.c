@@ -44,6 +44,7 @@ typedef struct mosaic {
   int32_t min_i, max_j;
   int tile_cells;
   size_t budget; /* bytes (cost.h) */
+  size_t full_nx, full_ny; /* the tiles' extent, which places the map's centre */
   ih_method method;
 } mosaic;
 
@@ -59,6 +60,18 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   double T = plan->tile_size_units;
   size_t nx = (size_t)(plan->tile_max_i - plan->tile_min_i + 1) * (size_t)plan->tile_cells;
   size_t ny = (size_t)(plan->tile_max_j - plan->tile_min_j + 1) * (size_t)plan->tile_cells;
+  double x0 = plan->origin_x + plan->tile_min_i * T, y1 = plan->origin_y + (plan->tile_max_j + 1) * T;
+  m->full_nx = nx;
+  m->full_ny = ny;
+  /* the tiles' cells beyond the data hold nothing: the mosaic stops at the data's east and
+   * south edges (a 100000 x 1 DEM is 100000 cells, not 391 tiles of 256²) */
+  if (plan->has_data_box) {
+    double res = plan->res_units;
+    double cols = ceil((plan->data_box[2] - x0) / res - 1e-6);
+    double rows = ceil((y1 - plan->data_box[1]) / res - 1e-6);
+    if (cols >= 1 && cols < (double)nx) nx = (size_t)cols;
+    if (rows >= 1 && rows < (double)ny) ny = (size_t)rows;
+  }
   double need = (double)nx * (double)ny * MAP_BYTES_PER_CELL + MAP_BYTES_FIXED;
   char detail[160];
   snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
@@ -68,9 +81,8 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
   m->tile_cells = plan->tile_cells;
-  return ih_raster_alloc(&m->r, nx, ny, plan->origin_x + plan->tile_min_i * T,
-                         plan->origin_y + (plan->tile_max_j + 1) * T, plan->res_units, plan->res_units,
-                         plan->crs_wkt, err);
+  return ih_raster_alloc(&m->r, nx, ny, x0, y1, plan->res_units, plan->res_units, plan->crs_wkt,
+                         err);
 }
 
 static ih_status mosaic_tile(void *user, const ih_dem_tile *t, ih_error *err) {
@@ -78,9 +90,12 @@ static ih_status mosaic_tile(void *user, const ih_dem_tile *t, ih_error *err) {
   mosaic *m = user;
   size_t x0 = (size_t)(t->i - m->min_i) * (size_t)m->tile_cells;
   size_t y0 = (size_t)(m->max_j - t->j) * (size_t)m->tile_cells;
-  for (size_t row = 0; row < t->core_n; row++)
+  if (x0 >= m->r.nx || y0 >= m->r.ny) return IH_OK;
+  size_t cols = m->r.nx - x0 < t->core_n ? m->r.nx - x0 : t->core_n;
+  size_t rows = m->r.ny - y0 < t->core_n ? m->r.ny - y0 : t->core_n;
+  for (size_t row = 0; row < rows; row++)
     memcpy(m->r.z + (y0 + row) * m->r.nx + x0,
-           t->raster->z + (t->core_y0 + row) * t->raster->nx + t->core_x0, t->core_n * sizeof(float));
+           t->raster->z + (t->core_y0 + row) * t->raster->nx + t->core_x0, cols * sizeof(float));
   return IH_OK;
 }
 
@@ -407,8 +422,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       zn++;
     }
   ih_georef_params gp = {.scale = o->scale, .epsg = s->epsg,
-                         .center_x = m.r.x0 + 0.5 * m.r.nx * m.r.dx,
-                         .center_y = m.r.y0 - 0.5 * m.r.ny * m.r.dy,
+                         .center_x = m.r.x0 + 0.5 * m.full_nx * m.r.dx,
+                         .center_y = m.r.y0 - 0.5 * m.full_ny * m.r.dy,
                          .height_m = zn ? zsum / zn * u2m : 0, .decimal_year = o->decimal_year,
                          .wmm = o->wmm, .declination_deg = o->declination};
   ih_georef g;
