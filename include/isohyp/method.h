@@ -160,12 +160,14 @@ void ih_mosaic_options_default(ih_mosaic_options *o);
  * The windows of one ring run in parallel: they share only cells that an earlier ring
  * covers (src/method/mosaic.c says why), so the result does not depend on the thread
  * count. Windows without a valid cell of T are skipped cheaply (NaN).
- * raw and smooth need no freezing: raw is T, and smooth is computed on the whole of T at
- * once with all threads (its tiles with enough overlap would give exactly the same
- * values, smooth.h); on_tile still gets their crops.
+ * raw and smooth need no freezing: raw is T, and smooth is computed with all threads in
+ * blocks of 512² cells with ih_smooth_radius() cells of halo, which gives exactly the
+ * whole-grid values (smooth.h; wbt_compat's in-place scan runs on the whole of T at once);
+ * on_tile still gets their crops.
  * Memory besides T and A: naive and optimize 4 bytes a cell (the first-cover values) plus
  * per thread 3 tile² floats and one ih_method_tile(), plus 4 · threads tile² floats
- * of results in flight; smooth ih_smooth_normals' scratch (about 100 bytes a cell).
+ * of results in flight; smooth one block's scratch (about 100 bytes a cell of a 534²
+ * block, 30 MB), not 100 bytes a cell of T.
  * Fails as ih_method_tile (the message names the tile: "tile 3 of 12 (columns ...,
  * rows ...): "), IH_ERR_ARG on bad options, or IH_ERR_CANCELLED. mo NULL: defaults. */
 ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,

@@ -112,7 +112,7 @@ int cmd_dem(int argc, char **argv) {
   if (st) {
     cli_print_error(&err);
     ih_dem_summary_free(&s);
-    return IH_EXIT_FAILED;
+    return st == IH_ERR_ARG ? IH_EXIT_USAGE : IH_EXIT_FAILED; /* e.g. a plan over the budget */
   }
   fprintf(stderr, "isohyp: %s: %" PRIu64 " tiles of %d x %d cells at %.4g %s (%.4g m), from %" PRIu64
           " points%s\n", out, s.tiles, s.tile_cells, s.tile_cells, s.res_units, s.unit_name,
