@@ -9,9 +9,10 @@
  *           finest interval (0.1 m) and 25 km at the standard 5 m, more than any terrain
  *           has; nobody reads a map with more (the server, src/server/cost.c, uses the
  *           same limit).
- *   bytes   cells × bytes a cell of a stage, against a memory budget: the options
- *           table's `memory` (MiB; 0, the default, is half of the physical memory, as
- *           the server uses).
+ *   bytes   cells × bytes a cell of a stage, against a memory budget: `--memory MIB` of
+ *           map, contours and score (0, the default, is half of the physical memory, as
+ *           the server uses). It is a limit of one run, not a tunable of the options
+ *           table: a web user must not raise the server's budget through the JSON.
  * The messages state the estimate and the limit it exceeds, in the user's terms
  * (levels, interval, metres, MiB), so that a person can choose a value that works. */
 #ifndef ISOHYP_COST_H

@@ -72,6 +72,8 @@ typedef struct ih_mapmaker_summary {
   double declination, convergence, grivation; /* degrees, as written */
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_write;
+  int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
+                   over memory_budget), IH_ERR_ARG: the values given cannot work */
 } ih_mapmaker_summary;
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s);

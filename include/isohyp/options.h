@@ -20,8 +20,6 @@
  *   scale         map scale denominator, 15000 or 10000 (ISOM 2017-2 symbol sets)
  *   res           DEM cell size (m) when the DEM is built from lidar (§3.1: 0.5 m)
  *   lambda        λ of the score S_λ (eq. 3.1; 0.01 in §4)
- *   memory        the memory budget (MiB) a run is checked against before it starts
- *                 (include/isohyp/cost.h); 0 = half of the physical memory
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"). ih_params_command() renders the
@@ -62,7 +60,6 @@ typedef struct ih_params {
   int scale;               /* 15000 or 10000 */
   double res;              /* m */
   double lambda;
-  double memory;           /* MiB a run may plan to use; 0: half the physical memory */
 } ih_params;
 
 typedef enum ih_param_type {
@@ -130,8 +127,7 @@ void ih_params_method_options(const ih_params *p, ih_method_options *mo);
 /* Put the parameters into a map run's options (include/isohyp/mapmaker.h): the method's
  * (ih_params_method_options into o->method), form-lines, knoll-min/knoll-max
  * (carto.knoll_min_area/knoll_max_area), bezier-error (carto.bezier_error), scale, and
- * res (dem.res; a res other than the default also resamples DEM inputs), memory
- * (memory_budget, in bytes, ih_cost_memory_budget). basemap has no
+ * res (dem.res; a res other than the default also resamples DEM inputs). basemap has no
  * counterpart in a map run (the preview draws it) and is left out. IH_ERR_ARG when
  * ih_params_check fails. */
 struct ih_mapmaker_options;

@@ -8,6 +8,7 @@
 #include "cli/cli.h"
 #include "cli/cli_map.h"
 #include "cli/cli_wmm.h"
+#include "isohyp/cost.h"
 #include "isohyp/options.h"
 
 /* The tunable parameters (interval, method, iterations, naive-steps, optimize-*, basemap,
@@ -19,7 +20,7 @@
 enum {
   O_BASE = 256, O_FILTER, O_KNOLLS, O_SYMBOLS, O_DATE, O_WMM, O_DECL, O_GEOJSON, O_PNG,
   O_DPI, O_HILLSHADE, O_DEM, O_CLASSES, O_POLYGON, O_CRS, O_THREADS, O_SEED, O_SIZE,
-  O_DENSITY, O_PARAM /* + the table's index */
+  O_DENSITY, O_MEMORY, O_PARAM /* + the table's index */
 };
 
 #define MAX_OPTS 64
@@ -37,6 +38,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
       {"polygon", required_argument, 0, O_POLYGON}, {"crs", required_argument, 0, O_CRS},
       {"threads", required_argument, 0, O_THREADS}, {"seed", required_argument, 0, O_SEED},
       {"size", required_argument, 0, O_SIZE}, {"density", required_argument, 0, O_DENSITY},
+      {"memory", required_argument, 0, O_MEMORY},
       {"help", no_argument, 0, 'h'}};
   struct option opts[MAX_OPTS];
   size_t nopt = 0;
@@ -121,6 +123,12 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
         if (!demo || cli_parse_double(optarg, &dv) || dv <= 0 || dv > 100) return cli_usage_error(cmd, "--density wants points/m² in 0..100");
         x->density = dv;
         break;
+      case O_MEMORY: /* a resource limit of this run, not a tunable of the table: the
+                        server keeps its own (src/server/cost.c) */
+        if (cli_parse_double(optarg, &dv) || !(dv >= 0) || dv > 16777216)
+          return cli_usage_error(cmd, "--memory wants MiB, 0..16777216 (0: half the physical memory)");
+        o->memory_budget = ih_cost_memory_budget(dv);
+        break;
       case 'h': help(); return IH_EXIT_OK;
       default: return cli_usage_error(cmd, "unknown option");
     }
@@ -198,7 +206,7 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
   if (st) {
     cli_print_error(&err);
     ih_mapmaker_summary_free(&s);
-    return st == IH_ERR_ARG ? IH_EXIT_USAGE : IH_EXIT_FAILED; /* a value that cannot work */
+    return s.refused ? IH_EXIT_USAGE : IH_EXIT_FAILED; /* a value that cannot work */
   }
   printf("%s: 1:%u, EPSG:%d, %zu contours (%zu index), %zu knolls, %zu elongated knolls, %zu depressions, "
          "%zu slope lines, %zu form lines; declination %.2f°, convergence %.2f°, grivation %.2f°\n",

@@ -31,7 +31,7 @@
  * names, defaults and ranges as `isohyp map` and the web app. */
 static const char *const table_names[] = {"method",    "interval",    "iterations",
                                           "naive-steps", "optimize-evaluations",
-                                          "optimize-seed", "lambda", "memory"};
+                                          "optimize-seed", "lambda"};
 #define NTABLE (sizeof table_names / sizeof *table_names)
 
 /* Older spellings, kept as aliases of the table's names. */
@@ -82,6 +82,8 @@ static void help(void) {
          "  --tile N          window side in cells (default %d)\n"
          "  --overlap N       cells shared by neighbouring windows, even (default %d)\n"
          "  --blend N         cells of smooth-step blend beyond the frozen part (default %d)\n"
+         "  --memory MIB      memory budget; a DEM that needs more is refused before any work\n"
+         "                    (default: half of the physical memory)\n"
          "  --tiles-dir DIR   also write each window's own contours to DIR/tile_NNNN.geojson\n"
          "                    (its core plus the first column / row of the next windows) and\n"
          "                    DIR/tiles.tsv, one line per window: index, file, the x of its\n"
@@ -149,7 +151,7 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
 }
 
 enum {
-  O_RADIUS = 1000, O_THREADS, O_TILE, O_OVERLAP, O_BLEND, O_TILES_DIR, O_NAIVE_START,
+  O_RADIUS = 1000, O_THREADS, O_TILE, O_OVERLAP, O_BLEND, O_TILES_DIR, O_NAIVE_START, O_MEMORY,
   O_PARAM = 2000 /* + the index in table_names, then the aliases */
 };
 
@@ -166,6 +168,7 @@ int cmd_contours(int argc, char **argv) {
                                         {"overlap", required_argument, 0, O_OVERLAP},
                                         {"blend", required_argument, 0, O_BLEND},
                                         {"tiles-dir", required_argument, 0, O_TILES_DIR},
+                                        {"memory", required_argument, 0, O_MEMORY},
                                         {"help", no_argument, 0, 'h'}};
   struct option opts[sizeof fixed / sizeof *fixed + NTABLE + NALIAS + 1];
   size_t nopt = 0;
@@ -187,6 +190,7 @@ int cmd_contours(int argc, char **argv) {
   ih_mosaic_options_default(&mz);
   ih_error perr = {0};
   long band = 1, lv;
+  double memory = 0;
   int c;
   optind = 1;
   while ((c = getopt_long(argc, argv, "ho:", opts, NULL)) != -1) {
@@ -248,6 +252,10 @@ int cmd_contours(int argc, char **argv) {
         mz.blend = (int)lv;
         break;
       case O_TILES_DIR: tiles_dir = optarg; break;
+      case O_MEMORY:
+        if (cli_parse_double(optarg, &memory) || !(memory >= 0) || memory > 16777216)
+          return cli_usage_error("contours", "--memory wants MiB, 0..16777216");
+        break;
       case 'h': help(); return IH_EXIT_OK;
       default: return cli_usage_error("contours", "unknown option");
     }
@@ -286,7 +294,7 @@ int cmd_contours(int argc, char **argv) {
   co.interval = mu.score.interval;
   co.base = mu.score.base;
   co.saddle = mu.score.saddle;
-  if (cli_check_cost(&dem, co.base, co.interval, p.memory, "contours")) {
+  if (cli_check_cost(&dem, co.base, co.interval, memory, "contours")) {
     ih_raster_free(&dem);
     return IH_EXIT_USAGE;
   }

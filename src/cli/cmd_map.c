@@ -34,6 +34,8 @@ static void help(void) {
          "  --png FILE           also write a preview picture (--dpi N, default %g; --hillshade)\n"
          "  --dem FILE.tif       also write the DEM\n"
          "  --classes LIST, --polygon FILE, --crs DEF, --threads N: as for isohyp dem\n"
+         "  --memory MIB         memory budget: a run whose estimate needs more is refused before\n"
+         "                       it starts (default: half of the physical memory)\n"
          "  -h, --help           this help\n",
          d.method.score.base, d.method.smooth.filter, d.png_dpi);
 }

@@ -45,6 +45,7 @@ typedef struct mosaic {
   int tile_cells;
   size_t budget; /* bytes (cost.h) */
   size_t full_nx, full_ny; /* the tiles' extent, which places the map's centre */
+  int over_budget;
   ih_method method;
 } mosaic;
 
@@ -77,7 +78,10 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
            plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
   ih_status st = ih_cost_check_bytes(need, m->budget, "the map", detail, err);
-  if (st) return st;
+  if (st) {
+    m->over_budget = 1;
+    return st;
+  }
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
   m->tile_cells = plan->tile_cells;
@@ -293,7 +297,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   dopt.progress_grid = (ih_progress){stage_cb, &p_grid};
   ih_dem_callbacks cb = {mosaic_begin, mosaic_tile};
   st = ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
-  if (st) goto out;
+  if (st) {
+    s->refused = st == IH_ERR_ARG && (m.over_budget || strstr(err->message, "memory budget"));
+    goto out;
+  }
   s->seconds_dem = ih_now_seconds() - t0;
   /* the CRS, which Mapper needs as an EPSG code */
   if (!s->dem.crs_wkt) {
@@ -321,8 +328,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   const ih_method m_id = o->method.method;
   /* bounded work: the contour levels in the DEM's heights, before the method runs */
   if ((st = ih_cost_check_raster_levels(&m.r, mu.score.base, mu.score.interval,
-                                        u2m == 1 ? "m" : s->dem.unit_name, err)))
+                                        u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    s->refused = 1;
     goto out;
+  }
   st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
   if (st) goto out;
   {

@@ -19,12 +19,9 @@
  *   scale 15000         ISOM 2017-2's standard scale
  *   res 0.5 m           §3.1 (half the smallest mapped feature, Nyquist)
  *   lambda 0.01         §4 ("A lambda value of 0.01 ... was kept constant")
- *   memory 0 MiB        half of the physical memory (include/isohyp/cost.h), the
- *                       server's budget too
  */
 #include "isohyp/options.h"
 
-#include "isohyp/cost.h"
 #include "isohyp/mapmaker.h"
 
 #include <errno.h>
@@ -86,10 +83,6 @@ static const ih_param_desc table[] = {
     {"lambda", IH_PARAM_NUMBER, 0.01, 0, 10, "", NULL, NULL, "λ (score weight)",
      "weight of the contour energy against the interpolation error in the score S_λ",
      OFF(lambda)},
-    {"memory", IH_PARAM_NUMBER, 0, 0, 16777216, "MiB", NULL, NULL, "Memory budget",
-     "largest memory a run may plan to use; a run that would need more is refused before it "
-     "starts; 0 for half of the physical memory",
-     OFF(memory)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -369,7 +362,6 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->carto.bezier_error = p->bezier_error;
   o->scale = (unsigned)p->scale;
   o->dem.res = p->res;
-  o->memory_budget = ih_cost_memory_budget(p->memory);
   if (p->res != ih_param_find("res")->def) o->dem.resample = 1;
   return IH_OK;
 }

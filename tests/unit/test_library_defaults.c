@@ -41,7 +41,6 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "form-lines")) return snprintf(buf, size, "%s", mo.form_lines ? "on" : "off"), buf;
   else if (!strcmp(name, "scale")) v = mo.scale;
   else if (!strcmp(name, "res")) v = mo.dem.res;
-  else if (!strcmp(name, "memory")) v = (double)(mo.memory_budget >> 20); /* 0: half the RAM */
   else return NULL;
   snprintf(buf, size, "%.15g", v);
   return buf;
@@ -61,8 +60,7 @@ static void print_defaults(void) {
     printf("api\t%s\t%s\n", d->name, v);
   }
   static const char *const contours_table[] = {"method", "interval", "iterations", "naive-steps",
-                                                "optimize-evaluations", "optimize-seed", "lambda",
-                                                "memory"};
+                                                "optimize-evaluations", "optimize-seed", "lambda"};
   for (size_t i = 0; i < sizeof contours_table / sizeof *contours_table; i++)
     printf("contours\t--%s\t%s\n", contours_table[i],
            library_default(contours_table[i], buf, sizeof buf));

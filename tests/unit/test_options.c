@@ -33,12 +33,11 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 15); /* memory joined for issue 12 */
+  CHECK(ih_param_count() == 14);
   CHECK(o.interval == 5 && o.method == IH_METHOD_SMOOTH && o.iterations == 3);
   CHECK(o.basemap == 0 && o.knoll_min == 10 && o.knoll_max == 160 && o.bezier_error == 1);
   CHECK(o.naive_steps == 4 && o.optimize_evaluations == 60 && o.optimize_seed == 1);
   CHECK(o.form_lines == 0 && o.scale == 15000 && o.res == 0.5 && o.lambda == 0.01);
-  CHECK(o.memory == 0);
   CHECK(ih_params_check(&o, &err) == IH_OK);
 
   /* every option: its default as text reads back to the default; names are unique */
