@@ -54,7 +54,7 @@ typedef struct mosaic {
  * result (4 + 4 bytes), naive/optimize's first-cover values (4), and the contours and
  * cartography on them; measured with bench/bench_map_memory.sh. */
 #define MAP_BYTES_PER_CELL 24.0
-#define MAP_BYTES_FIXED (256.0 * 1048576)
+#define MAP_BYTES_FIXED (96.0 * 1048576) /* libraries, a smoothing block, GDAL: 60-85 MiB measured */
 
 static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *err) {
   mosaic *m = user;
