@@ -1,22 +1,28 @@
 /* src/server/area.c: the area polygon of the Area step (thesis §5.2, figure 5.8: "A
  * polygon filter can easily be added to limit the area that has to be processed"): kept
- * in memory, validated strictly, saved to OUT/area.geojson (a temporary name, then
- * rename) and read back from there when the server starts. */
+ * in memory, validated strictly, saved to OUT/area.geojson (outdir.h: a temporary name
+ * created exclusively, then renamed over it; a link planted at either name is never
+ * written through) and read back from there when the server starts. */
 #define _DEFAULT_SOURCE
 #include "server/area.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "server/outdir.h"
+
+#define AREA_FILE "area.geojson"
 #define AREA_MAX_VERTICES 10000
 #define AREA_MAX_RINGS 64
 
 void area_init(serve_area *a) {
   memset(a, 0, sizeof *a);
+  a->dirfd = -1;
   pthread_mutex_init(&a->mu, NULL);
 }
 
@@ -122,27 +128,12 @@ char *area_get(serve_area *a) {
 ih_status area_set(serve_area *a, char *geojson, ih_error *err) {
   pthread_mutex_lock(&a->mu);
   ih_status st = IH_OK;
-  if (a->path) {
-    size_t n = strlen(a->path) + 16;
-    char *tmp = malloc(n);
-    if (!tmp) {
-      st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  if (a->dirfd >= 0) {
+    if (!geojson) {
+      if (unlinkat(a->dirfd, AREA_FILE, 0) && errno != ENOENT)
+        st = ih_fail(err, IH_ERR_IO, "%s: %s", a->path, strerror(errno));
     } else {
-      snprintf(tmp, n, "%s.tmp", a->path);
-      if (!geojson) {
-        if (unlink(a->path) && errno != ENOENT)
-          st = ih_fail(err, IH_ERR_IO, "%s: %s", a->path, strerror(errno));
-      } else {
-        FILE *f = fopen(tmp, "w");
-        if (!f || fputs(geojson, f) < 0 || fputc('\n', f) < 0 || fclose(f)) {
-          st = ih_fail(err, IH_ERR_IO, "%s: %s", tmp, strerror(errno));
-          if (f) remove(tmp);
-        } else if (rename(tmp, a->path)) {
-          st = ih_fail(err, IH_ERR_IO, "%s: %s", a->path, strerror(errno));
-          remove(tmp);
-        }
-      }
-      free(tmp);
+      st = outdir_replace(a->dirfd, AREA_FILE, geojson, a->path, err);
     }
   }
   if (st == IH_OK) {
@@ -155,13 +146,21 @@ ih_status area_set(serve_area *a, char *geojson, ih_error *err) {
   return st;
 }
 
-ih_status area_load(serve_area *a, const char *path, char *warning, size_t size, ih_error *err) {
+ih_status area_load(serve_area *a, int dirfd, const char *dir, char *warning, size_t size,
+                    ih_error *err) {
   warning[0] = '\0';
   free(a->path);
-  a->path = strdup(path);
-  if (!a->path) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-  FILE *f = fopen(path, "rb");
-  if (!f) return IH_OK; /* none yet */
+  size_t len = strlen(dir) + sizeof AREA_FILE + 1;
+  if (!(a->path = malloc(len))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  snprintf(a->path, len, "%s/%s", dir, AREA_FILE);
+  const char *path = a->path;
+  a->dirfd = dirfd;
+  int fd = openat(dirfd, AREA_FILE, O_RDONLY | O_CLOEXEC);
+  FILE *f = fd >= 0 ? fdopen(fd, "rb") : NULL;
+  if (!f) {
+    if (fd >= 0) close(fd);
+    return IH_OK; /* none yet */
+  }
   char *buf = malloc(SERVE_AREA_MAX_BYTES + 1);
   size_t n = buf ? fread(buf, 1, SERVE_AREA_MAX_BYTES + 1, f) : 0;
   fclose(f);

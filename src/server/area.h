@@ -12,7 +12,8 @@
 typedef struct serve_area {
   pthread_mutex_t mu;
   char *geojson; /* a Feature with a Polygon geometry, or NULL */
-  char *path;    /* OUT/area.geojson */
+  char *path;    /* OUT/area.geojson, for messages */
+  int dirfd;     /* a handle on OUT (not owned; -1: the area is not saved) */
 } serve_area;
 
 void area_init(serve_area *a);
@@ -26,10 +27,12 @@ int area_normalize(const json_doc *d, const json_node *n, char **out, char *msg,
 
 /* The current area as text ("null" when none); malloc'd. */
 char *area_get(serve_area *a);
-/* Replace the area (takes geojson, NULL clears it) and save it to a->path. */
+/* Replace the area (takes geojson, NULL clears it) and save it to area.geojson in the
+ * folder a->dirfd (outdir.h). */
 ih_status area_set(serve_area *a, char *geojson, ih_error *err);
-/* Remember path and read an area saved there earlier (a bad file is ignored with a
- * warning in warning[]). */
-ih_status area_load(serve_area *a, const char *path, char *warning, size_t size, ih_error *err);
+/* Remember the folder (dirfd, a handle on dir) and read the area saved there earlier as
+ * area.geojson (a bad file is ignored with a warning in warning[]). */
+ih_status area_load(serve_area *a, int dirfd, const char *dir, char *warning, size_t size,
+                    ih_error *err);
 
 #endif

@@ -6,7 +6,9 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +19,7 @@
 #include "isohyp/crs.h"
 #include "isohyp/mapmaker.h"
 #include "server/json.h"
+#include "server/outdir.h"
 
 void generate_request_free(void *p) {
   generate_request *r = p;
@@ -238,22 +241,6 @@ static int on_progress(void *user, uint64_t done, uint64_t total) {
   return 0;
 }
 
-/* Remove the private folder and whatever is in it (only plain names: it is ours). */
-static void remove_dir(const char *dir) {
-  DIR *d = opendir(dir);
-  if (d) {
-    struct dirent *e;
-    char p[4600];
-    while ((e = readdir(d))) {
-      if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
-      snprintf(p, sizeof p, "%.4200s/%.255s", dir, e->d_name);
-      unlink(p);
-    }
-    closedir(d);
-  }
-  rmdir(dir);
-}
-
 static void today(double *year) {
   time_t t = time(NULL);
   struct tm tm;
@@ -276,20 +263,84 @@ int generate_wants(const generate_request *r, generate_file k) {
   }
 }
 
-/* Where a run writes: its private folder, each file's name there and in OUT. */
+/* Where a run writes: its private folder (its name in OUT, and its path), each file's name
+ * there (relative to OUT, and as a path for the pipeline) and in OUT. */
 typedef struct gen_paths {
-  char tmpdir[4200];
-  char tmp[GENERATE_FILES][4400], dst[GENERATE_FILES][4400];
+  char dir[GENERATE_NAME_MAX + 64];
+  char tmpdir[4400];
+  char rel[GENERATE_FILES][2 * GENERATE_NAME_MAX + 96];
+  char tmp[GENERATE_FILES][4600], dst[GENERATE_FILES][4400];
+  char name[GENERATE_FILES][GENERATE_NAME_MAX + 16];
 } gen_paths;
 
-static void gen_paths_set(const generate_request *req, uint64_t job_id, gen_paths *p) {
-  snprintf(p->tmpdir, sizeof p->tmpdir, "%s/.%s.partial-%llu", req->out_dir, req->name,
-           (unsigned long long)job_id);
-  for (int k = 0; k < GENERATE_FILES; k++) {
-    snprintf(p->tmp[k], sizeof p->tmp[k], "%s/%s.%s", p->tmpdir, req->name, generate_file_ext[k]);
-    snprintf(p->dst[k], sizeof p->dst[k], "%s/%s.%s", req->out_dir, req->name,
-             generate_file_ext[k]);
+/* The private folder, made exclusively (mkdirat: a name that exists, a link included, is
+ * never reused) as OUT/.NAME.partial-PID-RANDOM, mode 0700, and the paths in it. */
+static ih_status gen_make_private(const generate_request *req, gen_paths *p, ih_error *err) {
+  int e = EEXIST;
+  for (int attempt = 0; attempt < 16 && e == EEXIST; attempt++) {
+    char hex[9];
+    outdir_random_hex(hex, 8);
+    snprintf(p->dir, sizeof p->dir, ".%s%s%ld-%s", req->name, GENERATE_PARTIAL, (long)getpid(),
+             hex);
+    e = mkdirat(req->out_fd, p->dir, 0700) ? errno : 0;
   }
+  snprintf(p->tmpdir, sizeof p->tmpdir, "%s/%s", req->out_dir, p->dir);
+  if (e) return ih_fail(err, IH_ERR_IO, "%s: %s", p->tmpdir, strerror(e));
+  for (int k = 0; k < GENERATE_FILES; k++) {
+    snprintf(p->name[k], sizeof p->name[k], "%s.%s", req->name, generate_file_ext[k]);
+    snprintf(p->rel[k], sizeof p->rel[k], "%s/%s", p->dir, p->name[k]);
+    snprintf(p->tmp[k], sizeof p->tmp[k], "%s/%s", p->tmpdir, p->name[k]);
+    snprintf(p->dst[k], sizeof p->dst[k], "%s/%s", req->out_dir, p->name[k]);
+  }
+  return IH_OK;
+}
+
+/* Is pid a process that runs (or one we may not signal)? */
+static int pid_alive(long pid) {
+  if (pid <= 0 || pid == (long)getpid()) return 0; /* ours are made after the sweep */
+  return kill((pid_t)pid, 0) == 0 || errno == EPERM;
+}
+
+/* Is entry a private folder of a Generate run (".NAME.partial-PID-HEX8", or
+ * ".NAME.partial-JOB" of the servers before this one), and is its server gone? */
+static int stale_partial(const char *entry) {
+  const char *at = strstr(entry, GENERATE_PARTIAL), *next;
+  while (at && (next = strstr(at + 1, GENERATE_PARTIAL))) at = next;
+  if (entry[0] != '.' || !at) return 0;
+  char base[GENERATE_NAME_MAX + 8], ok[GENERATE_NAME_MAX + 1], msg[200];
+  size_t n = (size_t)(at - entry) - 1;
+  if (n < 1 || n > GENERATE_NAME_MAX) return 0;
+  memcpy(base, entry + 1, n);
+  base[n] = '\0';
+  if (generate_name_ok(base, ok, msg, sizeof msg) || strcmp(ok, base)) return 0;
+  const char *r = at + strlen(GENERATE_PARTIAL);
+  size_t digits = strspn(r, "0123456789");
+  if (digits < 1 || digits > 18) return 0;
+  if (!r[digits]) return 1; /* a job id: an older server, which cannot be running still */
+  if (r[digits] != '-' || strlen(r + digits + 1) != 8 ||
+      strspn(r + digits + 1, "0123456789abcdef") != 8)
+    return 0;
+  return !pid_alive(strtol(r, NULL, 10));
+}
+
+int generate_sweep_partials(int out_fd) {
+  int dup_fd = openat(out_fd, ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  DIR *d = dup_fd >= 0 ? fdopendir(dup_fd) : NULL;
+  if (!d) {
+    if (dup_fd >= 0) close(dup_fd);
+    return 0;
+  }
+  int swept = 0;
+  struct dirent *e;
+  while ((e = readdir(d))) {
+    struct stat sb;
+    if (!stale_partial(e->d_name) || fstatat(out_fd, e->d_name, &sb, AT_SYMLINK_NOFOLLOW) ||
+        !S_ISDIR(sb.st_mode))
+      continue;
+    if (outdir_remove_tree(out_fd, e->d_name) == 0) swept++;
+  }
+  closedir(d);
+  return swept;
 }
 
 /* The map pipeline's options: the table's parameters, the inputs' CRS, the area in
@@ -318,32 +369,47 @@ static ih_status gen_options(const generate_request *req, const gen_paths *p, ih
  * line shown. */
 static ih_status gen_write_area(const generate_request *req, const gen_paths *p, ih_error *err) {
   if (!req->area) return IH_OK;
-  const char *path = p->tmp[GENERATE_AREA];
   char *text = generate_area_geojson(req->area);
   if (!text) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
-  FILE *f = fopen(path, "w");
-  ih_status st = IH_OK;
-  if (!f || fputs(text, f) < 0 || fputc('\n', f) < 0) {
-    st = ih_fail(err, IH_ERR_IO, "%s: %s", path, strerror(errno));
-    if (f) fclose(f);
-  } else if (fclose(f)) {
-    st = ih_fail(err, IH_ERR_IO, "%s: %s", path, strerror(errno));
-  }
+  ih_status st = outdir_write_new(req->out_fd, p->rel[GENERATE_AREA], text, p->tmp[GENERATE_AREA],
+                                  err);
   free(text);
   return st;
 }
 
-/* Into place: only when every file is there, and nothing is overwritten unasked. */
+/* Does OUT hold name (a link counts, dangling or not)? */
+static int out_has(int out_fd, const char *name) {
+  struct stat sb;
+  return fstatat(out_fd, name, &sb, AT_SYMLINK_NOFOLLOW) == 0;
+}
+
+/* Into place: only when every file is there, and nothing is overwritten unasked. Without
+ * overwrite each file is linked into OUT (linkat fails on any name that exists, a link
+ * included) and the ones placed are taken back when one fails; with it, renameat
+ * replaces what is there (a link is replaced, never written through). */
 static ih_status gen_move_into_place(const generate_request *req, const gen_paths *p,
                                      ih_error *err) {
+  const int fd = req->out_fd;
   for (int k = 0; k < GENERATE_FILES; k++)
-    if (generate_wants(req, k) && !req->overwrite && access(p->dst[k], F_OK) == 0)
+    if (generate_wants(req, k) && !req->overwrite && out_has(fd, p->name[k]))
       return ih_fail(err, IH_ERR_IO, "%s exists (written meanwhile): nothing was replaced",
                      p->dst[k]);
-  for (int k = 0; k < GENERATE_FILES; k++)
-    if (generate_wants(req, k) && rename(p->tmp[k], p->dst[k]))
-      return ih_fail(err, IH_ERR_IO, "%s: cannot move into place: %s", p->dst[k],
-                     strerror(errno));
+  for (int k = 0; k < GENERATE_FILES; k++) {
+    if (!generate_wants(req, k)) continue;
+    int bad = 0;
+    if (req->overwrite) {
+      bad = renameat(fd, p->rel[k], fd, p->name[k]) != 0;
+    } else if (linkat(fd, p->rel[k], fd, p->name[k], 0)) {
+      bad = errno == EEXIST || out_has(fd, p->name[k]) ||
+            renameat(fd, p->rel[k], fd, p->name[k]) != 0; /* no hard links here */
+      if (!bad) continue;
+    }
+    if (!bad) continue;
+    ih_fail(err, IH_ERR_IO, "%s: cannot move into place: %s", p->dst[k], strerror(errno));
+    for (int j = 0; j < k && !req->overwrite; j++) /* take back the ones placed */
+      if (generate_wants(req, j)) unlinkat(fd, p->name[j], 0);
+    return IH_ERR_IO;
+  }
   return IH_OK;
 }
 
@@ -361,7 +427,8 @@ static char *gen_result_json(const generate_request *req, const gen_paths *p,
     json_w_object(&w);
     json_w_kv_str(&w, "name", strrchr(p->dst[k], '/') + 1);
     json_w_kv_str(&w, "path", p->dst[k]);
-    json_w_kv_int(&w, "bytes", stat(p->dst[k], &sb) ? -1 : (long long)sb.st_size);
+    json_w_kv_int(&w, "bytes", fstatat(req->out_fd, p->name[k], &sb, AT_SYMLINK_NOFOLLOW)
+                                   ? -1 : (long long)sb.st_size);
     json_w_object_end(&w);
   }
   json_w_array_end(&w);
@@ -388,15 +455,10 @@ void generate_run(serve_job *job, void *arg) {
   generate_request *req = arg;
   ih_error err = {0};
   gen_paths p;
-  gen_paths_set(req, job->id, &p);
   ih_map_options o;
-  ih_status st = gen_options(req, &p, &o, &err);
+  ih_status st = gen_make_private(req, &p, &err);
+  if (!st && (st = gen_options(req, &p, &o, &err))) outdir_remove_tree(req->out_fd, p.dir);
   if (st) {
-    job_send_error(job, &err);
-    return;
-  }
-  if (mkdir(p.tmpdir, 0755)) {
-    ih_fail(&err, IH_ERR_IO, "%s: %s", p.tmpdir, strerror(errno));
     job_send_error(job, &err);
     return;
   }
@@ -410,7 +472,7 @@ void generate_run(serve_job *job, void *arg) {
   if (!st) st = ih_map_run((const char *const *)req->inputs, req->n, &o, &s, &err);
   if (!st && job_stale(job)) st = ih_fail(&err, IH_ERR_CANCELLED, "cancelled");
   if (!st) st = gen_move_into_place(req, &p, &err);
-  remove_dir(p.tmpdir);
+  outdir_remove_tree(req->out_fd, p.dir);
   pthread_mutex_destroy(&gp.mu);
   double secs = ih_now_seconds() - gp.t0;
   if (st) {

@@ -6,9 +6,12 @@
  *
  * Where files go: only OUT/NAME.EXT, NAME checked by generate_name_ok (letters, digits,
  * '-', '_', '.', not first, at most 64, not "area"). The run writes into a fresh folder
- * OUT/.NAME.partial-JOB/ and the files are renamed into OUT/ only when every one of them
- * was written; on failure or cancel the folder is removed: nothing half-written appears
- * in OUT.
+ * OUT/.NAME.partial-PID-RANDOM/ (mode 0700, made by mkdirat under a name no one holds) and
+ * the files are moved into OUT/ only when every one of them was written (through a handle
+ * on OUT, outdir.h: a link planted in OUT is replaced, never written through); on failure
+ * or cancel the folder is removed: nothing half-written appears in OUT. A server killed
+ * before that leaves its folder: the next server sweeps the folders of this pattern whose
+ * server is gone (generate_sweep_partials), and nothing else.
  *
  * The area: GeoJSON in EPSG:4326 (the page's polygon) is reprojected to the inputs' CRS
  * with PROJ (crs.h), vertex by vertex (edges are not densified: at the size of a map
@@ -37,6 +40,7 @@
 #include "server/jobs.h"
 
 #define GENERATE_NAME_MAX 64
+#define GENERATE_PARTIAL ".partial-" /* in the private folder's name, .NAME.partial-PID-HEX8 */
 
 /* Who is generating: at most one map at a time. */
 typedef struct generate_slot {
@@ -72,6 +76,7 @@ typedef struct generate_request {
   generate_area *area;    /* in the inputs' CRS (owned), NULL: the whole inputs */
   ih_params opt;
   char *out_dir, *name;   /* owned */
+  int out_fd;             /* a handle on out_dir (the server's, not owned) */
   int png, geojson, dem, overwrite;
   int threads;
   const ih_wmm_model *wmm; /* the server's (NULL: declination as given) */
@@ -84,6 +89,12 @@ typedef struct generate_request {
 void generate_request_free(void *req);
 /* A job_fn: arg is a generate_request. */
 void generate_run(serve_job *job, void *arg);
+
+/* Remove the private folders of Generate runs whose server is gone (killed before it
+ * could clean up): directories in out_fd named .NAME.partial-PID-HEX8 whose PID runs no
+ * process, and .NAME.partial-N of the servers before PIDs were in the name. Nothing else
+ * is touched (a link is never followed). Returns how many were removed. */
+int generate_sweep_partials(int out_fd);
 
 /* 0 when name (after dropping a trailing ".omap") is a safe output name; copies it to
  * out (GENERATE_NAME_MAX + 1 bytes). -1 with a message otherwise. */

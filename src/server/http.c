@@ -15,16 +15,20 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "isohyp/options.h"
+#include "isohyp/parallel.h"
 #include "server/area.h"
 #include "server/assets.h"
 #include "server/generate.h"
 #include "server/jobs.h"
 #include "server/json.h"
+#include "server/outdir.h"
 #include "server/preview.h"
 #include "server/server.h"
 
@@ -36,7 +40,9 @@ struct serve_server {
   generate_slot slot;
   preview_cache cache;
   int loopback;   /* bound to a loopback address: the Host header must name it */
+  char host_name[INET6_ADDRSTRLEN + 3]; /* --host as a Host header names it ("[::1]") */
   int port;
+  int out_fd;     /* a handle on the output folder: every file is written through it */
 };
 
 typedef struct req_state {
@@ -44,6 +50,7 @@ typedef struct req_state {
   size_t len, cap;
   int too_big;
   int answered; /* a response was queued on the first call */
+  double t0;    /* when the headers were in (monotonic seconds) */
 } req_state;
 
 /* ---- responses ---- */
@@ -128,19 +135,30 @@ static int authorized(const serve_server *s, struct MHD_Connection *c) {
   return token_equal(q, s->cfg.token);
 }
 
-/* On a loopback address, the Host header must name a loopback host (a page elsewhere that
- * renamed its own host to 127.0.0.1, DNS rebinding, is turned away). */
+/* Is h the host name `name`, with at most a port after it (":" and 1 to 5 digits)? Names
+ * are compared without regard to case (RFC 9110 §4.2.3). */
+static int host_is(const char *h, const char *name) {
+  size_t n = strlen(name);
+  if (strncasecmp(h, name, n)) return 0;
+  const char *port = h + n;
+  if (!*port) return 1;
+  if (*port++ != ':') return 0;
+  size_t digits = strspn(port, "0123456789");
+  return digits >= 1 && digits <= 5 && !port[digits];
+}
+
+/* On a loopback address, the Host header must name this server: localhost, 127.0.0.1,
+ * [::1] or the address given with --host, each with an optional port. Anything else (a
+ * page elsewhere whose name was made to point here, DNS rebinding, and names that only
+ * start like these, "127.0.0.1.evil.example") is turned away. */
 static int host_ok(const serve_server *s, struct MHD_Connection *c) {
   if (!s->loopback) return 1;
   const char *h = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
   if (!h) return 1; /* HTTP/1.0 */
-  size_t n = strlen(h);
-  const char *colon = h[0] == '[' ? strstr(h, "]:") : strrchr(h, ':');
-  if (colon) n = (size_t)(colon - h) + (h[0] == '[');
   static const char *const names[] = {"localhost", "127.0.0.1", "[::1]"};
-  for (size_t k = 0; k < 3; k++)
-    if (strlen(names[k]) == n && !strncmp(h, names[k], n)) return 1;
-  return n > 4 && !strncmp(h, "127.", 4);
+  for (size_t k = 0; k < sizeof names / sizeof *names; k++)
+    if (host_is(h, names[k])) return 1;
+  return s->host_name[0] && host_is(h, s->host_name);
 }
 
 /* ---- JSON helpers ---- */
@@ -670,9 +688,11 @@ static ih_status gen_check_outputs(serve_server *s, gen_draft *g, ih_error *err)
   if (!s->cfg.wmm && !s->cfg.have_declination)
     return gen_fail(g, MHD_HTTP_SERVICE_UNAVAILABLE, err, s->cfg.magnetic_note);
   for (int k = 0; !g->req->overwrite && k < GENERATE_FILES; k++) {
-    char p[4400], msg[IH_ERROR_MAX + 200];
-    snprintf(p, sizeof p, "%s/%s.%s", s->cfg.out_dir, g->name, generate_file_ext[k]);
-    if (generate_wants(g->req, k) && access(p, F_OK) == 0) {
+    char name[GENERATE_NAME_MAX + 16], p[4400], msg[IH_ERROR_MAX + 200];
+    snprintf(name, sizeof name, "%s.%s", g->name, generate_file_ext[k]);
+    snprintf(p, sizeof p, "%s/%s", s->cfg.out_dir, name);
+    struct stat sb; /* a link counts as there, dangling or not */
+    if (generate_wants(g->req, k) && fstatat(s->out_fd, name, &sb, AT_SYMLINK_NOFOLLOW) == 0) {
       snprintf(msg, sizeof msg, "%.1000s exists: choose another name, or allow overwriting", p);
       return gen_fail(g, MHD_HTTP_CONFLICT, err, msg);
     }
@@ -704,6 +724,7 @@ static ih_status gen_finish_request(serve_server *s, gen_draft *g, ih_error *err
     return gen_fail(g, MHD_HTTP_CONFLICT, err, "a map is being generated: wait for it, or cancel it");
   req->slot = &s->slot;
   req->out_dir = strdup(s->cfg.out_dir);
+  req->out_fd = s->out_fd;
   req->name = strdup(g->name);
   req->threads = s->cfg.threads;
   req->wmm = s->cfg.wmm;
@@ -895,6 +916,7 @@ static enum MHD_Result handler(void *cls, struct MHD_Connection *c, const char *
     rs = calloc(1, sizeof *rs);
     if (!rs) return MHD_NO;
     *con_cls = rs;
+    rs->t0 = ih_now_seconds();
     int is_api = !strncmp(url, "/api/", 5) || !strcmp(url, "/api");
     if (!host_ok(s, c)) {
       rs->answered = 1;
@@ -916,6 +938,7 @@ static enum MHD_Result handler(void *cls, struct MHD_Connection *c, const char *
   if (*upload_size) {
     size_t n = *upload_size;
     *upload_size = 0;
+    if (ih_now_seconds() - rs->t0 > SERVE_BODY_SECONDS) return MHD_NO; /* a body trickling in */
     if (rs->answered || rs->too_big) return MHD_YES;
     if (rs->len + n > SERVE_MAX_BODY) {
       rs->too_big = 1;
@@ -986,19 +1009,37 @@ static void mhd_log(void *cls, const char *fmt, va_list ap) {
   vfprintf(stderr, fmt, ap);
 }
 
+/* Connections: at most SERVE_MAX_CONNECTIONS, and fewer than the descriptors this process
+ * may open (the soft limit is raised to the hard one first), keeping some for the files
+ * the jobs read and write; one address may hold half of them, so that one client cannot
+ * lock the others out (behind one loopback address, idle connections are closed after
+ * SERVE_IDLE_SECONDS without a byte either way). */
+static unsigned connection_limit(void) {
+  struct rlimit rl;
+  if (getrlimit(RLIMIT_NOFILE, &rl)) return 256;
+  if (rl.rlim_cur < rl.rlim_max) {
+    struct rlimit up = {rl.rlim_max, rl.rlim_max};
+    if (up.rlim_cur == RLIM_INFINITY || up.rlim_cur > 65536) up.rlim_cur = 65536;
+    if (setrlimit(RLIMIT_NOFILE, &up) == 0) rl.rlim_cur = up.rlim_cur;
+  }
+  rlim_t room = rl.rlim_cur > 256 ? rl.rlim_cur - 128 : rl.rlim_cur / 2;
+  return room < SERVE_MAX_CONNECTIONS ? (unsigned)room : SERVE_MAX_CONNECTIONS;
+}
+
 /* How far serve_start got: what serve_unwind has to undo. */
 typedef enum serve_step { SERVE_UP_STATE, SERVE_UP_JOBS, SERVE_UP_DAEMON } serve_step;
 
 /* The one way down, for a failed start and for serve_stop: in reverse order of set-up,
  * except that the job threads stop before the daemon (running jobs go stale and their
  * streams end, so that the daemon's connection threads can finish). Then the preview
- * cache, the Generate slot's mutex, the area, the server. */
+ * cache, the Generate slot's mutex, the area, the output folder's handle, the server. */
 static void serve_unwind(serve_server *s, serve_step reached) {
   if (reached >= SERVE_UP_JOBS) jobs_stop(&s->jobs);
   if (reached >= SERVE_UP_DAEMON) MHD_stop_daemon(s->daemon);
   preview_cache_free(&s->cache);
   pthread_mutex_destroy(&s->slot.mu);
   area_free(&s->area);
+  if (s->out_fd >= 0) close(s->out_fd);
   free(s);
 }
 
@@ -1027,18 +1068,20 @@ ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out
   if (!s) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   s->cfg = *cfg;
   s->loopback = loopback;
+  s->out_fd = -1;
+  snprintf(s->host_name, sizeof s->host_name, v6 ? "[%s]" : "%s", cfg->host);
   area_init(&s->area);
   pthread_mutex_init(&s->slot.mu, NULL);
   preview_cache_init(&s->cache);
   serve_step reached = SERVE_UP_STATE;
   ih_status st = IH_OK;
-  if (mkdir(cfg->out_dir, 0777) && errno != EEXIST) {
-    st = ih_fail(err, IH_ERR_IO, "%s: %s", cfg->out_dir, strerror(errno));
-    goto fail;
-  }
-  char path[4200], warn[600];
-  snprintf(path, sizeof path, "%s/area.geojson", cfg->out_dir);
-  area_load(&s->area, path, warn, sizeof warn, err);
+  if ((st = outdir_open(cfg->out_dir, &s->out_fd, err))) goto fail;
+  int swept = generate_sweep_partials(s->out_fd);
+  if (swept)
+    fprintf(stderr, "isohyp serve: removed %d unfinished map folder%s left in %s by a server "
+                    "that was stopped\n", swept, swept > 1 ? "s" : "", cfg->out_dir);
+  char warn[600];
+  area_load(&s->area, s->out_fd, cfg->out_dir, warn, sizeof warn, err);
   if (warn[0]) fprintf(stderr, "isohyp serve: warning: %s\n", warn);
   if (jobs_start(&s->jobs, 2)) {
     st = ih_fail(err, IH_ERR_NOMEM, "cannot start the job threads");
@@ -1047,10 +1090,12 @@ ih_status serve_start(const serve_config *cfg, serve_server **out, int *port_out
   reached = SERVE_UP_JOBS;
   unsigned flags = MHD_USE_THREAD_PER_CONNECTION | MHD_USE_POLL_INTERNAL_THREAD | MHD_USE_ERROR_LOG;
   if (v6) flags |= MHD_USE_IPv6;
+  unsigned limit = connection_limit();
   s->daemon = MHD_start_daemon(
       flags, (uint16_t)cfg->port, NULL, NULL, handler, s, MHD_OPTION_EXTERNAL_LOGGER, mhd_log,
       NULL, MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss, MHD_OPTION_NOTIFY_COMPLETED, completed,
-      s, MHD_OPTION_CONNECTION_LIMIT, (unsigned)1000, MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)120,
+      s, MHD_OPTION_CONNECTION_LIMIT, limit, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+      limit / 2, MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)SERVE_IDLE_SECONDS,
       MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)1024, MHD_OPTION_THREAD_STACK_SIZE,
       (size_t)(1 << 20), MHD_OPTION_END);
   if (!s->daemon) {

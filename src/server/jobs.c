@@ -12,6 +12,8 @@
 #include "server/json.h"
 
 #define SSE_MAX_BUFFER ((size_t)256 << 20) /* a stream no one reads stops growing here */
+/* a comment line on a quiet stream, well within the server's idle timeout (server.h) */
+#define SSE_KEEPALIVE_SECONDS 10
 
 static void job_free(serve_job *j) {
   if (j->free_arg) j->free_arg(j->arg);
@@ -42,31 +44,55 @@ int job_stale(serve_job *j) {
   return stale;
 }
 
-static void append_locked(serve_job *j, const char *s, size_t n) {
+/* Room for n more bytes (the buffer starts over once everything in it was read)? */
+static int room_locked(serve_job *j, size_t n) {
   if (j->sent > 0 && j->sent == j->len) j->sent = j->len = 0; /* all read: start over */
-  if (j->len + n > SSE_MAX_BUFFER) return;
+  if (j->len + n > j->owner->max_buffer) return 0;
   if (j->len + n > j->cap) {
     size_t cap = j->cap ? j->cap : 4096;
     while (cap < j->len + n) cap *= 2;
     char *nb = realloc(j->buf, cap);
-    if (!nb) return;
+    if (!nb) return 0;
     j->buf = nb;
     j->cap = cap;
   }
+  return 1;
+}
+
+static void put_locked(serve_job *j, const char *s, size_t n) {
   memcpy(j->buf + j->len, s, n);
   j->len += n;
 }
 
+/* One whole event, or nothing (0). */
+static int event_locked(serve_job *j, const char *name, const char *data) {
+  size_t nn = strlen(name), nd = strlen(data);
+  if (!room_locked(j, 7 + nn + 7 + nd + 2)) return 0;
+  put_locked(j, "event: ", 7);
+  put_locked(j, name, nn);
+  put_locked(j, "\ndata: ", 7);
+  put_locked(j, data, nd);
+  put_locked(j, "\n\n", 2);
+  return 1;
+}
+
 void job_event(serve_job *j, const char *name, const char *data) {
+  int final = !strcmp(name, "result") || !strcmp(name, "error");
   pthread_mutex_lock(&j->mu);
   if (!j->done) {
-    append_locked(j, "event: ", 7);
-    append_locked(j, name, strlen(name));
-    append_locked(j, "\ndata: ", 7);
-    append_locked(j, data, strlen(data));
-    append_locked(j, "\n\n", 2);
-    if (!strcmp(name, "result") || !strcmp(name, "error")) j->final_sent = 1;
-    pthread_cond_broadcast(&j->cv);
+    int sent = event_locked(j, name, data);
+    if (!sent && final) { /* never a result dropped in silence: say why it did not come */
+      char msg[400];
+      snprintf(msg, sizeof msg,
+               "{\"message\":\"the %s is %.1f MiB, more than the %.1f MiB an event stream "
+               "of this server holds: ask for less (a larger interval or basemap, a smaller "
+               "area)\",\"code\":\"%s\"}",
+               name, strlen(data) / 1048576.0, j->owner->max_buffer / 1048576.0,
+               ih_status_name(IH_ERR_NOMEM));
+      sent = event_locked(j, "error", msg);
+    }
+    if (sent && final) j->final_sent = 1;
+    if (sent) pthread_cond_broadcast(&j->cv);
   }
   pthread_mutex_unlock(&j->mu);
 }
@@ -144,6 +170,11 @@ static void *worker_main(void *vq) {
 
 int jobs_start(serve_jobs *q, int nworkers) {
   memset(q, 0, sizeof *q);
+  q->max_buffer = SSE_MAX_BUFFER;
+  /* a smaller cap for the tests of an oversized result (tests/web/api_test.mjs) */
+  const char *cap = getenv("ISOHYP_SERVE_STREAM_MAX");
+  if (cap && strtoull(cap, NULL, 10) > 0 && strtoull(cap, NULL, 10) < SSE_MAX_BUFFER)
+    q->max_buffer = (size_t)strtoull(cap, NULL, 10);
   pthread_mutex_init(&q->mu, NULL);
   pthread_cond_init(&q->cv, NULL);
   q->workers = calloc((size_t)nworkers, sizeof *q->workers);
@@ -239,7 +270,7 @@ long job_read(serve_job *j, char *buf, size_t max) {
     j->last_read = ih_now_seconds();
   } else if (j->done) {
     n = -1;
-  } else if (ih_now_seconds() - j->last_read >= 15 && max >= 13) {
+  } else if (ih_now_seconds() - j->last_read >= SSE_KEEPALIVE_SECONDS && max >= 13) {
     memcpy(buf, ": keep-alive\n", 13); /* an SSE comment line */
     n = 13;
     j->last_read = ih_now_seconds();

@@ -41,6 +41,8 @@ struct serve_jobs {
   uint64_t gen[JOB_KINDS];
   uint64_t cancelled[JOB_KINDS]; /* the generation cancelled on request (jobs_cancel) */
   uint64_t next_id;
+  size_t max_buffer; /* the most SSE text a stream holds unread: 256 MiB
+                      * (ISOHYP_SERVE_STREAM_MAX may set less, for the tests) */
 };
 
 struct serve_job {
@@ -82,7 +84,10 @@ void jobs_cancel(serve_jobs *q, job_kind kind);
 /* 1 when the job should stop. */
 int job_stale(serve_job *job);
 /* Append an event; data is one line of JSON (no newline). The job's last event should be
- * "result" or "error"; a job that ends without either ends with "cancelled". */
+ * "result" or "error"; a job that ends without either ends with "cancelled". An event
+ * is written whole or not at all: a "result" or "error" that does not fit the stream's
+ * buffer (max_buffer) becomes an "error" event that says how large it was; a progress
+ * event that does not fit is dropped. */
 void job_event(serve_job *job, const char *name, const char *data);
 /* An "error" event {"message": ..., "code": ...} from a library error. */
 struct ih_error;

@@ -2,7 +2,9 @@
  *
  * One libmicrohttpd daemon, a thread per connection (so that a Server-Sent Events stream
  * may wait for its job without holding up other requests), bound to the address given
- * (loopback by default). Routes (every /api/ route wants the access token, as
+ * (loopback by default), with limits on connections and their idle time (below). On a
+ * loopback address the Host header must be localhost, 127.0.0.1, [::1] or the --host
+ * address, with an optional port (DNS rebinding). Routes (every /api/ route wants the access token, as
  * "Authorization: Bearer TOKEN" or "?token=TOKEN"; without it: 401):
  *
  *   GET  /?token=T              the web app (index.html; the token is required here too)
@@ -46,6 +48,14 @@
 
 #define SERVE_MAX_BODY ((size_t)1 << 20)
 #define SERVE_TOKEN_HEX 32
+/* Connections (http.c): at most this many at once (fewer when the descriptors allowed are
+ * fewer), half of them from one address; one idle this long (no byte read or written:
+ * headers or a body that stopped coming, a keep-alive connection left open) is closed; a
+ * request body must arrive within SERVE_BODY_SECONDS. Event streams send a comment every
+ * SSE keep-alive (jobs.c) well within the idle time. */
+#define SERVE_MAX_CONNECTIONS 4096u
+#define SERVE_IDLE_SECONDS 30
+#define SERVE_BODY_SECONDS 60
 
 typedef struct serve_config {
   const char *host;     /* numeric IPv4 or IPv6 address to bind */

@@ -14,7 +14,7 @@
 import fs from 'node:fs';
 import http from 'node:http';
 import path from 'node:path';
-import { execFileSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import { check, summary, startServer, stopServer, request, auth, sseEvents } from './common.mjs';
 
 const [isohyp, shared, tmp] = process.argv.slice(2);
@@ -58,10 +58,22 @@ try {
   check(files[1].points === 1065 && files[1].crs.epsg === 26910, 'lidar header facts (lasinfo.py: 1065 points, EPSG:26910)');
   check(files[0].width === 1000 && files[0].crs.epsg === 2948, 'DEM facts (gdalinfo: 1000 px, EPSG:2948)');
   check(!JSON.stringify(files).includes(shared), 'file paths are not sent to the page');
+  fs.writeFileSync(path.join(tmp, 'files.json'), JSON.stringify({ boundary: files[0].boundary, lasBoundary: files[1].boundary }));
 
   // --- the Host header (DNS rebinding) ---
   r = await request(s, 'GET', '/api/files', { headers: { ...T, Host: 'evil.example:' + s.port } });
   check(r.status === 403, 'a foreign Host: 403, got ' + r.status);
+  // only the loopback names (and --host), each with at most a port of digits
+  for (const host of ['127.0.0.1.evil.example', '127.0.0.1.evil.example:' + s.port, '127.evil.example',
+    '127.1', '127.0.0.2', 'localhost.evil.example', '127.0.0.1:' + s.port + 'x', '127.0.0.1:', '127.0.0.1:80:80',
+    '[::1].evil.example', 'localhost@evil.example']) {
+    r = await request(s, 'GET', '/api/files', { headers: { ...T, Host: host } });
+    check(r.status === 403, `Host ${host}: 403, got ${r.status}`);
+  }
+  for (const host of ['127.0.0.1', '127.0.0.1:' + s.port, 'localhost:' + s.port, 'LocalHost', '[::1]:' + s.port]) {
+    r = await request(s, 'GET', '/api/files', { headers: { ...T, Host: host } });
+    check(r.status === 200, `Host ${host}: 200, got ${r.status}`);
+  }
 
   // --- inputs by id only ---
   const refusals = [
@@ -301,5 +313,93 @@ try {
 } finally {
   const code = await stopServer(s);
   check(code === 0, 'SIGTERM: clean exit, got ' + code);
+}
+
+// --- a second server on an output folder someone else prepared: links planted at the
+// names the server writes, and the private folders of a server that was killed ---
+const out2 = path.join(tmp, 'out2'), victims = path.join(tmp, 'victims');
+fs.mkdirSync(out2);
+fs.mkdirSync(victims);
+const victim = (name) => { const f = path.join(victims, name); fs.writeFileSync(f, 'not yours\n'); return f; };
+const untouched = (f) => fs.readFileSync(f, 'utf8') === 'not yours\n';
+const isFile = (f) => fs.lstatSync(f).isFile();
+fs.symlinkSync(victim('tmp.txt'), path.join(out2, 'area.geojson.tmp'));
+const deadPid = spawnSync('true').pid; // a process that has exited
+const partial = (name) => { const d = path.join(out2, name); fs.mkdirSync(d); fs.writeFileSync(path.join(d, 'x.omap'), 'old'); return d; };
+const stale = [partial('.dtm2.partial-1'), partial(`.dtm2.partial-${deadPid}-0123abcd`)];
+const kept = [partial(`.dtm2.partial-${process.pid}-0123abcd`), partial('.dtm2.partial-x'), partial('dtm2.partial-1'),
+  partial('.dtm2.partial-1-0123ABCD')];
+const victimDir = path.join(victims, 'dir');
+fs.mkdirSync(victimDir);
+fs.writeFileSync(path.join(victimDir, 'keep'), 'not yours\n');
+fs.symlinkSync(victimDir, path.join(out2, `.lnk.partial-${deadPid}-0123abcd`));
+const s2 = await startServer(isohyp, [dtm, las], out2, [], { ISOHYP_SERVE_STREAM_MAX: '300000' });
+const J2 = { ...auth(s2), 'Content-Type': 'application/json' };
+try {
+  check(stale.every((d) => !fs.existsSync(d)), 'the private folders of a server that is gone are swept at start');
+  check(kept.every((d) => fs.existsSync(path.join(d, 'x.omap'))), 'folders of a live server, and names not of the pattern, are kept');
+  check(fs.existsSync(path.join(victimDir, 'keep')) && fs.lstatSync(path.join(out2, `.lnk.partial-${deadPid}-0123abcd`)).isSymbolicLink(),
+    'a link named like a private folder is neither followed nor removed');
+  // the area: a link at the temporary name, then at the name itself
+  const ring = [[-67.62, 49.638], [-67.61, 49.638], [-67.61, 49.645], [-67.62, 49.638]];
+  const areaBody = JSON.stringify({ type: 'Polygon', coordinates: [ring] });
+  let r = await request(s2, 'PUT', '/api/area', { headers: J2, body: areaBody });
+  check(r.status === 200 && untouched(path.join(victims, 'tmp.txt')), 'PUT /api/area with a link at area.geojson.tmp: the target untouched, got ' + r.status);
+  check(isFile(path.join(out2, 'area.geojson')) && JSON.parse(fs.readFileSync(path.join(out2, 'area.geojson'))).geometry.coordinates[0].length === 4, 'area.geojson is the server\'s own file');
+  fs.unlinkSync(path.join(out2, 'area.geojson'));
+  fs.symlinkSync(victim('area.txt'), path.join(out2, 'area.geojson'));
+  r = await request(s2, 'PUT', '/api/area', { headers: J2, body: areaBody });
+  check(r.status === 200 && untouched(path.join(victims, 'area.txt')) && isFile(path.join(out2, 'area.geojson')), 'a link at area.geojson is replaced, not written through');
+  r = await request(s2, 'PUT', '/api/area', { headers: J2, body: 'null' });
+  check(r.status === 200 && !fs.existsSync(path.join(out2, 'area.geojson')) && untouched(path.join(victims, 'area.txt')), 'clearing the area removes the file, not a target');
+  // Generate the name a killed server left a private folder of; links at the map's names
+  const [dx0, , , dy1] = (() => { const c = JSON.parse(fs.readFileSync(path.join(tmp, 'files.json'))).boundary.coordinates[0];
+    return [Math.min(...c.map((p) => p[0])), 0, 0, Math.max(...c.map((p) => p[1]))]; })();
+  const corner = { type: 'Polygon', coordinates: [[[dx0 + 3e-4, dy1 - 3e-4], [dx0 + 9e-4, dy1 - 3e-4], [dx0 + 9e-4, dy1 - 8e-4], [dx0 + 3e-4, dy1 - 3e-4]]] };
+  const gen2 = (body) => request(s2, 'POST', '/api/generate', { headers: J2, body: JSON.stringify(body) });
+  r = await gen2({ name: 'dtm2', files: [0], area: corner });
+  let ev = sseEvents(r.body);
+  check(ev.length && ev[ev.length - 1].event === 'result', 'Generate of a name a killed server left behind: a result: ' + JSON.stringify(ev[ev.length - 1]));
+  check(isFile(path.join(out2, 'dtm2.omap')) && fs.readdirSync(out2).filter((n) => n.startsWith('.dtm2.partial-')).length === 3,
+    'dtm2.omap written, its private folder gone: ' + fs.readdirSync(out2));
+  for (const ext of ['omap', 'png', 'area.geojson']) fs.symlinkSync(victim('sym.' + ext), path.join(out2, 'sym.' + ext));
+  r = await gen2({ name: 'sym', files: [0], area: corner, outputs: { png: true } });
+  ev = sseEvents(r.body);
+  check(r.status === 409, 'links at the names of a map count as files there: 409, got ' + r.status);
+  r = await gen2({ name: 'sym', files: [0], area: corner, outputs: { png: true }, overwrite: true });
+  ev = sseEvents(r.body);
+  check(ev.length && ev[ev.length - 1].event === 'result', 'Generate over links, overwriting: a result: ' + JSON.stringify(ev[ev.length - 1]));
+  check(['omap', 'png', 'area.geojson'].every((e) => untouched(path.join(victims, 'sym.' + e)) && isFile(path.join(out2, 'sym.' + e))),
+    'each link replaced by the map\'s own file, its target untouched');
+  check(fs.readdirSync(out2).filter((n) => /^\.(sym|dtm2)\.partial-\d+-[0-9a-f]{8}$/.test(n) && !kept.includes(path.join(out2, n))).length === 0, 'no private folder left');
+
+  // an area whose corners lie far outside the data, its edges across it, and the whole world
+  const lb = JSON.parse(fs.readFileSync(path.join(tmp, 'files.json'))).lasBoundary.coordinates[0];
+  const [lx0, lx1] = [Math.min(...lb.map((p) => p[0])), Math.max(...lb.map((p) => p[0]))];
+  const [ly0, ly1] = [Math.min(...lb.map((p) => p[1])), Math.max(...lb.map((p) => p[1]))];
+  const strip = [[lx0 - 30, ly0 - 1e-4], [lx1 + 30, ly0 - 1e-4], [lx1 + 30, ly1 + 1e-4], [lx0 - 30, ly1 + 1e-4], [lx0 - 30, ly0 - 1e-4]];
+  const world = [[-180, -90], [180, -90], [180, 90], [-180, 90], [-180, -90]];
+  for (const [what, ring] of [['a strip across the data, corners 30 degrees away', strip], ['the whole world', world]]) {
+    r = await gen2({ name: 'wide', files: [1], area: { type: 'Polygon', coordinates: [ring] }, options: { res: 1 }, outputs: { dem: true }, overwrite: true });
+    let msg = r.status === 200 ? '' : r.body;
+    ev = r.status === 200 ? sseEvents(r.body) : [];
+    const last = ev.length ? ev[ev.length - 1] : null;
+    check(last && last.event === 'result', `${what}: selects the data: ${msg || JSON.stringify(last)}`);
+    if (last && last.event === 'result') {
+      const info = JSON.parse(execFileSync('gdalinfo', ['-json', path.join(out2, 'wide.tif')]).toString());
+      const [w, h] = info.size;
+      check(w * h > 0 && w < 200 && h < 200, `${what}: the DEM covers the data, not the area: ${info.size}`);
+    }
+  }
+
+  // an oversized result is an error event, never an empty result (the stream's cap is 300 kB here)
+  r = await request(s2, 'POST', '/api/preview', { headers: J2, body: '{"file":0,"tile":[2,2],"options":{"method":"raw","interval":1}}' });
+  ev = sseEvents(r.body);
+  const fin = ev.length ? ev[ev.length - 1] : null;
+  check(fin && fin.event === 'error' && /MiB/.test(fin.data.message) && !ev.some((e) => e.event === 'result'),
+    'an oversized result: an error event saying its size: ' + JSON.stringify(fin).slice(0, 200));
+} finally {
+  const code = await stopServer(s2);
+  check(code === 0, 'second server: clean exit, got ' + code);
 }
 process.exit(summary());

@@ -15,10 +15,10 @@ export function summary() {
   return failed === 0 ? 0 : 1;
 }
 
-export function startServer(isohyp, inputs, outDir, extra = []) {
+export function startServer(isohyp, inputs, outDir, extra = [], env = {}) {
   return new Promise((resolve, reject) => {
     const proc = spawn(isohyp, ['serve', ...inputs, '--port', '0', '--out', outDir, ...extra],
-      { stdio: ['ignore', 'pipe', 'pipe'] });
+      { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, ...env } });
     let out = '', err = '';
     const timer = setTimeout(() => { proc.kill('SIGKILL'); reject(new Error('server did not start: ' + out + err)); }, 20000);
     proc.stdout.on('data', (d) => {
