@@ -92,8 +92,97 @@ static double as_written(double v) {
   return n > 0 && (size_t)n < sizeof b ? strtod(b, NULL) : v;
 }
 
-ih_status generate_area_to_crs(const char *feature, const char *wkt, generate_area **out,
-                               ih_error *err) {
+/* A ring of n lon/lat points (open: the last is not the first again). */
+typedef struct lonlat_ring {
+  double *x, *y;
+  size_t n, cap;
+} lonlat_ring;
+
+static int ring_push(lonlat_ring *r, double x, double y) {
+  if (r->n == r->cap) {
+    size_t cap = r->cap ? 2 * r->cap : 64;
+    double *nx = realloc(r->x, cap * sizeof *nx);
+    if (nx) r->x = nx;
+    double *ny = nx ? realloc(r->y, cap * sizeof *ny) : NULL;
+    if (ny) r->y = ny;
+    if (!nx || !ny) return -1;
+    r->cap = cap;
+  }
+  r->x[r->n] = x, r->y[r->n] = y, r->n++;
+  return 0;
+}
+
+/* Sutherland–Hodgman: the ring clipped to the half plane of one side of box (side 0..3:
+ * x >= box[0], y >= box[1], x <= box[2], y <= box[3]), from *r into *out. */
+static int clip_side(const lonlat_ring *r, int side, const double box[4], lonlat_ring *out) {
+  out->n = 0;
+  const int ax = side % 2; /* 0: x, 1: y */
+  const double lim = box[side];
+#define IN(k) (side < 2 ? (ax ? r->y[k] : r->x[k]) >= lim : (ax ? r->y[k] : r->x[k]) <= lim)
+  for (size_t k = 0; k < r->n; k++) {
+    size_t j = (k + r->n - 1) % r->n; /* the previous point */
+    int in_k = IN(k), in_j = IN(j);
+    if (in_k != in_j) { /* the edge j -> k crosses the line */
+      double vj = ax ? r->y[j] : r->x[j], vk = ax ? r->y[k] : r->x[k];
+      double t = (lim - vj) / (vk - vj);
+      double x = ax ? r->x[j] + t * (r->x[k] - r->x[j]) : lim;
+      double y = ax ? lim : r->y[j] + t * (r->y[k] - r->y[j]);
+      if (ring_push(out, x, y)) return -1;
+    }
+    if (in_k && ring_push(out, r->x[k], r->y[k])) return -1;
+  }
+#undef IN
+  return 0;
+}
+
+/* The box around the data (ext in the data's CRS) in lon/lat: its outline, 64 points a
+ * side, to EPSG:4326, and a margin of a tenth of its size (at least 0.001°) for the bend
+ * of the lines between them. */
+static ih_status data_box_lonlat(ih_crs_transformer *back, const double ext[4], double box[4],
+                                 ih_error *err) {
+  enum { SIDE = 64 };
+  double x[4 * SIDE], y[4 * SIDE];
+  for (int k = 0; k < SIDE; k++) {
+    double t = (double)k / SIDE;
+    x[k] = ext[0] + t * (ext[2] - ext[0]), y[k] = ext[1];
+    x[SIDE + k] = ext[2], y[SIDE + k] = ext[1] + t * (ext[3] - ext[1]);
+    x[2 * SIDE + k] = ext[2] - t * (ext[2] - ext[0]), y[2 * SIDE + k] = ext[3];
+    x[3 * SIDE + k] = ext[0], y[3 * SIDE + k] = ext[3] - t * (ext[3] - ext[1]);
+  }
+  ih_status st = ih_crs_transformer_apply(back, x, y, 4 * SIDE, err);
+  if (st) return ih_error_prefix(err, "area: the data's bounds in longitude and latitude: "), st;
+  box[0] = box[1] = INFINITY, box[2] = box[3] = -INFINITY;
+  for (int k = 0; k < 4 * SIDE; k++) {
+    box[0] = fmin(box[0], x[k]), box[1] = fmin(box[1], y[k]);
+    box[2] = fmax(box[2], x[k]), box[3] = fmax(box[3], y[k]);
+  }
+  double mx = fmax(0.1 * (box[2] - box[0]), 1e-3), my = fmax(0.1 * (box[3] - box[1]), 1e-3);
+  box[0] = fmax(box[0] - mx, -180), box[2] = fmin(box[2] + mx, 180);
+  box[1] = fmax(box[1] - my, -90), box[3] = fmin(box[3] + my, 90);
+  return IH_OK;
+}
+
+/* Split every edge of the ring (in lon/lat) into pieces of at most `step` degrees, at most
+ * AREA_EDGE_PIECES to an edge, so that the reprojected ring follows the edges drawn and
+ * not only their corners. */
+#define AREA_EDGE_PIECES 256
+static int densify(const lonlat_ring *r, double step, lonlat_ring *out) {
+  out->n = 0;
+  for (size_t k = 0; k < r->n; k++) {
+    size_t j = (k + 1) % r->n;
+    double dx = r->x[j] - r->x[k], dy = r->y[j] - r->y[k];
+    double len = sqrt(dx * dx + dy * dy);
+    size_t pieces = step > 0 ? (size_t)ceil(len / step) : 1;
+    if (pieces < 1) pieces = 1;
+    if (pieces > AREA_EDGE_PIECES) pieces = AREA_EDGE_PIECES;
+    for (size_t p = 0; p < pieces; p++)
+      if (ring_push(out, r->x[k] + dx * p / pieces, r->y[k] + dy * p / pieces)) return -1;
+  }
+  return 0;
+}
+
+ih_status generate_area_to_crs(const char *feature, const char *wkt, const double *data_ext,
+                               generate_area **out, ih_error *err) {
   *out = NULL;
   json_doc d;
   char msg[200];
@@ -105,60 +194,89 @@ ih_status generate_area_to_crs(const char *feature, const char *wkt, generate_ar
     json_doc_free(&d);
     return ih_fail(err, IH_ERR_FORMAT, "area: not a Polygon Feature");
   }
-  size_t total = 0;
-  for (const json_node *r = json_first(&d, rings); r; r = json_next(&d, r)) total += r->count;
   generate_area *a = calloc(1, sizeof *a);
   ih_crs *wgs = NULL, *dst = NULL;
-  ih_crs_transformer *tr = NULL;
+  ih_crs_transformer *tr = NULL, *back = NULL;
   ih_status st = IH_OK;
-  if (!a || !(a->xy = malloc((total ? 2 * total : 1) * sizeof *a->xy)) ||
-      !(a->ring_n = calloc(rings->count ? rings->count : 1, sizeof *a->ring_n)))
+  if (!a || !(a->ring_n = calloc(rings->count ? rings->count : 1, sizeof *a->ring_n)))
     st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
   if (!st) st = ih_crs_from_user_string("EPSG:4326", &wgs, err);
   if (!st) st = ih_crs_from_user_string(wkt, &dst, err);
   if (!st) st = ih_crs_transformer_create(wgs, dst, &tr, err);
-  double *x = NULL, *y = NULL;
+  double box[4] = {-180, -90, 180, 90};
+  if (!st && data_ext) st = ih_crs_transformer_create(dst, wgs, &back, err);
+  if (!st && data_ext) st = data_box_lonlat(back, data_ext, box, err);
+  const double step = fmax(box[2] - box[0], box[3] - box[1]) / 256;
+  lonlat_ring ring = {0}, tmp = {0};
+  size_t at = 0, cap = 0;
   if (!st) {
     a->bbox[0] = a->bbox[1] = INFINITY;
     a->bbox[2] = a->bbox[3] = -INFINITY;
-    x = malloc((total ? total : 1) * sizeof *x);
-    y = malloc((total ? total : 1) * sizeof *y);
-    if (!x || !y) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
-  size_t at = 0;
-  for (const json_node *r = json_first(&d, rings); r && !st; r = json_next(&d, r)) {
-    size_t n = r->count, k = 0;
-    for (const json_node *p = json_first(&d, r); p && k < n; p = json_next(&d, p), k++) {
+  /* each ring: clipped to the box around the data (a ring that falls outside is left out:
+   * when it is the outline, the area is empty), densified, reprojected */
+  int first = 1;
+  for (const json_node *r = json_first(&d, rings); r && !st; r = json_next(&d, r), first = 0) {
+    ring.n = 0;
+    for (const json_node *p = json_first(&d, r); p && !st; p = json_next(&d, p)) {
       const json_node *u = json_first(&d, p), *v = u ? json_next(&d, u) : NULL;
-      x[k] = u ? u->num : NAN;
-      y[k] = v ? v->num : NAN;
+      if (ring_push(&ring, u ? u->num : NAN, v ? v->num : NAN))
+        st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
     }
-    st = ih_crs_transformer_apply(tr, x, y, k, err);
+    if (ring.n > 1 && ring.x[0] == ring.x[ring.n - 1] && ring.y[0] == ring.y[ring.n - 1]) ring.n--;
+    for (int side = 0; side < 4 && !st; side++) {
+      if (clip_side(&ring, side, box, &tmp)) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+      lonlat_ring sw = ring;
+      ring = tmp, tmp = sw;
+    }
+    if (!st && ring.n < 3) {
+      if (first) break; /* the outline is outside the data: no area */
+      continue;
+    }
+    if (!st && densify(&ring, step, &tmp)) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    if (st) break;
+    size_t n = tmp.n + 1; /* closed again */
+    if (ring_push(&tmp, tmp.x[0], tmp.y[0])) {
+      st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+      break;
+    }
+    st = ih_crs_transformer_apply(tr, tmp.x, tmp.y, n, err);
     if (st) {
       ih_error_prefix(err, "area: reprojecting to the data's CRS: ");
       break;
     }
-    for (size_t v = 0; v < k; v++) {
-      if (!isfinite(x[v]) || !isfinite(y[v])) {
+    if (at + n > cap) {
+      size_t nc = 2 * (at + n);
+      double *nxy = realloc(a->xy, 2 * nc * sizeof *nxy);
+      if (!nxy) {
+        st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+        break;
+      }
+      a->xy = nxy, cap = nc;
+    }
+    for (size_t v = 0; v < n; v++) {
+      if (!isfinite(tmp.x[v]) || !isfinite(tmp.y[v])) {
         st = ih_fail(err, IH_ERR_CRS, "area: a corner has no place in the data's CRS");
         break;
       }
-      double px = as_written(x[v]), py = as_written(y[v]);
+      double px = as_written(tmp.x[v]), py = as_written(tmp.y[v]);
       a->xy[2 * (at + v)] = px, a->xy[2 * (at + v) + 1] = py;
       if (px < a->bbox[0]) a->bbox[0] = px;
       if (py < a->bbox[1]) a->bbox[1] = py;
       if (px > a->bbox[2]) a->bbox[2] = px;
       if (py > a->bbox[3]) a->bbox[3] = py;
     }
-    at += k;
-    a->ring_n[a->rings++] = k;
+    at += n;
+    a->ring_n[a->rings++] = n;
   }
-  free(x);
-  free(y);
+  free(ring.x), free(ring.y), free(tmp.x), free(tmp.y);
   ih_crs_transformer_free(tr);
+  ih_crs_transformer_free(back);
   ih_crs_free(wgs);
   ih_crs_free(dst);
   json_doc_free(&d);
+  if (!st && !a->xy && !(a->xy = malloc(2 * sizeof *a->xy)))
+    st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
   if (st) {
     generate_area_free(a);
     return st;

@@ -13,10 +13,13 @@
  * before that leaves its folder: the next server sweeps the folders of this pattern whose
  * server is gone (generate_sweep_partials), and nothing else.
  *
- * The area: GeoJSON in EPSG:4326 (the page's polygon) is reprojected to the inputs' CRS
- * with PROJ (crs.h), vertex by vertex (edges are not densified: at the size of a map
- * the difference is far below a cell), rounded to the 4 decimals of the file written
- * beside the map as NAME.area.geojson, and handed to the DEM stage in memory (only the
+ * The area: GeoJSON in EPSG:4326 (the page's polygon) is first clipped to a box around
+ * the data in longitude and latitude (the data's bounds reprojected, with a margin), so
+ * that a polygon far larger than the data (the whole world) keeps only what PROJ can place
+ * near it; each edge is then split into pieces of at most 1/256 of that box (at most 256
+ * to an edge), so that an edge that crosses the data while its corners lie far away
+ * stays where it was drawn; then reprojected to the inputs' CRS with PROJ (crs.h),
+ * rounded to the 4 decimals of the file written beside the map as NAME.area.geojson, and handed to the DEM stage in memory (only the
  * DEM tiles touching it are mapped), so that the `isohyp map ... --polygon
  * OUT/NAME.area.geojson` line shown makes the same map.
  *
@@ -104,9 +107,11 @@ int generate_name_ok(const char *name, char *out, char *msg, size_t size);
 int generate_wants(const generate_request *r, generate_file k);
 
 /* The area (a GeoJSON Feature with a Polygon in EPSG:4326, as area.h keeps it) in the
- * CRS wkt: *out (generate_area_free). */
-ih_status generate_area_to_crs(const char *feature4326, const char *wkt, generate_area **out,
-                               ih_error *err);
+ * CRS wkt, clipped near data_ext (xmin, ymin, xmax, ymax in that CRS; NULL: the world) and
+ * densified as said above: *out (generate_area_free; no rings when the outline falls
+ * outside the data). */
+ih_status generate_area_to_crs(const char *feature4326, const char *wkt, const double *data_ext,
+                               generate_area **out, ih_error *err);
 void generate_area_free(generate_area *a);
 /* The area as a GeoJSON FeatureCollection (malloc'd; NULL when out of memory). */
 char *generate_area_geojson(const generate_area *a);

@@ -669,10 +669,10 @@ static ih_status gen_resolve_inputs(serve_server *s, gen_draft *g, ih_error *err
 static ih_status gen_resolve_area(gen_draft *g, ih_error *err) {
   if (!g->area) return IH_OK;
   generate_request *req = g->req;
-  if (generate_area_to_crs(g->area, g->first.crs_wkt, &req->area, err))
+  if (generate_area_to_crs(g->area, g->first.crs_wkt, g->ext, &req->area, err))
     return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, err->message);
   const double *bb = req->area->bbox, *ext = g->ext;
-  if (bb[2] < ext[0] || bb[0] > ext[2] || bb[3] < ext[1] || bb[1] > ext[3]) {
+  if (!req->area->rings || bb[2] < ext[0] || bb[0] > ext[2] || bb[3] < ext[1] || bb[1] > ext[3]) {
     char msg[IH_ERROR_MAX];
     snprintf(msg, sizeof msg,
              "the area polygon lies outside the files chosen (%s%s): draw it over the data, "

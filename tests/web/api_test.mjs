@@ -379,17 +379,17 @@ try {
   const [ly0, ly1] = [Math.min(...lb.map((p) => p[1])), Math.max(...lb.map((p) => p[1]))];
   const strip = [[lx0 - 30, ly0 - 1e-4], [lx1 + 30, ly0 - 1e-4], [lx1 + 30, ly1 + 1e-4], [lx0 - 30, ly1 + 1e-4], [lx0 - 30, ly0 - 1e-4]];
   const world = [[-180, -90], [180, -90], [180, 90], [-180, 90], [-180, -90]];
+  const demSize = () => JSON.parse(execFileSync('gdalinfo', ['-json', path.join(out2, 'wide.tif')]).toString()).size.join('x');
+  r = await gen2({ name: 'wide', files: [1], area: null, options: { res: 1 }, outputs: { dem: true }, overwrite: true });
+  const whole = sseEvents(r.body).some((e) => e.event === 'result') ? demSize() : 'none';
   for (const [what, ring] of [['a strip across the data, corners 30 degrees away', strip], ['the whole world', world]]) {
     r = await gen2({ name: 'wide', files: [1], area: { type: 'Polygon', coordinates: [ring] }, options: { res: 1 }, outputs: { dem: true }, overwrite: true });
     let msg = r.status === 200 ? '' : r.body;
     ev = r.status === 200 ? sseEvents(r.body) : [];
     const last = ev.length ? ev[ev.length - 1] : null;
     check(last && last.event === 'result', `${what}: selects the data: ${msg || JSON.stringify(last)}`);
-    if (last && last.event === 'result') {
-      const info = JSON.parse(execFileSync('gdalinfo', ['-json', path.join(out2, 'wide.tif')]).toString());
-      const [w, h] = info.size;
-      check(w * h > 0 && w < 200 && h < 200, `${what}: the DEM covers the data, not the area: ${info.size}`);
-    }
+    if (last && last.event === 'result')
+      check(demSize() === whole, `${what}: the DEM is the whole file's, ${whole}: ${demSize()}`);
   }
 
   // an oversized result is an error event, never an empty result (the stream's cap is 300 kB here)

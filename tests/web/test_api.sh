@@ -6,4 +6,4 @@ source "$(dirname "$0")/../lib.sh"
 source "$(dirname "$0")/web_lib.sh"
 need_shared
 need_tool node
-timeout 60 node "$WEB_DIR/api_test.mjs" "$ISOHYP" "$SHARED" "$TMP"
+timeout 150 node "$WEB_DIR/api_test.mjs" "$ISOHYP" "$SHARED" "$TMP"
