@@ -184,6 +184,10 @@ static ih_status read_dem(serve_input *in, ih_error *err) {
     in->max[0] = in->gt[0] + in->width * in->gt[1];
     in->max[1] = in->gt[3];
     in->min[1] = in->gt[3] + in->height * in->gt[5];
+    double mm[2]; /* the heights, approximately (overviews or a sample): for cost.h */
+    if (GDALComputeRasterMinMax(GDALGetRasterBand(ds, 1), TRUE, mm) == CE_None &&
+        isfinite(mm[0]) && isfinite(mm[1]))
+      in->min[2] = mm[0], in->max[2] = mm[1];
     const char *wkt = GDALGetProjectionRef(ds);
     if (wkt && *wkt) {
       ih_error e2 = {0};

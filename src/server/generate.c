@@ -569,6 +569,13 @@ static char *gen_result_json(const generate_request *req, const gen_paths *p,
   return text;
 }
 
+/* The run is over: free the slot before the last event, so that a client that read it
+ * may start the next map at once. */
+static void gen_release(generate_request *req) {
+  if (req->slot && req->ticket) generate_slot_release(req->slot, req->ticket);
+  req->ticket = 0;
+}
+
 void generate_run(serve_job *job, void *arg) {
   generate_request *req = arg;
   ih_error err = {0};
@@ -577,6 +584,7 @@ void generate_run(serve_job *job, void *arg) {
   ih_status st = gen_make_private(req, &p, &err);
   if (!st && (st = gen_options(req, &p, &o, &err))) outdir_remove_tree(req->out_fd, p.dir);
   if (st) {
+    gen_release(req);
     job_send_error(job, &err);
     return;
   }
@@ -594,11 +602,13 @@ void generate_run(serve_job *job, void *arg) {
   pthread_mutex_destroy(&gp.mu);
   double secs = ih_now_seconds() - gp.t0;
   if (st) {
+    gen_release(req);
     if (st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
     ih_map_summary_free(&s);
     return;
   }
   char *text = gen_result_json(req, &p, &o, &s, secs);
+  gen_release(req);
   job_event(job, "progress",
             "{\"stage\":\"done\",\"done\":1000,\"total\":1000,\"eta_s\":0}");
   job_event(job, "result", text ? text : "{\"files\":[]}");

@@ -25,6 +25,7 @@
 #include "isohyp/parallel.h"
 #include "server/area.h"
 #include "server/assets.h"
+#include "server/cost.h"
 #include "server/generate.h"
 #include "server/jobs.h"
 #include "server/json.h"
@@ -426,6 +427,11 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
              req->input.tiles_x, req->input.tiles_y, req->input.name);
     bad = 1;
   }
+  if (!bad && cost_check_preview(&req->input, &req->opt, req->compare ? &req->cmp : NULL, &err)) {
+    snprintf(msg, sizeof msg, "%s", err.message);
+    status = MHD_HTTP_CONTENT_TOO_LARGE;
+    bad = 1;
+  }
   if (bad) {
     preview_request_free(req);
     return send_error(c, status, "%s", msg);
@@ -511,6 +517,7 @@ typedef struct gen_draft {
   char *area;             /* the page's area (EPSG:4326 Feature), NULL: none */
   serve_snapshot first;   /* the first input */
   double ext[4];          /* the inputs' bounds: xmin, ymin, xmax, ymax */
+  double z[2];            /* their heights: min, max */
   unsigned status;
 } gen_draft;
 
@@ -621,6 +628,7 @@ static ih_status gen_resolve_inputs(serve_server *s, gen_draft *g, ih_error *err
   char msg[IH_ERROR_MAX];
   g->ext[0] = g->ext[1] = INFINITY;
   g->ext[2] = g->ext[3] = -INFINITY;
+  g->z[0] = INFINITY, g->z[1] = -INFINITY;
   if (!(req->inputs = calloc(g->nids, sizeof *req->inputs)))
     return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "out of memory");
   ih_crs *crs0 = NULL;
@@ -656,6 +664,8 @@ static ih_status gen_resolve_inputs(serve_server *s, gen_draft *g, ih_error *err
       if (sn.min[1] < g->ext[1]) g->ext[1] = sn.min[1];
       if (sn.max[0] > g->ext[2]) g->ext[2] = sn.max[0];
       if (sn.max[1] > g->ext[3]) g->ext[3] = sn.max[1];
+      if (sn.min[2] < g->z[0]) g->z[0] = sn.min[2];
+      if (sn.max[2] > g->z[1]) g->z[1] = sn.max[2];
       if (sn.crs_from_user && !req->crs) req->crs = strdup(sn.crs_wkt);
     }
     if (k == 0 && !st) g->first = sn;
@@ -680,6 +690,21 @@ static ih_status gen_resolve_area(gen_draft *g, ih_error *err) {
              g->first.name, g->nids > 1 ? " and the others" : "");
     return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
   }
+  return IH_OK;
+}
+
+/* What the map will cost (cost.h): the part of the inputs inside the area, at the
+ * resolution of the map; refused (413) beyond the levels or the memory allowed. */
+static ih_status gen_check_cost(gen_draft *g, ih_error *err) {
+  double ext[4] = {g->ext[0], g->ext[1], g->ext[2], g->ext[3]};
+  if (g->req->area && g->req->area->rings) {
+    const double *bb = g->req->area->bbox;
+    ext[0] = fmax(ext[0], bb[0]), ext[1] = fmax(ext[1], bb[1]);
+    ext[2] = fmin(ext[2], bb[2]), ext[3] = fmin(ext[3], bb[3]);
+  }
+  if (cost_check_map(ext, g->z[0], g->z[1], g->first.kind == SERVE_LIDAR, g->first.gt[1],
+                     &g->req->opt, err))
+    return gen_fail(g, MHD_HTTP_CONTENT_TOO_LARGE, err, err->message);
   return IH_OK;
 }
 
@@ -742,6 +767,7 @@ static enum MHD_Result post_generate(serve_server *s, struct MHD_Connection *c, 
   if (!st) st = gen_parse(s, rs, &g, &err);
   if (!st) st = gen_resolve_inputs(s, &g, &err);
   if (!st) st = gen_resolve_area(&g, &err);
+  if (!st) st = gen_check_cost(&g, &err);
   if (!st) st = gen_check_outputs(s, &g, &err);
   if (!st) st = gen_finish_request(s, &g, &err);
   catalog_snapshot_free(&g.first);

@@ -290,6 +290,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
       else ih_error_prefix(&t->err, "score: ");
     }
   }
+  if (t->st == IH_OK && c->req->opt.basemap > 0 && job_stale(c->job)) t->st = IH_ERR_CANCELLED;
   if (t->st == IH_OK && c->req->opt.basemap > 0) { /* the base map: raw contours, dense */
     ih_contour_options co;
     ih_contour_options_default(&co);

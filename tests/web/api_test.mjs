@@ -219,6 +219,19 @@ try {
     check(nr.score.evaluations >= 9, 'naive evaluated the score on every tile: ' + nr.score.evaluations);
     console.log(`preview scores, 9 tiles: naive S ${nr.score.S} mse ${nr.score.mse}; smooth S ${nr.compare.score.S} mse ${nr.compare.score.mse}`);
   }
+  // --- bounded work: what the table accepts but would explode is refused at once, with the estimate ---
+  let tb = Date.now();
+  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"basemap":0.001}}' });
+  let said = r.headers['content-type'].startsWith('application/json') ? JSON.parse(r.body).error : r.body.slice(0, 200);
+  check(r.status === 413 && /basemap 0.001/.test(said) && /\d+ contour levels \(at most 5000\)/.test(said) && Date.now() - tb < 2000,
+    `basemap 0.001: refused at once with the estimate: ${r.status} in ${Date.now() - tb} ms: ${said}`);
+  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"interval":5},"compare":{"interval":0.01}}' });
+  check(r.status === 400 || r.status === 413, 'a compared interval out of bounds is refused too: ' + r.status);
+  tb = Date.now();
+  r = await request(s, 'POST', '/api/generate', { headers: J, body: JSON.stringify({ name: 'huge', files: [2], area: null, options: { res: 0.01 } }) });
+  said = r.headers['content-type'].startsWith('application/json') ? JSON.parse(r.body).error : r.body.slice(0, 200);
+  check(r.status === 413 && /about [\d.]+ GB \(\d+ cells/.test(said) && Date.now() - tb < 2000,
+    `a lidar map at res 0.01: refused at once with the estimate: ${r.status}: ${said}`);
   r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"compare":{"method":"best"}}' });
   check(r.status === 400 && /compare/.test(JSON.parse(r.body).error), 'a bad compared method: 400 naming compare');
 
@@ -381,7 +394,7 @@ try {
   const world = [[-180, -90], [180, -90], [180, 90], [-180, 90], [-180, -90]];
   const demSize = () => JSON.parse(execFileSync('gdalinfo', ['-json', path.join(out2, 'wide.tif')]).toString()).size.join('x');
   r = await gen2({ name: 'wide', files: [1], area: null, options: { res: 1 }, outputs: { dem: true }, overwrite: true });
-  const whole = sseEvents(r.body).some((e) => e.event === 'result') ? demSize() : 'none';
+  const whole = sseEvents(r.body).some((e) => e.event === 'result') ? demSize() : 'none: ' + r.body.slice(0, 300);
   for (const [what, ring] of [['a strip across the data, corners 30 degrees away', strip], ['the whole world', world]]) {
     r = await gen2({ name: 'wide', files: [1], area: { type: 'Polygon', coordinates: [ring] }, options: { res: 1 }, outputs: { dem: true }, overwrite: true });
     let msg = r.status === 200 ? '' : r.body;
