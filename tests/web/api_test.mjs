@@ -13,6 +13,7 @@
 // Usage: node api_test.mjs ISOHYP SHARED TMPDIR
 import fs from 'node:fs';
 import http from 'node:http';
+import net from 'node:net';
 import path from 'node:path';
 import { execFileSync, spawnSync } from 'node:child_process';
 import { check, summary, startServer, stopServer, request, auth, sseEvents } from './common.mjs';
@@ -221,14 +222,17 @@ try {
   }
   // --- bounded work: what the table accepts but would explode is refused at once, with the estimate ---
   let tb = Date.now();
-  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"basemap":0.001}}' });
+  r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"basemap":0.001}}' })
+    .catch((e) => ({ status: 'error ' + e.message, headers: { 'content-type': '' }, body: '' }));
   let said = r.headers['content-type'].startsWith('application/json') ? JSON.parse(r.body).error : r.body.slice(0, 200);
   check(r.status === 413 && /basemap 0.001/.test(said) && /\d+ contour levels \(at most 5000\)/.test(said) && Date.now() - tb < 2000,
     `basemap 0.001: refused at once with the estimate: ${r.status} in ${Date.now() - tb} ms: ${said}`);
   r = await request(s, 'POST', '/api/preview', { headers: J, body: '{"file":0,"tile":[2,2],"options":{"interval":5},"compare":{"interval":0.01}}' });
   check(r.status === 400 || r.status === 413, 'a compared interval out of bounds is refused too: ' + r.status);
   tb = Date.now();
-  r = await request(s, 'POST', '/api/generate', { headers: J, body: JSON.stringify({ name: 'huge', files: [2], area: null, options: { res: 0.01 } }) });
+  r = await request(s, 'POST', '/api/generate', { headers: J, body: JSON.stringify({ name: 'huge', files: [2], area: null, options: { res: 0.01 } }) })
+    .catch((e) => ({ status: 'error ' + e.message, headers: { 'content-type': '' }, body: '' }));
+  if (r.status === 200) await request(s, 'POST', '/api/generate/cancel', { headers: J, body: '{}' });
   said = r.headers['content-type'].startsWith('application/json') ? JSON.parse(r.body).error : r.body.slice(0, 200);
   check(r.status === 413 && /about [\d.]+ GB \(\d+ cells/.test(said) && Date.now() - tb < 2000,
     `a lidar map at res 0.01: refused at once with the estimate: ${r.status}: ${said}`);
@@ -323,6 +327,60 @@ try {
   const cmds = all.filter((x, i) => i % 4 === 2 && x.status === 'fulfilled').map((x) => JSON.parse(x.value.body).command);
   check(cmds.every((c, k) => { const v = 1 + ((4 * k + 2) % 20); return v === 5 ? !c.includes('--interval') : c.includes('--interval ' + v + ' ') || c.endsWith('--interval ' + v); }), 'each concurrent answer is its own');
   agent.destroy();
+
+  // --- slow and idle connections (no token needed to hold one) do not lock the others out ---
+  // n sockets to the server (127.0.0.1 only), each given to start(); resolves once each has
+  // connected or failed (at most 20 s).
+  const holdSockets = (n, start) => new Promise((resolve) => {
+    const socks = [];
+    let settled = 0, failed = 0, emfile = 0;
+    const finish = () => resolve({ socks, failed, emfile, open: () => socks.filter((c) => !c.destroyed && c.readyState === 'open').length });
+    const timer = setTimeout(finish, 20000);
+    for (let i = 0; i < n; i++) {
+      const c = net.connect({ host: '127.0.0.1', port: s.port });
+      let done = false;
+      const settle = (ok, e) => {
+        if (done) return;
+        done = true;
+        if (!ok) { failed++; if (e && e.code === 'EMFILE') emfile++; }
+        if (++settled === n) { clearTimeout(timer); finish(); }
+      };
+      c.on('connect', () => { if (start) start(c); settle(true); });
+      c.on('error', (e) => settle(false, e));
+      socks.push(c);
+    }
+  });
+  const timedRequest = async () => {
+    const t = Date.now();
+    const q = await request(s, 'GET', '/api/files', { headers: { ...T, Connection: 'close' } }).catch((e) => ({ status: 'error ' + e.code }));
+    return { status: q.status, ms: Date.now() - t };
+  };
+  // 200 slowloris clients: headers started, a header line every second, never finished
+  const slow = await holdSockets(200, (c) => {
+    c.write('GET /api/files HTTP/1.1\r\nHost: 127.0.0.1\r\n');
+    c.drip = setInterval(() => { if (!c.destroyed) c.write('X-Slow: 1\r\n'); }, 1000);
+  });
+  await new Promise((res) => setTimeout(res, 1500));
+  let q = await timedRequest();
+  check(slow.failed === 0 && slow.open() === 200, `200 slowloris connections held: ${slow.open()} open`);
+  check(q.status === 200 && q.ms < 1000, `a request beside 200 slowloris connections: ${q.status} in ${q.ms} ms`);
+  for (const c of slow.socks) { clearInterval(c.drip); c.destroy(); }
+  // 2000 idle sockets that never send a byte
+  const ti = Date.now();
+  const idle = await holdSockets(2000);
+  console.log(`2000 idle sockets connected in ${Date.now() - ti} ms`);
+  await new Promise((res) => setTimeout(res, 500));
+  if (idle.emfile) {
+    console.log(`note: this process may open too few files for 2000 sockets (${idle.emfile} EMFILE): raise ulimit -n`);
+  } else {
+    q = await timedRequest();
+    check(q.status === 200 && q.ms < 1000, `a request beside 2000 idle connections (${idle.open()} still open): ${q.status} in ${q.ms} ms`);
+    console.log(`2000 idle sockets: ${idle.failed} refused, ${idle.open()} open; a request beside them took ${q.ms} ms`);
+  }
+  for (const c of idle.socks) c.destroy();
+  await new Promise((res) => setTimeout(res, 300));
+  q = await timedRequest();
+  check(q.status === 200, 'still serving once they are gone: ' + q.status);
 } finally {
   const code = await stopServer(s);
   check(code === 0, 'SIGTERM: clean exit, got ' + code);
