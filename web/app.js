@@ -31,6 +31,9 @@
     return e;
   };
   const status = (text) => { $('#status').textContent = text; };
+  // Text from the server (file names, messages) for Leaflet, which takes a string as HTML:
+  // an element whose text it is, so that a name like "<b>x.las" shows as written.
+  const asText = (text) => el('span', {}, text);
 
   async function api(path, opts = {}) {
     const headers = Object.assign({ Authorization: 'Bearer ' + token }, opts.headers || {});
@@ -142,12 +145,12 @@
           style: { color: '#d32f2f', weight: 2, fill: true, fillOpacity: 0.04, className: 'file-boundary file-' + f.id },
         });
         layer.on('click', () => { if (!drawing) chooseFile(f.id); });
-        layer.bindTooltip(f.name);
+        layer.bindTooltip(asText(f.name));
         fileLayers.addLayer(layer);
         // far out, a file is a dot: a marker at its centre keeps it visible and clickable
         const dot = L.circleMarker(layer.getBounds().getCenter(), { radius: 5, color: '#d32f2f', weight: 2, fillOpacity: 0.6, className: 'file-dot' });
         dot.on('click', () => { if (!drawing) chooseFile(f.id); });
-        dot.bindTooltip(f.name);
+        dot.bindTooltip(asText(f.name));
         fileDots.addLayer(dot);
       }
     }

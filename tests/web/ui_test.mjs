@@ -45,6 +45,7 @@ const browser = await chromium.launch({
   args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
     '--no-first-run', '--disable-dev-shm-usage'],
 });
+let s3 = null; // the server of the file named with markup
 const shot = (page, name) => page.screenshot({ path: path.join(shots, name + '.png') });
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
@@ -365,8 +366,37 @@ try {
 
   check(errors.length === 0, 'no page errors: ' + errors.join('; '));
   check(outside.length === 0, 'no request left the loopback: ' + outside.slice(0, 3).join(' '));
+
+  // a file named with markup: shown as its text everywhere (the table, the tooltips on the
+  // map, the Generate list), no element made from it
+  const markup = '<b id=inj>inj<img id=inj2 src=x>.las';
+  fs.copyFileSync(path.join(lidar, 'lazperf_point10.las'), path.join(tmp, markup));
+  s3 = await startServer(isohyp, [path.join(tmp, markup)], path.join(tmp, 'out3'));
+  const p3 = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  await p3.route('**/*', (route) => {
+    const u = new URL(route.request().url());
+    return u.protocol === 'data:' || (u.hostname === '127.0.0.1' && Number(u.port) === s3.port) ? route.continue() : route.abort();
+  });
+  await p3.goto(s3.url + '&bg=plain');
+  await p3.waitForSelector('body[data-ready="1"]', { timeout: 15000 });
+  await p3.evaluate(() => {
+    const m = window.isohyp.map;
+    window.isohyp.fileLayers.eachLayer((l) => { m.fitBounds(l.getBounds(), { animate: false }); l.openTooltip(); });
+  });
+  await p3.waitForSelector('.leaflet-tooltip', { timeout: 5000 }).catch(() => null);
+  const onPage = await p3.evaluate(() => ({
+    made: !!(document.getElementById('inj') || document.getElementById('inj2') || document.querySelector('.leaflet-tooltip b, .leaflet-tooltip img, #files b, #files img')),
+    tips: [...document.querySelectorAll('.leaflet-tooltip')].map((t) => t.textContent),
+    row: document.querySelector('#files tbody tr td.name').firstChild.textContent,
+    gen: document.querySelector('#gen-files label') ? document.querySelector('#gen-files label').textContent : '',
+  }));
+  check(!onPage.made, 'a file named with markup makes no element on the page');
+  check(onPage.tips.length >= 1 && onPage.tips.every((t) => t === markup), 'its tooltip shows the name as text: ' + JSON.stringify(onPage.tips));
+  check(onPage.row === markup && onPage.gen.includes(markup), 'the Files table and the Generate list show it as text: ' + JSON.stringify([onPage.row, onPage.gen]));
+  await shot(p3, '10-markup-name');
 } finally {
   await browser.close();
+  if (s3) await stopServer(s3);
   const code = await stopServer(s);
   check(code === 0, 'server stopped cleanly: ' + code);
 }
