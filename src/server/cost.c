@@ -40,7 +40,7 @@ static double vertices(double levels, double cells) { return levels * 4 * sqrt(c
 static ih_status too_many_levels(const char *what, double interval, double zmin, double zmax,
                                  double levels, ih_error *err) {
   return ih_fail(err, IH_ERR_ARG,
-                 "%s %g m on heights %.1f..%.1f m makes %.0f contour levels (at most %d): "
+                 "%s %g m on heights of about %.1f..%.1f m makes about %.0f contour levels (at most %d): "
                  "choose a larger %s",
                  what, interval, zmin, zmax, levels, COST_MAX_LEVELS, what);
 }

@@ -35,7 +35,10 @@
  * Inputs are named by id, never by path; files are read only from the inputs and written
  * only under the output folder. Request bodies are JSON (src/server/json.c), at most
  * SERVE_MAX_BODY bytes (413 beyond), parsed strictly: unknown keys, wrong types and
- * values out of range are 400 with {"error": "..."}.
+ * values out of range are 400 with {"error": "..."}. A preview or a map whose estimated
+ * cost (cost.h: contour levels, cells, bytes) is beyond what the server allows is 413 with
+ * the estimate, before any work starts. Files under the output folder are written through
+ * a handle on it, never through a link planted there (outdir.h).
  */
 #ifndef IH_SERVER_SERVER_H
 #define IH_SERVER_SERVER_H
