@@ -393,7 +393,7 @@ fs.mkdirSync(out2);
 fs.mkdirSync(victims);
 const victim = (name) => { const f = path.join(victims, name); fs.writeFileSync(f, 'not yours\n'); return f; };
 const untouched = (f) => fs.readFileSync(f, 'utf8') === 'not yours\n';
-const isFile = (f) => fs.lstatSync(f).isFile();
+const isFile = (f) => { try { return fs.lstatSync(f).isFile(); } catch { return false; } };
 fs.symlinkSync(victim('tmp.txt'), path.join(out2, 'area.geojson.tmp'));
 const deadPid = spawnSync('true').pid; // a process that has exited
 const partial = (name) => { const d = path.join(out2, name); fs.mkdirSync(d); fs.writeFileSync(path.join(d, 'x.omap'), 'old'); return d; };
