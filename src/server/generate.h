@@ -6,14 +6,20 @@
  *
  * Where files go: only OUT/NAME.EXT, NAME checked by generate_name_ok (letters, digits,
  * '-', '_', '.', not first, at most 64, not "area"). The run writes into a fresh folder
- * OUT/.NAME.partial-JOB/ and the files are renamed into OUT/ only when every one of them
- * was written; on failure or cancel the folder is removed: nothing half-written appears
- * in OUT.
+ * OUT/.NAME.partial-PID-RANDOM/ (mode 0700, made by mkdirat under a name no one holds) and
+ * the files are moved into OUT/ only when every one of them was written (through a handle
+ * on OUT, outdir.h: a link planted in OUT is replaced, never written through); on failure
+ * or cancel the folder is removed: nothing half-written appears in OUT. A server killed
+ * before that leaves its folder: the next server sweeps the folders of this pattern whose
+ * server is gone (generate_sweep_partials), and nothing else.
  *
- * The area: GeoJSON in EPSG:4326 (the page's polygon) is reprojected to the inputs' CRS
- * with PROJ (crs.h), vertex by vertex (edges are not densified: at the size of a map
- * the difference is far below a cell), rounded to the 4 decimals of the file written
- * beside the map as NAME.area.geojson, and handed to the DEM stage in memory (only the
+ * The area: GeoJSON in EPSG:4326 (the page's polygon) is first clipped to a box around
+ * the data in longitude and latitude (the data's bounds reprojected, with a margin), so
+ * that a polygon far larger than the data (the whole world) keeps only what PROJ can place
+ * near it; each edge is then split into pieces of at most 1/256 of that box (at most 256
+ * to an edge), so that an edge that crosses the data while its corners lie far away
+ * stays where it was drawn; then reprojected to the inputs' CRS with PROJ (crs.h),
+ * rounded to the 4 decimals of the file written beside the map as NAME.area.geojson, and handed to the DEM stage in memory (only the
  * DEM tiles touching it are mapped), so that the `isohyp map ... --polygon
  * OUT/NAME.area.geojson` line shown makes the same map.
  *
@@ -37,6 +43,7 @@
 #include "server/jobs.h"
 
 #define GENERATE_NAME_MAX 64
+#define GENERATE_PARTIAL ".partial-" /* in the private folder's name, .NAME.partial-PID-HEX8 */
 
 /* Who is generating: at most one map at a time. */
 typedef struct generate_slot {
@@ -72,6 +79,7 @@ typedef struct generate_request {
   generate_area *area;    /* in the inputs' CRS (owned), NULL: the whole inputs */
   ih_params opt;
   char *out_dir, *name;   /* owned */
+  int out_fd;             /* a handle on out_dir (the server's, not owned) */
   int png, geojson, dem, overwrite;
   int threads;
   const ih_wmm_model *wmm; /* the server's (NULL: declination as given) */
@@ -85,6 +93,12 @@ void generate_request_free(void *req);
 /* A job_fn: arg is a generate_request. */
 void generate_run(serve_job *job, void *arg);
 
+/* Remove the private folders of Generate runs whose server is gone (killed before it
+ * could clean up): directories in out_fd named .NAME.partial-PID-HEX8 whose PID runs no
+ * process, and .NAME.partial-N of the servers before PIDs were in the name. Nothing else
+ * is touched (a link is never followed). Returns how many were removed. */
+int generate_sweep_partials(int out_fd);
+
 /* 0 when name (after dropping a trailing ".omap") is a safe output name; copies it to
  * out (GENERATE_NAME_MAX + 1 bytes). -1 with a message otherwise. */
 int generate_name_ok(const char *name, char *out, char *msg, size_t size);
@@ -93,9 +107,11 @@ int generate_name_ok(const char *name, char *out, char *msg, size_t size);
 int generate_wants(const generate_request *r, generate_file k);
 
 /* The area (a GeoJSON Feature with a Polygon in EPSG:4326, as area.h keeps it) in the
- * CRS wkt: *out (generate_area_free). */
-ih_status generate_area_to_crs(const char *feature4326, const char *wkt, generate_area **out,
-                               ih_error *err);
+ * CRS wkt, clipped near data_ext (xmin, ymin, xmax, ymax in that CRS; NULL: the world) and
+ * densified as said above: *out (generate_area_free; no rings when the outline falls
+ * outside the data). */
+ih_status generate_area_to_crs(const char *feature4326, const char *wkt, const double *data_ext,
+                               generate_area **out, ih_error *err);
 void generate_area_free(generate_area *a);
 /* The area as a GeoJSON FeatureCollection (malloc'd; NULL when out of memory). */
 char *generate_area_geojson(const generate_area *a);
