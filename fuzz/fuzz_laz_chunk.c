@@ -1,5 +1,5 @@
 /* fuzz/fuzz_laz_chunk.c: libFuzzer target for one LAZ chunk straight into the chunk
- * decoder (ih_laz_decoder_* of src/lidar/laz.h), every item layout the reader supports,
+ * decoder (ih_laz_decoder_* of src/lidar/laz/laz.h), every item layout the reader supports,
  * without the file and chunk-table framing around it.
  *
  * Input: byte 0: bits 0-3 the item layout (the table below; fuzz/make_seeds.py has the
@@ -22,7 +22,7 @@
 #include <string.h>
 
 #include "isohyp/las.h"
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 
 typedef struct layout {
   int layered;

@@ -1,5 +1,5 @@
 /* fuzz/fuzz_omap.c: libFuzzer target for the OpenOrienteering Mapper (.omap / .xmap XML)
- * contour reader of src/score/contour_read.c (ih_omap_contours_parse, the path of
+ * contour reader of src/contour/contour_read.c (ih_omap_contours_parse, the path of
  * `isohyp score DEM MAP.omap`): any input must be read or refused cleanly (no crash, no
  * unbounded recursion, stack, memory or time; no entity expansion, DTD or network
  * load). The lines read are clipped to a 64 x 64 DEM of 16 m pixels around the origin
@@ -10,7 +10,7 @@
 #include <stdlib.h>
 
 #include "isohyp/contour.h"
-#include "score/score_internal.h"
+#include "contour/contour_internal.h"
 
 enum { N = 64 };
 static float z[N * N];

@@ -1,5 +1,6 @@
 /* isohyp/contour.h: contour lines of a DEM (marching squares), their topology-preserving
- * simplification (Ramer-Douglas-Peucker) and writing them with OGR.
+ * simplification (Ramer-Douglas-Peucker), writing them with OGR and reading other tools'
+ * contour files (OGR, .omap) back onto a DEM.
  *
  * Thesis §2.3 and §3.2. What the lines are:
  *   - The DEM (raster.h) is read as samples at the pixel CENTRES and linearly
@@ -105,6 +106,35 @@ size_t ih_contour_set_vertices(const ih_contour_set *set);
 
 /* Free what the set owns and zero it; NULL allowed. */
 void ih_contour_set_free(ih_contour_set *set);
+
+/* ---- Contours from files -------------------------------------------------------------- */
+
+typedef struct ih_contour_read_stats {
+  size_t features;      /* line features read (multi-lines count their parts) */
+  size_t level_field;   /* lines whose level came from an attribute */
+  size_t level_z;       /* ... from the Z coordinate */
+  size_t level_dem;     /* ... from the DEM sampled along the line, snapped to the interval */
+  size_t reversed;      /* lines reversed so that the DEM's higher side is on their right */
+  size_t skipped;       /* features without a line or without a usable level */
+} ih_contour_read_stats;
+
+/* Read every line of every layer of a vector file OGR opens (GeoJSON, DXF, Shapefile,
+ * GPKG, ...) into *out (freed with ih_contour_set_free), for scoring against `dem`
+ * (score.h). The file's CRS is not transformed: the lines must be in the DEM's map
+ * coordinates. Per line
+ * (the parts of multi-lines and collections, polygon rings, linearised curves):
+ *   - level: a numeric (or numeric-text) field named level, elev, elevation or z, in any
+ *     case; else the mean Z of a 3D line whose Z are not all 0 (DXF as Karttapullautin and
+ *     GDAL write it); else the median of the DEM at the line's vertices, rounded to the
+ *     nearest base + k*interval;
+ *   - direction: reversed when the DEM 0.2 pixel to either side of its vertices says that
+ *     the ground above the level is on the left (each side sample votes by its sign
+ *     against the level; higher ground on the right, as contour.h);
+ *   - clipped to the rectangle of the DEM's pixel centres; a cut ring becomes open pieces.
+ * Repeated consecutive vertices are dropped; a line whose first and last vertices are
+ * equal (4 or more) is a ring. Lines come out sorted by level. stats may be NULL. */
+ih_status ih_contours_read(const char *path, const ih_raster *dem, double interval, double base,
+                           ih_contour_set *out, ih_contour_read_stats *stats, ih_error *err);
 
 #ifdef __cplusplus
 }

@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "contour/contour_write.h"
+#include "contour/contour_internal.h"
 
 static const uint64_t P10[] = {1ULL,
                                10ULL,

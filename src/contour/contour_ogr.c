@@ -24,7 +24,7 @@
 #include <unistd.h>
 
 #include "base/ih_base.h"
-#include "contour/contour_write.h"
+#include "contour/contour_internal.h"
 #include "isohyp/contour.h"
 
 static const char *gdal_msg(void) {

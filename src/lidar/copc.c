@@ -15,7 +15,7 @@
 
 #include "lidar/copc_internal.h"
 #include "lidar/las_internal.h"
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 
 struct ih_copc {
   char *name;

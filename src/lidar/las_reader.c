@@ -40,7 +40,7 @@
 
 #include "isohyp/parallel.h"
 #include "lidar/las_internal.h"
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 
 #define IH_SLICE (1u << 20)             /* at most this many records per slice */
 #define IH_SLICE_BYTES ((size_t)8 << 20) /* at most this many decoded bytes per slice */

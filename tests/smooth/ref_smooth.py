@@ -2,7 +2,7 @@
 """tests/smooth/ref_smooth.py: a plain-Python reference of feature-preserving normal-field
 smoothing (FPDEMS, Lindsay, Francioni & Cockburn 2019, Remote Sensing 11(16):1926), written
 straight from the method's equations in double precision, cell by cell, with no attempt at
-speed, to check src/contour/smooth.c (float, vectorised, precomputed weights) against.
+speed, to check src/method/smooth.c (float, vectorised, precomputed weights) against.
 
   normal      n_i = (-dz/dx, -dz/dy, 1), Horn's 3x3 differences, x east, y north
   similarity  cos θ_ij = n_i . n_j / (|n_i| |n_j|)

@@ -9,9 +9,9 @@
  *    laswriteitemcompressed_v3.cpp / _v4.cpp and laswritepoint.cpp (t_encode_chunk):
  *    several scanner channels, every GPS-time branch, odd return numbers, unchanged
  *    (0-byte) layers.
- * Written anew in C, independently of src/lidar/laz_*.c: only the adaptive models and
+ * Written anew in C, independently of src/lidar/laz/laz_*.c: only the adaptive models and
  * their update rule, which LASzip's encoder and decoder share (ArithmeticModel), come from
- * src/lidar/laz_arith.h. Deliberately simple: every model is allocated up front, nothing
+ * src/lidar/laz/laz_arith.h. Deliberately simple: every model is allocated up front, nothing
  * is optimised. Compiled once (laz_test_encoder.c) and linked into the LAZ tests. */
 #ifndef IH_TESTS_LAZ_TEST_ENCODER_H
 #define IH_TESTS_LAZ_TEST_ENCODER_H
@@ -19,8 +19,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "lidar/laz.h"
-#include "lidar/laz_arith.h"
+#include "lidar/laz/laz.h"
+#include "lidar/laz/laz_arith.h"
 
 /* ---- a growable byte buffer ---- */
 typedef struct {

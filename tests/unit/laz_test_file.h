@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "laz_test_encoder.h"
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static inline uint64_t next64(void) {

@@ -1,5 +1,5 @@
 /* tests/unit/test_laz_arith.c: the LASzip arithmetic decoder and integer decompressor
- * (src/lidar/laz_arith.h) against an independent encoder.
+ * (src/lidar/laz/laz_arith.h) against an independent encoder.
  *
  * The encoder (laz_test_encoder.h) is a port, for the tests only, of the compression side of
  * LASzip 3.4 (arithmeticencoder.cpp: encodeBit, encodeSymbol, writeBits/Byte/Short/Int/
@@ -20,7 +20,7 @@
 #include "check.h"
 #include "unit/test_util.h"
 #include "laz_test_encoder.h"
-#include "lidar/laz_arith.h"
+#include "lidar/laz/laz_arith.h"
 
 /* ---- random numbers ---- */
 

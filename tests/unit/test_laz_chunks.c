@@ -1,4 +1,4 @@
-/* tests/unit/test_laz_chunks.c: the LAZ chunk table reader (src/lidar/laz_chunks.c) on
+/* tests/unit/test_laz_chunks.c: the LAZ chunk table reader (src/lidar/laz/laz_chunks.c) on
  * chunk tables made here with the encoder port (laz_test_encoder.h), so that variable-size
  * chunks (which no shared format 0–5 file has), the -1 offset with the real one at
  * the end, and hostile tables can be checked against the values written:
@@ -12,7 +12,7 @@
 
 #include "check.h"
 #include "laz_test_encoder.h"
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 
 #define OTP 227 /* offset to the point data in the made-up files */
 

@@ -1,4 +1,4 @@
-/* tests/unit/test_laz_items.c: every LAZ item decompressor (src/lidar/laz_items.h), the
+/* tests/unit/test_laz_items.c: every LAZ item decompressor (src/lidar/laz/laz_items.h), the
  * chunk table (laz_chunks.c) and the decoder (laz_decoder.c) on real files, against
  * their uncompressed twins in ../shared/data/lidar/ (written by the same tools from
  * the same points):
@@ -17,8 +17,8 @@
 #include "check.h"
 #include "isohyp/las.h"
 #include "lidar/las_internal.h"
-#include "lidar/laz.h"
-#include "lidar/laz_items.h"
+#include "lidar/laz/laz.h"
+#include "lidar/laz/laz_items.h"
 
 typedef struct item_state {
   int type, version;

@@ -1,4 +1,4 @@
-/* tests/unit/test_laz_layered.c: the layered LAZ decoder (src/lidar/laz_layered.c and
+/* tests/unit/test_laz_layered.c: the layered LAZ decoder (src/lidar/laz/laz_layered.c and
  * its items) on the shared LAZ 1.4 files, against the reference decoder's output.
  *
  * A small harness of its own (the LAZ dispatcher is written elsewhere): parse the
@@ -28,9 +28,9 @@
 
 #include "check.h"
 #include "lidar/las_internal.h"
-#include "lidar/laz.h"
-#include "lidar/laz_arith.h"
-#include "lidar/laz_layered.h"
+#include "lidar/laz/laz.h"
+#include "lidar/laz/laz_arith.h"
+#include "lidar/laz/laz_layered.h"
 #include "laz_test_encoder.h"
 
 /* ---------- sha256 (FIPS 180-4) ---------- */

@@ -19,7 +19,7 @@
 #include "check.h"
 #include "unit/test_util.h"
 #include "laz_test_encoder.h"
-#include "lidar/laz_items.h"
+#include "lidar/laz/laz_items.h"
 
 static uint64_t rng = 0x2545F4914F6CDD1Dull;
 static uint32_t below(uint32_t n) { return (uint32_t)(test_xorshift64(&rng) % n); }

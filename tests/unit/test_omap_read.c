@@ -1,5 +1,5 @@
 /* tests/unit/test_omap_read.c: the contour reader's .omap path (ih_contours_read in
- * src/score/contour_read.c) on hostile XML, written here to temporary files:
+ * src/contour/contour_read.c) on hostile XML, written here to temporary files:
  *   - a plain map (georeferencing, symbol 101, one object of two vertices 20 m apart on a
  *     64 x 64 DEM) gives one line: the control;
  *   - the same map with a DTD whose entity b refers to entity a (the 120-byte probe of

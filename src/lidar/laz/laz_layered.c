@@ -1,4 +1,4 @@
-/* src/lidar/laz_layered.c: chunk framing of LASzip's layered compression (see
+/* src/lidar/laz/laz_layered.c: chunk framing of LASzip's layered compression (see
  * laz_layered.h for the format): validates the first point, the count and the layer
  * table against the chunk's bytes, slices the layers out and hands them to the item
  * decoders (laz_point14.c, laz_rgb14.c, laz_byte14.c, laz_wave14.c).
@@ -15,8 +15,8 @@
 #include <string.h>
 
 #include "lidar/las_internal.h"
-#include "lidar/laz_layered.h"
-#include "lidar/laz_layered_items.h"
+#include "lidar/laz/laz_layered.h"
+#include "lidar/laz/laz_layered_items.h"
 
 #define IH_LZ_BLOCK 256
 

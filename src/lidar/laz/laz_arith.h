@@ -1,4 +1,4 @@
-/* src/lidar/laz_arith.h: the arithmetic decoder of LASzip and its adaptive models.
+/* src/lidar/laz/laz_arith.h: the arithmetic decoder of LASzip and its adaptive models.
  *
  * This is the range coder of Amir Said's FastAC ("Introduction to Arithmetic Coding —
  * Theory and Practice", HP Labs 2004) as LASzip adapted it (arithmeticdecoder.cpp,

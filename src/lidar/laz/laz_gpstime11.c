@@ -1,4 +1,4 @@
-/* src/lidar/laz_gpstime11.c: LASzip's GPSTIME11 item decompressor, versions 1 and 2
+/* src/lidar/laz/laz_gpstime11.c: LASzip's GPSTIME11 item decompressor, versions 1 and 2
  * (the 8-byte GPS time of point formats 1, 3, 4, 5).
  *
  * Follows LASzip 3.4's LASreadItemCompressed_GPSTIME11_v1 / _v2. The double is
@@ -23,7 +23,7 @@
 #include <string.h>
 
 #include "lidar/las_internal.h"
-#include "lidar/laz_items.h"
+#include "lidar/laz/laz_items.h"
 
 #define V1_MULTIMAX 512
 #define V2_MULTI 500

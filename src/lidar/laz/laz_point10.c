@@ -1,4 +1,4 @@
-/* src/lidar/laz_point10.c: LASzip's POINT10 item decompressor, versions 1 and 2 (the
+/* src/lidar/laz/laz_point10.c: LASzip's POINT10 item decompressor, versions 1 and 2 (the
  * 20 core bytes of point formats 0–5).
  *
  * Follows LASzip 3.4's LASreadItemCompressed_POINT10_v1 / _v2 (lasreaditemcompressed_v1.cpp,
@@ -23,8 +23,8 @@
 #include <string.h>
 
 #include "lidar/las_internal.h"
-#include "lidar/laz_items.h"
-#include "lidar/laz_median5.h"
+#include "lidar/laz/laz_items.h"
+#include "lidar/laz/laz_median5.h"
 
 /* LASzip's number_return_map and number_return_level (laszip_common_v2.hpp), indexed
  * [n][r]; they also give distinct contexts to malformed r/n combinations. */

@@ -1,4 +1,4 @@
-/* src/lidar/laz_wave14.c: the WAVEPACKET14 item (29 bytes: descriptor index, u64
+/* src/lidar/laz/laz_wave14.c: the WAVEPACKET14 item (29 bytes: descriptor index, u64
  * offset, u32 size, f32 return point, f32 x/y/z) of LASzip's layered compression,
  * versions 3 and 4, one layer.
  *
@@ -16,7 +16,7 @@
 
 #include "isohyp/las.h"
 #include "lidar/las_internal.h"
-#include "lidar/laz_layered_items.h"
+#include "lidar/laz/laz_layered_items.h"
 
 typedef struct {
   int used, alloc;

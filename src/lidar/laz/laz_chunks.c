@@ -1,4 +1,4 @@
-/* src/lidar/laz_chunks.c: where the chunks of a LAZ file lie (ih_laz_chunks_read of laz.h).
+/* src/lidar/laz/laz_chunks.c: where the chunks of a LAZ file lie (ih_laz_chunks_read of laz.h).
  *
  * Follows LASzip 3.4's LASreadPoint::read_chunk_table (lasreadpoint.cpp) and laz-rs's
  * chunk_table.rs. Chunked files (compressors 2 and 3) start their point data with an
@@ -30,8 +30,8 @@
 #include <stdlib.h>
 
 #include "lidar/las_internal.h"
-#include "lidar/laz.h"
-#include "lidar/laz_arith.h"
+#include "lidar/laz/laz.h"
+#include "lidar/laz/laz_arith.h"
 
 #define MAX_POINTS_PER_BYTE 64
 

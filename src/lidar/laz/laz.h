@@ -1,4 +1,4 @@
-/* src/lidar/laz.h: the LAZ (LASzip) decoder as the LAS reader and COPC use it.
+/* src/lidar/laz/laz.h: the LAZ (LASzip) decoder as the LAS reader and COPC use it.
  * Internal to the library.
  *
  * Format: the LASzip compressed LAS format (Isenburg 2013, "LASzip: lossless

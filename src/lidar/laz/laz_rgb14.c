@@ -1,4 +1,4 @@
-/* src/lidar/laz_rgb14.c: the RGB14 (6 bytes, 1 layer) and RGBNIR14 (8 bytes, layers
+/* src/lidar/laz/laz_rgb14.c: the RGB14 (6 bytes, 1 layer) and RGBNIR14 (8 bytes, layers
  * RGB and NIR) items of LASzip's layered compression, versions 3 and 4.
  *
  * Follows LASreadItemCompressed_RGB14_v3/_v4 and RGBNIR14_v3/_v4 of LASzip 3.4
@@ -17,7 +17,7 @@
 #include <string.h>
 
 #include "isohyp/las.h"
-#include "lidar/laz_layered_items.h"
+#include "lidar/laz/laz_layered_items.h"
 
 typedef struct {
   int used;

@@ -1,4 +1,4 @@
-/* src/lidar/laz_byte.c: LASzip's BYTE item decompressor, versions 1 and 2 (the extra
+/* src/lidar/laz/laz_byte.c: LASzip's BYTE item decompressor, versions 1 and 2 (the extra
  * bytes after a point format's base record).
  *
  * Follows LASzip 3.4's LASreadItemCompressed_BYTE_v1 / _v2:
@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "lidar/laz_items.h"
+#include "lidar/laz/laz_items.h"
 
 int ih_laz_byte_init(ih_laz_byte *b, int version, uint32_t number) {
   memset(b, 0, sizeof *b);

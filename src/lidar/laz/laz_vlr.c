@@ -1,8 +1,8 @@
-/* src/lidar/laz_vlr.c: parse the "laszip encoded" VLR (record 22204), as LASzip's
+/* src/lidar/laz/laz_vlr.c: parse the "laszip encoded" VLR (record 22204), as LASzip's
  * LASzip::unpack() reads it: u16 compressor, u16 coder, u8 version major, u8 minor,
  * u16 revision, u32 options, u32 chunk size, i64 number and offset of special EVLRs,
  * u16 item count, then (u16 type, u16 size, u16 version) per item. */
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 #include "lidar/las_internal.h"
 
 static int item_known(const ih_laz_item *it) {

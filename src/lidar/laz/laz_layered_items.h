@@ -1,4 +1,4 @@
-/* src/lidar/laz_layered_items.h: the per-item decoders of LASzip's layered (v3/v4)
+/* src/lidar/laz/laz_layered_items.h: the per-item decoders of LASzip's layered (v3/v4)
  * compression, as laz_layered.c drives them (see laz_layered.h for the chunk format).
  * Internal to src/lidar/.
  *
@@ -22,7 +22,7 @@
 #include <stdint.h>
 
 #include "isohyp/error.h"
-#include "lidar/laz_arith.h"
+#include "lidar/laz/laz_arith.h"
 
 /* The arithmetic decoder looks 4 bytes ahead; a valid stream never reads beyond. */
 #define IH_LZ_MAX_OVERRUN 4u

@@ -1,4 +1,4 @@
-/* src/contour/box_filter.c: NaN-skipping box mean from summed-area tables (Crow 1984,
+/* src/method/box_filter.c: NaN-skipping box mean from summed-area tables (Crow 1984,
  * "Summed-area tables for texture mapping"), the averaging step of the thesis's naive
  * update (§4.1.3: the error T - I averaged over a shrinking region). See
  * include/isohyp/smooth.h. Small enough to write here; image libraries' box filters

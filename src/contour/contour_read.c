@@ -1,6 +1,6 @@
-/* src/score/contour_read.c: contour lines from any vector file OGR reads (GeoJSON, DXF,
+/* src/contour/contour_read.c: contour lines from any vector file OGR reads (GeoJSON, DXF,
  * Shapefile, GeoPackage, ...) as an ih_contour_set on a DEM, for scoring contours that
- * other tools made (isohyp/score.h, ih_contours_read).
+ * other tools made (isohyp/contour.h, ih_contours_read).
  *
  * Per line (LineString; the parts of MultiLineStrings and collections; polygon rings;
  * curves linearised by OGR):
@@ -31,9 +31,9 @@
 #include <libxml/globals.h>
 #include <libxml/tree.h>
 
+#include "contour/contour_internal.h"
+#include "isohyp/contour.h"
 #include "isohyp/georef.h"
-#include "isohyp/score.h"
-#include "score/score_internal.h"
 
 typedef struct {
   double *xy;

@@ -1,4 +1,4 @@
-/* src/lidar/laz_layered.h: decoder for the chunks of LASzip's layered compression
+/* src/lidar/laz/laz_layered.h: decoder for the chunks of LASzip's layered compression
  * (compressor 3, "LAZ 1.4"), the item versions 3 and 4 of point formats 6–10:
  * POINT14 (30 bytes), then optionally RGB14 (6) or RGBNIR14 (8), WAVEPACKET14 (29)
  * and BYTE14 (the extra bytes). Internal to the library; the LAZ decoder
@@ -44,7 +44,7 @@
 #ifndef IH_LIDAR_LAZ_LAYERED_H
 #define IH_LIDAR_LAZ_LAYERED_H
 
-#include "lidar/laz.h"
+#include "lidar/laz/laz.h"
 
 typedef struct ih_laz_layered ih_laz_layered;
 

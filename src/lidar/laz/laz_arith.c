@@ -1,6 +1,6 @@
-/* src/lidar/laz_arith.c: model set-up and adaptation for the LASzip arithmetic decoder
+/* src/lidar/laz/laz_arith.c: model set-up and adaptation for the LASzip arithmetic decoder
  * (see laz_arith.h for the algorithm and its sources). */
-#include "lidar/laz_arith.h"
+#include "lidar/laz/laz_arith.h"
 
 #include <stdlib.h>
 #include <string.h>

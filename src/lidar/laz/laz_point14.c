@@ -1,4 +1,4 @@
-/* src/lidar/laz_point14.c: the POINT14 item of LASzip's layered compression (versions
+/* src/lidar/laz/laz_point14.c: the POINT14 item of LASzip's layered compression (versions
  * 3 and 4): the 30-byte core of point formats 6–10 in 9 layers.
  *
  * Follows LASreadItemCompressed_POINT14_v3/_v4 of LASzip 3.4 (lasreaditemcompressed_
@@ -27,8 +27,8 @@
 
 #include "base/ih_base.h"
 #include "isohyp/las.h"
-#include "lidar/laz_layered_items.h"
-#include "lidar/laz_median5.h"
+#include "lidar/laz/laz_layered_items.h"
+#include "lidar/laz/laz_median5.h"
 
 enum { L_XY, L_Z, L_CLASS, L_FLAGS, L_INTENSITY, L_SCAN, L_USER, L_SOURCE, L_GPS };
 

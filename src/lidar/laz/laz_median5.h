@@ -1,6 +1,6 @@
-/* src/lidar/laz_median5.h: LASzip's StreamingMedian5, the median of the last five
+/* src/lidar/laz/laz_median5.h: LASzip's StreamingMedian5, the median of the last five
  * values that the POINT10 v2 and POINT14 v3 models predict dx and dy from. Shared by
- * src/lidar/laz_point10.c and src/lidar/laz_point14.c. */
+ * src/lidar/laz/laz_point10.c and src/lidar/laz/laz_point14.c. */
 #ifndef IH_LIDAR_LAZ_MEDIAN5_H
 #define IH_LIDAR_LAZ_MEDIAN5_H
 

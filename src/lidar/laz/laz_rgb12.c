@@ -1,4 +1,4 @@
-/* src/lidar/laz_rgb12.c: LASzip's RGB12 item decompressor, versions 1 and 2 (the
+/* src/lidar/laz/laz_rgb12.c: LASzip's RGB12 item decompressor, versions 1 and 2 (the
  * 6-byte colour of point formats 2, 3, 5).
  *
  * Follows LASzip 3.4's LASreadItemCompressed_RGB12_v1 / _v2:
@@ -15,7 +15,7 @@
 #include <string.h>
 
 #include "lidar/las_internal.h"
-#include "lidar/laz_items.h"
+#include "lidar/laz/laz_items.h"
 
 int ih_laz_rgb12_init(ih_laz_rgb12 *c, int version) {
   memset(c, 0, sizeof *c);

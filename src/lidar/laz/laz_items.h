@@ -1,4 +1,4 @@
-/* src/lidar/laz_items.h: the per-item decompressors of LASzip's point-wise coding
+/* src/lidar/laz/laz_items.h: the per-item decompressors of LASzip's point-wise coding
  * (compressors 1 and 2, point formats 0–5): POINT10, GPSTIME11, RGB12 and BYTE
  * (extra bytes), item versions 1 and 2. Internal to src/lidar/.
  *
@@ -17,11 +17,11 @@
 #ifndef IH_LIDAR_LAZ_ITEMS_H
 #define IH_LIDAR_LAZ_ITEMS_H
 
-#include "lidar/laz_median5.h"
+#include "lidar/laz/laz_median5.h"
 #include <stddef.h>
 #include <stdint.h>
 
-#include "lidar/laz_arith.h"
+#include "lidar/laz/laz_arith.h"
 
 static inline void ih_st16(uint8_t *p, uint32_t v) {
   p[0] = (uint8_t)v;

@@ -1,4 +1,4 @@
-/* src/lidar/laz_decoder.c: decode the chunks of a LAZ file, one chunk at a time
+/* src/lidar/laz/laz_decoder.c: decode the chunks of a LAZ file, one chunk at a time
  * (the ih_laz_decoder of laz.h).
  *
  * Point-wise coding (compressors 1 and 2, items of version 1 and 2), as LASzip 3.4's
@@ -25,10 +25,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "lidar/laz.h"
-#include "lidar/laz_arith.h"
-#include "lidar/laz_items.h"
-#include "lidar/laz_layered.h"
+#include "lidar/laz/laz.h"
+#include "lidar/laz/laz_arith.h"
+#include "lidar/laz/laz_items.h"
+#include "lidar/laz/laz_layered.h"
 
 #define BLOCK 1024 /* points decoded between two overrun checks */
 

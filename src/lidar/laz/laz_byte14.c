@@ -1,4 +1,4 @@
-/* src/lidar/laz_byte14.c: the BYTE14 item (the extra bytes of point formats 6–10) of
+/* src/lidar/laz/laz_byte14.c: the BYTE14 item (the extra bytes of point formats 6–10) of
  * LASzip's layered compression, versions 3 and 4: one layer per byte, each byte coded
  * as its difference (mod 256) to the same byte of the last point, with one 256-symbol
  * model per byte and scanner-channel context.
@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "isohyp/las.h"
-#include "lidar/laz_layered_items.h"
+#include "lidar/laz/laz_layered_items.h"
 
 typedef struct {
   int used;

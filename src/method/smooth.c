@@ -1,4 +1,4 @@
-/* src/contour/smooth.c: feature-preserving normal-field smoothing of a DEM (FPDEMS,
+/* src/method/smooth.c: feature-preserving normal-field smoothing of a DEM (FPDEMS,
  * Lindsay et al. 2019; see include/isohyp/smooth.h for the method and the options).
  *
  * Written here rather than taken from WhiteboxTools (Rust, MIT) because isohyp is C with
