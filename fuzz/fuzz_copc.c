@@ -1,5 +1,5 @@
 /* fuzz/fuzz_copc.c: libFuzzer target for COPC files: the hierarchy (ih_copc_open on a
- * memory reader; when the file's LAZ chunk table is unreadable, ih_copc_parse on the
+ * memory reader; when the file's LAZ chunk table is unreadable, ih__copc_parse on the
  * parsed header, as a reader of the nodes alone would), box and depth queries, and
  * reading every node the queries return, streamed (ih_copc_node_begin/read) and whole
  * (ih_copc_read_node).
@@ -67,10 +67,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     hp = ih_las_get_header(r);
     if (ih_copc_open(r, &c, &err)) c = NULL;
   } else {
-    if (ih_las_header_parse(data, size, "fuzz", &h, &err)) return 0;
+    if (ih__las_header_parse(data, size, "fuzz", &h, &err)) return 0;
     own_header = 1;
     hp = &h;
-    if (ih_copc_parse(data, size, hp, "fuzz", &c, &err)) c = NULL;
+    if (ih__copc_parse(data, size, hp, "fuzz", &c, &err)) c = NULL;
   }
   if (c) {
     const ih_copc_node *nodes = ih_copc_nodes(c);
@@ -105,7 +105,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     free(b);
     ih_copc_free(c);
   }
-  if (own_header) ih_las_header_free(&h);
+  if (own_header) ih__las_header_free(&h);
   ih_las_close(r);
   return 0;
 }

@@ -78,7 +78,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 
   ih_las_header h;
   ih_error err;
-  if (ih_las_header_parse(f, pos, "fuzz", &h, &err)) abort(); /* built valid */
+  if (ih__las_header_parse(f, pos, "fuzz", &h, &err)) abort(); /* built valid */
   char warn[4096];
   size_t wsize = flags & 32 ? 24 : sizeof warn;
   ih_crs *crs;
@@ -105,7 +105,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       ih_crs_free(crs);
     }
   }
-  ih_las_header_free(&h);
+  ih__las_header_free(&h);
   free(f);
   return 0;
 }

@@ -1,5 +1,5 @@
 /* fuzz/fuzz_laz_chunk.c: libFuzzer target for one LAZ chunk straight into the chunk
- * decoder (ih_laz_decoder_* of src/lidar/laz/laz.h), every item layout the reader supports,
+ * decoder (ih__laz_decoder_* of src/lidar/laz/laz.h), every item layout the reader supports,
  * without the file and chunk-table framing around it.
  *
  * Input: byte 0: bits 0-3 the item layout (the table below; fuzz/make_seeds.py has the
@@ -77,7 +77,7 @@ static int next_block(run *r, size_t k, size_t step, size_t rs, uint8_t *out) {
   memset(out, 0xA5, k * rs);
   for (size_t i = 0; i < k;) {
     size_t m = step < k - i ? step : k - i;
-    r->st = ih_laz_decoder_decode(r->d, out + i * rs, m, &err);
+    r->st = ih__laz_decoder_decode(r->d, out + i * rs, m, &err);
     if (r->st) return 0;
     i += m;
     r->done += m;
@@ -90,7 +90,7 @@ static void start(run *r, const uint8_t *chunk, size_t len, size_t n) {
   ih_error err;
   r->done = 0;
   r->hash = 0xcbf29ce484222325ull;
-  r->st = ih_laz_decoder_begin(r->d, chunk, len, n, &err);
+  r->st = ih__laz_decoder_begin(r->d, chunk, len, n, &err);
 }
 
 static uint8_t buf_a[BLOCK * MAX_REC], buf_b[BLOCK * MAX_REC];
@@ -113,7 +113,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   v.chunk_size = IH_LAZ_VARIABLE_CHUNK;
   v.num_items = (uint16_t)lay->n;
   memcpy(v.items, lay->items, lay->n * sizeof *lay->items);
-  size_t rs = ih_laz_record_size(&v);
+  size_t rs = ih__laz_record_size(&v);
   if (rs > MAX_REC) abort();
 
   /* The decoders are kept from one input to the next (per layout, compressor and mask),
@@ -124,13 +124,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   unsigned key = (data[0] & 15) | (lay->layered ? 0 : (data[0] & 16)), m = data[1] & 3;
   ih_error err;
   run a = {0}, b = {0};
-  if (!cache[key][0] && ih_laz_decoder_create(&v, 0, &cache[key][0], &err)) abort();
-  if (!cache[key][m] && ih_laz_decoder_create(&v, skip, &cache[key][m], &err)) abort();
+  if (!cache[key][0] && ih__laz_decoder_new(&v, 0, &cache[key][0], &err)) abort();
+  if (!cache[key][m] && ih__laz_decoder_new(&v, skip, &cache[key][m], &err)) abort();
   a.d = cache[key][0];
   b.d = cache[key][m];
   if (m == 0) { /* a second unmasked decoder, with its own history */
     static ih_laz_decoder *second[32];
-    if (!second[key] && ih_laz_decoder_create(&v, 0, &second[key], &err)) abort();
+    if (!second[key] && ih__laz_decoder_new(&v, 0, &second[key], &err)) abort();
     b.d = second[key];
   }
   int cmp_all = !lay->layered || skip == 0;

@@ -1,5 +1,5 @@
 /* fuzz/fuzz_omap.c: libFuzzer target for the OpenOrienteering Mapper (.omap / .xmap XML)
- * contour reader of src/contour/contour_read.c (ih_omap_contours_parse, the path of
+ * contour reader of src/contour/contour_read.c (ih__omap_contours_parse, the path of
  * `isohyp score DEM MAP.omap`): any input must be read or refused cleanly (no crash, no
  * unbounded recursion, stack, memory or time; no entity expansion, DTD or network
  * load). The lines read are clipped to a 64 x 64 DEM of 16 m pixels around the origin
@@ -22,8 +22,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   ih_raster dem = {N, N, -512.0, 512.0, 16.0, 16.0, z, 0, 0, NULL};
   ih_contour_set set;
   ih_error err;
-  if (ih_omap_contours_parse((const char *)data, size, "fuzz.omap", &dem, 5.0, 0.0, &set, NULL,
-                             &err))
+  if (ih__omap_contours_parse((const char *)data, size, "fuzz.omap", &dem, 5.0, 0.0, &set, NULL,
+                              &err))
     return 0;
   double lo = -512.0 + 8.0, hi = 512.0 - 8.0;
   for (size_t l = 0; l < set.count; l++)

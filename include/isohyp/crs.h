@@ -129,8 +129,8 @@ int ih_crs_check_bounds(const ih_crs *c, const double min[3], const double max[3
  * z values are not changed (vertical transformations are not done yet). Owns its own
  * PJ_CONTEXT: one thread at a time per transformer. */
 typedef struct ih_crs_transformer ih_crs_transformer;
-ih_status ih_crs_transformer_create(const ih_crs *src, const ih_crs *dst,
-                                    ih_crs_transformer **out, ih_error *err);
+ih_status ih_crs_transformer_new(const ih_crs *src, const ih_crs *dst,
+                                 ih_crs_transformer **out, ih_error *err);
 /* Transform n points in place. A point PROJ cannot transform gets HUGE_VAL and the
  * call fails with IH_ERR_CRS after doing the others. */
 ih_status ih_crs_transformer_apply(ih_crs_transformer *t, double *x, double *y, size_t n,

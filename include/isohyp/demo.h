@@ -20,7 +20,7 @@
  * return numbers, intensities from a reflectance and energy-share model, and the GPS
  * time (adjusted standard) of the pulse along north–south flight lines.
  *
- * Ownership: ih_demo_terrain_create() allocates, ih_demo_terrain_free() frees. A
+ * Ownership: ih_demo_terrain_new() allocates, ih_demo_terrain_free() frees. A
  * terrain is read-only after creation: any number of threads may use it at once.
  */
 #ifndef ISOHYP_DEMO_H
@@ -48,12 +48,12 @@ typedef struct ih_demo_terrain_options {
 } ih_demo_terrain_options;
 
 /* Seed 1, 400 m × 400 m at (500000, 6400000), base 150 m, EPSG:3006 + RH2000 (5613). */
-void ih_demo_terrain_options_init(ih_demo_terrain_options *o);
+void ih_demo_terrain_options_default(ih_demo_terrain_options *o);
 
 typedef struct ih_demo_terrain ih_demo_terrain;
 
-ih_status ih_demo_terrain_create(const ih_demo_terrain_options *o, ih_demo_terrain **out,
-                                 ih_error *err);
+ih_status ih_demo_terrain_new(const ih_demo_terrain_options *o, ih_demo_terrain **out,
+                              ih_error *err);
 void ih_demo_terrain_free(ih_demo_terrain *t);
 const ih_demo_terrain_options *ih_demo_terrain_get_options(const ih_demo_terrain *t);
 
@@ -97,7 +97,7 @@ typedef struct ih_demo_points_options {
   ih_progress progress; /* rows done / rows; may be {0} */
 } ih_demo_points_options;
 
-void ih_demo_points_options_init(ih_demo_points_options *o);
+void ih_demo_points_options_default(ih_demo_points_options *o);
 
 /* Receives the points in batches (one row of 1 m cells, south to north); a non-OK
  * return stops the generation and is passed back. */

@@ -51,7 +51,7 @@ typedef struct ih_las_writer_options {
 } ih_las_writer_options;
 
 /* Fill o with the defaults above. */
-void ih_las_writer_options_init(ih_las_writer_options *o);
+void ih_las_writer_options_default(ih_las_writer_options *o);
 
 typedef struct ih_las_writer ih_las_writer;
 

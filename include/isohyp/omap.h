@@ -17,7 +17,7 @@
  * set (ih_symbol_set): isohyp's own ISOM 2017-2 definitions at 1:15000 or 1:10000, or the
  * colours and symbols of a user's .omap/.xmap file, copied verbatim.
  *
- * Ownership: ih_map_create / ih_map_free; ih_symbol_set_isom2017 or ih_symbol_set_load /
+ * Ownership: ih_map_new / ih_map_free; ih_symbol_set_isom2017 or ih_symbol_set_load /
  * ih_symbol_set_free. The add functions copy their input. Distinct maps and symbol sets
  * may be used from different threads; a symbol set is read-only once made.
  */
@@ -70,7 +70,7 @@ typedef struct ih_map {
   ih_map_object *objects;
 } ih_map;
 
-ih_status ih_map_create(ih_map **out, ih_error *err);
+ih_status ih_map_new(ih_map **out, ih_error *err);
 void ih_map_free(ih_map *map);
 
 /* Add a point object. angle_rad: see ih_map_object.angle. */

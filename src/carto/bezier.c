@@ -56,7 +56,7 @@ typedef struct ih_bz_task {
 /* corners are measured at arclength tol and at CORNER_LONG * tol */
 #define CORNER_LONG 3.0
 
-int ih_vbuf_push(ih_vbuf *b, double x, double y, unsigned flags) {
+static int ih_vbuf_push(ih_vbuf *b, double x, double y, unsigned flags) {
   if (b->n == b->cap) {
     size_t cap = b->cap ? 2 * b->cap : 64;
     ih_carto_vertex *v = realloc(b->v, cap * sizeof *v);
@@ -68,7 +68,7 @@ int ih_vbuf_push(ih_vbuf *b, double x, double y, unsigned flags) {
   return 0;
 }
 
-void ih_bz_ws_free(ih_bz_ws *ws) {
+void ih__bz_ws_free(ih_bz_ws *ws) {
   if (!ws) return;
   free(ws->q);
   free(ws->orig);
@@ -448,8 +448,8 @@ static int copy_polyline(const double *xy, size_t n, int closed, ih_vbuf *out) {
   return 0;
 }
 
-int ih_bz_fit(const double *xy, size_t n, int closed, double tol, double corner_angle,
-              ih_bz_ws *ws, ih_vbuf *out, ih_bz_stats *st) {
+int ih__bz_fit(const double *xy, size_t n, int closed, double tol, double corner_angle,
+               ih_bz_ws *ws, ih_vbuf *out, ih_bz_stats *st) {
   ih_bz_stats dummy = {0};
   if (!st) st = &dummy;
   if (n < 2) return copy_polyline(xy, n, 0, out);
@@ -553,8 +553,8 @@ ih_status ih_carto_fit_bezier(const double *xy, size_t n, int closed, double max
     return ih_fail(err, IH_ERR_ARG, "Bezier fit: the maximum error must be finite");
   ih_bz_ws ws = {0};
   ih_vbuf b = {0};
-  int rc = ih_bz_fit(xy, n, closed, max_error, corner_angle, &ws, &b, NULL);
-  ih_bz_ws_free(&ws);
+  int rc = ih__bz_fit(xy, n, closed, max_error, corner_angle, &ws, &b, NULL);
+  ih__bz_ws_free(&ws);
   if (rc) {
     free(b.v);
     return ih_fail(err, IH_ERR_NOMEM, "Bezier fit: out of memory (%zu vertices)", n);

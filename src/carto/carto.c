@@ -91,7 +91,7 @@ typedef struct fit_ctx {
 static int fit_one(void *ctx, size_t item, int worker) {
   fit_ctx *c = ctx;
   fit_job *j = &c->jobs[item];
-  return ih_bz_fit(j->xy, j->n, j->closed, c->tol, c->corner, &c->ws[worker], &j->out, &j->st) ? 1 : 0;
+  return ih__bz_fit(j->xy, j->n, j->closed, c->tol, c->corner, &c->ws[worker], &j->out, &j->st) ? 1 : 0;
 }
 
 /* ---- DEM verdicts ---- */
@@ -125,8 +125,8 @@ static int offset_verdict(const ih_raster *dem, const ih_polyline *l, double a2)
     double nx = -dy / len, ny = dx / len; /* left normal */
     if (a2 < 0) nx = -nx, ny = -ny;       /* inward */
     double mx = 0.5 * (p[0] + p[2]), my = 0.5 * (p[1] + p[3]);
-    double zi = ih_dem_sample(dem, mx + h * nx, my + h * ny);
-    double zo = ih_dem_sample(dem, mx - h * nx, my - h * ny);
+    double zi = ih__dem_sample(dem, mx + h * nx, my + h * ny);
+    double zo = ih__dem_sample(dem, mx - h * nx, my - h * ny);
     if (isnan(zi) || isnan(zo)) continue;
     votes += (zi > zo) - (zi < zo);
   }
@@ -164,7 +164,7 @@ static int inside_of(const ih_contour_set *s, const linfo *li, size_t c, size_t 
         fc->by1 <= fb->by1))
     return 0;
   const ih_polyline *lb = &s->lines[b], *lc = &s->lines[c];
-  return ih_ring_contains(lb->xy, lb->n, lc->xy[0], lc->xy[1]);
+  return ih__ring_contains(lb->xy, lb->n, lc->xy[0], lc->xy[1]);
 }
 
 /* For the listed rings, mark_inner = 0: mark each one inside another (nested);
@@ -414,7 +414,7 @@ ih_status ih_carto_build(const ih_contour_set *contours, const ih_raster *dem,
     linfo *f = &li[i];
     f->role = R_LINE;
     if (!l->closed || l->n < 4) continue;
-    f->a2 = ih_ring_area2(l->xy, l->n);
+    f->a2 = ih__ring_area2(l->xy, l->n);
     f->area = 0.5 * fabs(f->a2);
     bbox(l, f);
     int winding = f->a2 < 0 ? 1 : -1; /* clockwise: higher inside */
@@ -427,11 +427,11 @@ ih_status ih_carto_build(const ih_contour_set *contours, const ih_raster *dem,
     if (f->area <= opt->knoll_max_area) {
       f->role = R_DOT;
       double cx, cy;
-      ih_ring_centroid(l->xy, l->n, &cx, &cy);
-      ih_ring_inside_point(l->xy, l->n, cx, cy, &f->px, &f->py);
+      ih__ring_centroid(l->xy, l->n, &cx, &cy);
+      ih__ring_inside_point(l->xy, l->n, cx, cy, &f->px, &f->py);
       interior a = {.dem = dem, .level = l->level};
-      if (ih_ring_pixels(dem, l->xy, l->n, acc_pixel, &a)) goto nomem;
-      double zc = ih_dem_sample(dem, f->px, f->py);
+      if (ih__ring_pixels(dem, l->xy, l->n, acc_pixel, &a)) goto nomem;
+      double zc = ih__dem_sample(dem, f->px, f->py);
       if (!isnan(zc)) a.sum += zc - l->level, a.cnt++;
       dem_v = a.cnt ? (a.sum > 0) - (a.sum < 0) : 0;
       if (!dem_v) dem_v = offset_verdict(dem, l, f->a2);
@@ -485,13 +485,13 @@ ih_status ih_carto_build(const ih_contour_set *contours, const ih_raster *dem,
       if (opt->slope_lines == IH_SLOPE_INNERMOST && f->nested) continue;
       f->tick = 1;
       interior a = {.dem = dem, .level = l->level};
-      if (ih_ring_pixels(dem, l->xy, l->n, acc_pixel, &a)) goto nomem;
+      if (ih__ring_pixels(dem, l->xy, l->n, acc_pixel, &a)) goto nomem;
       double gx, gy;
       if (a.cnt) {
         gx = dem->x0 + (a.imin + 0.5) * dem->dx;
         gy = dem->y0 - (a.jmin + 0.5) * dem->dy;
       } else {
-        ih_ring_centroid(l->xy, l->n, &gx, &gy);
+        ih__ring_centroid(l->xy, l->n, &gx, &gy);
       }
       double bd = INFINITY;
       for (size_t k = 0; k + 1 < l->n; k++) {
@@ -604,7 +604,7 @@ cleanup:
   if (jobs)
     for (size_t k = 0; k < njobs; k++) free(jobs[k].out.v);
   if (ws)
-    for (int t = 0; t < threads; t++) ih_bz_ws_free(&ws[t]);
+    for (int t = 0; t < threads; t++) ih__bz_ws_free(&ws[t]);
   free(jobs);
   free(ws);
   free(li);

@@ -19,7 +19,7 @@
 
 #include "carto/carto_internal.h"
 
-double ih_ring_area2(const double *xy, size_t n) {
+double ih__ring_area2(const double *xy, size_t n) {
   double ox = xy[0], oy = xy[1], a = 0;
   for (size_t k = 1; k + 1 < n; k++) {
     double x1 = xy[2 * k] - ox, y1 = xy[2 * k + 1] - oy;
@@ -29,7 +29,7 @@ double ih_ring_area2(const double *xy, size_t n) {
   return a;
 }
 
-void ih_ring_centroid(const double *xy, size_t n, double *cx, double *cy) {
+void ih__ring_centroid(const double *xy, size_t n, double *cx, double *cy) {
   double ox = xy[0], oy = xy[1], a = 0, sx = 0, sy = 0;
   for (size_t k = 1; k + 1 < n; k++) {
     double x1 = xy[2 * k] - ox, y1 = xy[2 * k + 1] - oy;
@@ -49,7 +49,7 @@ void ih_ring_centroid(const double *xy, size_t n, double *cx, double *cy) {
   *cy = oy + sy / (3 * a);
 }
 
-int ih_ring_contains(const double *xy, size_t n, double x, double y) {
+int ih__ring_contains(const double *xy, size_t n, double x, double y) {
   int in = 0;
   for (size_t k = 0; k + 1 < n; k++) {
     double x1 = xy[2 * k], y1 = xy[2 * k + 1], x2 = xy[2 * k + 2], y2 = xy[2 * k + 3];
@@ -66,11 +66,11 @@ static int cmp_double(const void *a, const void *b) {
   return x < y ? -1 : x > y;
 }
 
-void ih_ring_inside_point(const double *xy, size_t n, double cx, double cy, double *px,
-                          double *py) {
+void ih__ring_inside_point(const double *xy, size_t n, double cx, double cy, double *px,
+                           double *py) {
   *px = cx;
   *py = cy;
-  if (ih_ring_contains(xy, n, cx, cy)) return;
+  if (ih__ring_contains(xy, n, cx, cy)) return;
   /* the crossings of y = cy, sorted: spans [x0,x1], [x2,x3], ... are inside */
   double stack_buf[64], *xs = stack_buf;
   size_t nc = 0;
@@ -90,7 +90,7 @@ void ih_ring_inside_point(const double *xy, size_t n, double cx, double cy, doub
     for (size_t q = 0; q + 1 < m; q += 2) {
       double mid = 0.5 * (xs[q] + xs[q + 1]);
       double d = cx < xs[q] ? xs[q] - cx : cx > xs[q + 1] ? cx - xs[q + 1] : 0;
-      if (d < best && ih_ring_contains(xy, n, mid, cy)) best = d, *px = mid;
+      if (d < best && ih__ring_contains(xy, n, mid, cy)) best = d, *px = mid;
     }
     if (xs != stack_buf) free(xs);
     if (best < INFINITY) return;
@@ -98,7 +98,7 @@ void ih_ring_inside_point(const double *xy, size_t n, double cx, double cy, doub
     free(xs);
   }
   /* fallback: just inside the first edge of positive length */
-  double a2 = ih_ring_area2(xy, n), side = a2 > 0 ? 1 : -1;
+  double a2 = ih__ring_area2(xy, n), side = a2 > 0 ? 1 : -1;
   for (size_t k = 0; k + 1 < n; k++) {
     double dx = xy[2 * k + 2] - xy[2 * k], dy = xy[2 * k + 3] - xy[2 * k + 1];
     double l = hypot(dx, dy);
@@ -110,7 +110,7 @@ void ih_ring_inside_point(const double *xy, size_t n, double cx, double cy, doub
   }
 }
 
-double ih_dem_sample(const ih_raster *dem, double x, double y) {
+double ih__dem_sample(const ih_raster *dem, double x, double y) {
   double fi = (x - dem->x0) / dem->dx - 0.5, fj = (dem->y0 - y) / dem->dy - 0.5;
   if (!(fi >= 0 && fj >= 0 && fi <= (double)(dem->nx - 1) && fj <= (double)(dem->ny - 1)))
     return NAN;
@@ -142,7 +142,7 @@ static int cmp_xing(const void *a, const void *b) {
   return p->x < q->x ? -1 : p->x > q->x;
 }
 
-int ih_ring_pixels(const ih_raster *dem, const double *xy, size_t n, ih_pixel_fn fn, void *ctx) {
+int ih__ring_pixels(const ih_raster *dem, const double *xy, size_t n, ih_pixel_fn fn, void *ctx) {
   size_t cap = 0, nx = 0;
   xing *xs = NULL;
   double ymax_grid = dem->y0 - 0.5 * dem->dy; /* centre of row 0 */

@@ -108,14 +108,14 @@ int cmd_demo(int argc, char **argv) {
 
   ih_error err = {0};
   ih_demo_terrain_options to;
-  ih_demo_terrain_options_init(&to);
+  ih_demo_terrain_options_default(&to);
   to.seed = (uint64_t)seed;
   to.width = to.height = size;
   ih_demo_terrain *t = NULL;
   cli_progress pg;
   cli_progress_init(&pg, "demo.las");
   ih_demo_points_options po;
-  ih_demo_points_options_init(&po);
+  ih_demo_points_options_default(&po);
   po.density = density;
   po.progress.fn = progress;
   po.progress.user = &pg;
@@ -125,7 +125,7 @@ int cmd_demo(int argc, char **argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
-  ih_status st = ih_demo_terrain_create(&to, &t, &err);
+  ih_status st = ih_demo_terrain_new(&to, &t, &err);
   if (st == IH_OK) st = ih_demo_write_las(t, path, &po, NULL, &n, &err);
   sigaction(SIGINT, &old_int, NULL);
   sigaction(SIGTERM, &old_term, NULL);

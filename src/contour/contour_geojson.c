@@ -90,7 +90,7 @@ static void crs_name(const char *wkt, char *out, size_t n) {
   OSRDestroySpatialReference(s);
 }
 
-ih_status ih_contours_write_geojson_file(const ih_contour_set *set, const char *file, const char *path,
+ih_status ih__contours_write_geojson_file(const ih_contour_set *set, const char *file, const char *path,
                                      const char *crs_wkt, ih_error *err) {
   FILE *f = fopen(file, "wb");
   if (!f) return ih_fail(err, IH_ERR_IO, "%s: cannot create %s", path, file);

@@ -9,15 +9,15 @@
 
 /* Write the set as GeoJSON to `file` (the temporary name; `path` is the final name, for
  * messages). contour_geojson.c. */
-ih_status ih_contours_write_geojson_file(const ih_contour_set *set, const char *file,
-                                         const char *path, const char *crs_wkt, ih_error *err);
+ih_status ih__contours_write_geojson_file(const ih_contour_set *set, const char *file,
+                                          const char *path, const char *crs_wkt, ih_error *err);
 
 /* ih_contours_read on the bytes data[0..size) of an OpenOrienteering Mapper file (.omap
  * or .xmap XML) named `name` (for messages), for the fuzz target fuzz/fuzz_omap.c. */
-ih_status ih_omap_contours_parse(const char *data, size_t size, const char *name,
-                                 const ih_raster *dem, double interval, double base,
-                                 ih_contour_set *out, ih_contour_read_stats *stats,
-                                 ih_error *err);
+ih_status ih__omap_contours_parse(const char *data, size_t size, const char *name,
+                                  const ih_raster *dem, double interval, double base,
+                                  ih_contour_set *out, ih_contour_read_stats *stats,
+                                  ih_error *err);
 
 /* Liang–Barsky: the part [*t0, *t1] of the segment (x0, y0) + t·(dx, dy), t in [0, 1],
  * inside xmin <= x <= xmax, ymin <= y <= ymax. Returns 0 when no part is inside. */

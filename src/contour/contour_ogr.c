@@ -217,7 +217,7 @@ ih_status ih_contours_write(const ih_contour_set *set, const char *path, const c
     snprintf(tmp, sizeof tmp, "%s.%.*s.tmp%ld%s", dir, (int)(strlen(base) - strlen(ext)), base,
              (long)getpid(), ext);
     unlink(tmp);
-    st = !strcmp(drv, "GeoJSON") ? ih_contours_write_geojson_file(set, tmp, path, crs_wkt, err)
+    st = !strcmp(drv, "GeoJSON") ? ih__contours_write_geojson_file(set, tmp, path, crs_wkt, err)
                                  : write_layer(set, drv, tmp, path, crs_wkt, err);
     if (!st && rename(tmp, path) != 0)
       st = ih_fail(err, IH_ERR_IO, "%s: renaming %s into place failed: %s", path, tmp,

@@ -521,7 +521,7 @@ static int cmp_rline(const void *a, const void *b) {
   return (x->off > y->off) - (x->off < y->off);
 }
 
-/* data: the bytes of an .omap/.xmap file named path (ih_omap_contours_parse), or NULL:
+/* data: the bytes of an .omap/.xmap file named path (ih__omap_contours_parse), or NULL:
  * read the file at path, by its extension. */
 static ih_status read_contours(const char *path, const char *data, size_t size,
                                const ih_raster *dem, double interval, double base,
@@ -601,9 +601,9 @@ ih_status ih_contours_read(const char *path, const ih_raster *dem, double interv
   return read_contours(path, NULL, 0, dem, interval, base, out, stats, err);
 }
 
-ih_status ih_omap_contours_parse(const char *data, size_t size, const char *name,
-                                 const ih_raster *dem, double interval, double base,
-                                 ih_contour_set *out, ih_contour_read_stats *stats,
-                                 ih_error *err) {
+ih_status ih__omap_contours_parse(const char *data, size_t size, const char *name,
+                                  const ih_raster *dem, double interval, double base,
+                                  ih_contour_set *out, ih_contour_read_stats *stats,
+                                  ih_error *err) {
   return read_contours(name, data ? data : "", size, dem, interval, base, out, stats, err);
 }

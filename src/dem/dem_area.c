@@ -18,7 +18,7 @@ struct ih_dem_area {
   OGRGeometryH geom;
 };
 
-ih_status ih_dem_area_read(const char *path, ih_dem_area **out, ih_error *err) {
+static ih_status ih_dem_area_read(const char *path, ih_dem_area **out, ih_error *err) {
   *out = NULL;
   GDALAllRegister();
   GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, NULL, NULL);
@@ -111,7 +111,7 @@ static ih_status area_from_shape(const ih_dem_area_shape *a, ih_dem_area **out, 
   return IH_OK;
 }
 
-ih_status ih_dem_area_open(const ih_dem_options *o, ih_dem_area **out, ih_error *err) {
+ih_status ih__dem_area_open(const ih_dem_options *o, ih_dem_area **out, ih_error *err) {
   *out = NULL;
   if (o->polygon && o->area.kind != IH_DEM_AREA_NONE)
     return ih_fail(err, IH_ERR_ARG, "an area is given both as a file (%s) and in memory: give one",
@@ -123,12 +123,12 @@ ih_status ih_dem_area_open(const ih_dem_options *o, ih_dem_area **out, ih_error 
   return IH_OK;
 }
 
-const char *ih_dem_area_label(const ih_dem_options *o) {
+const char *ih__dem_area_label(const ih_dem_options *o) {
   if (o->polygon) return o->polygon;
   return o->area.name ? o->area.name : "the area";
 }
 
-int ih_dem_area_touches(const ih_dem_area *a, double x0, double y0, double x1, double y1) {
+int ih__dem_area_touches(const ih_dem_area *a, double x0, double y0, double x1, double y1) {
   OGRGeometryH ring = OGR_G_CreateGeometry(wkbLinearRing);
   OGR_G_AddPoint_2D(ring, x0, y0);
   OGR_G_AddPoint_2D(ring, x1, y0);
@@ -142,7 +142,7 @@ int ih_dem_area_touches(const ih_dem_area *a, double x0, double y0, double x1, d
   return hit;
 }
 
-void ih_dem_area_free(ih_dem_area *a) {
+void ih__dem_area_free(ih_dem_area *a) {
   if (!a) return;
   OGR_G_DestroyGeometry(a->geom);
   free(a);

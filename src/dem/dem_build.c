@@ -134,7 +134,7 @@ static ih_status read_points(ih_las_reader *r, const ih_dem_options *o, ih_bins 
       pts[m++] = (ih_bin_point){p.x, p.y, p.z};
     }
     if (st) break;
-    st = ih_bins_add(bins, pts, m, err);
+    st = ih__bins_add(bins, pts, m, err);
     if (st) {
       ih_error_prefix(err, "%s: ", ih_las_path(r));
       break;
@@ -242,7 +242,7 @@ static int grid_one(void *ctx, size_t item, int worker) {
   ih_tin *tin = NULL;
   ih_tin_query *query = NULL;
   ih_raster r = {0};
-  ih_status st = ih_bins_take(job->bins, *k, &pts, &n, err);
+  ih_status st = ih__bins_take(job->bins, *k, &pts, &n, err);
   if (st) goto done;
   /* the real points inside the tile core: a unit needs three, not all on a line */
   double cx0 = k->i * job->T, cy0 = k->j * job->T;
@@ -258,7 +258,7 @@ static int grid_one(void *ctx, size_t item, int worker) {
   double ux0 = cx0 - job->ov - job->margin, uy0 = cy0 - job->ov - job->margin;
   double ux1 = cx0 + job->T + job->ov + job->margin, uy1 = cy0 + job->T + job->ov + job->margin;
   ih_bin_point ghosts[4];
-  ih_ghost_corners(pts, n, ux0, uy0, ux1, uy1, ghosts);
+  ih__ghost_corners(pts, n, ux0, uy0, ux1, uy1, ghosts);
   size_t m = n + 4;
   xi = malloc(m * sizeof *xi);
   yi = malloc(m * sizeof *yi);
@@ -294,7 +294,7 @@ static int grid_one(void *ctx, size_t item, int worker) {
     /* masks first (NaN = leave out), then Z0 at the cells that remain */
     for (size_t c = 0; c < r.nx * r.ny; c++) r.z[c] = 0.0f;
     mask_ghost_influence(tin, n, &r, gx0, gy0, gd);
-    if (ih_gap_mask(&r, pts, n, job->max_gap) == (size_t)-1 || ih_hull_mask(&r, pts, n) == (size_t)-1) {
+    if (ih__gap_mask(&r, pts, n, job->max_gap) == (size_t)-1 || ih__hull_mask(&r, pts, n) == (size_t)-1) {
       st = ih_fail(err, IH_ERR_NOMEM, "tile %d,%d: out of memory", (int)k->i, (int)k->j);
       goto done;
     }
@@ -391,7 +391,7 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
   ih_bins_options bo = {.origin_x = 0, .origin_y = 0, .tile_size = s->tile_size_units,
                         .overlap = s->overlap_units + margin_units,
                         .memory_budget = o->memory_budget, .temp_dir = o->temp_dir};
-  st = ih_bins_create(&bo, &bins, err);
+  st = ih__bins_new(&bo, &bins, err);
   if (st) goto out;
   uint64_t done = 0;
   for (size_t k = 0; k < n_inputs && !st; k++) {
@@ -400,29 +400,29 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
     readers[k] = NULL;
   }
   if (st) goto out;
-  s->spilled_bytes = ih_bins_spilled_bytes(bins);
+  s->spilled_bytes = ih__bins_spilled_bytes(bins);
   if (s->points_read == 0) {
     st = ih_fail(err, IH_ERR_EMPTY, "%s%s: no points of the chosen classes (default 2 ground, 9 water): "
                  "is the file classified? (--classes)", inputs[0], n_inputs > 1 ? " and the other inputs" : "");
     goto out;
   }
-  st = ih_bins_keys(bins, &keys, &n_keys, err);
+  st = ih__bins_keys(bins, &keys, &n_keys, err);
   if (st) goto out;
   /* keep the units whose tile core touches the area polygon */
   ih_dem_area *area = NULL;
-  st = ih_dem_area_open(o, &area, err);
+  st = ih__dem_area_open(o, &area, err);
   if (st) goto out;
   if (area) {
     size_t kept = 0;
     for (size_t t = 0; t < n_keys; t++) {
       double x0 = keys[t].i * s->tile_size_units, y0 = keys[t].j * s->tile_size_units;
-      if (ih_dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
+      if (ih__dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
         keys[kept++] = keys[t];
     }
-    ih_dem_area_free(area);
+    ih__dem_area_free(area);
     if (!kept) {
       st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data",
-                   ih_dem_area_label(o));
+                   ih__dem_area_label(o));
       goto out;
     }
     n_keys = kept;
@@ -476,7 +476,7 @@ out:
   for (size_t k = 0; k < n_inputs; k++) ih_las_close(readers[k]);
   free(readers);
   free(keys);
-  ih_bins_free(bins);
+  ih__bins_free(bins);
   ih_crs_free(crs);
   return st;
 }
@@ -506,6 +506,6 @@ ih_status ih_dem_build(const char *const *inputs, size_t n_inputs, const ih_dem_
   for (size_t k = 0; k < n_inputs; k++) rasters += !looks_like_las(inputs[k]);
   if (rasters && rasters != n_inputs)
     return ih_fail(err, IH_ERR_ARG, "mixing lidar and raster inputs is not supported: make the DEM of each kind separately");
-  if (rasters) return ih_dem_build_rasters(inputs, n_inputs, o, cb, user, s, err);
+  if (rasters) return ih__dem_build_rasters(inputs, n_inputs, o, cb, user, s, err);
   return build_lidar(inputs, n_inputs, o, cb, user, s, err);
 }

@@ -68,9 +68,9 @@ static ih_status prepare(const char *const *inputs, size_t n, const ih_dem_optio
   return IH_OK;
 }
 
-ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const ih_dem_options *o,
-                               const ih_dem_callbacks *cb, void *user, ih_dem_summary *s,
-                               ih_error *err) {
+ih_status ih__dem_build_rasters(const char *const *inputs, size_t n_inputs, const ih_dem_options *o,
+                                const ih_dem_callbacks *cb, void *user, ih_dem_summary *s,
+                                ih_error *err) {
   char path[512];
   int made = 0;
   ih_status st = prepare(inputs, n_inputs, o, path, sizeof path, &made, err);
@@ -126,7 +126,7 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
   /* the area polygon: only the tiles whose core touches it (as for lidar, dem_build.c) */
   unsigned char *keep = NULL;
   ih_dem_area *area = NULL;
-  st = ih_dem_area_open(o, &area, err);
+  st = ih__dem_area_open(o, &area, err);
   if (st) {
     ih_raster_free(&in);
     return st;
@@ -139,7 +139,7 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
       for (size_t ti = 0; ti < nti; ti++) {
         double x0 = s->origin_x + (double)ti * s->tile_size_units;
         double y0 = s->origin_y + (double)tj * s->tile_size_units;
-        if (!ih_dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
+        if (!ih__dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
           continue;
         if (!kept++) {
           s->tile_min_i = s->tile_max_i = (int32_t)ti;
@@ -151,10 +151,10 @@ ih_status ih_dem_build_rasters(const char *const *inputs, size_t n_inputs, const
         if ((int32_t)tj < s->tile_min_j) s->tile_min_j = (int32_t)tj;
         if ((int32_t)tj > s->tile_max_j) s->tile_max_j = (int32_t)tj;
       }
-    ih_dem_area_free(area);
+    ih__dem_area_free(area);
     if (!st && !kept)
       st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data",
-                   ih_dem_area_label(o));
+                   ih__dem_area_label(o));
     if (st) {
       free(keep);
       ih_raster_free(&in);

@@ -5,7 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-size_t ih_gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap) {
+size_t ih__gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap) {
   if (!(max_gap > 0)) return 0;
   const double res = r->dx;
   long pad = (long)ceil(max_gap / res) + 1;
@@ -70,7 +70,7 @@ static double cross(hull_pt o, hull_pt a, hull_pt b) {
   return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
 }
 
-size_t ih_hull_mask(ih_raster *r, const ih_bin_point *pts, size_t n) {
+size_t ih__hull_mask(ih_raster *r, const ih_bin_point *pts, size_t n) {
   if (n < 3) return 0;
   hull_pt *p = malloc(n * sizeof *p), *h = malloc(2 * n * sizeof *h);
   if (!p || !h) {

@@ -15,12 +15,12 @@
 
 /* Set r's cells with no point of pts within max_gap (CRS units) to NaN. Returns the
  * number of cells masked, or (size_t)-1 when out of memory. */
-size_t ih_gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap);
+size_t ih__gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap);
 
 
 
 /* Set r's cells whose centre lies outside the convex hull of pts to NaN (Sibson's Z0
  * extrapolates there from the ghost corners only, and units would disagree). Returns
  * the number of cells masked, or (size_t)-1 when out of memory. */
-size_t ih_hull_mask(ih_raster *r, const ih_bin_point *pts, size_t n);
+size_t ih__hull_mask(ih_raster *r, const ih_bin_point *pts, size_t n);
 #endif

@@ -3,8 +3,8 @@
  * so the result depends only on the input order, which the bins keep stable. */
 #include "dem/ghost.h"
 
-void ih_ghost_corners(const ih_bin_point *pts, size_t n, double x0, double y0, double x1, double y1,
-                      ih_bin_point corners[4]) {
+void ih__ghost_corners(const ih_bin_point *pts, size_t n, double x0, double y0, double x1, double y1,
+                       ih_bin_point corners[4]) {
   const double cx[4] = {x0, x1, x1, x0}, cy[4] = {y0, y0, y1, y1};
   for (int c = 0; c < 4; c++) {
     double best_d[4] = {0, 0, 0, 0};

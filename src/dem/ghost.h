@@ -11,7 +11,7 @@
 #include "dem/point_bins.h"
 
 /* corners[k] for k = 0..3: (x0,y0), (x1,y0), (x1,y1), (x0,y1). Needs n >= 1. */
-void ih_ghost_corners(const ih_bin_point *pts, size_t n, double x0, double y0, double x1, double y1,
-                      ih_bin_point corners[4]);
+void ih__ghost_corners(const ih_bin_point *pts, size_t n, double x0, double y0, double x1, double y1,
+                       ih_bin_point corners[4]);
 
 #endif

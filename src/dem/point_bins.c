@@ -38,7 +38,7 @@ static uint64_t key_hash(ih_tile_key k) {
   return h;
 }
 
-ih_status ih_bins_create(const ih_bins_options *o, ih_bins **out, ih_error *err) {
+ih_status ih__bins_new(const ih_bins_options *o, ih_bins **out, ih_error *err) {
   *out = NULL;
   if (!(o->tile_size > 0) || !(o->overlap >= 0) || o->overlap >= o->tile_size / 2)
     return ih_fail(err, IH_ERR_ARG, "tile size %g / overlap %g: the overlap must be under half a tile",
@@ -61,7 +61,7 @@ static void spill_path(const ih_bins *b, ih_tile_key k, char *buf, size_t size) 
   snprintf(buf, size, "%s/tile_%d_%d.bin", b->dir, (int)k.i, (int)k.j);
 }
 
-void ih_bins_free(ih_bins *b) {
+void ih__bins_free(ih_bins *b) {
   if (!b) return;
   for (size_t s = 0; s < b->n_slots; s++) {
     bin *x = &b->slots[s];
@@ -170,7 +170,7 @@ static ih_status push(ih_bins *b, ih_tile_key k, const ih_bin_point *p, ih_error
   return IH_OK;
 }
 
-ih_status ih_bins_add(ih_bins *b, const ih_bin_point *p, size_t n, ih_error *err) {
+ih_status ih__bins_add(ih_bins *b, const ih_bin_point *p, size_t n, ih_error *err) {
   const double T = b->o.tile_size, ov = b->o.overlap;
   for (size_t q = 0; q < n; q++) {
     double u = (p[q].x - b->o.origin_x) / T, v = (p[q].y - b->o.origin_y) / T;
@@ -200,7 +200,7 @@ static int cmp_key(const void *a, const void *b) {
   return (x->i > y->i) - (x->i < y->i);
 }
 
-ih_status ih_bins_keys(const ih_bins *b, ih_tile_key **keys, size_t *n, ih_error *err) {
+ih_status ih__bins_keys(const ih_bins *b, ih_tile_key **keys, size_t *n, ih_error *err) {
   *keys = malloc((b->n_used ? b->n_used : 1) * sizeof **keys);
   *n = 0;
   if (!*keys) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
@@ -210,7 +210,7 @@ ih_status ih_bins_keys(const ih_bins *b, ih_tile_key **keys, size_t *n, ih_error
   return IH_OK;
 }
 
-ih_status ih_bins_take(ih_bins *b, ih_tile_key key, ih_bin_point **pts, size_t *n, ih_error *err) {
+ih_status ih__bins_take(ih_bins *b, ih_tile_key key, ih_bin_point **pts, size_t *n, ih_error *err) {
   *pts = NULL;
   *n = 0;
   bin *x = find_slot(b->slots, b->n_slots, key);
@@ -243,6 +243,6 @@ ih_status ih_bins_take(ih_bins *b, ih_tile_key key, ih_bin_point **pts, size_t *
   return IH_OK;
 }
 
-uint64_t ih_bins_point_copies(const ih_bins *b) { return b->copies; }
-uint64_t ih_bins_spilled_bytes(const ih_bins *b) { return b->spilled_bytes; }
-size_t ih_bins_memory_in_use(const ih_bins *b) { return atomic_load(&((ih_bins *)b)->mem); }
+uint64_t ih__bins_point_copies(const ih_bins *b) { return b->copies; }
+uint64_t ih__bins_spilled_bytes(const ih_bins *b) { return b->spilled_bytes; }
+size_t ih__bins_memory_in_use(const ih_bins *b) { return atomic_load(&((ih_bins *)b)->mem); }

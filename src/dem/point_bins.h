@@ -7,7 +7,7 @@
  * overlap under half a tile), so no planning pass over the files is needed and every
  * file is read once. Points are kept in per-tile bins; when the bins together pass
  * the memory budget, the largest bins are appended to a per-tile spill file in a
- * private temporary directory and freed. ih_bins_take() hands back all the points of
+ * private temporary directory and freed. ih__bins_take() hands back all the points of
  * one tile (memory + spill) and forgets them, so tiles can be gridded one by one.
  */
 #ifndef IH_DEM_POINT_BINS_H
@@ -36,24 +36,24 @@ typedef struct ih_bins_options {
   const char *temp_dir;      /* where the spill directory is made; NULL: $TMPDIR or /tmp */
 } ih_bins_options;
 
-ih_status ih_bins_create(const ih_bins_options *o, ih_bins **out, ih_error *err);
+ih_status ih__bins_new(const ih_bins_options *o, ih_bins **out, ih_error *err);
 /* Removes the spill directory and everything in it. */
-void ih_bins_free(ih_bins *b);
+void ih__bins_free(ih_bins *b);
 
 /* Add points (CRS units). Not thread-safe: one producer. */
-ih_status ih_bins_add(ih_bins *b, const ih_bin_point *p, size_t n, ih_error *err);
+ih_status ih__bins_add(ih_bins *b, const ih_bin_point *p, size_t n, ih_error *err);
 
 /* The tiles that hold at least one point, sorted by (j, i). *keys is malloc'ed. */
-ih_status ih_bins_keys(const ih_bins *b, ih_tile_key **keys, size_t *n, ih_error *err);
+ih_status ih__bins_keys(const ih_bins *b, ih_tile_key **keys, size_t *n, ih_error *err);
 
 /* All points of a tile's work unit, in the order they were added; *pts is malloc'ed
  * (NULL, 0 for an unknown tile). The tile's bin is released. Thread-safe against
- * other ih_bins_take calls on different tiles once adding has finished. */
-ih_status ih_bins_take(ih_bins *b, ih_tile_key key, ih_bin_point **pts, size_t *n, ih_error *err);
+ * other ih__bins_take calls on different tiles once adding has finished. */
+ih_status ih__bins_take(ih_bins *b, ih_tile_key key, ih_bin_point **pts, size_t *n, ih_error *err);
 
 /* Totals: points added (counting each copy into an overlap), bytes spilled so far. */
-uint64_t ih_bins_point_copies(const ih_bins *b);
-uint64_t ih_bins_spilled_bytes(const ih_bins *b);
-size_t ih_bins_memory_in_use(const ih_bins *b);
+uint64_t ih__bins_point_copies(const ih_bins *b);
+uint64_t ih__bins_spilled_bytes(const ih_bins *b);
+size_t ih__bins_memory_in_use(const ih_bins *b);
 
 #endif

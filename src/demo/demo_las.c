@@ -18,7 +18,7 @@ ih_status ih_demo_write_las(const ih_demo_terrain *t, const char *path,
   if (wopts) {
     wo = *wopts;
   } else {
-    ih_las_writer_options_init(&wo);
+    ih_las_writer_options_default(&wo);
     wo.offset[0] = floor(to->x0 / 1000.0) * 1000.0;
     wo.offset[1] = floor(to->y0 / 1000.0) * 1000.0;
     wo.epsg = to->epsg;

@@ -50,7 +50,7 @@ typedef struct ret {
   double refl, share;
 } ret;
 
-void ih_demo_points_options_init(ih_demo_points_options *o) {
+void ih_demo_points_options_default(ih_demo_points_options *o) {
   memset(o, 0, sizeof *o);
   o->density = 10.0;
   o->ground_noise = 0.03;
@@ -76,10 +76,10 @@ static void tree_compute(const ih_demo_terrain *t, long i, long j, tree *tr) {
   double v = (j + ih_rng_range(&r, 0.1, 0.9)) * TREE_CELL;
   double p = forest_at(t, u, v) ? 0.8 : 0.03;
   if (ih_rng_uniform(&r) >= p) return;
-  double zg = ih_demo_ground_local(t, u, v);
+  double zg = ih__demo_ground_local(t, u, v);
   double a, d;
   ih_demo_valley_frame(t, u, v, &a, &d);
-  if (fabs(d) < 2.5 || ih_demo_water_local(t, u, v, zg)) return;
+  if (fabs(d) < 2.5 || ih__demo_water_local(t, u, v, zg)) return;
   int conifer = ih_rng_uniform(&r) < 0.65;
   double h = ih_rng_range(&r, 8.0, 25.0);
   tr->u = u;
@@ -126,10 +126,10 @@ static int veg_class(double hag) { return hag < 2.0 ? 3 : hag < 5.0 ? 4 : 5; }
 /* The returns of one pulse at (u, v), top down; returns how many. */
 static int pulse(gen *g, double u, double v, ih_rng *r, ret *out, double *zground) {
   const ih_demo_terrain *t = g->t;
-  double zg = ih_demo_ground_local(t, u, v);
+  double zg = ih__demo_ground_local(t, u, v);
   *zground = zg;
   int n = 0;
-  if (ih_demo_water_local(t, u, v, zg)) {
+  if (ih__demo_water_local(t, u, v, zg)) {
     if (ih_rng_uniform(r) < 0.6)
       add_ret(out, &n, t->l_level + 0.02 * ih_rng_normal(r), 9, 0.08, 1.0);
     return n;
@@ -226,7 +226,7 @@ ih_status ih_demo_generate(const ih_demo_terrain *t, const ih_demo_points_option
                            ih_demo_point_fn fn, void *user, ih_error *err) {
   ih_demo_points_options o;
   if (opts) o = *opts;
-  else ih_demo_points_options_init(&o);
+  else ih_demo_points_options_default(&o);
   if (!(o.density >= 0.01 && o.density <= 100))
     return ih_fail(err, IH_ERR_ARG, "demo points: density %g is outside 0.01..100 points/m²",
                    o.density);

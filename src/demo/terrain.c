@@ -24,7 +24,7 @@
 #include "base/ih_base.h"
 #include "demo/terrain_internal.h"
 
-void ih_demo_terrain_options_init(ih_demo_terrain_options *o) {
+void ih_demo_terrain_options_default(ih_demo_terrain_options *o) {
   memset(o, 0, sizeof *o);
   o->seed = 1;
   o->x0 = 500000.0;
@@ -67,7 +67,7 @@ static double lake_r(const ih_demo_terrain *t, double u, double v) {
   return sqrt(a * a + b * b) / t->l_R;
 }
 
-double ih_demo_ground_local(const ih_demo_terrain *t, double u, double v) {
+double ih__demo_ground_local(const ih_demo_terrain *t, double u, double v) {
   double a, d;
   ih_demo_valley_frame(t, u, v, &a, &d);
   double z = base_local(t, u, v, d);
@@ -96,23 +96,23 @@ double ih_demo_ground_local(const ih_demo_terrain *t, double u, double v) {
   return z;
 }
 
-int ih_demo_water_local(const ih_demo_terrain *t, double u, double v, double ground) {
+int ih__demo_water_local(const ih_demo_terrain *t, double u, double v, double ground) {
   return t->has_lake && ground < t->l_level && lake_r(t, u, v) < IH_DEMO_LAKE_WATER_R;
 }
 
 double ih_demo_terrain_ground(const ih_demo_terrain *t, double x, double y) {
-  return ih_demo_ground_local(t, x - t->o.x0, y - t->o.y0);
+  return ih__demo_ground_local(t, x - t->o.x0, y - t->o.y0);
 }
 
 double ih_demo_terrain_height(const ih_demo_terrain *t, double x, double y) {
   double u = x - t->o.x0, v = y - t->o.y0;
-  double z = ih_demo_ground_local(t, u, v);
-  return ih_demo_water_local(t, u, v, z) ? t->l_level : z;
+  double z = ih__demo_ground_local(t, u, v);
+  return ih__demo_water_local(t, u, v, z) ? t->l_level : z;
 }
 
 int ih_demo_terrain_is_water(const ih_demo_terrain *t, double x, double y) {
   double u = x - t->o.x0, v = y - t->o.y0;
-  return ih_demo_water_local(t, u, v, ih_demo_ground_local(t, u, v));
+  return ih__demo_water_local(t, u, v, ih__demo_ground_local(t, u, v));
 }
 
 const ih_demo_terrain_options *ih_demo_terrain_get_options(const ih_demo_terrain *t) {
@@ -191,11 +191,11 @@ static void fill_lake(ih_demo_terrain *t) {
       double a = IH_DEMO_LAKE_WATER_R * t->l_R * cos(ang);
       double b = IH_DEMO_LAKE_WATER_R * t->l_R / t->l_aspect * sin(ang);
       double u = t->l_u + a * t->l_cos - b * t->l_sin, v = t->l_v + a * t->l_sin + b * t->l_cos;
-      double z = ih_demo_ground_local(t, u, v);
+      double z = ih__demo_ground_local(t, u, v);
       if (z < ring_min) ring_min = z;
     }
     t->l_level = ring_min - 0.25;
-    double zc = ih_demo_ground_local(t, t->l_u, t->l_v);
+    double zc = ih__demo_ground_local(t, t->l_u, t->l_v);
     double short_of = zc - (t->l_level - 1.5);
     if (short_of <= 0) return;
     /* deepening by δ lowers the centre by δ and the ring by (1 - 0.8²)² δ */
@@ -262,12 +262,12 @@ static void place_bumps(ih_demo_terrain *t, ih_rng *r, size_t n, double h0, doub
   }
 }
 
-ih_status ih_demo_terrain_create(const ih_demo_terrain_options *opts, ih_demo_terrain **out,
-                                 ih_error *err) {
+ih_status ih_demo_terrain_new(const ih_demo_terrain_options *opts, ih_demo_terrain **out,
+                              ih_error *err) {
   *out = NULL;
   ih_demo_terrain_options o;
   if (opts) o = *opts;
-  else ih_demo_terrain_options_init(&o);
+  else ih_demo_terrain_options_default(&o);
   if (!(o.width >= 20 && o.width <= 20000 && o.height >= 20 && o.height <= 20000))
     return ih_fail(err, IH_ERR_ARG, "demo terrain: extent %g m × %g m is outside 20..20000 m",
                    o.width, o.height);

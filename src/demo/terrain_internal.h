@@ -109,8 +109,8 @@ static inline void ih_demo_valley_frame(const struct ih_demo_terrain *t, double 
 }
 
 /* Ground (lake bed included) at local coordinates. */
-double ih_demo_ground_local(const struct ih_demo_terrain *t, double u, double v);
+double ih__demo_ground_local(const struct ih_demo_terrain *t, double u, double v);
 /* Water test at local coordinates, given the ground there. */
-int ih_demo_water_local(const struct ih_demo_terrain *t, double u, double v, double ground);
+int ih__demo_water_local(const struct ih_demo_terrain *t, double u, double v, double ground);
 
 #endif

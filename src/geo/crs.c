@@ -962,8 +962,8 @@ void ih_crs_transformer_free(ih_crs_transformer *t) {
   free(t);
 }
 
-ih_status ih_crs_transformer_create(const ih_crs *src, const ih_crs *dst, ih_crs_transformer **out,
-                                    ih_error *err) {
+ih_status ih_crs_transformer_new(const ih_crs *src, const ih_crs *dst, ih_crs_transformer **out,
+                                 ih_error *err) {
   *out = NULL;
   if (!src || !dst) return ih_fail(err, IH_ERR_CRS, "no CRS to transform from or to");
   const ih_crs *which = !src->horiz_t ? src : !dst->horiz_t ? dst : NULL;
@@ -1024,7 +1024,7 @@ ih_status ih_crs_transform_to(const ih_crs *src, const char *dst_definition, dou
   ih_status st = ih_crs_from_user_string(dst_definition, &dst, err);
   if (st) return st;
   ih_crs_transformer *t;
-  st = ih_crs_transformer_create(src, dst, &t, err);
+  st = ih_crs_transformer_new(src, dst, &t, err);
   if (st == IH_OK) {
     st = ih_crs_transformer_apply(t, x, y, n, err);
     ih_crs_transformer_free(t);
@@ -1077,7 +1077,7 @@ int ih_crs_check_bounds(const ih_crs *c, const double min[3], const double max[3
   if (ih_crs_from_user_string("EPSG:4326", &geo, NULL)) return 0;
   ih_crs_transformer *t;
   int added = 0;
-  if (ih_crs_transformer_create(c, geo, &t, NULL) == IH_OK) {
+  if (ih_crs_transformer_new(c, geo, &t, NULL) == IH_OK) {
     double lon = cx, lat = cy;
     if (ih_crs_transformer_apply(t, &lon, &lat, 1, NULL) != IH_OK) {
       snprintf(line, sizeof line, "%s: the points' centre (%.3f, %.3f) cannot be placed on the Earth "

@@ -179,7 +179,7 @@ int ih_wmm_degree(const ih_wmm_model *model) { return model->nmax; }
 
 /* ---- geometry and Legendre functions ---- */
 
-void ih_wmm_geocentric_(double lat_rad, double height_km, double *phi_c, double *r_km) {
+void ih__wmm_geocentric(double lat_rad, double height_km, double *phi_c, double *r_km) {
   const double e2 = WGS84_F * (2.0 - WGS84_F);
   double s = sin(lat_rad), c = cos(lat_rad);
   double rc = WGS84_A_KM / sqrt(1.0 - e2 * s * s); /* prime vertical radius of curvature */
@@ -188,7 +188,7 @@ void ih_wmm_geocentric_(double lat_rad, double height_km, double *phi_c, double 
   *phi_c = atan2(z, p);
 }
 
-void ih_wmm_legendre_(int nmax, double phi, double *p, double *dp, double *pc) {
+void ih__wmm_legendre(int nmax, double phi, double *p, double *dp, double *pc) {
   double t = sin(phi), u = cos(phi);
   if (fabs(t) >= 1.0) u = 0.0; /* exactly at a pole */
   double s[IH_WMM_NCOEF], ds[IH_WMM_NCOEF];
@@ -284,9 +284,9 @@ ih_status ih_wmm_eval(const ih_wmm_model *m, double lat_deg, double lon_deg, dou
   }
 
   double lat = lat_deg * DEG, lon = lon_deg * DEG, phic, r;
-  ih_wmm_geocentric_(lat, height_km, &phic, &r);
+  ih__wmm_geocentric(lat, height_km, &phic, &r);
   double p[IH_WMM_NCOEF], dp[IH_WMM_NCOEF], pc[IH_WMM_NCOEF];
-  ih_wmm_legendre_(m->nmax, phic, p, dp, pc);
+  ih__wmm_legendre(m->nmax, phic, p, dp, pc);
   double cml[IH_WMM_MAX_DEGREE + 1], sml[IH_WMM_MAX_DEGREE + 1];
   for (int k = 0; k <= m->nmax; k++) {
     cml[k] = cos(k * lon);

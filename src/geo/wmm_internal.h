@@ -13,9 +13,9 @@
  * at geocentric latitude phi (radians): p = P_n^m(sin phi), dp = dP_n^m(sin phi)/dphi and
  * pc = P_n^m(sin phi) / cos(phi) (0 for m = 0), all finite at the poles. Arrays of
  * IH_WMM_NCOEF entries, indexed by IH_WMM_INDEX. */
-void ih_wmm_legendre_(int nmax, double phi, double *p, double *dp, double *pc);
+void ih__wmm_legendre(int nmax, double phi, double *p, double *dp, double *pc);
 
 /* WGS84 geodetic (lat, height km) to geocentric spherical latitude (radians) and radius (km). */
-void ih_wmm_geocentric_(double lat_rad, double height_km, double *phi_c, double *r_km);
+void ih__wmm_geocentric(double lat_rad, double height_km, double *phi_c, double *r_km);
 
 #endif

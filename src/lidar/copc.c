@@ -5,7 +5,7 @@
  * records; what matters is checking them against hostile files (see
  * include/isohyp/copc.h), and the decoding is the LAZ chunk decoder isohyp already has.
  * Opened on a reader, each hierarchy page and node is read into the reader's image
- * (ih_las_reader_load) just before it is parsed or decoded; a node's pages are given
+ * (ih__las_reader_load) just before it is parsed or decoded; a node's pages are given
  * back when the next node begins.
  */
 #include <inttypes.h>
@@ -41,7 +41,7 @@ int ih_copc_detect(const ih_las_header *h) { return ih_las_find_vlr(h, "copc", 1
 
 void ih_copc_free(ih_copc *c) {
   if (!c) return;
-  ih_laz_decoder_free(c->dec);
+  ih__laz_decoder_free(c->dec);
   free(c->nodes);
   free(c->name);
   free(c);
@@ -183,7 +183,7 @@ static ih_status parse(const uint8_t *file, uint64_t size, const ih_las_header *
                                                 : "runs past the end of the file");
       goto done;
     }
-    if (reader && (st = ih_las_reader_load(reader, pg.offset, pg.size, err))) goto done;
+    if (reader && (st = ih__las_reader_load(reader, pg.offset, pg.size, err))) goto done;
     page_bytes += pg.size;
     if (page_bytes > size) {
       st = ih_fail(err, IH_ERR_FORMAT, "%s: the COPC hierarchy pages add up to more bytes than the "
@@ -315,14 +315,14 @@ done:
   return IH_OK;
 }
 
-ih_status ih_copc_parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
-                        const char *name, ih_copc **out, ih_error *err) {
+ih_status ih__copc_parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
+                         const char *name, ih_copc **out, ih_error *err) {
   return parse(file, size, h, name, NULL, out, err);
 }
 
 ih_status ih_copc_open(const ih_las_reader *r, ih_copc **out, ih_error *err) {
   uint64_t size;
-  const uint8_t *file = ih_las_reader_image(r, &size);
+  const uint8_t *file = ih__las_reader_image(r, &size);
   return parse(file, size, ih_las_get_header(r), ih_las_path(r), r, out, err);
 }
 
@@ -376,12 +376,12 @@ static ih_status ensure_decoder(ih_copc *c, ih_error *err) {
   const ih_vlr *v = ih_las_find_vlr(c->h, "laszip encoded", 22204);
   if (!v)
     return ih_fail(err, IH_ERR_FORMAT, "%s: COPC file without a 'laszip encoded' VLR", c->name);
-  ih_status st = ih_laz_vlr_parse(v->data, (size_t)v->length, &c->vlr, err);
+  ih_status st = ih__laz_vlr_parse(v->data, (size_t)v->length, &c->vlr, err);
   if (st) return ih_error_prefix(err, "%s: ", c->name);
-  if (ih_laz_record_size(&c->vlr) != c->h->record_length)
+  if (ih__laz_record_size(&c->vlr) != c->h->record_length)
     return ih_fail(err, IH_ERR_FORMAT, "%s: LAZ items make %zu-byte records but the header says %u",
-                   c->name, ih_laz_record_size(&c->vlr), c->h->record_length);
-  st = ih_laz_decoder_create(&c->vlr, 0, &c->dec, err);
+                   c->name, ih__laz_record_size(&c->vlr), c->h->record_length);
+  st = ih__laz_decoder_new(&c->vlr, 0, &c->dec, err);
   if (st) {
     c->dec = NULL;
     return ih_error_prefix(err, "%s: ", c->name);
@@ -400,12 +400,12 @@ ih_status ih_copc_node_begin(ih_copc *c, size_t i, ih_error *err) {
   if (st) return st;
   if (c->reader) {
     /* the previous node's pages go first: the new node may share its first page */
-    ih_las_reader_release(c->reader, c->loaded_at, c->loaded_bytes);
+    ih__las_reader_release(c->reader, c->loaded_at, c->loaded_bytes);
     c->loaded_at = nd->offset;
     c->loaded_bytes = nd->bytes;
-    if ((st = ih_las_reader_load(c->reader, nd->offset, nd->bytes, err))) return st;
+    if ((st = ih__las_reader_load(c->reader, nd->offset, nd->bytes, err))) return st;
   }
-  st = ih_laz_decoder_begin(c->dec, c->file + nd->offset, nd->bytes, nd->points, err);
+  st = ih__laz_decoder_begin(c->dec, c->file + nd->offset, nd->bytes, nd->points, err);
   if (st)
     return ih_error_prefix(err, "%s: COPC node %d-%d-%d-%d (byte %" PRIu64 "): ", c->name, nd->depth,
                            nd->x, nd->y, nd->z, nd->offset);
@@ -417,7 +417,7 @@ ih_status ih_copc_node_read(ih_copc *c, uint8_t *out, size_t max, size_t *got, i
   *got = 0;
   size_t n = c->left < max ? (size_t)c->left : max;
   if (n == 0) return IH_OK;
-  ih_status st = ih_laz_decoder_decode(c->dec, out, n, err);
+  ih_status st = ih__laz_decoder_decode(c->dec, out, n, err);
   if (st) {
     c->left = 0;
     return ih_error_prefix(err, "%s: COPC node: ", c->name);

@@ -9,7 +9,7 @@
 
 /* Parse the COPC info VLR and the hierarchy of the file file[0..size) whose header h
  * was parsed from those bytes. file and h must outlive *out; name labels messages. */
-ih_status ih_copc_parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
-                        const char *name, ih_copc **out, ih_error *err);
+ih_status ih__copc_parse(const uint8_t *file, uint64_t size, const ih_las_header *h,
+                         const char *name, ih_copc **out, ih_error *err);
 
 #endif

@@ -21,7 +21,7 @@ static void copy_text(char *dst, const uint8_t *src, size_t n) {
   for (size_t i = strlen(dst); i > 0 && dst[i - 1] == ' '; i--) dst[i - 1] = '\0';
 }
 
-void ih_las_header_free(ih_las_header *h) {
+void ih__las_header_free(ih_las_header *h) {
   if (!h) return;
   free(h->vlrs);
   memset(h, 0, sizeof *h);
@@ -40,8 +40,8 @@ static ih_status add_vlr(ih_las_header *h, size_t *cap, const ih_vlr *v, const c
   return IH_OK;
 }
 
-ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
-                              ih_las_header *h, ih_error *err) {
+ih_status ih__las_header_parse(const uint8_t *f, uint64_t size, const char *name,
+                               ih_las_header *h, ih_error *err) {
   memset(h, 0, sizeof *h);
   h->file_size = size;
   if (size < 4 || memcmp(f, "LASF", 4) != 0)
@@ -122,7 +122,7 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
             ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: VLR %u of %u at byte %" PRIu64
                      " runs past the start of the point data (byte %u)", name, i + 1,
                      h->vlr_count_declared, pos, h->offset_to_point_data);
-      ih_las_header_free(h); /* after the message: it zeroes h */
+      ih__las_header_free(h); /* after the message: it zeroes h */
       return st;
     }
     ih_vlr v = {0};
@@ -135,12 +135,12 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
             ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: VLR '%s'/%u at byte %" PRIu64 " claims %" PRIu64
                      " bytes, past the start of the point data (byte %u)", name, v.user_id,
                      v.record_id, pos, v.length, h->offset_to_point_data);
-      ih_las_header_free(h); /* after the message: it zeroes h */
+      ih__las_header_free(h); /* after the message: it zeroes h */
       return st;
     }
     v.data = v.length ? f + v.data_offset : NULL;
     if (add_vlr(h, &cap, &v, name, err)) {
-      ih_las_header_free(h);
+      ih__las_header_free(h);
       return err ? err->code : IH_ERR_NOMEM;
     }
     pos = v.data_offset + v.length;
@@ -152,14 +152,14 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
     if (pos < h->offset_to_point_data || pos > size) {
             ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: EVLRs start at byte %" PRIu64
                      ", outside the file's %" PRIu64 " bytes after the point data", name, pos, size);
-      ih_las_header_free(h); /* after the message: it zeroes h */
+      ih__las_header_free(h); /* after the message: it zeroes h */
       return st;
     }
     for (uint32_t i = 0; i < h->evlr_count; i++) {
       if (pos + 60 > size) {
                 ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: truncated: EVLR %u of %u at byte %" PRIu64
                        " runs past the end of the file", name, i + 1, h->evlr_count, pos);
-        ih_las_header_free(h); /* after the message: it zeroes h */
+        ih__las_header_free(h); /* after the message: it zeroes h */
         return st;
       }
       ih_vlr v = {0};
@@ -173,12 +173,12 @@ ih_status ih_las_header_parse(const uint8_t *f, uint64_t size, const char *name,
                 ih_status st = ih_fail(err, IH_ERR_FORMAT, "%s: truncated: EVLR '%s'/%u at byte %" PRIu64
                        " claims %" PRIu64 " bytes, past the end of the file", name, v.user_id,
                        v.record_id, pos, v.length);
-        ih_las_header_free(h); /* after the message: it zeroes h */
+        ih__las_header_free(h); /* after the message: it zeroes h */
         return st;
       }
       v.data = v.length ? f + v.data_offset : NULL;
       if (add_vlr(h, &cap, &v, name, err)) {
-        ih_las_header_free(h);
+        ih__las_header_free(h);
         return err ? err->code : IH_ERR_NOMEM;
       }
       pos = v.data_offset + v.length;

@@ -6,7 +6,7 @@
  * chunk table and COPC parsers index by file offset (the header and VLRs, the EVLRs, the
  * chunk table, COPC hierarchy pages and nodes) is read into an image: an anonymous,
  * lazily committed mapping as large as the file, each byte at its file offset, filled
- * only where read (ih_las_reader_load), so those parsers work on one buffer as they
+ * only where read (ih__las_reader_load), so those parsers work on one buffer as they
  * would on the file. Point data never goes through the image: plain LAS records are
  * read straight into the caller's buffer, and the compressed bytes of each window of
  * LAZ chunks into one reused buffer (`packed`), so the resident memory stays at a few
@@ -75,13 +75,13 @@ struct ih_las_reader {
 
 const ih_las_header *ih_las_get_header(const ih_las_reader *r) { return &r->h; }
 const char *ih_las_path(const ih_las_reader *r) { return r->path; }
-const uint8_t *ih_las_reader_bytes(const ih_las_reader *r, uint64_t *size) {
+const uint8_t *ih__las_reader_bytes(const ih_las_reader *r, uint64_t *size) {
   *size = r->size;
-  if (ih_las_reader_load(r, 0, r->size, NULL)) return NULL;
+  if (ih__las_reader_load(r, 0, r->size, NULL)) return NULL;
   return r->map;
 }
 
-const uint8_t *ih_las_reader_image(const ih_las_reader *r, uint64_t *size) {
+const uint8_t *ih__las_reader_image(const ih_las_reader *r, uint64_t *size) {
   *size = r->size;
   return r->map;
 }
@@ -112,8 +112,8 @@ static ih_status read_at(const ih_las_reader *r, uint8_t *dst, uint64_t off, siz
   return IH_OK;
 }
 
-ih_status ih_las_reader_load(const ih_las_reader *r, uint64_t offset, uint64_t bytes,
-                             ih_error *err) {
+ih_status ih__las_reader_load(const ih_las_reader *r, uint64_t offset, uint64_t bytes,
+                              ih_error *err) {
   if (r->fd < 0) return IH_OK; /* the caller's memory holds everything */
   if (offset > r->size || bytes > r->size - offset)
     return ih_fail(err, IH_ERR_FORMAT, "%s: bytes %" PRIu64 "..%" PRIu64 " lie outside the file's %"
@@ -121,7 +121,7 @@ ih_status ih_las_reader_load(const ih_las_reader *r, uint64_t offset, uint64_t b
   return read_at(r, r->image + offset, offset, (size_t)bytes, err);
 }
 
-void ih_las_reader_release(const ih_las_reader *r, uint64_t offset, uint64_t bytes) {
+void ih__las_reader_release(const ih_las_reader *r, uint64_t offset, uint64_t bytes) {
   if (r->fd < 0 || offset > r->size) return;
   if (bytes > r->size - offset) bytes = r->size - offset;
   uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE);
@@ -132,34 +132,34 @@ void ih_las_reader_release(const ih_las_reader *r, uint64_t offset, uint64_t byt
 void ih_las_close(ih_las_reader *r) {
   if (!r) return;
   if (r->decoders) {
-    for (int t = 0; t < r->threads; t++) ih_laz_decoder_free(r->decoders[t]);
+    for (int t = 0; t < r->threads; t++) ih__laz_decoder_free(r->decoders[t]);
     free(r->decoders);
   }
   free(r->chunks);
   free(r->window);
   free(r->packed);
-  ih_las_header_free(&r->h);
+  ih__las_header_free(&r->h);
   if (r->image) munmap(r->image, r->size);
   if (r->fd >= 0) close(r->fd);
   free(r->path);
   free(r);
 }
 
-/* Read what ih_laz_chunks_read looks at: the table's offset at the start of the point
+/* Read what ih__laz_chunks_read looks at: the table's offset at the start of the point
  * data (or in the last 8 bytes), and the table from there to the end of the file.
  * Offsets it would refuse are left for it to refuse. */
 static ih_status load_chunk_table(ih_las_reader *r, ih_error *err) {
   uint64_t start = r->h.offset_to_point_data, size = r->size;
   if (r->fd < 0 || r->h.point_count == 0 || start + 8 > size) return IH_OK;
-  ih_status st = ih_las_reader_load(r, start, 8, err);
+  ih_status st = ih__las_reader_load(r, start, 8, err);
   if (st) return st;
   int64_t table = (int64_t)ih_le64(r->map + start);
   if (table == -1 && size >= start + 16) {
-    if ((st = ih_las_reader_load(r, size - 8, 8, err))) return st;
+    if ((st = ih__las_reader_load(r, size - 8, 8, err))) return st;
     table = (int64_t)ih_le64(r->map + size - 8);
   }
   if (table < (int64_t)(start + 8) || (uint64_t)table > size - 8) return IH_OK;
-  return ih_las_reader_load(r, (uint64_t)table, size - (uint64_t)table, err);
+  return ih__las_reader_load(r, (uint64_t)table, size - (uint64_t)table, err);
 }
 
 static ih_status open_laz(ih_las_reader *r, ih_error *err) {
@@ -167,37 +167,37 @@ static ih_status open_laz(ih_las_reader *r, ih_error *err) {
   if (!v)
     return ih_fail(err, IH_ERR_FORMAT, "%s: compressed point format but no 'laszip encoded' VLR",
                    r->path);
-  ih_status st = ih_laz_vlr_parse(v->data, v->length, &r->vlr, err);
+  ih_status st = ih__laz_vlr_parse(v->data, v->length, &r->vlr, err);
   if (st) return ih_error_prefix(err, "%s: ", r->path);
-  size_t rs = ih_laz_record_size(&r->vlr);
+  size_t rs = ih__laz_record_size(&r->vlr);
   if (rs != r->h.record_length)
     return ih_fail(err, IH_ERR_FORMAT, "%s: LAZ items make %zu-byte records but the header says %u",
                    r->path, rs, r->h.record_length);
   st = load_chunk_table(r, err);
   if (st) return st;
-  st = ih_laz_chunks_read(r->map, r->size, &r->h, &r->vlr, &r->chunks, &r->n_chunks, err);
+  st = ih__laz_chunks_read(r->map, r->size, &r->h, &r->vlr, &r->chunks, &r->n_chunks, err);
   if (st) return ih_error_prefix(err, "%s: ", r->path);
   r->decoders = calloc((size_t)r->threads, sizeof *r->decoders);
   if (!r->decoders) return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", r->path);
   /* Decoder 0 now, so that unsupported items fail the open; the others when a thread
    * first needs one (a small file never allocates the models of idle threads). */
-  st = ih_laz_decoder_create(&r->vlr, r->skip, &r->decoders[0], err);
+  st = ih__laz_decoder_new(&r->vlr, r->skip, &r->decoders[0], err);
   if (st) return ih_error_prefix(err, "%s: ", r->path);
   r->laz = 1;
   return IH_OK;
 }
 
-/* Read what ih_las_header_parse looks at: the header, the VLRs up to the point data
+/* Read what ih__las_header_parse looks at: the header, the VLRs up to the point data
  * and (LAS 1.4) the EVLRs from their offset to the end of the file. */
 static ih_status load_header(ih_las_reader *r, ih_error *err) {
   uint64_t size = r->size;
-  ih_status st = ih_las_reader_load(r, 0, size < 375 ? size : 375, err);
+  ih_status st = ih__las_reader_load(r, 0, size < 375 ? size : 375, err);
   if (st || size < 227) return st;
   uint64_t points_at = ih_le32(r->map + 96);
-  if ((st = ih_las_reader_load(r, 0, points_at < size ? points_at : size, err))) return st;
+  if ((st = ih__las_reader_load(r, 0, points_at < size ? points_at : size, err))) return st;
   if (size >= 375 && r->map[24] == 1 && r->map[25] >= 4 && ih_le32(r->map + 243) > 0) {
     uint64_t evlrs_at = ih_le64(r->map + 235);
-    if (evlrs_at < size) st = ih_las_reader_load(r, evlrs_at, size - evlrs_at, err);
+    if (evlrs_at < size) st = ih__las_reader_load(r, evlrs_at, size - evlrs_at, err);
   }
   return st;
 }
@@ -206,7 +206,7 @@ static ih_status load_header(ih_las_reader *r, ih_error *err) {
 static ih_status open_mapped(ih_las_reader *r, ih_error *err) {
   ih_status st = load_header(r, err);
   if (st) return st;
-  st = ih_las_header_parse(r->map, r->size, r->path, &r->h, err);
+  st = ih__las_header_parse(r->map, r->size, r->path, &r->h, err);
   if (st) return st;
   if (r->h.compressed) return open_laz(r, err);
   uint64_t avail = (r->size - r->h.offset_to_point_data) / r->h.record_length;
@@ -223,10 +223,10 @@ static size_t slice_records(const ih_las_reader *r) {
   return n < IH_SLICE ? n : IH_SLICE;
 }
 
-size_t ih_las_reader_window_limit(const ih_las_reader *r) {
+size_t ih__las_reader_window_limit(const ih_las_reader *r) {
   return (size_t)r->threads * IH_SLICE_BYTES;
 }
-size_t ih_las_reader_window_capacity(const ih_las_reader *r) { return r->window_cap; }
+size_t ih__las_reader_window_capacity(const ih_las_reader *r) { return r->window_cap; }
 
 static ih_las_reader *reader_new(const char *name, const ih_las_open_options *opts) {
   ih_las_reader *r = calloc(1, sizeof *r);
@@ -361,7 +361,7 @@ static int decode_one_chunk(void *ctx, size_t i, int worker) {
   const ih_laz_chunk *c = &r->chunks[job->first_chunk + i];
   ih_error e;
   if (!r->decoders[worker] &&
-      ih_laz_decoder_create(&r->vlr, r->skip, &r->decoders[worker], &e)) { /* only NOMEM */
+      ih__laz_decoder_new(&r->vlr, r->skip, &r->decoders[worker], &e)) { /* only NOMEM */
     ih_error_prefix(&e, "%s: ", r->path);
     if (i < job->err_chunk[worker]) {
       job->errs[worker] = e;
@@ -371,8 +371,8 @@ static int decode_one_chunk(void *ctx, size_t i, int worker) {
   }
   ih_laz_decoder *d = r->decoders[worker];
   uint8_t *out = r->window + job->out_offset[i] * r->h.record_length;
-  if (ih_laz_decoder_begin(d, chunk_data(r, c), (size_t)c->bytes, c->points, &e) ||
-      ih_laz_decoder_decode(d, out, (size_t)c->points, &e)) {
+  if (ih__laz_decoder_begin(d, chunk_data(r, c), (size_t)c->bytes, c->points, &e) ||
+      ih__laz_decoder_decode(d, out, (size_t)c->points, &e)) {
     ih_error_prefix(&e, "%s: chunk %zu (byte %" PRIu64 "): ", r->path, job->first_chunk + i,
                     c->offset);
     if (i < job->err_chunk[worker]) {
@@ -392,7 +392,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
     size_t n = r->big_left < slice ? (size_t)r->big_left : slice;
     ih_status st = window_reserve(r, n * rl, err);
     if (st) return st;
-    st = ih_laz_decoder_decode(r->decoders[0], r->window, n, err);
+    st = ih__laz_decoder_decode(r->decoders[0], r->window, n, err);
     if (st) return ih_error_prefix(err, "%s: chunk %zu: ", r->path, r->next_chunk - 1);
     r->big_left -= n;
     if (r->big_left == 0) r->in_big_chunk = 0;
@@ -405,7 +405,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   if (c->points > slice) {
     ih_status st = read_chunks(r, c->offset, c->bytes, err);
     if (st) return st;
-    st = ih_laz_decoder_begin(r->decoders[0], chunk_data(r, c), (size_t)c->bytes,
+    st = ih__laz_decoder_begin(r->decoders[0], chunk_data(r, c), (size_t)c->bytes,
                                         c->points, err);
     if (st) return ih_error_prefix(err, "%s: chunk %zu (byte %" PRIu64 "): ", r->path,
                                    r->next_chunk, c->offset);
@@ -417,7 +417,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   /* A run of small chunks, decoded in parallel: at most 2 × threads of them, and only
    * while their records fit in the budget (the first one always does: it is <= slice). */
   size_t max_chunks = (size_t)r->threads * 2, n = 0;
-  uint64_t total = 0, budget = ih_las_reader_window_limit(r) / rl;
+  uint64_t total = 0, budget = ih__las_reader_window_limit(r) / rl;
   size_t offsets[256];
   if (max_chunks > 256) max_chunks = 256;
   while (n < max_chunks && r->next_chunk + n < r->n_chunks) {

@@ -63,7 +63,7 @@ static void put_text(uint8_t *p, const char *s, size_t n) {
   memcpy(p, s, len < n ? len : n); /* the rest stays NUL */
 }
 
-void ih_las_writer_options_init(ih_las_writer_options *o) {
+void ih_las_writer_options_default(ih_las_writer_options *o) {
   memset(o, 0, sizeof *o);
   o->point_format = 1;
   o->scale[0] = o->scale[1] = o->scale[2] = 0.01;
@@ -268,7 +268,7 @@ ih_status ih_las_writer_open(const char *path, const ih_las_writer_options *opts
   *out = NULL;
   ih_las_writer_options o;
   if (opts) o = *opts;
-  else ih_las_writer_options_init(&o);
+  else ih_las_writer_options_default(&o);
   if (!path || !*path) return ih_fail(err, IH_ERR_ARG, "LAS writer: no output path");
   int f = o.point_format;
   if (!(f >= 0 && f <= 3) && f != 6)

@@ -80,27 +80,27 @@ static char *color_xml(int i) {
     k = b->k * d->factor;
   }
   char fc[64], fm[64], fy[64], fk[64], r[64], g[64], bl[64], fac[64];
-  ih_format_fixed(c, 3, fc);
-  ih_format_fixed(m, 3, fm);
-  ih_format_fixed(y, 3, fy);
-  ih_format_fixed(k, 3, fk);
-  ih_format_fixed((1 - c) * (1 - k), 3, r);
-  ih_format_fixed((1 - m) * (1 - k), 3, g);
-  ih_format_fixed((1 - y) * (1 - k), 3, bl);
-  ih_format_fixed(d->factor, 6, fac);
+  ih__format_fixed(c, 3, fc);
+  ih__format_fixed(m, 3, fm);
+  ih__format_fixed(y, 3, fy);
+  ih__format_fixed(k, 3, fk);
+  ih__format_fixed((1 - c) * (1 - k), 3, r);
+  ih__format_fixed((1 - m) * (1 - k), 3, g);
+  ih__format_fixed((1 - y) * (1 - k), 3, bl);
+  ih__format_fixed(d->factor, 6, fac);
   ih_sbuf b = {0};
-  ih_sbuf_addf(&b, "<color priority=\"%d\" name=\"%s\" c=\"%s\" m=\"%s\" y=\"%s\" k=\"%s\" opacity=\"1\">",
-               i, d->name, fc, fm, fy, fk);
-  ih_sbuf_add(&b, d->knockout ? "<spotcolors knockout=\"true\">" : "<spotcolors>");
+  ih__sbuf_addf(&b, "<color priority=\"%d\" name=\"%s\" c=\"%s\" m=\"%s\" y=\"%s\" k=\"%s\" opacity=\"1\">",
+                i, d->name, fc, fm, fy, fk);
+  ih__sbuf_add(&b, d->knockout ? "<spotcolors knockout=\"true\">" : "<spotcolors>");
   if (d->spot)
-    ih_sbuf_addf(&b, "<namedcolor>%s</namedcolor></spotcolors><cmyk method=\"custom\"/>"
+    ih__sbuf_addf(&b, "<namedcolor>%s</namedcolor></spotcolors><cmyk method=\"custom\"/>"
                      "<rgb method=\"cmyk\" r=\"%s\" g=\"%s\" b=\"%s\"/></color>",
                  d->spot, r, g, bl);
   else
-    ih_sbuf_addf(&b, "<component factor=\"%s\" spotcolor=\"%d\"/></spotcolors>"
+    ih__sbuf_addf(&b, "<component factor=\"%s\" spotcolor=\"%d\"/></spotcolors>"
                      "<cmyk method=\"spotcolor\"/><rgb method=\"spotcolor\" r=\"%s\" g=\"%s\" b=\"%s\"/></color>",
                  fac, d->base, r, g, bl);
-  return ih_sbuf_take(&b);
+  return ih__sbuf_take(&b);
 }
 
 /* ---- symbol pieces; lengths in mm at 1:15000, scaled by f and written in micrometres ---- */
@@ -127,26 +127,26 @@ typedef struct line_def {
 
 /* <line_symbol .../> (dash/segment defaults as Mapper writes unused values) */
 static void line_symbol(ih_sbuf *b, const gen *g, const line_def *d) {
-  ih_sbuf_addf(b, "<line_symbol color=\"%d\" line_width=\"%ld\" minimum_length=\"%ld\" join_style=\"%d\" "
+  ih__sbuf_addf(b, "<line_symbol color=\"%d\" line_width=\"%ld\" minimum_length=\"%ld\" join_style=\"%d\" "
                   "cap_style=\"%d\" start_offset=\"0\" end_offset=\"0\"",
                d->color, um(g, d->width), um(g, d->min_length), d->join, d->cap);
-  if (d->dashed) ih_sbuf_add(b, " dashed=\"true\"");
-  ih_sbuf_addf(b, " segment_length=\"%ld\" end_length=\"%ld\"", d->mid ? um(g, d->spacing) : 4000L,
-               d->mid ? um(g, d->end_length) : 0L);
-  if (d->show_one) ih_sbuf_add(b, " show_at_least_one_symbol=\"true\"");
-  ih_sbuf_addf(b, " minimum_mid_symbol_count=\"0\" minimum_mid_symbol_count_when_closed=\"0\" "
+  if (d->dashed) ih__sbuf_add(b, " dashed=\"true\"");
+  ih__sbuf_addf(b, " segment_length=\"%ld\" end_length=\"%ld\"", d->mid ? um(g, d->spacing) : 4000L,
+                d->mid ? um(g, d->end_length) : 0L);
+  if (d->show_one) ih__sbuf_add(b, " show_at_least_one_symbol=\"true\"");
+  ih__sbuf_addf(b, " minimum_mid_symbol_count=\"0\" minimum_mid_symbol_count_when_closed=\"0\" "
                   "dash_length=\"%ld\" break_length=\"%ld\" dashes_in_group=\"1\" in_group_break_length=\"500\" "
                   "mid_symbols_per_spot=\"1\" mid_symbol_distance=\"0\"",
                d->dashed ? um(g, d->dash) : 4000L, d->dashed ? um(g, d->gap) : 1000L);
   if (!d->start && !d->mid && !d->end) {
-    ih_sbuf_add(b, "/>");
+    ih__sbuf_add(b, "/>");
     return;
   }
-  ih_sbuf_add(b, ">");
-  if (d->start) ih_sbuf_addf(b, "<start_symbol>%s</start_symbol>", d->start);
-  if (d->mid) ih_sbuf_addf(b, "<mid_symbol>%s</mid_symbol>", d->mid);
-  if (d->end) ih_sbuf_addf(b, "<end_symbol>%s</end_symbol>", d->end);
-  ih_sbuf_add(b, "</line_symbol>");
+  ih__sbuf_add(b, ">");
+  if (d->start) ih__sbuf_addf(b, "<start_symbol>%s</start_symbol>", d->start);
+  if (d->mid) ih__sbuf_addf(b, "<mid_symbol>%s</mid_symbol>", d->mid);
+  if (d->end) ih__sbuf_addf(b, "<end_symbol>%s</end_symbol>", d->end);
+  ih__sbuf_add(b, "</line_symbol>");
 }
 
 typedef struct pt {
@@ -155,41 +155,41 @@ typedef struct pt {
 } pt;
 
 static void coords(ih_sbuf *b, const gen *g, const pt *p, size_t n) {
-  ih_sbuf_addf(b, "<coords count=\"%zu\">", n);
+  ih__sbuf_addf(b, "<coords count=\"%zu\">", n);
   for (size_t i = 0; i < n; i++) {
-    ih_sbuf_addf(b, "%ld %ld", um(g, p[i].x), um(g, p[i].y));
-    if (p[i].flags) ih_sbuf_addf(b, " %u", p[i].flags);
-    ih_sbuf_add(b, ";");
+    ih__sbuf_addf(b, "%ld %ld", um(g, p[i].x), um(g, p[i].y));
+    if (p[i].flags) ih__sbuf_addf(b, " %u", p[i].flags);
+    ih__sbuf_add(b, ";");
   }
-  ih_sbuf_add(b, "</coords>");
+  ih__sbuf_add(b, "</coords>");
 }
 
 /* A point-symbol element: a nameless line or area symbol and the path it draws. */
 static void element_line(ih_sbuf *b, const gen *g, const line_def *d, const pt *p, size_t n) {
-  ih_sbuf_add(b, "<element><symbol type=\"2\" code=\"\">");
+  ih__sbuf_add(b, "<element><symbol type=\"2\" code=\"\">");
   line_symbol(b, g, d);
-  ih_sbuf_add(b, "</symbol><object type=\"1\">");
+  ih__sbuf_add(b, "</symbol><object type=\"1\">");
   coords(b, g, p, n);
-  ih_sbuf_add(b, "<pattern rotation=\"0\"><coord x=\"0\" y=\"0\"/></pattern></object></element>");
+  ih__sbuf_add(b, "<pattern rotation=\"0\"><coord x=\"0\" y=\"0\"/></pattern></object></element>");
 }
 
 static void element_area(ih_sbuf *b, const gen *g, int color, const pt *p, size_t n) {
-  ih_sbuf_addf(b, "<element><symbol type=\"4\" code=\"\"><area_symbol inner_color=\"%d\" min_area=\"0\" "
+  ih__sbuf_addf(b, "<element><symbol type=\"4\" code=\"\"><area_symbol inner_color=\"%d\" min_area=\"0\" "
                   "patterns=\"0\"/></symbol><object type=\"1\">",
                color);
   coords(b, g, p, n);
-  ih_sbuf_add(b, "<pattern rotation=\"0\"><coord x=\"0\" y=\"0\"/></pattern></object></element>");
+  ih__sbuf_add(b, "<pattern rotation=\"0\"><coord x=\"0\" y=\"0\"/></pattern></object></element>");
 }
 
 /* <point_symbol ...> opening; elements follow; close with "</point_symbol>". */
 static void point_open(ih_sbuf *b, const gen *g, int rotatable, double radius, int color, int elements) {
-  ih_sbuf_addf(b, "<point_symbol%s inner_radius=\"%ld\" inner_color=\"%d\" outer_width=\"0\" "
+  ih__sbuf_addf(b, "<point_symbol%s inner_radius=\"%ld\" inner_color=\"%d\" outer_width=\"0\" "
                   "outer_color=\"-1\" elements=\"%d\">",
                rotatable ? " rotatable=\"true\"" : "", um(g, radius), color, elements);
 }
 
 static void symbol_open(ih_sbuf *b, int type, int id, const char *code, const char *name) {
-  ih_sbuf_addf(b, "<symbol type=\"%d\" id=\"%d\" code=\"%s\" name=\"%s\">", type, id, code, name);
+  ih__sbuf_addf(b, "<symbol type=\"%d\" id=\"%d\" code=\"%s\" name=\"%s\">", type, id, code, name);
 }
 
 static const double KAPPA = 0.55228474983079339840; /* 4/3 tan(pi/8) */
@@ -202,31 +202,31 @@ static char *slope_line(const gen *g, int id, const char *code, const char *name
   line_def d = {.color = C_BROWN, .width = w, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   pt p[2] = {{0, 0, 0}, {0, -(0.4 + w / 2), IH_MAP_PART_END}};
   element_line(&b, g, &d, p, 2);
-  ih_sbuf_add(&b, "</point_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static char *plain_line(const gen *g, int id, const char *code, const char *name, const line_def *d) {
   ih_sbuf b = {0};
   symbol_open(&b, 2, id, code, name);
   line_symbol(&b, g, d);
-  ih_sbuf_add(&b, "</symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static char *plain_area(int id, const char *code, const char *name, int color) {
   ih_sbuf b = {0};
   symbol_open(&b, 4, id, code, name);
-  ih_sbuf_addf(&b, "<area_symbol inner_color=\"%d\" min_area=\"0\" patterns=\"0\"/></symbol>", color);
-  return ih_sbuf_take(&b);
+  ih__sbuf_addf(&b, "<area_symbol inner_color=\"%d\" min_area=\"0\" patterns=\"0\"/></symbol>", color);
+  return ih__sbuf_take(&b);
 }
 
 static char *small_knoll(const gen *g, int id) {
   ih_sbuf b = {0};
   symbol_open(&b, 1, id, "109", "Small knoll");
   point_open(&b, g, 0, 0.25, C_BROWN, 0);
-  ih_sbuf_add(&b, "</point_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static char *elongated_knoll(const gen *g, int id) {
@@ -239,8 +239,8 @@ static char *elongated_knoll(const gen *g, int id) {
   symbol_open(&b, 1, id, "110", "Small elongated knoll");
   point_open(&b, g, 1, 0, -1, 1);
   element_area(&b, g, C_BROWN, p, 13);
-  ih_sbuf_add(&b, "</point_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static char *small_depression(const gen *g, int id) {
@@ -258,8 +258,8 @@ static char *small_depression(const gen *g, int id) {
   symbol_open(&b, 1, id, "111", "Small depression");
   point_open(&b, g, 0, 0, -1, 1);
   element_line(&b, g, &d, p, 7);
-  ih_sbuf_add(&b, "</point_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static char *pit(const gen *g, int id) {
@@ -278,21 +278,21 @@ static char *pit(const gen *g, int id) {
   symbol_open(&b, 1, id, "112", "Pit");
   point_open(&b, g, 0, 0, -1, 1);
   element_area(&b, g, C_BROWN, p, 7);
-  ih_sbuf_add(&b, "</point_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 /* One cliff tag as a rotatable point symbol for a line's start/mid/end: a line of width
  * tw from the line's centre line to 0.4 mm beyond its edge, at offset dx along the line. */
 static char *cliff_tag(const gen *g, const char *name, double dx, double line_w, double tw) {
   ih_sbuf b = {0};
-  ih_sbuf_addf(&b, "<symbol type=\"1\" code=\"\" name=\"%s\">", name);
+  ih__sbuf_addf(&b, "<symbol type=\"1\" code=\"\" name=\"%s\">", name);
   point_open(&b, g, 1, 0, -1, 1);
   line_def d = {.color = C_BLACK, .width = tw, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   pt p[2] = {{dx, 0, 0}, {dx, line_w / 2 + 0.4, IH_MAP_PART_END}};
   element_line(&b, g, &d, p, 2);
-  ih_sbuf_add(&b, "</point_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static char *impassable_cliff(const gen *g, int id) {
@@ -318,13 +318,13 @@ static char *water(const gen *g, int id, const char *code, const char *name, int
                    const line_def *outline) {
   ih_sbuf b = {0};
   symbol_open(&b, 16, id, code, name);
-  ih_sbuf_addf(&b, "<combined_symbol parts=\"2\"><part private=\"true\"><symbol type=\"4\" code=\"\">"
+  ih__sbuf_addf(&b, "<combined_symbol parts=\"2\"><part private=\"true\"><symbol type=\"4\" code=\"\">"
                    "<area_symbol inner_color=\"%d\" min_area=\"0\" patterns=\"0\"/></symbol></part>"
                    "<part private=\"true\"><symbol type=\"2\" code=\"\">",
                fill);
   line_symbol(&b, g, outline);
-  ih_sbuf_add(&b, "</symbol></part></combined_symbol></symbol>");
-  return ih_sbuf_take(&b);
+  ih__sbuf_add(&b, "</symbol></part></combined_symbol></symbol>");
+  return ih__sbuf_take(&b);
 }
 
 ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *err) {
@@ -338,10 +338,10 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
                    "ISOM 2017-2 symbols are defined for 1:15000 and 1:10000, not 1:%u", scale);
   char name[48];
   snprintf(name, sizeof name, "ISOM 2017-2 1:%u (isohyp)", scale);
-  ih_symbol_set *set = ih_symbol_set_new(name, "ISOM 2017-2", scale);
+  ih_symbol_set *set = ih__symbol_set_new(name, "ISOM 2017-2", scale);
   if (!set) return ih_fail(err, IH_ERR_NOMEM, "ISOM symbol set: out of memory");
   ih_status st = IH_OK;
-  for (int i = 0; i < NCOLORS && !st; i++) st = ih_symbol_set_add_color(set, color_xml(i), err);
+  for (int i = 0; i < NCOLORS && !st; i++) st = ih__symbol_set_add_color(set, color_xml(i), err);
 
   const line_def contour = {.color = C_BROWN, .width = 0.14, .join = JOIN_ROUND, .cap = CAP_ROUND, .show_one = 1};
   const line_def index = {.color = C_BROWN, .width = 0.25, .join = JOIN_ROUND, .cap = CAP_ROUND, .show_one = 1};
@@ -401,7 +401,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       case 17: x = plain_area(id, code, nm, C_GREEN60); break;
       case 18: x = plain_area(id, code, nm, C_GREEN); break;
     }
-    st = ih_symbol_set_add_symbol(set, code, nm, table[id].type, id, table[id].rotatable, x, err);
+    st = ih__symbol_set_add_symbol(set, code, nm, table[id].type, id, table[id].rotatable, x, err);
   }
   if (st) {
     ih_symbol_set_free(set);

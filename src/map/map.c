@@ -7,7 +7,7 @@
 
 #include "isohyp/omap.h"
 
-ih_status ih_map_create(ih_map **out, ih_error *err) {
+ih_status ih_map_new(ih_map **out, ih_error *err) {
   ih_map *m = calloc(1, sizeof *m);
   if (!m) return ih_fail(err, IH_ERR_NOMEM, "map: out of memory");
   *out = m;

@@ -54,7 +54,7 @@ static void attr(writer *wr, const char *name, const char *value) {
 }
 static void attr_fixed(writer *wr, const char *name, double v, int precision) {
   char buf[64];
-  ih_format_fixed(v, precision, buf);
+  ih__format_fixed(v, precision, buf);
   attr(wr, name, buf);
 }
 static void attr_long(writer *wr, const char *name, long v) {
@@ -158,7 +158,7 @@ static ih_status write_object(writer *wr, const ih_map_object *o, size_t i, cons
   }
   buf->len = 0;
   if (buf->s) buf->s[0] = '\0';
-  ih_sbuf_addf(buf, "<coords count=\"%zu\">", o->nvertices);
+  ih__sbuf_addf(buf, "<coords count=\"%zu\">", o->nvertices);
   for (size_t k = 0; k < o->nvertices; k++) {
     const ih_map_vertex *v = &o->vertices[k];
     long x, y;
@@ -173,12 +173,12 @@ static ih_status write_object(writer *wr, const ih_map_object *o, size_t i, cons
       if ((f & IH_MAP_PART_END) && o->geometry == IH_MAP_RING) f |= 2u; /* ClosePoint */
     }
     if (f)
-      ih_sbuf_addf(buf, "%ld %ld %u;", x, y, f);
+      ih__sbuf_addf(buf, "%ld %ld %u;", x, y, f);
     else
-      ih_sbuf_addf(buf, "%ld %ld;", x, y);
+      ih__sbuf_addf(buf, "%ld %ld;", x, y);
   }
-  ih_sbuf_add(buf, "</coords>");
-  if (o->geometry != IH_MAP_POINT) ih_sbuf_add(buf, "<pattern rotation=\"0\"><coord x=\"0\" y=\"0\"/></pattern>");
+  ih__sbuf_add(buf, "</coords>");
+  if (o->geometry != IH_MAP_POINT) ih__sbuf_add(buf, "<pattern rotation=\"0\"><coord x=\"0\" y=\"0\"/></pattern>");
   if (buf->failed) return ih_fail(err, IH_ERR_NOMEM, "object %zu: out of memory", i);
   raw(wr, buf->s);
   end(wr);
@@ -254,7 +254,7 @@ static ih_status write_all(writer *wr, const ih_map *map, const ih_omap_options 
     st = check_object(o, i, &sym, set->name, err);
     if (!st) st = write_object(wr, o, i, &sym, g, &buf, err);
   }
-  ih_sbuf_free(&buf);
+  ih__sbuf_free(&buf);
   if (st) return st;
   end(wr); /* objects */
   end(wr); /* part */

@@ -20,7 +20,7 @@
 
 /* ---- strings ---- */
 
-void ih_sbuf_free(ih_sbuf *b) {
+void ih__sbuf_free(ih_sbuf *b) {
   free(b->s);
   *b = (ih_sbuf){0};
 }
@@ -40,14 +40,14 @@ static int sbuf_reserve(ih_sbuf *b, size_t more) {
   return 1;
 }
 
-void ih_sbuf_add(ih_sbuf *b, const char *text) {
+void ih__sbuf_add(ih_sbuf *b, const char *text) {
   size_t n = strlen(text);
   if (!sbuf_reserve(b, n)) return;
   memcpy(b->s + b->len, text, n + 1);
   b->len += n;
 }
 
-void ih_sbuf_addf(ih_sbuf *b, const char *fmt, ...) {
+void ih__sbuf_addf(ih_sbuf *b, const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
   int n = vsnprintf(NULL, 0, fmt, ap);
@@ -62,9 +62,9 @@ void ih_sbuf_addf(ih_sbuf *b, const char *fmt, ...) {
   b->len += (size_t)n;
 }
 
-char *ih_sbuf_take(ih_sbuf *b) {
+char *ih__sbuf_take(ih_sbuf *b) {
   if (b->failed || !b->s) {
-    ih_sbuf_free(b);
+    ih__sbuf_free(b);
     return NULL;
   }
   char *s = b->s;
@@ -72,7 +72,7 @@ char *ih_sbuf_take(ih_sbuf *b) {
   return s;
 }
 
-void ih_format_fixed(double v, int precision, char *out) {
+void ih__format_fixed(double v, int precision, char *out) {
   snprintf(out, 64, "%.*f", precision, v);
   char *dot = strchr(out, '.');
   if (dot) {
@@ -93,7 +93,7 @@ static char *dup_str(const char *s) {
   return d;
 }
 
-ih_symbol_set *ih_symbol_set_new(const char *name, const char *set_id, unsigned scale) {
+ih_symbol_set *ih__symbol_set_new(const char *name, const char *set_id, unsigned scale) {
   ih_symbol_set *s = calloc(1, sizeof *s);
   if (!s) return NULL;
   s->name = dup_str(name);
@@ -121,7 +121,7 @@ void ih_symbol_set_free(ih_symbol_set *set) {
   free(set);
 }
 
-ih_status ih_symbol_set_add_color(ih_symbol_set *set, char *xml, ih_error *err) {
+ih_status ih__symbol_set_add_color(ih_symbol_set *set, char *xml, ih_error *err) {
   char **c = xml ? realloc(set->colors, (set->ncolors + 1) * sizeof *c) : NULL;
   if (!c) {
     free(xml);
@@ -132,9 +132,9 @@ ih_status ih_symbol_set_add_color(ih_symbol_set *set, char *xml, ih_error *err) 
   return IH_OK;
 }
 
-ih_status ih_symbol_set_add_symbol(ih_symbol_set *set, const char *code, const char *name,
-                                   ih_symbol_type type, int id, int rotatable, char *xml,
-                                   ih_error *err) {
+ih_status ih__symbol_set_add_symbol(ih_symbol_set *set, const char *code, const char *name,
+                                    ih_symbol_type type, int id, int rotatable, char *xml,
+                                    ih_error *err) {
   ih_symbol_entry e = {dup_str(code), dup_str(name), type, id, rotatable, xml};
   ih_symbol_entry *s = NULL;
   if (e.code && e.name && xml) s = realloc(set->symbols, (set->nsymbols + 1) * sizeof *s);
@@ -228,13 +228,13 @@ static ih_status load_doc(const char *path, xmlDoc *doc, ih_symbol_set **out, ih
   const char *base = strrchr(path, '/');
   base = base ? base + 1 : path;
   xmlChar *set_id = xmlGetProp(symbols, (const xmlChar *)"id");
-  ih_symbol_set *set = ih_symbol_set_new(base, (const char *)set_id, scale);
+  ih_symbol_set *set = ih__symbol_set_new(base, (const char *)set_id, scale);
   xmlFree(set_id);
   if (!set) return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", path);
 
   ih_status st = IH_OK;
   for (xmlNode *n = colors->children; n && !st; n = n->next)
-    if (is_elem(n, "color")) st = ih_symbol_set_add_color(set, dump(doc, n), err);
+    if (is_elem(n, "color")) st = ih__symbol_set_add_color(set, dump(doc, n), err);
   for (xmlNode *n = symbols->children; n && !st; n = n->next) {
     if (!is_elem(n, "symbol")) continue;
     int type, id;
@@ -252,8 +252,8 @@ static ih_status load_doc(const char *path, xmlDoc *doc, ih_symbol_set **out, ih
       rot = r && !strcmp((const char *)r, "true");
       xmlFree(r);
     }
-    st = ih_symbol_set_add_symbol(set, code ? (const char *)code : "", name ? (const char *)name : "",
-                                  (ih_symbol_type)type, id, rot, dump(doc, n), err);
+    st = ih__symbol_set_add_symbol(set, code ? (const char *)code : "", name ? (const char *)name : "",
+                                   (ih_symbol_type)type, id, rot, dump(doc, n), err);
     xmlFree(code);
     xmlFree(name);
   }

@@ -81,8 +81,8 @@ ih_status ih_method_options_check(const ih_method_options *o, ih_error *err) {
   return IH_OK;
 }
 
-void ih_method_pin(float *A, const float *frozen, const float *weight, const unsigned char *valid,
-                   size_t n) {
+void ih__method_pin(float *A, const float *frozen, const float *weight, const unsigned char *valid,
+                    size_t n) {
   for (size_t c = 0; c < n; c++) {
     if (!valid[c]) {
       A[c] = NAN;
@@ -95,8 +95,10 @@ void ih_method_pin(float *A, const float *frozen, const float *weight, const uns
   }
 }
 
-ih_status ih_method_smooth_start(const ih_raster *T, const ih_method_options *o, float *A,
-                                 ih_error *err) {
+/* The smoothed start of smooth, naive and optimize: A = smooth(T) (T's missing cells
+ * NaN), on one thread (the mosaic runs tiles in parallel). */
+static ih_status ih_method_smooth_start(const ih_raster *T, const ih_method_options *o, float *A,
+                                        ih_error *err) {
   ih_smooth_options so = o->smooth;
   so.threads = 1;
   return ih_smooth_normals(T->z, T->nx, T->ny, T->dx, &so, A, err);
@@ -143,11 +145,11 @@ ih_status ih_method_tile(const ih_raster *T0, const ih_method_options *o, const 
     rc = ih_method_smooth_start(&T, o, A, err);
     if (rc) goto done;
   }
-  ih_method_pin(A, frozen, weight, valid, n);
+  ih__method_pin(A, frozen, weight, valid, n);
   if (o->method == IH_METHOD_NAIVE)
-    rc = ih_method_naive_run(&T, o, frozen, weight, valid, A, &st, err);
+    rc = ih__method_naive_run(&T, o, frozen, weight, valid, A, &st, err);
   else if (o->method == IH_METHOD_OPTIMIZE)
-    rc = ih_method_optimize_run(&T, o, frozen, weight, valid, A, &st, err);
+    rc = ih__method_optimize_run(&T, o, frozen, weight, valid, A, &st, err);
 done:
   free(T.z);
   free(valid);

@@ -6,21 +6,16 @@
 
 /* A[c] = weight[c] * frozen[c] + (1 - weight[c]) * A[c] over n cells (no-op when frozen
  * is NULL); cells missing in T (mask 0) are set to NaN. */
-void ih_method_pin(float *A, const float *frozen, const float *weight, const unsigned char *valid,
-                   size_t n);
-
-/* The smoothed start of smooth, naive and optimize: A = smooth(T) (T's missing cells
- * NaN), on one thread (the mosaic runs tiles in parallel). */
-ih_status ih_method_smooth_start(const ih_raster *T, const ih_method_options *o, float *A,
-                                 ih_error *err);
+void ih__method_pin(float *A, const float *frozen, const float *weight, const unsigned char *valid,
+                    size_t n);
 
 /* naive.c and optimize.c. valid: 1 where T has a value. A holds the start (pinned). */
-ih_status ih_method_naive_run(const ih_raster *T, const ih_method_options *o, const float *frozen,
-                              const float *weight, const unsigned char *valid, float *A,
-                              ih_method_stats *st, ih_error *err);
-ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
-                                 const float *frozen, const float *weight,
-                                 const unsigned char *valid, float *A, ih_method_stats *st,
-                                 ih_error *err);
+ih_status ih__method_naive_run(const ih_raster *T, const ih_method_options *o, const float *frozen,
+                               const float *weight, const unsigned char *valid, float *A,
+                               ih_method_stats *st, ih_error *err);
+ih_status ih__method_optimize_run(const ih_raster *T, const ih_method_options *o,
+                                  const float *frozen, const float *weight,
+                                  const unsigned char *valid, float *A, ih_method_stats *st,
+                                  ih_error *err);
 
 #endif

@@ -13,9 +13,9 @@
 
 #include "method/method_internal.h"
 
-ih_status ih_method_naive_run(const ih_raster *T, const ih_method_options *o, const float *frozen,
-                              const float *weight, const unsigned char *valid, float *A,
-                              ih_method_stats *st, ih_error *err) {
+ih_status ih__method_naive_run(const ih_raster *T, const ih_method_options *o, const float *frozen,
+                               const float *weight, const unsigned char *valid, float *A,
+                               ih_method_stats *st, ih_error *err) {
   size_t n = T->nx * T->ny;
   float *I = malloc(n * sizeof *I);
   float *E = malloc(n * sizeof *E);
@@ -40,7 +40,7 @@ ih_status ih_method_naive_run(const ih_raster *T, const ih_method_options *o, co
     if (rc) break;
     for (size_t c = 0; c < n; c++)
       if (valid[c] && !isnan(E[c])) A[c] += (float)(w * E[c]);
-    ih_method_pin(A, frozen, weight, valid, n);
+    ih__method_pin(A, frozen, weight, valid, n);
     st->steps++;
     r *= o->naive.radius_decay;
     w *= o->naive.weight_decay;

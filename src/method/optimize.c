@@ -296,10 +296,10 @@ static ih_status global_smoothing(opt_ctx *c, ih_error *err) {
   return IH_OK;
 }
 
-ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
-                                 const float *frozen, const float *weight,
-                                 const unsigned char *valid, float *A, ih_method_stats *st,
-                                 ih_error *err) {
+ih_status ih__method_optimize_run(const ih_raster *T, const ih_method_options *o,
+                                  const float *frozen, const float *weight,
+                                  const unsigned char *valid, float *A, ih_method_stats *st,
+                                  ih_error *err) {
   opt_ctx c;
   memset(&c, 0, sizeof c);
   c.T = T, c.o = o, c.weight = weight, c.valid = valid;
@@ -320,7 +320,7 @@ ih_status ih_method_optimize_run(const ih_raster *T, const ih_method_options *o,
   st->evaluations++, c.work += 1;
   if (rc) goto out;
   memcpy(c.B, T->z, c.n * sizeof *c.B);
-  ih_method_pin(c.B, frozen, weight, valid, c.n);
+  ih__method_pin(c.B, frozen, weight, valid, c.n);
   ih_score raw;
   rc = ih_score_dem(T, c.B, &o->score, &raw, c.D, err);
   st->evaluations++, c.work += 1;

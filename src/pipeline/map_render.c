@@ -80,8 +80,8 @@ static void hillshade(cairo_surface_t *s, const view *v, const ih_raster *dem) {
   cairo_surface_mark_dirty(s);
 }
 
-ih_status ih_map_render_png(const char *path, const ih_raster *dem, const ih_carto_set *cs,
-                            unsigned scale, double dpi, int shade, ih_error *err) {
+ih_status ih__mapmaker_render_png(const char *path, const ih_raster *dem, const ih_carto_set *cs,
+                                  unsigned scale, double dpi, int shade, ih_error *err) {
   view v = {.x0 = dem->x0, .y0 = dem->y0, .mm = dpi / 25.4, .enlarge = scale == 10000 ? 1.5 : 1.0};
   v.px_per_m = v.mm * 1000.0 / scale; /* 1 ground metre = 1000/scale paper mm */
   double W = dem->nx * dem->dx * v.px_per_m, H = dem->ny * dem->dy * v.px_per_m;

@@ -370,7 +370,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 
   /* 5. the map file */
   double t4 = ih_now_seconds();
-  if ((st = ih_map_create(&map, err)) || (st = add_features(map, &cs, err))) goto out;
+  if ((st = ih_map_new(&map, err)) || (st = add_features(map, &cs, err))) goto out;
   s->objects = map->count;
   double zsum = 0;
   size_t zn = 0;
@@ -399,7 +399,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   if ((st = ih_omap_write(o->out_omap, map, &oo, err))) goto out;
   if (o->out_geojson && (st = write_geojson(o->out_geojson, &cs, s->dem.crs_wkt, err))) goto out;
   if (o->out_dem && (st = ih_raster_write_geotiff(o->out_dem, &m.r, err))) goto out;
-  if (o->out_png && (st = ih_map_render_png(o->out_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)))
+  if (o->out_png && (st = ih__mapmaker_render_png(o->out_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)))
     goto out;
   s->seconds_write = ih_now_seconds() - t4;
   progress(o, 1000);

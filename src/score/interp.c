@@ -55,7 +55,7 @@ static ih_status exact_cell(const sc_sites *S, ih_tin_query *Q, double qx, doubl
   ih_nn nn;
   ih_status st = ih_tin_natural_neighbors(Q, qx, qy, &nn, err);
   if (st) return ih_error_prefix(err, "score: Z1 at (%g, %g) units: ", qx, qy);
-  *out = sc_z1(S, nn.count, nn.site, nn.weight, nn.dist, qx, qy);
+  *out = ih__sc_z1(S, nn.count, nn.site, nn.weight, nn.dist, qx, qy);
   return IH_OK;
 }
 
@@ -79,7 +79,7 @@ static double border_z1(const sc_sites *S, int sd, double qx, double qy) {
   w[1] = 1.0 - w[0];
   d[0] = c - ca;
   d[1] = cb - c;
-  return sc_z1(S, 2, site, w, d, qx, qy);
+  return ih__sc_z1(S, 2, site, w, d, qx, qy);
 }
 
 /* ---- the fast evaluator --------------------------------------------------------------- */
@@ -398,8 +398,8 @@ SC_VECTORISE __attribute__((target("avx2"))) static double sweep_z1_avx2(sweep *
                                                               double qy) SWEEP_Z1_BODY
 #endif
 
-ih_status sc_interp_grid(const sc_sites *S, int exact, const uint8_t *mask, double *out,
-                         size_t *fallbacks, ih_error *err) {
+ih_status ih__sc_interp_grid(const sc_sites *S, int exact, const uint8_t *mask, double *out,
+                             size_t *fallbacks, ih_error *err) {
   size_t nx = S->nx, ny = S->ny, nfb = 0;
   if (fallbacks) *fallbacks = 0;
   ih_tin_query *Q = NULL;

@@ -26,20 +26,20 @@ static ih_status interp_double(const ih_raster *T, const ih_contour_set *C,
                                const ih_score_options *o, double *I, size_t *sites,
                                size_t *fallbacks, ih_error *err) {
   double s;
-  ih_status st = sc_check(T, o, &s, err);
+  ih_status st = ih__sc_check(T, o, &s, err);
   if (st) return st;
   sc_sites S;
-  st = sc_sites_build(T, C, s, &S, err);
+  st = ih__sc_sites_build(T, C, s, &S, err);
   if (st) return st;
   if (sites) *sites = S.n;
-  st = sc_interp_grid(&S, o ? o->exact : 0, NULL, I, fallbacks, err);
-  sc_sites_free(&S);
+  st = ih__sc_interp_grid(&S, o ? o->exact : 0, NULL, I, fallbacks, err);
+  ih__sc_sites_free(&S);
   return st;
 }
 
 ih_status ih_score_interpolate(const ih_raster *T, const ih_contour_set *C,
                                const ih_score_options *opt, float *out, ih_error *err) {
-  ih_status st = sc_check(T, opt, NULL, err);
+  ih_status st = ih__sc_check(T, opt, NULL, err);
   if (st) return st;
   size_t nc = T->nx * T->ny;
   double *I = malloc(nc * sizeof *I);
@@ -56,7 +56,7 @@ ih_status ih_score_contours(const ih_raster *T, const ih_contour_set *C,
                             ih_error *err) {
   ih_score_options d;
   if (!opt) ih_score_options_default(&d), opt = &d;
-  ih_status st = sc_check(T, opt, NULL, err);
+  ih_status st = ih__sc_check(T, opt, NULL, err);
   if (st) return st;
   size_t nc = T->nx * T->ny;
   double *I = malloc(nc * sizeof *I);
@@ -92,8 +92,8 @@ ih_status ih_score_contours(const ih_raster *T, const ih_contour_set *C,
   return st;
 }
 
-ih_status sc_contours_of(const ih_raster *T, const float *A, const ih_score_options *o,
-                         ih_contour_set *C, ih_error *err) {
+ih_status ih__sc_contours_of(const ih_raster *T, const float *A, const ih_score_options *o,
+                             ih_contour_set *C, ih_error *err) {
   ih_raster R = *T;
   if (A) R.z = (float *)A; /* read only */
   ih_contour_options co;
@@ -113,10 +113,10 @@ ih_status ih_score_dem(const ih_raster *T, const float *A, const ih_score_option
                        ih_score *out, float *interp, ih_error *err) {
   ih_score_options d;
   if (!opt) ih_score_options_default(&d), opt = &d;
-  ih_status st = sc_check(T, opt, NULL, err);
+  ih_status st = ih__sc_check(T, opt, NULL, err);
   if (st) return st;
   ih_contour_set C;
-  st = sc_contours_of(T, A, opt, &C, err);
+  st = ih__sc_contours_of(T, A, opt, &C, err);
   if (st) return ih_error_prefix(err, "score: contours: ");
   st = ih_score_contours(T, &C, opt, out, interp, err);
   ih_contour_set_free(&C);

@@ -50,9 +50,9 @@ typedef struct sc_sites {
  * the four corners must be among them so that the hull is the frame), values z and
  * gradients (gx, gy) in z per unit: triangulated, duplicates merged to the first. S is
  * zeroed first; on failure it is freed. */
-ih_status sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n,
-                        const int32_t *ix, const int32_t *iy, const double *z, const double *gx,
-                        const double *gy, ih_error *err);
+ih_status ih__sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n,
+                            const int32_t *ix, const int32_t *iy, const double *z, const double *gx,
+                            const double *gy, ih_error *err);
 
 /* The site at the centre of cell c, or -1. */
 static inline int32_t sc_site_at(const sc_sites *S, size_t c) {
@@ -68,29 +68,29 @@ static inline int32_t sc_site_at(const sc_sites *S, size_t c) {
 }
 
 /* Build the sites of contour set C on T's grid (see score.h for the rules); min_slope in z
- * per map unit. S is zeroed first; free with sc_sites_free. */
-ih_status sc_sites_build(const ih_raster *T, const ih_contour_set *C, double min_slope,
-                         sc_sites *S, ih_error *err);
-void sc_sites_free(sc_sites *S);
+ * per map unit. S is zeroed first; free with ih__sc_sites_free. */
+ih_status ih__sc_sites_build(const ih_raster *T, const ih_contour_set *C, double min_slope,
+                             sc_sites *S, ih_error *err);
+void ih__sc_sites_free(sc_sites *S);
 
 /* Z1 from natural-neighbour data at q (integer frame): k sites with normalised weights w
  * and distances d (units). A d of 0 returns that site's value. */
-double sc_z1(const sc_sites *S, size_t k, const int32_t *site, const double *w, const double *d,
-             double qx, double qy);
+double ih__sc_z1(const sc_sites *S, size_t k, const int32_t *site, const double *w, const double *d,
+                 double qx, double qy);
 
 /* Z1 at every cell of the grid into out (nx*ny). exact: ih_tin_natural_neighbors per cell.
  * mask (NULL: all cells) selects the cells to evaluate; the others are left alone.
  * *fallbacks (may be NULL) receives the number of cells the fast path handed to the exact
  * query. */
-ih_status sc_interp_grid(const sc_sites *S, int exact, const uint8_t *mask, double *out,
-                         size_t *fallbacks, ih_error *err);
+ih_status ih__sc_interp_grid(const sc_sites *S, int exact, const uint8_t *mask, double *out,
+                             size_t *fallbacks, ih_error *err);
 
 /* C(A): contours of A (T's grid; NULL: T itself) at o's levels, simplified by o->simplify. */
-ih_status sc_contours_of(const ih_raster *T, const float *A, const ih_score_options *o,
-                         ih_contour_set *C, ih_error *err);
+ih_status ih__sc_contours_of(const ih_raster *T, const float *A, const ih_score_options *o,
+                             ih_contour_set *C, ih_error *err);
 
 /* Validate T and the options; fill *min_slope. */
-ih_status sc_check(const ih_raster *T, const ih_score_options *o, double *min_slope,
-                   ih_error *err);
+ih_status ih__sc_check(const ih_raster *T, const ih_score_options *o, double *min_slope,
+                       ih_error *err);
 
 #endif

@@ -56,9 +56,9 @@ struct ih_scorer {
 };
 
 static void drop_undo(ih_scorer *s) {
-  sc_lines_free(&s->L_prev); /* also a copy left by a re-score that failed */
+  ih__sc_lines_free(&s->L_prev); /* also a copy left by a re-score that failed */
   if (!s->can_undo) return;
-  sc_sites_free(&s->S_prev);
+  ih__sc_sites_free(&s->S_prev);
   memset(&s->S_prev, 0, sizeof s->S_prev);
   s->can_undo = 0;
 }
@@ -69,8 +69,8 @@ void ih_scorer_free(ih_scorer *s) {
   free(s->A);
   free(s->scratch);
   drop_undo(s);
-  sc_lines_free(&s->L);
-  sc_sites_free(&s->S);
+  ih__sc_lines_free(&s->L);
+  ih__sc_sites_free(&s->S);
   free(s->A_prev);
   free(s->I_prev);
   free(s->e2_prev);
@@ -86,7 +86,7 @@ ih_status ih_scorer_new(const ih_raster *T, const ih_score_options *opt, ih_scor
   ih_score_options d;
   if (!opt) ih_score_options_default(&d), opt = &d;
   double ms;
-  ih_status st = sc_check(T, opt, &ms, err);
+  ih_status st = ih__sc_check(T, opt, &ms, err);
   if (st) return st;
   ih_scorer *s = calloc(1, sizeof *s);
   if (!s) return ih_fail(err, IH_ERR_NOMEM, "scorer: out of memory");
@@ -162,13 +162,13 @@ ih_status ih_scorer_score(ih_scorer *s, const float *A, ih_score *out, ih_error 
   memcpy(s->A, A, s->nc * sizeof *s->A);
   s->have = 0;
   s->local = 0;
-  sc_sites_free(&s->S);
-  ih_status st = sc_lines_full(&s->L, &s->T, s->A, &s->o, err);
+  ih__sc_sites_free(&s->S);
+  ih_status st = ih__sc_lines_full(&s->L, &s->T, s->A, &s->o, err);
   if (st) return ih_error_prefix(err, "scorer: contours: ");
-  st = sc_sites_build(&s->T, &s->L.view, s->min_slope, &s->S, err);
+  st = ih__sc_sites_build(&s->T, &s->L.view, s->min_slope, &s->S, err);
   if (st) return st;
   size_t fb = 0;
-  st = sc_interp_grid(&s->S, 0, NULL, s->I, &fb, err);
+  st = ih__sc_interp_grid(&s->S, 0, NULL, s->I, &fb, err);
   if (st) return st;
   s->updated = s->nc;
   st = finish(s, NULL, out, fb, err);
@@ -338,26 +338,26 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
     memcpy(s->A + j * nx + i0, A + j * nx + i0, bw * sizeof *s->A);
   }
   s->box_prev[0] = i0, s->box_prev[1] = j0, s->box_prev[2] = i1, s->box_prev[3] = j1;
-  int undo_ok = sc_lines_copy(&s->L_prev, &s->L) == 0;
+  int undo_ok = ih__sc_lines_copy(&s->L_prev, &s->L) == 0;
   s->last_prev = s->last;
   s->updated_prev = s->updated;
   s->local_prev = s->local;
   ih_status st = IH_OK;
-  int rc = sc_lines_update(&s->L, &s->T, s->A, s->scratch, i0, j0, i1, j1, &s->o, &st, err);
+  int rc = ih__sc_lines_update(&s->L, &s->T, s->A, s->scratch, i0, j0, i1, j1, &s->o, &st, err);
   s->local = rc == 1;
-  if (rc == 0) st = sc_lines_full(&s->L, &s->T, s->A, &s->o, err);
+  if (rc == 0) st = ih__sc_lines_full(&s->L, &s->T, s->A, &s->o, err);
   if (st) {
     s->have = 0;
     return ih_error_prefix(err, "scorer: contours: ");
   }
   sc_sites N;
-  st = sc_sites_build(&s->T, &s->L.view, s->min_slope, &N, err);
+  st = ih__sc_sites_build(&s->T, &s->L.view, s->min_slope, &N, err);
   if (st) {
     s->have = 0;
     return st;
   }
   if (mark_changes(s, &s->S, &N)) {
-    sc_sites_free(&N);
+    ih__sc_sites_free(&N);
     s->have = 0;
     return ih_fail(err, IH_ERR_NOMEM, "scorer: out of memory");
   }
@@ -365,7 +365,7 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
     s->S_prev = s->S;
     s->can_undo = 1;
   } else {
-    sc_sites_free(&s->S);
+    ih__sc_sites_free(&s->S);
   }
   s->S = N;
   size_t fb = 0, upd = 0;
@@ -375,7 +375,7 @@ ih_status ih_scorer_rescore(ih_scorer *s, const float *A, size_t col0, size_t ro
       s->I_prev[c] = s->I[c];
       s->e2_prev[c] = s->e2[c];
     }
-  st = sc_interp_grid(&s->S, 0, s->mask, s->I, &fb, err);
+  st = ih__sc_interp_grid(&s->S, 0, s->mask, s->I, &fb, err);
   if (st) {
     s->have = 0;
     return st;
@@ -394,10 +394,10 @@ ih_status ih_scorer_undo(ih_scorer *s, ih_score *out, ih_error *err) {
          j1 = s->box_prev[3], bw = i1 - i0 + 1;
   for (size_t j = j0; j <= j1; j++)
     memcpy(s->A + j * nx + i0, s->A_prev + (j - j0) * bw, bw * sizeof *s->A);
-  sc_lines_free(&s->L);
+  ih__sc_lines_free(&s->L);
   s->L = s->L_prev;
   memset(&s->L_prev, 0, sizeof s->L_prev);
-  sc_sites_free(&s->S);
+  ih__sc_sites_free(&s->S);
   s->S = s->S_prev;
   memset(&s->S_prev, 0, sizeof s->S_prev);
   for (size_t c = 0; c < s->nc; c++)

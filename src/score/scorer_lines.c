@@ -31,7 +31,7 @@
 
 #include "score/scorer_lines.h"
 
-void sc_lines_free(sc_lines *L) {
+void ih__sc_lines_free(sc_lines *L) {
   for (size_t i = 0; i < L->n; i++) free(L->raw[i].xy), free(L->simp[i].xy);
   free(L->raw), free(L->simp), free(L->view.lines);
   memset(L, 0, sizeof *L);
@@ -100,7 +100,7 @@ static int rebuild_view(sc_lines *L, double interval, double base) {
   return 0;
 }
 
-int sc_lines_copy(sc_lines *dst, const sc_lines *src) {
+int ih__sc_lines_copy(sc_lines *dst, const sc_lines *src) {
   memset(dst, 0, sizeof *dst);
   if (reserve(dst, src->n ? src->n : 1)) goto fail;
   for (size_t i = 0; i < src->n; i++) {
@@ -116,7 +116,7 @@ int sc_lines_copy(sc_lines *dst, const sc_lines *src) {
   if (rebuild_view(dst, src->view.interval, src->view.base)) goto fail;
   return 0;
 fail:
-  sc_lines_free(dst);
+  ih__sc_lines_free(dst);
   return -1;
 }
 
@@ -129,9 +129,9 @@ static ih_contour_options contour_opts(const ih_score_options *o) {
   return co;
 }
 
-ih_status sc_lines_full(sc_lines *L, const ih_raster *T, const float *A, const ih_score_options *o,
-                        ih_error *err) {
-  sc_lines_free(L);
+ih_status ih__sc_lines_full(sc_lines *L, const ih_raster *T, const float *A, const ih_score_options *o,
+                            ih_error *err) {
+  ih__sc_lines_free(L);
   ih_raster R = *T;
   R.z = (float *)A; /* read only */
   ih_contour_options co = contour_opts(o);
@@ -279,9 +279,9 @@ static int isolated(const sc_line *const *oth, size_t noth, const sc_line *const
   return ok;
 }
 
-int sc_lines_update(sc_lines *L, const ih_raster *T, const float *A, float *scratch,
-                    size_t si0, size_t sj0, size_t si1, size_t sj1, const ih_score_options *o,
-                    ih_status *st, ih_error *err) {
+int ih__sc_lines_update(sc_lines *L, const ih_raster *T, const float *A, float *scratch,
+                        size_t si0, size_t sj0, size_t si1, size_t sj1, const ih_score_options *o,
+                        ih_status *st, ih_error *err) {
   *st = IH_OK;
   size_t nx = T->nx, ny = T->ny;
   double dx = T->dx, dy = T->dy;

@@ -25,19 +25,19 @@ typedef struct sc_lines {
 } sc_lines;
 
 /* A deep copy of src into dst (zeroed first). 0, or -1 when out of memory (dst empty). */
-int sc_lines_copy(sc_lines *dst, const sc_lines *src);
+int ih__sc_lines_copy(sc_lines *dst, const sc_lines *src);
 
 /* C(A) from scratch (A on T's grid). */
-ih_status sc_lines_full(sc_lines *L, const ih_raster *T, const float *A, const ih_score_options *o,
-                        ih_error *err);
+ih_status ih__sc_lines_full(sc_lines *L, const ih_raster *T, const float *A, const ih_score_options *o,
+                            ih_error *err);
 
 /* A differs from the A of L only at samples [si0, si1] x [sj0, sj1] (inclusive). scratch:
  * nx*ny floats. Returns 1 when L now holds C(A), 0 when the change cannot be done locally
- * (L unchanged: call sc_lines_full), -1 on failure (*st, err). */
-int sc_lines_update(sc_lines *L, const ih_raster *T, const float *A, float *scratch,
-                    size_t si0, size_t sj0, size_t si1, size_t sj1, const ih_score_options *o,
-                    ih_status *st, ih_error *err);
+ * (L unchanged: call ih__sc_lines_full), -1 on failure (*st, err). */
+int ih__sc_lines_update(sc_lines *L, const ih_raster *T, const float *A, float *scratch,
+                        size_t si0, size_t sj0, size_t si1, size_t sj1, const ih_score_options *o,
+                        ih_status *st, ih_error *err);
 
-void sc_lines_free(sc_lines *L);
+void ih__sc_lines_free(sc_lines *L);
 
 #endif

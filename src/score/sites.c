@@ -24,7 +24,7 @@
 
 #include "score/score_internal.h"
 
-void sc_sites_free(sc_sites *S) {
+void ih__sc_sites_free(sc_sites *S) {
   if (!S) return;
   ih_tin_free(S->tin);
   free(S->x);
@@ -43,8 +43,8 @@ void sc_sites_free(sc_sites *S) {
   memset(S, 0, sizeof *S);
 }
 
-ih_status sc_check(const ih_raster *T, const ih_score_options *o, double *min_slope,
-                   ih_error *err) {
+ih_status ih__sc_check(const ih_raster *T, const ih_score_options *o, double *min_slope,
+                       ih_error *err) {
   if (!T || !T->z || T->nx < 2 || T->ny < 2)
     return ih_fail(err, IH_ERR_ARG, "score: the DEM must be at least 2 x 2 pixels");
   if (!(T->dx > 0) || fabs(T->dx - T->dy) > 1e-9 * T->dx)
@@ -192,9 +192,9 @@ static void sort_by_key(int32_t *v, size_t n, const int32_t *key) {
     }
 }
 
-ih_status sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n,
-                        const int32_t *ix, const int32_t *iy, const double *z, const double *gx,
-                        const double *gy, ih_error *err) {
+ih_status ih__sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n,
+                            const int32_t *ix, const int32_t *iy, const double *z, const double *gx,
+                            const double *gy, ih_error *err) {
   memset(S, 0, sizeof *S);
   S->nx = nx, S->ny = ny;
   S->unit = unit;
@@ -204,7 +204,7 @@ ih_status sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n
   ih_status st = ih_tin_build(n, ix, iy, z, &to, &S->tin, err);
   if (st) {
     ih_error_prefix(err, "score: triangulating the contour vertices: ");
-    sc_sites_free(S);
+    ih__sc_sites_free(S);
     return st;
   }
   size_t ns = ih_tin_site_count(S->tin);
@@ -228,7 +228,7 @@ ih_status sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n
   if (!S->x || !S->y || !S->z || !S->gx || !S->gy || !S->site_bits || !S->site_cells || !S->tv || !S->adj || !nbt ||
       !S->cx || !S->cy || !S->r2 || !S->side[0] || !S->side[1] || !S->side[2] || !S->side[3]) {
     free(nbt);
-    sc_sites_free(S);
+    ih__sc_sites_free(S);
     return ih_fail(err, IH_ERR_NOMEM, "score: out of memory building the interpolation sites");
   }
   for (size_t s = 0; s < ns; s++) {
@@ -287,10 +287,10 @@ ih_status sc_sites_init(sc_sites *S, size_t nx, size_t ny, double unit, size_t n
   return IH_OK;
 }
 
-ih_status sc_sites_build(const ih_raster *T, const ih_contour_set *C, double min_slope,
-                         sc_sites *S, ih_error *err) {
+ih_status ih__sc_sites_build(const ih_raster *T, const ih_contour_set *C, double min_slope,
+                             sc_sites *S, ih_error *err) {
   memset(S, 0, sizeof *S);
-  ih_status st = sc_check(T, NULL, NULL, err);
+  ih_status st = ih__sc_check(T, NULL, NULL, err);
   if (st) return st;
   size_t nx = T->nx, ny = T->ny;
   double unit = T->dx / IH_SC_UNITS;
@@ -349,7 +349,7 @@ ih_status sc_sites_build(const ih_raster *T, const ih_contour_set *C, double min
     ix[i] = (int32_t)(x < 0 ? 0 : x > W ? W : x);
     iy[i] = (int32_t)(y < 0 ? 0 : y > H ? H : y);
   }
-  st = sc_sites_init(S, nx, ny, unit, n, ix, iy, P.z, P.ux, P.uy, err);
+  st = ih__sc_sites_init(S, nx, ny, unit, n, ix, iy, P.z, P.ux, P.uy, err);
   free(ix), free(iy);
   ix = iy = NULL;
   pts_free(&P);
@@ -389,7 +389,7 @@ ih_status sc_sites_build(const ih_raster *T, const ih_contour_set *C, double min
   return IH_OK;
 nomem_s:
   free(mag), free(nbuf);
-  sc_sites_free(S);
+  ih__sc_sites_free(S);
   return ih_fail(err, IH_ERR_NOMEM, "score: out of memory building the interpolation sites");
 nomem:
   free(fx), free(fy), free(ix), free(iy);
@@ -397,8 +397,8 @@ nomem:
   return ih_fail(err, IH_ERR_NOMEM, "score: out of memory building the interpolation sites");
 }
 
-double sc_z1(const sc_sites *S, size_t k, const int32_t *site, const double *w, const double *d,
-             double qx, double qy) {
+double ih__sc_z1(const sc_sites *S, size_t k, const int32_t *site, const double *w, const double *d,
+                 double qx, double qy) {
   double swd = 0, swid = 0, swd2 = 0, z0 = 0, zeta = 0;
   for (size_t i = 0; i < k; i++) {
     int32_t s = site[i];

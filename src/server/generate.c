@@ -113,7 +113,7 @@ ih_status generate_area_to_crs(const char *feature, const char *wkt, generate_ar
     st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
   if (!st) st = ih_crs_from_user_string("EPSG:4326", &wgs, err);
   if (!st) st = ih_crs_from_user_string(wkt, &dst, err);
-  if (!st) st = ih_crs_transformer_create(wgs, dst, &tr, err);
+  if (!st) st = ih_crs_transformer_new(wgs, dst, &tr, err);
   double *x = NULL, *y = NULL;
   if (!st) {
     a->bbox[0] = a->bbox[1] = INFINITY;

@@ -761,7 +761,7 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
   ih_crs_transformer *tr = NULL;
   ih_status st = ih_crs_from_user_string(in->crs_wkt, &crs, err);
   if (st == IH_OK) st = ih_crs_from_user_string("EPSG:4326", &wgs, err);
-  if (st == IH_OK) st = ih_crs_transformer_create(crs, wgs, &tr, err);
+  if (st == IH_OK) st = ih_crs_transformer_new(crs, wgs, &tr, err);
   ih_crs_free(wgs);
   if (st == IH_OK) {
     json_w_object(w);

@@ -86,7 +86,7 @@ void enc_bit(enc *e, ih_arith_bit_model *m, uint32_t sym) {
     if (init_base > e->base) propagate_carry(e);
   }
   if (e->length < IH_AC_MIN_LENGTH) renorm(e);
-  if (--m->bits_until_update == 0) ih_arith_bit_model_update(m);
+  if (--m->bits_until_update == 0) ih__arith_bit_model_update(m);
 }
 
 void enc_symbol(enc *e, ih_arith_model *m, uint32_t sym) {
@@ -103,7 +103,7 @@ void enc_symbol(enc *e, ih_arith_model *m, uint32_t sym) {
   if (init_base > e->base) propagate_carry(e);
   if (e->length < IH_AC_MIN_LENGTH) renorm(e);
   ++m->symbol_count[sym];
-  if (--m->symbols_until_update == 0) ih_arith_model_update(m);
+  if (--m->symbols_until_update == 0) ih__arith_model_update(m);
 }
 
 void enc_raw(enc *e, uint32_t shift, uint32_t sym) {
@@ -282,72 +282,72 @@ static void tp14w_create(tp14w *w, unsigned version) {
   w->version = version;
   for (int k = 0; k < 4; k++) {
     tp14_ctx *c = &w->c[k];
-    for (int i = 0; i < 8; i++) ih_arith_model_init(&c->changed[i], 128);
-    ih_arith_model_init(&c->channel, 3);
-    ih_arith_model_init(&c->rn_gps_same, 13);
-    for (int i = 0; i < 16; i++) ih_arith_model_init(&c->nor[i], 16), ih_arith_model_init(&c->rn[i], 16);
+    for (int i = 0; i < 8; i++) ih__arith_model_init(&c->changed[i], 128);
+    ih__arith_model_init(&c->channel, 3);
+    ih__arith_model_init(&c->rn_gps_same, 13);
+    for (int i = 0; i < 16; i++) ih__arith_model_init(&c->nor[i], 16), ih__arith_model_init(&c->rn[i], 16);
     for (int i = 0; i < 64; i++) {
-      ih_arith_model_init(&c->cls[i], 256);
-      ih_arith_model_init(&c->flg[i], 64);
-      ih_arith_model_init(&c->user[i], 256);
+      ih__arith_model_init(&c->cls[i], 256);
+      ih__arith_model_init(&c->flg[i], 64);
+      ih__arith_model_init(&c->user[i], 256);
     }
-    ih_arith_model_init(&c->gps_multi, 515);
-    ih_arith_model_init(&c->gps_0diff, 5);
-    ih_intdec_init(&c->dx, 32, 2, 8, 0);
-    ih_intdec_init(&c->dy, 32, 22, 8, 0);
-    ih_intdec_init(&c->z, 32, 20, 8, 0);
-    ih_intdec_init(&c->intensity, 16, 4, 8, 0);
-    ih_intdec_init(&c->scan, 16, 2, 8, 0);
-    ih_intdec_init(&c->source, 16, 1, 8, 0);
-    ih_intdec_init(&c->gps, 32, 9, 8, 0);
+    ih__arith_model_init(&c->gps_multi, 515);
+    ih__arith_model_init(&c->gps_0diff, 5);
+    ih__intdec_init(&c->dx, 32, 2, 8, 0);
+    ih__intdec_init(&c->dy, 32, 22, 8, 0);
+    ih__intdec_init(&c->z, 32, 20, 8, 0);
+    ih__intdec_init(&c->intensity, 16, 4, 8, 0);
+    ih__intdec_init(&c->scan, 16, 2, 8, 0);
+    ih__intdec_init(&c->source, 16, 1, 8, 0);
+    ih__intdec_init(&c->gps, 32, 9, 8, 0);
   }
 }
 
 static void tp14w_free(tp14w *w) {
   for (int k = 0; k < 4; k++) {
     tp14_ctx *c = &w->c[k];
-    for (int i = 0; i < 8; i++) ih_arith_model_free(&c->changed[i]);
-    ih_arith_model_free(&c->channel);
-    ih_arith_model_free(&c->rn_gps_same);
-    for (int i = 0; i < 16; i++) ih_arith_model_free(&c->nor[i]), ih_arith_model_free(&c->rn[i]);
+    for (int i = 0; i < 8; i++) ih__arith_model_free(&c->changed[i]);
+    ih__arith_model_free(&c->channel);
+    ih__arith_model_free(&c->rn_gps_same);
+    for (int i = 0; i < 16; i++) ih__arith_model_free(&c->nor[i]), ih__arith_model_free(&c->rn[i]);
     for (int i = 0; i < 64; i++) {
-      ih_arith_model_free(&c->cls[i]);
-      ih_arith_model_free(&c->flg[i]);
-      ih_arith_model_free(&c->user[i]);
+      ih__arith_model_free(&c->cls[i]);
+      ih__arith_model_free(&c->flg[i]);
+      ih__arith_model_free(&c->user[i]);
     }
-    ih_arith_model_free(&c->gps_multi);
-    ih_arith_model_free(&c->gps_0diff);
-    ih_intdec_free(&c->dx);
-    ih_intdec_free(&c->dy);
-    ih_intdec_free(&c->z);
-    ih_intdec_free(&c->intensity);
-    ih_intdec_free(&c->scan);
-    ih_intdec_free(&c->source);
-    ih_intdec_free(&c->gps);
+    ih__arith_model_free(&c->gps_multi);
+    ih__arith_model_free(&c->gps_0diff);
+    ih__intdec_free(&c->dx);
+    ih__intdec_free(&c->dy);
+    ih__intdec_free(&c->z);
+    ih__intdec_free(&c->intensity);
+    ih__intdec_free(&c->scan);
+    ih__intdec_free(&c->source);
+    ih__intdec_free(&c->gps);
   }
   for (int i = 0; i < 9; i++) free(w->e[i].buf);
 }
 
 static void tp14w_ctx_init(tp14w *w, unsigned k, const tp14 *from) {
   tp14_ctx *c = &w->c[k];
-  for (int i = 0; i < 8; i++) ih_arith_model_reset(&c->changed[i]);
-  ih_arith_model_reset(&c->channel);
-  ih_arith_model_reset(&c->rn_gps_same);
-  for (int i = 0; i < 16; i++) ih_arith_model_reset(&c->nor[i]), ih_arith_model_reset(&c->rn[i]);
+  for (int i = 0; i < 8; i++) ih__arith_model_reset(&c->changed[i]);
+  ih__arith_model_reset(&c->channel);
+  ih__arith_model_reset(&c->rn_gps_same);
+  for (int i = 0; i < 16; i++) ih__arith_model_reset(&c->nor[i]), ih__arith_model_reset(&c->rn[i]);
   for (int i = 0; i < 64; i++) {
-    ih_arith_model_reset(&c->cls[i]);
-    ih_arith_model_reset(&c->flg[i]);
-    ih_arith_model_reset(&c->user[i]);
+    ih__arith_model_reset(&c->cls[i]);
+    ih__arith_model_reset(&c->flg[i]);
+    ih__arith_model_reset(&c->user[i]);
   }
-  ih_arith_model_reset(&c->gps_multi);
-  ih_arith_model_reset(&c->gps_0diff);
-  ih_intdec_reset(&c->dx);
-  ih_intdec_reset(&c->dy);
-  ih_intdec_reset(&c->z);
-  ih_intdec_reset(&c->intensity);
-  ih_intdec_reset(&c->scan);
-  ih_intdec_reset(&c->source);
-  ih_intdec_reset(&c->gps);
+  ih__arith_model_reset(&c->gps_multi);
+  ih__arith_model_reset(&c->gps_0diff);
+  ih__intdec_reset(&c->dx);
+  ih__intdec_reset(&c->dy);
+  ih__intdec_reset(&c->z);
+  ih__intdec_reset(&c->intensity);
+  ih__intdec_reset(&c->scan);
+  ih__intdec_reset(&c->source);
+  ih__intdec_reset(&c->gps);
   for (int i = 0; i < 12; i++) tmed_init(&c->mx[i]), tmed_init(&c->my[i]);
   tp14 p = *from;
   for (int i = 0; i < 8; i++) c->last_z[i] = p.Z, c->last_intensity[i] = p.intensity;
@@ -558,32 +558,32 @@ static void to_create(tother *o, unsigned type, unsigned size, unsigned version)
   o->n_layers = type == IH_LAZ_ITEM_BYTE14 ? size : type == IH_LAZ_ITEM_RGBNIR14 ? 2 : 1;
   for (int k = 0; k < 4; k++) {
     if (type == IH_LAZ_ITEM_BYTE14) {
-      for (unsigned i = 0; i < size; i++) ih_arith_model_init(&o->m[k][i], 256);
+      for (unsigned i = 0; i < size; i++) ih__arith_model_init(&o->m[k][i], 256);
     } else if (type == IH_LAZ_ITEM_WAVEPACKET14) {
-      ih_arith_model_init(&o->m[k][0], 256);
-      for (int i = 1; i <= 4; i++) ih_arith_model_init(&o->m[k][i], 4);
-      for (int i = 0; i < 4; i++) ih_intdec_init(&o->wic[k][i], 32, i == 3 ? 3 : 1, 8, 0);
+      ih__arith_model_init(&o->m[k][0], 256);
+      for (int i = 1; i <= 4; i++) ih__arith_model_init(&o->m[k][i], 4);
+      for (int i = 0; i < 4; i++) ih__intdec_init(&o->wic[k][i], 32, i == 3 ? 3 : 1, 8, 0);
     } else {
-      ih_arith_model_init(&o->m[k][0], 128);
-      for (int i = 1; i <= 6; i++) ih_arith_model_init(&o->m[k][i], 256);
-      ih_arith_model_init(&o->m[k][7], 4);
-      ih_arith_model_init(&o->m[k][8], 256);
-      ih_arith_model_init(&o->m[k][9], 256);
+      ih__arith_model_init(&o->m[k][0], 128);
+      for (int i = 1; i <= 6; i++) ih__arith_model_init(&o->m[k][i], 256);
+      ih__arith_model_init(&o->m[k][7], 4);
+      ih__arith_model_init(&o->m[k][8], 256);
+      ih__arith_model_init(&o->m[k][9], 256);
     }
   }
 }
 static void to_free(tother *o) {
   for (int k = 0; k < 4; k++)
-    for (int i = 0; i < 64; i++) ih_arith_model_free(&o->m[k][i]);
+    for (int i = 0; i < 64; i++) ih__arith_model_free(&o->m[k][i]);
   for (int k = 0; k < 4; k++)
-    for (int i = 0; i < 4; i++) ih_intdec_free(&o->wic[k][i]);
+    for (int i = 0; i < 4; i++) ih__intdec_free(&o->wic[k][i]);
   for (int i = 0; i < 64; i++) free(o->e[i].buf);
 }
 static void to_ctx_init(tother *o, unsigned k, const uint8_t *from) {
   for (int i = 0; i < 64; i++)
-    if (o->m[k][i].distribution) ih_arith_model_reset(&o->m[k][i]);
+    if (o->m[k][i].distribution) ih__arith_model_reset(&o->m[k][i]);
   for (int i = 0; i < 4; i++)
-    if (o->wic[k][i].m_bits) ih_intdec_reset(&o->wic[k][i]);
+    if (o->wic[k][i].m_bits) ih__intdec_reset(&o->wic[k][i]);
   o->w_last_diff[k] = 0;
   o->w_sym[k] = 0;
   uint8_t tmp[64];

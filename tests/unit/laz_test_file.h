@@ -122,7 +122,7 @@ static inline size_t laszip_vlr(uint8_t *v, const tlayout *lay, uint32_t chunk_s
 static inline void chunk_table(enc *e, const uint32_t *points, const uint64_t *bytes, size_t n, int variable) {
   enc_init(e);
   intenc ic;
-  if (ih_intdec_init(&ic.m, 32, 2, 8, 0)) abort();
+  if (ih__intdec_init(&ic.m, 32, 2, 8, 0)) abort();
   uint32_t pp = 0, pb = 0;
   for (size_t i = 0; i < n; i++) {
     if (variable) {
@@ -133,7 +133,7 @@ static inline void chunk_table(enc *e, const uint32_t *points, const uint64_t *b
     pb = (uint32_t)bytes[i];
   }
   enc_done(e);
-  ih_intdec_free(&ic.m);
+  ih__intdec_free(&ic.m);
 }
 
 /* A LAZ file of chunks: chunk j is encoded[which[j]] (copies of a few chunks encoded

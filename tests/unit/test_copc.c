@@ -1,5 +1,5 @@
 /* tests/unit/test_copc.c: the COPC hierarchy of the two shared COPC files, parsed from
- * their headers (ih_las_header_parse + ih_copc_parse on the file's bytes):
+ * their headers (ih__las_header_parse + ih__copc_parse on the file's bytes):
  *   - node count and total points as ../shared/data/MANIFEST.tsv states them
  *     (laspy_simple.copc.laz: 65 nodes, 1065 points; pdal_lone-star.copc.laz: 15 nodes,
  *     518862 points), levels adding up;
@@ -96,12 +96,12 @@ static void test_file(const char *shared, const copc_file *cf) {
   if (!b) return;
   ih_las_header h;
   ih_error err = {0};
-  CHECK(ih_las_header_parse(b, size, path, &h, &err) == IH_OK);
+  CHECK(ih__las_header_parse(b, size, path, &h, &err) == IH_OK);
   CHECK(ih_copc_detect(&h));
   ih_copc *c = NULL;
-  CHECK_MSG(ih_copc_parse(b, size, &h, path, &c, &err) == IH_OK, "%s", err.message);
+  CHECK_MSG(ih__copc_parse(b, size, &h, path, &c, &err) == IH_OK, "%s", err.message);
   if (!c) {
-    ih_las_header_free(&h);
+    ih__las_header_free(&h);
     free(b);
     return;
   }
@@ -224,7 +224,7 @@ static void test_file(const char *shared, const copc_file *cf) {
   }
   free(r);
   ih_copc_free(c);
-  ih_las_header_free(&h);
+  ih__las_header_free(&h);
   free(b);
 }
 
@@ -239,7 +239,7 @@ static void corrupt(const char *path, const uint8_t *orig, uint64_t size,
   memcpy(b, orig, size);
   ih_las_header h;
   ih_error err = {0};
-  if (ih_las_header_parse(b, size, path, &h, &err) != IH_OK) {
+  if (ih__las_header_parse(b, size, path, &h, &err) != IH_OK) {
     CHECK(0);
     free(b);
     return;
@@ -248,12 +248,12 @@ static void corrupt(const char *path, const uint8_t *orig, uint64_t size,
   uint64_t info = iv->data_offset, page = ru(b + info + 40);
   fn(b, size, info, page);
   ih_copc *c = NULL;
-  ih_status st = ih_copc_parse(b, size, &h, path, &c, &err);
+  ih_status st = ih__copc_parse(b, size, &h, path, &c, &err);
   CHECK_MSG(st == IH_ERR_FORMAT && c == NULL, "%s: status %d", word, st);
   CHECK_MSG(strstr(err.message, path) && strstr(err.message, word), "wanted \"%s\" in: %s", word,
             err.message);
   ih_copc_free(c);
-  ih_las_header_free(&h);
+  ih__las_header_free(&h);
   free(b);
 }
 
@@ -348,10 +348,10 @@ int main(void) {
     ih_las_header h;
     ih_error err = {0};
     ih_copc *c = NULL;
-    CHECK(ih_las_header_parse(b, size, path, &h, &err) == IH_OK);
+    CHECK(ih__las_header_parse(b, size, path, &h, &err) == IH_OK);
     CHECK(!ih_copc_detect(&h));
-    CHECK(ih_copc_parse(b, size, &h, path, &c, &err) == IH_ERR_FORMAT && c == NULL);
-    ih_las_header_free(&h);
+    CHECK(ih__copc_parse(b, size, &h, path, &c, &err) == IH_ERR_FORMAT && c == NULL);
+    ih__las_header_free(&h);
     free(b);
   }
   return check_summary();

@@ -1,5 +1,5 @@
 /* tests/unit/test_crs.c: the CRS of every shared lidar file, read from its header
- * (ih_las_header_parse on the file's bytes, so LAZ files are covered without a LAZ
+ * (ih__las_header_parse on the file's bytes, so LAZ files are covered without a LAZ
  * decoder), against ../shared/data/MANIFEST.tsv: the EPSG code and units it states and
  * the latitude/longitude it gives for the data (found there with gdaltransform), which
  * ih_crs_transform_to must reproduce from the header bounds' centre. Then synthetic
@@ -73,13 +73,13 @@ static void test_shared_files(const char *shared) {
     if (!b) continue;
     ih_las_header h;
     ih_error err = {0};
-    CHECK_MSG(ih_las_header_parse(b, size, path, &h, &err) == IH_OK, "%s", err.message);
+    CHECK_MSG(ih__las_header_parse(b, size, path, &h, &err) == IH_OK, "%s", err.message);
     ih_crs *c = NULL;
     char w[8192];
     CHECK(ih_crs_from_las(&h, path, &c, w, sizeof w, &err) == IH_OK);
     CHECK_MSG(c != NULL, "%s: no CRS: %s", e->file, w);
     if (!c) {
-      ih_las_header_free(&h);
+      ih__las_header_free(&h);
       free(b);
       continue;
     }
@@ -119,7 +119,7 @@ static void test_shared_files(const char *shared) {
       CHECK_NEAR(x, e->lon, 0.01);
     }
     ih_crs_free(c);
-    ih_las_header_free(&h);
+    ih__las_header_free(&h);
     free(b);
   }
 }
@@ -137,7 +137,7 @@ static void test_autzen_as_2994(const char *shared) {
   ih_las_header h;
   ih_error err = {0};
   ih_crs *c = NULL, *ref = NULL;
-  CHECK(ih_las_header_parse(b, size, path, &h, &err) == IH_OK);
+  CHECK(ih__las_header_parse(b, size, path, &h, &err) == IH_OK);
   CHECK(ih_crs_from_las(&h, path, &c, NULL, 0, &err) == IH_OK && c);
   CHECK(ih_crs_from_user_string("EPSG:2994", &ref, &err) == IH_OK);
   if (c && ref) {
@@ -152,7 +152,7 @@ static void test_autzen_as_2994(const char *shared) {
   }
   ih_crs_free(c);
   ih_crs_free(ref);
-  ih_las_header_free(&h);
+  ih__las_header_free(&h);
   free(b);
 }
 
@@ -412,7 +412,7 @@ static void test_transforms(void) {
   memcpy(x, lon, sizeof x);
   memcpy(y, lat, sizeof y);
   ih_crs_transformer *t;
-  CHECK(ih_crs_transformer_create(geo, merc, &t, &err) == IH_OK);
+  CHECK(ih_crs_transformer_new(geo, merc, &t, &err) == IH_OK);
   CHECK(ih_crs_transformer_apply(t, x, y, 3, &err) == IH_OK);
   for (int i = 0; i < 3; i++) {
     CHECK_NEAR(x[i], R * lon[i] * d2r, 1e-6);

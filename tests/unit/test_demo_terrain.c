@@ -95,12 +95,12 @@ static ih_status collect(void *user, const ih_point *p, size_t n, ih_error *err)
 
 static ih_demo_terrain *make(uint64_t seed, double size) {
   ih_demo_terrain_options o;
-  ih_demo_terrain_options_init(&o);
+  ih_demo_terrain_options_default(&o);
   o.seed = seed;
   o.width = o.height = size;
   ih_demo_terrain *t = NULL;
   ih_error err = {0};
-  CHECK_MSG(ih_demo_terrain_create(&o, &t, &err) == IH_OK, "%s", err.message);
+  CHECK_MSG(ih_demo_terrain_new(&o, &t, &err) == IH_OK, "%s", err.message);
   if (!t) exit(1);
   return t;
 }
@@ -124,7 +124,7 @@ static void test_determinism(void) {
 
   /* the points, twice with one seed, once with another */
   ih_demo_points_options po;
-  ih_demo_points_options_init(&po);
+  ih_demo_points_options_default(&po);
   po.density = 1.0;
   acc r1 = {.t = a}, r2 = {.t = b}, r3 = {.t = c};
   r1.cap = r2.cap = 400000;
@@ -147,7 +147,7 @@ static void test_determinism(void) {
 static void test_points(uint64_t seed) {
   ih_demo_terrain *t = make(seed, 400);
   ih_demo_points_options po;
-  ih_demo_points_options_init(&po);
+  ih_demo_points_options_default(&po);
   po.density = 2.0;
   acc a = {.t = t};
   ih_error err = {0};
@@ -233,15 +233,15 @@ static void test_points(uint64_t seed) {
 
 static void test_args(void) {
   ih_demo_terrain_options o;
-  ih_demo_terrain_options_init(&o);
+  ih_demo_terrain_options_default(&o);
   CHECK(o.epsg == 3006 && o.width == 400 && o.x0 == 500000 && o.y0 == 6400000);
   o.width = 5;
   ih_demo_terrain *t = NULL;
   ih_error err = {0};
-  CHECK(ih_demo_terrain_create(&o, &t, &err) == IH_ERR_ARG && t == NULL);
+  CHECK(ih_demo_terrain_new(&o, &t, &err) == IH_ERR_ARG && t == NULL);
   t = make(1, 20); /* the smallest: features may not all fit, but it works */
   ih_demo_points_options po;
-  ih_demo_points_options_init(&po);
+  ih_demo_points_options_default(&po);
   po.density = 0;
   acc a = {.t = t};
   CHECK(ih_demo_generate(t, &po, collect, &a, &err) == IH_ERR_ARG);

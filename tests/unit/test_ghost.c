@@ -17,7 +17,7 @@ int main(void) {
   srand(3);
   for (int k = 0; k < N; k++) p[k] = (ih_bin_point){rand() % 1000 / 7.0, rand() % 1000 / 9.0, rand() % 100};
   ih_bin_point g[4];
-  ih_ghost_corners(p, N, -10, -10, 150, 120, g);
+  ih__ghost_corners(p, N, -10, -10, 150, 120, g);
   const double cx[4] = {-10, 150, 150, -10}, cy[4] = {-10, -10, 120, 120};
   for (int c = 0; c < 4; c++) {
     double d[N][2];
@@ -35,10 +35,10 @@ int main(void) {
     CHECK(g[c].x == cx[c] && g[c].y == cy[c]);
   }
   p[17] = (ih_bin_point){0, 0, 42};
-  ih_ghost_corners(p, N, 0, 0, 100, 100, g);
+  ih__ghost_corners(p, N, 0, 0, 100, 100, g);
   CHECK(g[0].z == 42);
   ih_bin_point few[2] = {{0, 0, 1}, {1, 0, 3}};
-  ih_ghost_corners(few, 2, 1000, 1000, 2000, 2000, g);
+  ih__ghost_corners(few, 2, 1000, 1000, 2000, 2000, g);
   CHECK_NEAR(g[2].z, 2.0, 1e-3);
   return check_summary();
 }

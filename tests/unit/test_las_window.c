@@ -79,13 +79,13 @@ static void test_huge_records(void) {
         if (++in_chunk == pts[which[j]]) in_chunk = 0, j++;
       }
       total += got;
-      size_t w = ih_las_reader_window_capacity(r);
+      size_t w = ih__las_reader_window_capacity(r);
       if (w > max_window) max_window = w;
     }
     CHECK_MSG(st == IH_OK, "%s", err.message);
     CHECK_MSG(total == 7 * SMALL + 2 * BIG && bad == 0, "threads %d: %" PRIu64 " records, %zu differ",
               threads, total, bad);
-    size_t limit = ih_las_reader_window_limit(r);
+    size_t limit = ih__las_reader_window_limit(r);
     printf("huge records (%d bytes), %d thread(s): window at most %.1f MiB, limit %.1f MiB "
            "(unbounded: %.1f MiB)\n", RS, threads, max_window / MIB, limit / MIB,
            (double)(threads * 2 < 5 ? threads * 2 : 5) * SMALL * RS / MIB);
@@ -227,8 +227,8 @@ static int hostile_child(const char *laz, const char *las) {
             err.message);
     bad++;
   }
-  if (ih_las_reader_window_capacity(r) > ((size_t)8 << 20)) {
-    fprintf(stderr, "huge chunk: window of %zu bytes\n", ih_las_reader_window_capacity(r));
+  if (ih__las_reader_window_capacity(r) > ((size_t)8 << 20)) {
+    fprintf(stderr, "huge chunk: window of %zu bytes\n", ih__las_reader_window_capacity(r));
     bad++;
   }
   free(buf);

@@ -72,7 +72,7 @@ static void round_trip(int format) {
   char path[300];
   snprintf(path, sizeof path, "%s/f%d.las", dir, format);
   ih_las_writer_options o;
-  ih_las_writer_options_init(&o);
+  ih_las_writer_options_default(&o);
   CHECK(o.point_format == 1 && o.scale[0] == 0.01);
   o.point_format = format;
   o.scale[0] = 0.01, o.scale[1] = 0.001, o.scale[2] = 0.0025;
@@ -173,7 +173,7 @@ static void test_raw_and_units(void) {
   p[0].Z = 1, p[1].Z = 2, p[2].Z = 3;
   for (int i = 0; i < 3; i++) p[i].return_number = p[i].number_of_returns = 1;
   ih_las_writer_options o;
-  ih_las_writer_options_init(&o);
+  ih_las_writer_options_default(&o);
   o.raw_xyz = 1;
   o.point_format = 0;
   o.epsg = 2230; /* NAD83 / California zone 6 (ftUS) */
@@ -229,7 +229,7 @@ static void test_errors(void) {
   ih_error err = {0};
   ih_las_writer *w = NULL;
   ih_las_writer_options o;
-  ih_las_writer_options_init(&o);
+  ih_las_writer_options_default(&o);
 
   snprintf(path, sizeof path, "%s/no/such/folder/x.las", dir);
   CHECK(ih_las_writer_open(path, &o, &w, &err) == IH_ERR_IO && w == NULL);

@@ -45,15 +45,15 @@ static void test_mixed_stream(unsigned seed, size_t n_ops) {
   ih_arith_model enc_m[N_MODELS], dec_m[N_MODELS];
   ih_arith_bit_model enc_b[3], dec_b[3];
   for (int i = 0; i < N_MODELS; i++) {
-    CHECK(ih_arith_model_init(&enc_m[i], sizes[i]) == 0);
-    CHECK(ih_arith_model_init(&dec_m[i], sizes[i]) == 0);
+    CHECK(ih__arith_model_init(&enc_m[i], sizes[i]) == 0);
+    CHECK(ih__arith_model_init(&dec_m[i], sizes[i]) == 0);
   }
   for (int i = 0; i < 3; i++) {
-    ih_arith_bit_model_init(&enc_b[i]);
-    ih_arith_bit_model_init(&dec_b[i]);
+    ih__arith_bit_model_init(&enc_b[i]);
+    ih__arith_bit_model_init(&dec_b[i]);
   }
   ih_arith_model bad_model;
-  CHECK(ih_arith_model_init(&bad_model, 1) == -1 && ih_arith_model_init(&bad_model, 2049) == -1);
+  CHECK(ih__arith_model_init(&bad_model, 1) == -1 && ih__arith_model_init(&bad_model, 2049) == -1);
 
   uint32_t *ops = malloc(n_ops * 3 * sizeof *ops);
   uint64_t *vals = malloc(n_ops * sizeof *vals);
@@ -93,7 +93,7 @@ static void test_mixed_stream(unsigned seed, size_t n_ops) {
   enc_done(&e);
 
   ih_arith_decoder d;
-  ih_arith_init(&d, e.buf, e.n);
+  ih__arith_init(&d, e.buf, e.n);
   size_t bad = 0;
   for (size_t i = 0; i < n_ops; i++) {
     uint32_t op = ops[3 * i], which = ops[3 * i + 1], bits = ops[3 * i + 2];
@@ -116,12 +116,12 @@ static void test_mixed_stream(unsigned seed, size_t n_ops) {
   CHECK_MSG((size_t)(d.p - e.buf) == e.n, "decoder read %zu of %zu bytes", (size_t)(d.p - e.buf), e.n);
 
   /* the same stream cut in half: decodes (garbage) without reading past the cut */
-  for (int i = 0; i < N_MODELS; i++) ih_arith_model_reset(&dec_m[i]);
-  for (int i = 0; i < 3; i++) ih_arith_bit_model_init(&dec_b[i]);
+  for (int i = 0; i < N_MODELS; i++) ih__arith_model_reset(&dec_m[i]);
+  for (int i = 0; i < 3; i++) ih__arith_bit_model_init(&dec_b[i]);
   size_t cut = e.n / 2;
   uint8_t *half = malloc(cut); /* exact size: ASan catches any read past it */
   memcpy(half, e.buf, cut);
-  ih_arith_init(&d, half, cut);
+  ih__arith_init(&d, half, cut);
   size_t out_of_range = 0;
   for (size_t i = 0; i < n_ops; i++) {
     uint32_t op = ops[3 * i], which = ops[3 * i + 1], bits = ops[3 * i + 2];
@@ -137,8 +137,8 @@ static void test_mixed_stream(unsigned seed, size_t n_ops) {
   CHECK(d.p == half + cut);
   free(half);
   for (int i = 0; i < N_MODELS; i++) {
-    ih_arith_model_free(&enc_m[i]);
-    ih_arith_model_free(&dec_m[i]);
+    ih__arith_model_free(&enc_m[i]);
+    ih__arith_model_free(&dec_m[i]);
   }
   free(e.buf);
   free(ops);
@@ -179,10 +179,10 @@ static void expected_params(const icase *c, uint32_t *cb, uint32_t *cr, int64_t 
 static void test_integer(const icase *c, unsigned seed, size_t n) {
   intenc ie;
   ih_int_decompressor id;
-  int ok = ih_intdec_init(&ie.m, c->bits, c->contexts, c->bits_high, c->range) == 0;
+  int ok = ih__intdec_init(&ie.m, c->bits, c->contexts, c->bits_high, c->range) == 0;
   CHECK(ok);
   if (!ok) return;
-  ok = ih_intdec_init(&id, c->bits, c->contexts, c->bits_high, c->range) == 0;
+  ok = ih__intdec_init(&id, c->bits, c->contexts, c->bits_high, c->range) == 0;
   CHECK(ok);
   if (!ok) return;
   uint32_t cb, cr;
@@ -226,10 +226,10 @@ static void test_integer(const icase *c, unsigned seed, size_t n) {
   }
   enc_done(&e);
   ih_arith_decoder d;
-  ih_arith_init(&d, e.buf, e.n);
+  ih__arith_init(&d, e.buf, e.n);
   size_t bad = 0, badk = 0;
   for (size_t i = 0; i < n; i++) {
-    int32_t got = ih_intdec_decompress(&id, &d, pred[i], ctx[i]);
+    int32_t got = ih__intdec_decompress(&id, &d, pred[i], ctx[i]);
     if (got != real[i] && bad++ < 3)
       fprintf(stderr, "bits %u ctx %u bh %u range %u: #%zu pred %d real %d got %d\n", c->bits,
               c->contexts, c->bits_high, c->range, i, pred[i], real[i], got);
@@ -241,15 +241,15 @@ static void test_integer(const icase *c, unsigned seed, size_t n) {
   CHECK(d.overrun == 0 && (size_t)(d.p - e.buf) == e.n);
 
   /* after a reset the decompressor decodes the same stream again (a new chunk) */
-  ih_intdec_reset(&id);
-  ih_arith_init(&d, e.buf, e.n);
+  ih__intdec_reset(&id);
+  ih__arith_init(&d, e.buf, e.n);
   bad = 0;
   for (size_t i = 0; i < n; i++)
-    if (ih_intdec_decompress(&id, &d, pred[i], ctx[i]) != real[i]) bad++;
+    if (ih__intdec_decompress(&id, &d, pred[i], ctx[i]) != real[i]) bad++;
   CHECK_MSG(bad == 0, "after reset: %zu differ", bad);
 
-  ih_intdec_free(&ie.m);
-  ih_intdec_free(&id);
+  ih__intdec_free(&ie.m);
+  ih__intdec_free(&id);
   free(e.buf);
   free(pred);
   free(real);
@@ -270,6 +270,6 @@ int main(void) {
   /* models have at most 2^11 symbols, so bits_high > 11 cannot be set up (LASzip would
    * go on with a broken model): the init must say so, not crash later */
   ih_int_decompressor big;
-  CHECK(ih_intdec_init(&big, 32, 1, 12, 0) == -1);
+  CHECK(ih__intdec_init(&big, 32, 1, 12, 0) == -1);
   return check_summary();
 }

@@ -39,7 +39,7 @@ static void make(fake *f, uint32_t chunk_size, uint64_t header_points, const uin
   enc e;
   enc_init(&e);
   intenc ic;
-  if (ih_intdec_init(&ic.m, 32, 2, 8, 0)) abort();
+  if (ih__intdec_init(&ic.m, 32, 2, 8, 0)) abort();
   uint32_t pp = 0, pb = 0;
   for (uint32_t i = 0; i < n_coded; i++) {
     if (chunk_size == IH_LAZ_VARIABLE_CHUNK) {
@@ -50,7 +50,7 @@ static void make(fake *f, uint32_t chunk_size, uint64_t header_points, const uin
     pb = bytes[i];
   }
   if (n_coded) enc_done(&e);
-  ih_intdec_free(&ic.m);
+  ih__intdec_free(&ic.m);
   uint64_t table = OTP + 8 + chunks_len;
   f->n = (size_t)(table + 8 + e.n + (append_offset ? 8 : 0));
   f->b = calloc(1, f->n);
@@ -73,7 +73,7 @@ static void make(fake *f, uint32_t chunk_size, uint64_t header_points, const uin
 
 static ih_status run(fake *f, ih_laz_chunk **c, size_t *n, ih_error *e) {
   ih_error_clear(e);
-  return ih_laz_chunks_read(f->b, f->n, &f->h, &f->v, c, n, e);
+  return ih__laz_chunks_read(f->b, f->n, &f->h, &f->v, c, n, e);
 }
 
 static void expect_error(fake *f, const char *w1, const char *w2) {

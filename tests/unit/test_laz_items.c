@@ -37,29 +37,29 @@ static int item_init(item_state *s, const ih_laz_item *it) {
   s->version = it->version;
   s->size = it->size;
   switch (it->type) {
-    case IH_LAZ_ITEM_POINT10: return ih_laz_point10_init(&s->u.p10, it->version);
-    case IH_LAZ_ITEM_GPSTIME11: return ih_laz_gpstime11_init(&s->u.gps, it->version);
-    case IH_LAZ_ITEM_RGB12: return ih_laz_rgb12_init(&s->u.rgb, it->version);
-    case IH_LAZ_ITEM_BYTE: return ih_laz_byte_init(&s->u.byte, it->version, it->size);
+    case IH_LAZ_ITEM_POINT10: return ih__laz_point10_init(&s->u.p10, it->version);
+    case IH_LAZ_ITEM_GPSTIME11: return ih__laz_gpstime11_init(&s->u.gps, it->version);
+    case IH_LAZ_ITEM_RGB12: return ih__laz_rgb12_init(&s->u.rgb, it->version);
+    case IH_LAZ_ITEM_BYTE: return ih__laz_byte_init(&s->u.byte, it->version, it->size);
     default: return -1;
   }
 }
 
 static void item_free(item_state *s) {
   switch (s->type) {
-    case IH_LAZ_ITEM_POINT10: ih_laz_point10_free(&s->u.p10); break;
-    case IH_LAZ_ITEM_GPSTIME11: ih_laz_gpstime11_free(&s->u.gps); break;
-    case IH_LAZ_ITEM_RGB12: ih_laz_rgb12_free(&s->u.rgb); break;
-    case IH_LAZ_ITEM_BYTE: ih_laz_byte_free(&s->u.byte); break;
+    case IH_LAZ_ITEM_POINT10: ih__laz_point10_free(&s->u.p10); break;
+    case IH_LAZ_ITEM_GPSTIME11: ih__laz_gpstime11_free(&s->u.gps); break;
+    case IH_LAZ_ITEM_RGB12: ih__laz_rgb12_free(&s->u.rgb); break;
+    case IH_LAZ_ITEM_BYTE: ih__laz_byte_free(&s->u.byte); break;
   }
 }
 
 static void item_begin(item_state *s, const uint8_t *first) {
   switch (s->type) {
-    case IH_LAZ_ITEM_POINT10: ih_laz_point10_begin(&s->u.p10, first); break;
-    case IH_LAZ_ITEM_GPSTIME11: ih_laz_gpstime11_begin(&s->u.gps, first); break;
-    case IH_LAZ_ITEM_RGB12: ih_laz_rgb12_begin(&s->u.rgb, first); break;
-    case IH_LAZ_ITEM_BYTE: ih_laz_byte_begin(&s->u.byte, first); break;
+    case IH_LAZ_ITEM_POINT10: ih__laz_point10_begin(&s->u.p10, first); break;
+    case IH_LAZ_ITEM_GPSTIME11: ih__laz_gpstime11_begin(&s->u.gps, first); break;
+    case IH_LAZ_ITEM_RGB12: ih__laz_rgb12_begin(&s->u.rgb, first); break;
+    case IH_LAZ_ITEM_BYTE: ih__laz_byte_begin(&s->u.byte, first); break;
   }
 }
 
@@ -67,13 +67,13 @@ static void item_decode(item_state *s, ih_arith_decoder *d, uint8_t *out) {
   int v1 = s->version == 1;
   switch (s->type) {
     case IH_LAZ_ITEM_POINT10:
-      (v1 ? ih_laz_point10_v1_decode : ih_laz_point10_v2_decode)(&s->u.p10, d, out);
+      (v1 ? ih__laz_point10_v1_decode : ih__laz_point10_v2_decode)(&s->u.p10, d, out);
       break;
     case IH_LAZ_ITEM_GPSTIME11:
-      (v1 ? ih_laz_gpstime11_v1_decode : ih_laz_gpstime11_v2_decode)(&s->u.gps, d, out);
+      (v1 ? ih__laz_gpstime11_v1_decode : ih__laz_gpstime11_v2_decode)(&s->u.gps, d, out);
       break;
-    case IH_LAZ_ITEM_RGB12: (v1 ? ih_laz_rgb12_v1_decode : ih_laz_rgb12_v2_decode)(&s->u.rgb, d, out); break;
-    case IH_LAZ_ITEM_BYTE: (v1 ? ih_laz_byte_v1_decode : ih_laz_byte_v2_decode)(&s->u.byte, d, out); break;
+    case IH_LAZ_ITEM_RGB12: (v1 ? ih__laz_rgb12_v1_decode : ih__laz_rgb12_v2_decode)(&s->u.rgb, d, out); break;
+    case IH_LAZ_ITEM_BYTE: (v1 ? ih__laz_byte_v1_decode : ih__laz_byte_v2_decode)(&s->u.byte, d, out); break;
   }
 }
 
@@ -129,19 +129,19 @@ static void check_pair(const char *dir, const char *laz_name, const char *las_na
   CHECK(hz->compressed && !hs->compressed);
   CHECK(hz->point_count == hs->point_count && hz->record_length == hs->record_length);
   uint64_t zsize, ssize;
-  const uint8_t *zf = ih_las_reader_bytes(rz, &zsize), *sf = ih_las_reader_bytes(rs, &ssize);
+  const uint8_t *zf = ih__las_reader_bytes(rz, &zsize), *sf = ih__las_reader_bytes(rs, &ssize);
   const uint8_t *twin = sf + hs->offset_to_point_data;
   size_t rl = hs->record_length;
   uint64_t n = hs->point_count;
 
   const ih_vlr *vlr = ih_las_find_vlr(hz, "laszip encoded", 22204);
   ih_laz_vlr v;
-  CHECK(vlr && ih_laz_vlr_parse(vlr->data, vlr->length, &v, &e) == IH_OK);
+  CHECK(vlr && ih__laz_vlr_parse(vlr->data, vlr->length, &v, &e) == IH_OK);
   CHECK(v.compressor == expect_compressor);
-  CHECK(ih_laz_record_size(&v) == rl);
+  CHECK(ih__laz_record_size(&v) == rl);
   ih_laz_chunk *chunks;
   size_t nc;
-  CHECK_MSG(ih_laz_chunks_read(zf, zsize, hz, &v, &chunks, &nc, &e) == IH_OK, "%s", e.message);
+  CHECK_MSG(ih__laz_chunks_read(zf, zsize, hz, &v, &chunks, &nc, &e) == IH_OK, "%s", e.message);
   if (e.code) goto done;
   /* the chunks tile the point data from its start (after the 8-byte table offset) */
   uint64_t expect_off = hz->offset_to_point_data + (expect_compressor == 1 ? 0 : 8), sum = 0;
@@ -177,7 +177,7 @@ static void check_pair(const char *dir, const char *laz_name, const char *las_na
     CHECK(memcmp(data, twin + at * rl, rl) == 0);
     for (unsigned i = 0; i < v.num_items; i++) item_begin(&items[i], data + items[i].offset);
     ih_arith_decoder d;
-    ih_arith_init(&d, data + rl, (size_t)chunks[c].bytes - rl);
+    ih__arith_init(&d, data + rl, (size_t)chunks[c].bytes - rl);
     for (uint64_t p = 1; p < chunks[c].points; p++) {
       const uint8_t *want = twin + (at + p) * rl;
       for (unsigned i = 0; i < v.num_items; i++) {
@@ -205,23 +205,23 @@ static void check_pair(const char *dir, const char *laz_name, const char *las_na
    * so one byte more or less is corrupt; too short for the raw point; too many asked */
   if (expect_compressor == 2 && nc > 0 && chunks[0].points > 1) {
     ih_laz_decoder *dec;
-    CHECK(ih_laz_decoder_create(&v, 0, &dec, &e) == IH_OK);
+    CHECK(ih__laz_decoder_new(&v, 0, &dec, &e) == IH_OK);
     uint8_t *out = malloc((size_t)chunks[0].points * rl);
     const uint8_t *data = zf + chunks[0].offset;
     size_t len = (size_t)chunks[0].bytes;
-    CHECK(ih_laz_decoder_begin(dec, data, len, chunks[0].points, &e) == IH_OK);
-    CHECK(ih_laz_decoder_decode(dec, out, 1, &e) == IH_OK); /* the raw point */
-    CHECK(ih_laz_decoder_decode(dec, out + rl, (size_t)chunks[0].points - 1, &e) == IH_OK);
+    CHECK(ih__laz_decoder_begin(dec, data, len, chunks[0].points, &e) == IH_OK);
+    CHECK(ih__laz_decoder_decode(dec, out, 1, &e) == IH_OK); /* the raw point */
+    CHECK(ih__laz_decoder_decode(dec, out + rl, (size_t)chunks[0].points - 1, &e) == IH_OK);
     CHECK(memcmp(out, twin, (size_t)chunks[0].points * rl) == 0);
-    CHECK(ih_laz_decoder_decode(dec, out, 1, &e) == IH_ERR_ARG);
+    CHECK(ih__laz_decoder_decode(dec, out, 1, &e) == IH_ERR_ARG);
     for (int delta = -1; delta <= 1; delta += 2) {
-      CHECK(ih_laz_decoder_begin(dec, data, len + delta, chunks[0].points, &e) == IH_OK);
-      ih_status st = ih_laz_decoder_decode(dec, out, (size_t)chunks[0].points, &e);
+      CHECK(ih__laz_decoder_begin(dec, data, len + delta, chunks[0].points, &e) == IH_OK);
+      ih_status st = ih__laz_decoder_decode(dec, out, (size_t)chunks[0].points, &e);
       CHECK_MSG(st == IH_ERR_FORMAT && strstr(e.message, "corrupt"), "len %+d: %d %s", delta, st, e.message);
     }
-    CHECK(ih_laz_decoder_begin(dec, data, rl - 1, 5, &e) == IH_ERR_FORMAT);
+    CHECK(ih__laz_decoder_begin(dec, data, rl - 1, 5, &e) == IH_ERR_FORMAT);
     free(out);
-    ih_laz_decoder_free(dec);
+    ih__laz_decoder_free(dec);
   }
   free(chunks);
   check_reader(laz, twin, n, rl, 1);
@@ -249,7 +249,7 @@ static void check_refused(void) {
     v.items[1] = cases[i].it;
     ih_laz_decoder *d = (ih_laz_decoder *)1;
     ih_error e = {0};
-    CHECK(ih_laz_decoder_create(&v, 0, &d, &e) == IH_ERR_UNSUPPORTED && d == NULL);
+    CHECK(ih__laz_decoder_new(&v, 0, &d, &e) == IH_ERR_UNSUPPORTED && d == NULL);
     CHECK_MSG(strstr(e.message, cases[i].word) != NULL, "'%s' lacks '%s'", e.message, cases[i].word);
   }
 }

@@ -6,7 +6,7 @@
  * start of the point data; u32 version, u32 count, then per chunk, arithmetic coded
  * with a 32-bit, 2-context integer decompressor, the point count (variable chunks,
  * context 0) and the byte count (context 1), each predicted from the previous), decode
- * every chunk with ih_laz_layered_*, print "x y z classification intensity
+ * every chunk with ih__laz_layered_*, print "x y z classification intensity
  * return_number" lines as `isohyp points` does, and compare their sha256 with
  * ../shared/data/lidar/EXPECTED.tsv (the reference decoder's text; COPC sorted).
  * Round trip: synthetic points (4 scanner channels, GPS sequences, odd returns, RGB,
@@ -137,28 +137,28 @@ static int read_chunk_table(lazfile *f) {
   f->chunks = calloc(n ? n : 1, sizeof *f->chunks);
   f->n_chunks = n;
   ih_arith_decoder d;
-  ih_arith_init(&d, f->file + table + 8, f->size - table - 8);
+  ih__arith_init(&d, f->file + table + 8, f->size - table - 8);
   ih_int_decompressor ic;
-  if (ih_intdec_init(&ic, 32, 2, 8, 0)) return -1;
+  if (ih__intdec_init(&ic, 32, 2, 8, 0)) return -1;
   int variable = f->v.chunk_size == IH_LAZ_VARIABLE_CHUNK;
   uint32_t prev_pts = 0, prev_bytes = 0;
   uint64_t at = pd + 8, total = 0;
   for (uint32_t i = 0; i < n; i++) {
     uint32_t pts;
     if (variable) {
-      pts = (uint32_t)ih_intdec_decompress(&ic, &d, (int32_t)prev_pts, 0);
+      pts = (uint32_t)ih__intdec_decompress(&ic, &d, (int32_t)prev_pts, 0);
       prev_pts = pts;
     } else {
       uint64_t left = f->h.point_count - total;
       pts = left < f->v.chunk_size ? (uint32_t)left : f->v.chunk_size;
     }
-    uint32_t bytes = (uint32_t)ih_intdec_decompress(&ic, &d, (int32_t)prev_bytes, 1);
+    uint32_t bytes = (uint32_t)ih__intdec_decompress(&ic, &d, (int32_t)prev_bytes, 1);
     prev_bytes = bytes;
     f->chunks[i] = (chunk){at, bytes, pts};
     at += bytes;
     total += pts;
   }
-  ih_intdec_free(&ic);
+  ih__intdec_free(&ic);
   if (at > table || total != f->h.point_count) return -1;
   return 0;
 }
@@ -180,18 +180,18 @@ static int lazfile_open(const char *dir, const char *name, lazfile *f) {
   }
   fclose(fp);
   ih_error err = {0};
-  if (ih_las_header_parse(f->file, f->size, name, &f->h, &err)) {
+  if (ih__las_header_parse(f->file, f->size, name, &f->h, &err)) {
     fprintf(stderr, "%s\n", err.message);
     return -1;
   }
   const ih_vlr *vl = ih_las_find_vlr(&f->h, "laszip encoded", 22204);
-  if (!vl || ih_laz_vlr_parse(vl->data, vl->length, &f->v, &err)) return -1;
-  f->rs = ih_laz_record_size(&f->v);
+  if (!vl || ih__laz_vlr_parse(vl->data, vl->length, &f->v, &err)) return -1;
+  f->rs = ih__laz_record_size(&f->v);
   return read_chunk_table(f);
 }
 
 static void lazfile_close(lazfile *f) {
-  ih_las_header_free(&f->h);
+  ih__las_header_free(&f->h);
   free(f->chunks);
   free(f->file);
 }
@@ -206,7 +206,7 @@ static double thread_cpu(void) {
 static int decode_chunks(lazfile *f, unsigned skip, uint8_t *out, size_t max_chunks, double *cpu) {
   ih_error err = {0};
   ih_laz_layered *l;
-  if (ih_laz_layered_create(&f->v, skip, &l, &err)) {
+  if (ih__laz_layered_new(&f->v, skip, &l, &err)) {
     fprintf(stderr, "%s: create: %s\n", f->name, err.message);
     return -1;
   }
@@ -214,15 +214,15 @@ static int decode_chunks(lazfile *f, unsigned skip, uint8_t *out, size_t max_chu
   int rc = 0;
   for (size_t c = 0; c < f->n_chunks && c < max_chunks && !rc; c++) {
     const chunk *k = &f->chunks[c];
-    if (ih_laz_layered_begin(l, f->file + k->offset, (size_t)k->bytes, k->points, &err) ||
-        ih_laz_layered_decode(l, out, (size_t)k->points, &err)) {
+    if (ih__laz_layered_begin(l, f->file + k->offset, (size_t)k->bytes, k->points, &err) ||
+        ih__laz_layered_decode(l, out, (size_t)k->points, &err)) {
       fprintf(stderr, "%s: chunk %zu: %s\n", f->name, c, err.message);
       rc = -1;
     }
     out += k->points * f->rs;
   }
   if (cpu) *cpu = thread_cpu() - t0;
-  ih_laz_layered_free(l);
+  ih__laz_layered_free(l);
   return rc;
 }
 
@@ -339,21 +339,21 @@ static void check_pieces(const char *dir) {
   uint8_t *a = malloc(np * f.rs), *b = malloc(np * f.rs);
   ih_error err = {0};
   ih_laz_layered *l;
-  CHECK(ih_laz_layered_create(&f.v, 0, &l, &err) == IH_OK);
-  CHECK(ih_laz_layered_begin(l, f.file + k->offset, k->bytes, np, &err) == IH_OK);
-  CHECK(ih_laz_layered_decode(l, a, np, &err) == IH_OK);
-  CHECK(ih_laz_layered_begin(l, f.file + k->offset, k->bytes, np, &err) == IH_OK);
+  CHECK(ih__laz_layered_new(&f.v, 0, &l, &err) == IH_OK);
+  CHECK(ih__laz_layered_begin(l, f.file + k->offset, k->bytes, np, &err) == IH_OK);
+  CHECK(ih__laz_layered_decode(l, a, np, &err) == IH_OK);
+  CHECK(ih__laz_layered_begin(l, f.file + k->offset, k->bytes, np, &err) == IH_OK);
   size_t done = 0, step[] = {1, 1, 7, 300, 255, 257};
   for (int i = 0; done < np; i++) {
     size_t s = i < 6 ? step[i] : 1000;
     if (s > np - done) s = np - done;
-    CHECK(ih_laz_layered_decode(l, b + done * f.rs, s, &err) == IH_OK);
+    CHECK(ih__laz_layered_decode(l, b + done * f.rs, s, &err) == IH_OK);
     done += s;
   }
   CHECK_MSG(!memcmp(a, b, np * f.rs), "chunk %zu decoded in pieces differs", big);
   /* asking for more than the chunk holds */
-  CHECK(ih_laz_layered_decode(l, b, 1, &err) == IH_ERR_ARG);
-  ih_laz_layered_free(l);
+  CHECK(ih__laz_layered_decode(l, b, 1, &err) == IH_ERR_ARG);
+  ih__laz_layered_free(l);
   free(a);
   free(b);
   lazfile_close(&f);
@@ -482,11 +482,11 @@ static uint32_t rnd(void) {
 static ih_status try_chunk(const ih_laz_vlr *v, const uint8_t *data, size_t len, uint64_t np,
                            uint8_t *out, ih_error *err) {
   ih_laz_layered *l;
-  ih_status st = ih_laz_layered_create(v, 0, &l, err);
+  ih_status st = ih__laz_layered_new(v, 0, &l, err);
   if (st) return st;
-  st = ih_laz_layered_begin(l, data, len, np, err);
-  if (!st) st = ih_laz_layered_decode(l, out, (size_t)np, err);
-  ih_laz_layered_free(l);
+  st = ih__laz_layered_begin(l, data, len, np, err);
+  if (!st) st = ih__laz_layered_decode(l, out, (size_t)np, err);
+  ih__laz_layered_free(l);
   return st;
 }
 
@@ -696,13 +696,13 @@ static void check_roundtrip(unsigned version, unsigned n_items, const ih_laz_ite
   v.chunk_size = 5000;
   v.num_items = (uint16_t)n_items;
   memcpy(v.items, lay.items, sizeof lay.items[0] * n_items);
-  size_t rs = ih_laz_record_size(&v);
+  size_t rs = ih__laz_record_size(&v);
   const size_t sizes[] = {5000, 1, 2, 3000, 777};
   ih_error err = {0};
   ih_laz_layered *full, *skipped;
-  CHECK(ih_laz_layered_create(&v, 0, &full, &err) == IH_OK);
+  CHECK(ih__laz_layered_new(&v, 0, &full, &err) == IH_OK);
   unsigned every = 0x3FF;
-  CHECK(ih_laz_layered_create(&v, every, &skipped, &err) == IH_OK);
+  CHECK(ih__laz_layered_new(&v, every, &skipped, &err) == IH_OK);
   uint8_t *mask = calloc(rs, 1), *m1 = malloc(rs);
   lazfile fake = {0};
   fake.v = v;
@@ -718,8 +718,8 @@ static void check_roundtrip(unsigned version, unsigned n_items, const ih_laz_ite
     uint8_t *recs = malloc(n * rs), *out = malloc(n * rs);
     synth(&lay, rs, recs, n, c);
     t_encode_chunk(&lay, recs, n, &chunk);
-    ih_status st = ih_laz_layered_begin(full, chunk.p, chunk.n, n, &err);
-    if (!st) st = ih_laz_layered_decode(full, out, n, &err);
+    ih_status st = ih__laz_layered_begin(full, chunk.p, chunk.n, n, &err);
+    if (!st) st = ih__laz_layered_decode(full, out, n, &err);
     CHECK_MSG(st == IH_OK, "v%u round trip chunk %d: %s", version, c, err.message);
     size_t bad = 0, first_bad = SIZE_MAX;
     for (size_t i = 0; i < n * rs; i++)
@@ -731,8 +731,8 @@ static void check_roundtrip(unsigned version, unsigned n_items, const ih_laz_ite
       fprintf(stderr, "v%u items %u chunk %d: %zu bytes differ, first at point %zu byte %zu\n", version,
               n_items, c, bad, first_bad / rs, first_bad % rs);
     bad_total += bad;
-    st = ih_laz_layered_begin(skipped, chunk.p, chunk.n, n, &err);
-    if (!st) st = ih_laz_layered_decode(skipped, out, n, &err);
+    st = ih__laz_layered_begin(skipped, chunk.p, chunk.n, n, &err);
+    if (!st) st = ih__laz_layered_decode(skipped, out, n, &err);
     CHECK(st == IH_OK);
     for (size_t i = 0; i < n; i++)
       for (size_t j = 0; j < rs; j++)
@@ -749,8 +749,8 @@ static void check_roundtrip(unsigned version, unsigned n_items, const ih_laz_ite
   free(chunk.p);
   free(mask);
   free(m1);
-  ih_laz_layered_free(full);
-  ih_laz_layered_free(skipped);
+  ih__laz_layered_free(full);
+  ih__laz_layered_free(skipped);
 }
 
 static void check_create_errors(void) {
@@ -760,31 +760,31 @@ static void check_create_errors(void) {
   v.compressor = IH_LAZ_COMPRESSOR_LAYERED_CHUNKED;
   v.num_items = 1;
   v.items[0] = (ih_laz_item){IH_LAZ_ITEM_POINT10, 20, 2};
-  CHECK(ih_laz_layered_create(&v, 0, &l, &err) == IH_ERR_UNSUPPORTED && !l);
+  CHECK(ih__laz_layered_new(&v, 0, &l, &err) == IH_ERR_UNSUPPORTED && !l);
   v.items[0] = (ih_laz_item){IH_LAZ_ITEM_POINT14, 30, 2};
-  CHECK(ih_laz_layered_create(&v, 0, &l, &err) == IH_ERR_UNSUPPORTED && !l);
+  CHECK(ih__laz_layered_new(&v, 0, &l, &err) == IH_ERR_UNSUPPORTED && !l);
   v.num_items = 2;
   v.items[0] = (ih_laz_item){IH_LAZ_ITEM_POINT14, 30, 3};
   v.items[1] = (ih_laz_item){IH_LAZ_ITEM_RGB12, 6, 2};
-  CHECK(ih_laz_layered_create(&v, 0, &l, &err) == IH_ERR_UNSUPPORTED && !l);
+  CHECK(ih__laz_layered_new(&v, 0, &l, &err) == IH_ERR_UNSUPPORTED && !l);
   v.items[1] = (ih_laz_item){IH_LAZ_ITEM_WAVEPACKET14, 29, 4};
-  CHECK(ih_laz_layered_create(&v, 0, &l, &err) == IH_OK && l);
-  ih_laz_layered_free(l);
+  CHECK(ih__laz_layered_new(&v, 0, &l, &err) == IH_OK && l);
+  ih__laz_layered_free(l);
   /* zero points: begin accepts any bytes, decode of 0 works, of 1 fails */
   v.num_items = 1;
-  CHECK(ih_laz_layered_create(&v, 0, &l, &err) == IH_OK);
+  CHECK(ih__laz_layered_new(&v, 0, &l, &err) == IH_OK);
   uint8_t out[30];
-  CHECK(ih_laz_layered_begin(l, NULL, 0, 0, &err) == IH_OK);
-  CHECK(ih_laz_layered_decode(l, out, 0, &err) == IH_OK);
-  CHECK(ih_laz_layered_decode(l, out, 1, &err) == IH_ERR_ARG);
+  CHECK(ih__laz_layered_begin(l, NULL, 0, 0, &err) == IH_OK);
+  CHECK(ih__laz_layered_decode(l, out, 0, &err) == IH_OK);
+  CHECK(ih__laz_layered_decode(l, out, 1, &err) == IH_ERR_ARG);
   /* a one-point chunk: the first point raw, then the count and 9 empty layers */
   uint8_t one[30 + 4 + 36] = {0};
   for (int i = 0; i < 30; i++) one[i] = (uint8_t)(i * 37 + 1);
   one[30] = 1;
-  CHECK(ih_laz_layered_begin(l, one, sizeof one, 1, &err) == IH_OK);
-  CHECK(ih_laz_layered_decode(l, out, 1, &err) == IH_OK);
+  CHECK(ih__laz_layered_begin(l, one, sizeof one, 1, &err) == IH_OK);
+  CHECK(ih__laz_layered_decode(l, out, 1, &err) == IH_OK);
   CHECK(!memcmp(out, one, 30));
-  ih_laz_layered_free(l);
+  ih__laz_layered_free(l);
 }
 
 int main(void) {

@@ -39,17 +39,17 @@ typedef struct gps_writer {
 } gps_writer;
 
 static void gps_writer_init(gps_writer *w, uint64_t first) {
-  if (ih_arith_model_init(&w->m_multi, 512) || ih_arith_model_init(&w->m_0diff, 3) ||
-      ih_intdec_init(&w->ic.m, 32, 6, 8, 0))
+  if (ih__arith_model_init(&w->m_multi, 512) || ih__arith_model_init(&w->m_0diff, 3) ||
+      ih__intdec_init(&w->ic.m, 32, 6, 8, 0))
     abort();
   w->last = first;
   w->last_diff = w->extreme = 0;
 }
 
 static void gps_writer_free(gps_writer *w) {
-  ih_arith_model_free(&w->m_multi);
-  ih_arith_model_free(&w->m_0diff);
-  ih_intdec_free(&w->ic.m);
+  ih__arith_model_free(&w->m_multi);
+  ih__arith_model_free(&w->m_0diff);
+  ih__intdec_free(&w->ic.m);
 }
 
 static void gps_v1_write(gps_writer *w, enc *e, uint64_t t) {
@@ -205,7 +205,7 @@ static void check_stream(enc *e, ih_arith_decoder *d, const char *what, size_t c
 
 static void test_gps_v1(void) {
   ih_laz_gpstime11 g;
-  CHECK(ih_laz_gpstime11_init(&g, 1) == 0);
+  CHECK(ih__laz_gpstime11_init(&g, 1) == 0);
   for (size_t c = 0; c < N_CHUNKS; c++) {
     size_t n = chunk_lengths[c];
     uint64_t *t = malloc(n * sizeof *t);
@@ -218,12 +218,12 @@ static void test_gps_v1(void) {
     enc_done(&e);
     uint8_t raw[8], out[8];
     ih_st64(raw, t[0]);
-    ih_laz_gpstime11_begin(&g, raw);
+    ih__laz_gpstime11_begin(&g, raw);
     ih_arith_decoder d;
-    ih_arith_init(&d, e.buf, e.n);
+    ih__arith_init(&d, e.buf, e.n);
     size_t bad = 0;
     for (size_t i = 1; i < n; i++) {
-      ih_laz_gpstime11_v1_decode(&g, &d, out);
+      ih__laz_gpstime11_v1_decode(&g, &d, out);
       if (ih_le64_test(out) != t[i] && bad++ < 3)
         fprintf(stderr, "gps v1 chunk %zu item %zu: %" PRIx64 " expected %" PRIx64 "\n", c, i,
                 ih_le64_test(out), t[i]);
@@ -234,18 +234,18 @@ static void test_gps_v1(void) {
     free(e.buf);
     free(t);
   }
-  ih_laz_gpstime11_free(&g);
+  ih__laz_gpstime11_free(&g);
 }
 
 static void test_rgb_v1(void) {
   ih_laz_rgb12 dec;
-  CHECK(ih_laz_rgb12_init(&dec, 1) == 0);
+  CHECK(ih__laz_rgb12_init(&dec, 1) == 0);
   for (size_t c = 0; c < N_CHUNKS; c++) {
     size_t n = chunk_lengths[c];
     uint16_t(*col)[3] = malloc(n * sizeof *col);
     rgb_sequence(col, n);
     rgb_writer w;
-    if (ih_arith_model_init(&w.m_used, 64) || ih_intdec_init(&w.ic.m, 8, 6, 8, 0)) abort();
+    if (ih__arith_model_init(&w.m_used, 64) || ih__intdec_init(&w.ic.m, 8, 6, 8, 0)) abort();
     memcpy(w.last, col[0], sizeof w.last);
     enc e;
     enc_init(&e);
@@ -253,12 +253,12 @@ static void test_rgb_v1(void) {
     enc_done(&e);
     uint8_t raw[6], out[6];
     for (int k = 0; k < 3; k++) ih_st16(raw + 2 * k, col[0][k]);
-    ih_laz_rgb12_begin(&dec, raw);
+    ih__laz_rgb12_begin(&dec, raw);
     ih_arith_decoder d;
-    ih_arith_init(&d, e.buf, e.n);
+    ih__arith_init(&d, e.buf, e.n);
     size_t bad = 0;
     for (size_t i = 1; i < n; i++) {
-      ih_laz_rgb12_v1_decode(&dec, &d, out);
+      ih__laz_rgb12_v1_decode(&dec, &d, out);
       for (int k = 0; k < 3; k++)
         if ((uint16_t)(out[2 * k] | out[2 * k + 1] << 8) != col[i][k]) {
           bad++;
@@ -267,17 +267,17 @@ static void test_rgb_v1(void) {
     }
     CHECK_MSG(bad == 0, "RGB12 v1 chunk %zu: %zu of %zu differ", c, bad, n);
     if (n > 1) check_stream(&e, &d, "RGB12 v1", c);
-    ih_arith_model_free(&w.m_used);
-    ih_intdec_free(&w.ic.m);
+    ih__arith_model_free(&w.m_used);
+    ih__intdec_free(&w.ic.m);
     free(e.buf);
     free(col);
   }
-  ih_laz_rgb12_free(&dec);
+  ih__laz_rgb12_free(&dec);
 }
 
 static void test_byte(int version, uint32_t number) {
   ih_laz_byte dec;
-  CHECK(ih_laz_byte_init(&dec, version, number) == 0);
+  CHECK(ih__laz_byte_init(&dec, version, number) == 0);
   for (size_t c = 0; c < N_CHUNKS; c++) {
     size_t n = chunk_lengths[c];
     uint8_t(*b)[16] = malloc(n * sizeof *b);
@@ -286,10 +286,10 @@ static void test_byte(int version, uint32_t number) {
     memset(&w, 0, sizeof w);
     w.number = number;
     if (version == 1) {
-      if (ih_intdec_init(&w.ic.m, 8, number, 8, 0)) abort();
+      if (ih__intdec_init(&w.ic.m, 8, number, 8, 0)) abort();
     } else {
       for (uint32_t k = 0; k < number; k++)
-        if (ih_arith_model_init(&w.m[k], 256)) abort();
+        if (ih__arith_model_init(&w.m[k], 256)) abort();
     }
     memcpy(w.last, b[0], number);
     enc e;
@@ -297,24 +297,24 @@ static void test_byte(int version, uint32_t number) {
     for (size_t i = 1; i < n; i++) byte_write(&w, version, &e, b[i]);
     enc_done(&e);
     uint8_t out[16];
-    ih_laz_byte_begin(&dec, b[0]);
+    ih__laz_byte_begin(&dec, b[0]);
     ih_arith_decoder d;
-    ih_arith_init(&d, e.buf, e.n);
+    ih__arith_init(&d, e.buf, e.n);
     size_t bad = 0;
     for (size_t i = 1; i < n; i++) {
-      if (version == 1) ih_laz_byte_v1_decode(&dec, &d, out);
-      else ih_laz_byte_v2_decode(&dec, &d, out);
+      if (version == 1) ih__laz_byte_v1_decode(&dec, &d, out);
+      else ih__laz_byte_v2_decode(&dec, &d, out);
       if (memcmp(out, b[i], number)) bad++;
     }
     CHECK_MSG(bad == 0, "BYTE v%d x%u chunk %zu: %zu of %zu differ", version, number, c, bad, n);
     if (n > 1) check_stream(&e, &d, "BYTE", c);
-    if (version == 1) ih_intdec_free(&w.ic.m);
+    if (version == 1) ih__intdec_free(&w.ic.m);
     else
-      for (uint32_t k = 0; k < number; k++) ih_arith_model_free(&w.m[k]);
+      for (uint32_t k = 0; k < number; k++) ih__arith_model_free(&w.m[k]);
     free(e.buf);
     free(b);
   }
-  ih_laz_byte_free(&dec);
+  ih__laz_byte_free(&dec);
 }
 
 int main(void) {

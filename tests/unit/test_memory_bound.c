@@ -72,8 +72,8 @@ static int decode_main(const char *path, int threads, const char *out) {
   if (st) fprintf(stderr, "%s\n", err.message);
   FILE *f = fopen(out, "w");
   if (!f) return 1;
-  fprintf(f, "%" PRIu64 " %" PRIu64 " %zu %zu\n", n, sum, ih_las_reader_window_capacity(r),
-          ih_las_reader_window_limit(r));
+  fprintf(f, "%" PRIu64 " %" PRIu64 " %zu %zu\n", n, sum, ih__las_reader_window_capacity(r),
+          ih__las_reader_window_limit(r));
   fclose(f);
   free(buf);
   ih_las_close(r);

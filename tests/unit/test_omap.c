@@ -154,7 +154,7 @@ static int write_sample(const char *dir, const char *name, int epsg, double cx, 
     return 0;
   }
   ctx c = {NULL, cx, cy, unit, 1};
-  if (ih_map_create(&c.m, &err)) return 0;
+  if (ih_map_new(&c.m, &err)) return 0;
   sample_content(&c);
   char path[2048];
   snprintf(path, sizeof path, "%s/%s", dir, name);
@@ -257,7 +257,7 @@ static ih_georef test_georef(unsigned scale) {
 static void test_objects(void) {
   ih_map *m;
   ih_error err = {0};
-  CHECK(ih_map_create(&m, &err) == IH_OK);
+  CHECK(ih_map_new(&m, &err) == IH_OK);
   ih_map_vertex bad1[] = {{0, 0, IH_MAP_CURVE_START}, {1, 0, 0}, {2, 0, 0}};
   CHECK(ih_map_add_line(m, "101", bad1, 3, &err) == IH_ERR_ARG);
   CHECK(strstr(err.message, "curve") != NULL);
@@ -354,7 +354,7 @@ static void test_write(const char *dir, const char *shared) {
   CHECK(ih_symbol_set_isom2017(10000, &s10, &err) == IH_OK);
   ih_georef g = test_georef(15000);
   ih_map *m;
-  CHECK(ih_map_create(&m, &err) == IH_OK);
+  CHECK(ih_map_new(&m, &err) == IH_OK);
   ih_map_vertex line[] = {{674010.1, 6580020.2, IH_MAP_CURVE_START},
                           {674030.7, 6580041.9, 0},
                           {674050.3, 6580012.4, 0},

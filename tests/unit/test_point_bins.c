@@ -25,29 +25,29 @@ static void run(size_t budget) {
                        .memory_budget = budget};
   ih_bins *b;
   ih_error err = {0};
-  CHECK(ih_bins_create(&o, &b, &err) == IH_OK);
+  CHECK(ih__bins_new(&o, &b, &err) == IH_OK);
   size_t peak = 0;
   for (int k = 0; k < N; k += 1000) {
-    CHECK(ih_bins_add(b, pts + k, 1000, &err) == IH_OK);
-    size_t m = ih_bins_memory_in_use(b);
+    CHECK(ih__bins_add(b, pts + k, 1000, &err) == IH_OK);
+    size_t m = ih__bins_memory_in_use(b);
     if (m > peak) peak = m;
   }
   if (budget < 1000000) {
-    CHECK(ih_bins_spilled_bytes(b) > 0);
+    CHECK(ih__bins_spilled_bytes(b) > 0);
     CHECK_MSG(peak <= budget + 64 * 1024 * 24, "peak %zu budget %zu", peak, budget);
   } else {
-    CHECK(ih_bins_spilled_bytes(b) == 0);
+    CHECK(ih__bins_spilled_bytes(b) == 0);
   }
   ih_tile_key *keys;
   size_t nk;
-  CHECK(ih_bins_keys(b, &keys, &nk, &err) == IH_OK);
+  CHECK(ih__bins_keys(b, &keys, &nk, &err) == IH_OK);
   uint64_t total = 0;
   for (size_t t = 0; t < nk; t++) {
     double x0 = keys[t].i * 128.0 - 14, x1 = (keys[t].i + 1) * 128.0 + 14;
     double y0 = keys[t].j * 128.0 - 14, y1 = (keys[t].j + 1) * 128.0 + 14;
     ih_bin_point *got;
     size_t n;
-    CHECK(ih_bins_take(b, keys[t], &got, &n, &err) == IH_OK);
+    CHECK(ih__bins_take(b, keys[t], &got, &n, &err) == IH_OK);
     size_t m = 0;
     int same = 1;
     for (int k = 0; k < N; k++)
@@ -58,11 +58,11 @@ static void run(size_t budget) {
     CHECK_MSG(same && m == n, "tile %d,%d: %zu points, brute force %zu", keys[t].i, keys[t].j, n, m);
     total += n;
     free(got);
-    CHECK(ih_bins_take(b, keys[t], &got, &n, &err) == IH_OK && n == 0);
+    CHECK(ih__bins_take(b, keys[t], &got, &n, &err) == IH_OK && n == 0);
   }
-  CHECK(total == ih_bins_point_copies(b));
+  CHECK(total == ih__bins_point_copies(b));
   free(keys);
-  ih_bins_free(b);
+  ih__bins_free(b);
 }
 
 int main(void) {
@@ -70,13 +70,13 @@ int main(void) {
   run(200000);    /* forced to spill */
   ih_bins *b;
   ih_bins_options bad = {.tile_size = 128, .overlap = 70, .memory_budget = 1000};
-  CHECK(ih_bins_create(&bad, &b, NULL) == IH_ERR_ARG);
+  CHECK(ih__bins_new(&bad, &b, NULL) == IH_ERR_ARG);
   ih_bins_options o = {.tile_size = 128, .overlap = 14, .memory_budget = 1000};
-  CHECK(ih_bins_create(&o, &b, NULL) == IH_OK);
+  CHECK(ih__bins_new(&o, &b, NULL) == IH_OK);
   ih_bin_point nanp = {NAN, 1, 1};
   ih_error err = {0};
-  CHECK(ih_bins_add(b, &nanp, 1, &err) == IH_ERR_FORMAT);
+  CHECK(ih__bins_add(b, &nanp, 1, &err) == IH_ERR_FORMAT);
   CHECK(strstr(err.message, "NaN") != NULL);
-  ih_bins_free(b);
+  ih__bins_free(b);
   return check_summary();
 }

@@ -4,7 +4,7 @@
  * tests/cgal/z1_reference.cpp) on the same sites, values and gradients, at the cell
  * centres: within 1e-9 of the value range. Site sets: random sites with random values
  * and gradients; the contour vertices of an analytic hill with the eq. 3.3 gradients of
- * sc_sites_build; and, when ../shared is there, the contours of a 256 x 256 tile of the
+ * ih__sc_sites_build; and, when ../shared is there, the contours of a 256 x 256 tile of the
  * shared DTM at 0.5 m (every third cell). CGAL is required: without it the test fails. */
 #include <math.h>
 #include <stdint.h>
@@ -54,8 +54,8 @@ static void compare(const char *name, const sc_sites *S, size_t step) {
             rc, IH_Z1_REFERENCE[0] ? "" : ": CGAL was not found at configure time");
   double *E = malloc(nc * sizeof *E), *F = malloc(nc * sizeof *F);
   ih_error err;
-  CHECK(sc_interp_grid(S, 1, NULL, E, NULL, &err) == IH_OK);
-  CHECK(sc_interp_grid(S, 0, NULL, F, NULL, &err) == IH_OK);
+  CHECK(ih__sc_interp_grid(S, 1, NULL, E, NULL, &err) == IH_OK);
+  CHECK(ih__sc_interp_grid(S, 0, NULL, F, NULL, &err) == IH_OK);
   FILE *r = rc == 0 ? fopen(out, "r") : NULL;
   double lo = INFINITY, hi = -INFINITY, de = 0, df = 0;
   size_t bad = 0, n = 0;
@@ -103,12 +103,12 @@ static void random_case(void) {
   }
   sc_sites S;
   ih_error err;
-  if (sc_sites_init(&S, nx, ny, 0.001, m, x, y, z, gx, gy, &err)) {
+  if (ih__sc_sites_init(&S, nx, ny, 0.001, m, x, y, z, gx, gy, &err)) {
     CHECK_MSG(0, "random: %s", err.message);
     return;
   }
   compare("random", &S, 1);
-  sc_sites_free(&S);
+  ih__sc_sites_free(&S);
 }
 
 static void contour_case(const char *name, const ih_raster *T, double interval, size_t step) {
@@ -117,18 +117,18 @@ static void contour_case(const char *name, const ih_raster *T, double interval, 
   so.interval = interval;
   ih_contour_set C;
   ih_error err;
-  if (sc_contours_of(T, NULL, &so, &C, &err)) {
+  if (ih__sc_contours_of(T, NULL, &so, &C, &err)) {
     CHECK_MSG(0, "%s: %s", name, err.message);
     return;
   }
   sc_sites S;
-  if (sc_sites_build(T, &C, ih_score_min_slope(&so), &S, &err)) {
+  if (ih__sc_sites_build(T, &C, ih_score_min_slope(&so), &S, &err)) {
     CHECK_MSG(0, "%s: %s", name, err.message);
     ih_contour_set_free(&C);
     return;
   }
   compare(name, &S, step);
-  sc_sites_free(&S);
+  ih__sc_sites_free(&S);
   ih_contour_set_free(&C);
 }
 

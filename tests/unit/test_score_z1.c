@@ -8,7 +8,7 @@
  *     1e-9 for arbitrary values and gradients, on random sites and on a lattice of sites
  *     (co-circular everywhere: the sweep's undecided cells go to the exact query);
  *   - a masked evaluation writes only the masked cells and gives the same values;
- *   - contour sites of an analytic hill (sc_sites_build): every gradient points uphill
+ *   - contour sites of an analytic hill (ih__sc_sites_build): every gradient points uphill
  *     (positive dot product with the hill's analytic gradient), none is below min_slope,
  *     each magnitude equals eq. 3.3 recomputed here from the Delaunay neighbours, the
  *     ghosts have gradient 0; I is finite and the fast and exact paths agree. */
@@ -66,8 +66,8 @@ static int make_sites(sc_sites *S, size_t nx, size_t ny, size_t n, const quad *q
     }
   }
   ih_error err;
-  int rc = sc_sites_init(S, nx, ny, 0.001, m, x, y, z, gx, gy, &err) != IH_OK;
-  if (rc) fprintf(stderr, "sc_sites_init: %s\n", err.message);
+  int rc = ih__sc_sites_init(S, nx, ny, 0.001, m, x, y, z, gx, gy, &err) != IH_OK;
+  if (rc) fprintf(stderr, "ih__sc_sites_init: %s\n", err.message);
   free(x), free(y), free(z), free(gx), free(gy);
   return rc;
 }
@@ -82,7 +82,7 @@ static void quadratic_case(size_t nx, size_t ny, size_t n, const quad *q, const 
   for (int exact = 0; exact <= 1; exact++) {
     ih_error err;
     size_t fb = 0;
-    CHECK(sc_interp_grid(&S, exact, NULL, I, &fb, &err) == IH_OK);
+    CHECK(ih__sc_interp_grid(&S, exact, NULL, I, &fb, &err) == IH_OK);
     double lo = INFINITY, hi = -INFINITY, maxe = 0;
     for (size_t j = 0; j < ny; j++)
       for (size_t i = 0; i < nx; i++) {
@@ -96,7 +96,7 @@ static void quadratic_case(size_t nx, size_t ny, size_t n, const quad *q, const 
               exact ? "exact" : "fast", maxe, hi - lo);
   }
   free(I);
-  sc_sites_free(&S);
+  ih__sc_sites_free(&S);
 }
 
 static void compare_case(size_t nx, size_t ny, size_t n, int lattice, const char *name) {
@@ -110,8 +110,8 @@ static void compare_case(size_t nx, size_t ny, size_t n, int lattice, const char
   uint8_t *mask = malloc(nc);
   ih_error err;
   size_t fb = 0;
-  CHECK(sc_interp_grid(&S, 1, NULL, A, NULL, &err) == IH_OK);
-  CHECK(sc_interp_grid(&S, 0, NULL, B, &fb, &err) == IH_OK);
+  CHECK(ih__sc_interp_grid(&S, 1, NULL, A, NULL, &err) == IH_OK);
+  CHECK(ih__sc_interp_grid(&S, 0, NULL, B, &fb, &err) == IH_OK);
   double maxd = 0;
   size_t on_site = 0, site_bad = 0;
   for (size_t c = 0; c < nc; c++) {
@@ -133,13 +133,13 @@ static void compare_case(size_t nx, size_t ny, size_t n, int lattice, const char
     M[c] = -12345;
     mask[c] = (c * 2654435761u) % 7 == 0;
   }
-  CHECK(sc_interp_grid(&S, 0, mask, M, NULL, &err) == IH_OK);
+  CHECK(ih__sc_interp_grid(&S, 0, mask, M, NULL, &err) == IH_OK);
   size_t bad = 0;
   for (size_t c = 0; c < nc; c++)
     bad += mask[c] ? fabs(M[c] - B[c]) > 1e-9 : M[c] != -12345;
   CHECK_MSG(bad == 0, "%s: %zu masked cells differ", name, bad);
   free(A), free(B), free(M), free(mask);
-  sc_sites_free(&S);
+  ih__sc_sites_free(&S);
 }
 
 /* Contour sites of z = 30 exp(-r²/(2 σ²)) + 0.02 x: gradient directions and magnitudes. */
@@ -166,7 +166,7 @@ static void hill_case(void) {
   CHECK(ih_contours_simplify(&C, 0.1, NULL, &err) == IH_OK);
   double smin = 0.03;
   sc_sites S;
-  CHECK(sc_sites_build(&T, &C, smin, &S, &err) == IH_OK);
+  CHECK(ih__sc_sites_build(&T, &C, smin, &S, &err) == IH_OK);
   double unit = S.unit, fx0 = 5000 + 0.25, fy0 = 8000 - (ny - 0.5) * 0.5;
   size_t contour_sites = 0, uphill = 0, below = 0, above = 0;
   int32_t nb[256];
@@ -216,7 +216,7 @@ static void hill_case(void) {
   CHECK(nonfinite == 0);
   CHECK(differ == 0);
   free(I), free(J);
-  sc_sites_free(&S);
+  ih__sc_sites_free(&S);
   ih_contour_set_free(&C);
   ih_raster_free(&T);
 }

@@ -59,10 +59,10 @@ static void test_legendre(void) {
   double worst = 0, worst_d = 0, worst_dd = 0;
   for (size_t j = 0; j < sizeof lats / sizeof *lats; j++) {
     double phi = lats[j] * RAD, t = sin(phi), u = cos(phi);
-    ih_wmm_legendre_(12, phi, p, dp, pc);
+    ih__wmm_legendre(12, phi, p, dp, pc);
     const double hstep = 1e-6;
-    ih_wmm_legendre_(12, phi + hstep, p1, tmp1, tmp2);
-    ih_wmm_legendre_(12, phi - hstep, p2, tmp1, tmp2);
+    ih__wmm_legendre(12, phi + hstep, p1, tmp1, tmp2);
+    ih__wmm_legendre(12, phi - hstep, p2, tmp1, tmp2);
     for (int n = 0; n <= 12; n++)
       for (int m = 0; m <= n; m++) {
         int i = IH_WMM_INDEX(n, m);
@@ -86,8 +86,8 @@ static void test_legendre(void) {
   /* At the poles P/cos and dP/dphi are the limits of nearby values. */
   for (int s = -1; s <= 1; s += 2) {
     double q[IH_WMM_NCOEF], dq[IH_WMM_NCOEF], qc[IH_WMM_NCOEF];
-    ih_wmm_legendre_(12, s * IH_PI / 2, p, dp, pc);
-    ih_wmm_legendre_(12, s * (IH_PI / 2 - 1e-7), q, dq, qc);
+    ih__wmm_legendre(12, s * IH_PI / 2, p, dp, pc);
+    ih__wmm_legendre(12, s * (IH_PI / 2 - 1e-7), q, dq, qc);
     for (int i = 0; i < IH_WMM_INDEX(13, 0); i++) {
       CHECK(isfinite(p[i]) && isfinite(dp[i]) && isfinite(pc[i]));
       CHECK_NEAR(p[i], q[i], 1e-5);
@@ -100,13 +100,13 @@ static void test_legendre(void) {
 static void test_geocentric(void) {
   const double a = 6378.137, f = 1 / 298.257223563, b = a * (1 - f), e2 = f * (2 - f);
   double phi, r;
-  ih_wmm_geocentric_(0, 0, &phi, &r);
+  ih__wmm_geocentric(0, 0, &phi, &r);
   CHECK_NEAR(phi, 0, 1e-15);
   CHECK_NEAR(r, a, 1e-9);
-  ih_wmm_geocentric_(IH_PI / 2, 10, &phi, &r);
+  ih__wmm_geocentric(IH_PI / 2, 10, &phi, &r);
   CHECK_NEAR(phi, IH_PI / 2, 1e-15);
   CHECK_NEAR(r, b + 10, 1e-9);
-  ih_wmm_geocentric_(45 * RAD, 0, &phi, &r);
+  ih__wmm_geocentric(45 * RAD, 0, &phi, &r);
   CHECK_NEAR(tan(phi), 1 - e2, 1e-14); /* on the ellipsoid tan(phi') = (1 - e^2) tan(phi) */
   double x = r * cos(phi), z = r * sin(phi);
   CHECK_NEAR(x * x / (a * a) + z * z / (b * b), 1, 1e-14);

@@ -69,10 +69,10 @@ typedef struct ih_laz_vlr {
 } ih_laz_vlr;
 
 /* Parse the laszip VLR payload; checks item types, sizes and versions are known. */
-ih_status ih_laz_vlr_parse(const uint8_t *data, size_t len, ih_laz_vlr *out, ih_error *err);
+ih_status ih__laz_vlr_parse(const uint8_t *data, size_t len, ih_laz_vlr *out, ih_error *err);
 
 /* Sum of item sizes = bytes of one decoded record. */
-size_t ih_laz_record_size(const ih_laz_vlr *v);
+size_t ih__laz_record_size(const ih_laz_vlr *v);
 
 /* One chunk of compressed points: [offset, offset + bytes) in the file. */
 typedef struct ih_laz_chunk {
@@ -86,23 +86,23 @@ typedef struct ih_laz_chunk {
  * it, is an error). Pointwise files (compressor 1): one chunk with every point.
  * Every chunk lies inside the point data; the counts add up to h->point_count.
  * *chunks is malloc'ed; the caller frees it. */
-ih_status ih_laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_las_header *h,
-                             const ih_laz_vlr *v, ih_laz_chunk **chunks, size_t *n_chunks,
-                             ih_error *err);
+ih_status ih__laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_las_header *h,
+                              const ih_laz_vlr *v, ih_laz_chunk **chunks, size_t *n_chunks,
+                              ih_error *err);
 
 /* A decoder for one chunk at a time; one per thread. */
 typedef struct ih_laz_decoder ih_laz_decoder;
 
 /* skip: IH_SKIP_* bits (layered files leave those layers undecoded). */
-ih_status ih_laz_decoder_create(const ih_laz_vlr *v, unsigned skip, ih_laz_decoder **out,
-                                ih_error *err);
-void ih_laz_decoder_free(ih_laz_decoder *d);
+ih_status ih__laz_decoder_new(const ih_laz_vlr *v, unsigned skip, ih_laz_decoder **out,
+                              ih_error *err);
+void ih__laz_decoder_free(ih_laz_decoder *d);
 
 /* Start decoding a chunk of n_points points stored in data[0..len). */
-ih_status ih_laz_decoder_begin(ih_laz_decoder *d, const uint8_t *data, size_t len,
-                               uint64_t n_points, ih_error *err);
+ih_status ih__laz_decoder_begin(ih_laz_decoder *d, const uint8_t *data, size_t len,
+                                uint64_t n_points, ih_error *err);
 
 /* Decode the next n records of the current chunk into out (n * record size bytes). */
-ih_status ih_laz_decoder_decode(ih_laz_decoder *d, uint8_t *out, size_t n, ih_error *err);
+ih_status ih__laz_decoder_decode(ih_laz_decoder *d, uint8_t *out, size_t n, ih_error *err);
 
 #endif

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-void ih_arith_init(ih_arith_decoder *d, const uint8_t *data, size_t len) {
+void ih__arith_init(ih_arith_decoder *d, const uint8_t *data, size_t len) {
   d->p = data;
   d->end = data + len;
   d->overrun = 0;
@@ -16,7 +16,7 @@ void ih_arith_init(ih_arith_decoder *d, const uint8_t *data, size_t len) {
   d->value |= (uint32_t)ih_arith_get_byte_(d);
 }
 
-void ih_arith_model_update(ih_arith_model *m) {
+void ih__arith_model_update(ih_arith_model *m) {
   if ((m->total_count += m->update_cycle) > IH_DM_MAX_COUNT) {
     m->total_count = 0;
     for (uint32_t n = 0; n < m->symbols; n++)
@@ -45,15 +45,15 @@ void ih_arith_model_update(ih_arith_model *m) {
   m->symbols_until_update = m->update_cycle;
 }
 
-void ih_arith_model_reset(ih_arith_model *m) {
+void ih__arith_model_reset(ih_arith_model *m) {
   m->total_count = 0;
   m->update_cycle = m->symbols;
   for (uint32_t k = 0; k < m->symbols; k++) m->symbol_count[k] = 1;
-  ih_arith_model_update(m);
+  ih__arith_model_update(m);
   m->symbols_until_update = m->update_cycle = (m->symbols + 6) >> 1;
 }
 
-int ih_arith_model_init(ih_arith_model *m, uint32_t symbols) {
+int ih__arith_model_init(ih_arith_model *m, uint32_t symbols) {
   memset(m, 0, sizeof *m);
   if (symbols < 2 || symbols > (1u << 11)) return -1;
   m->symbols = symbols;
@@ -70,24 +70,24 @@ int ih_arith_model_init(ih_arith_model *m, uint32_t symbols) {
   if (!m->distribution) return -1;
   m->symbol_count = m->distribution + symbols;
   m->decoder_table = m->table_size ? m->distribution + 2 * symbols : NULL;
-  ih_arith_model_reset(m);
+  ih__arith_model_reset(m);
   return 0;
 }
 
-void ih_arith_model_free(ih_arith_model *m) {
+void ih__arith_model_free(ih_arith_model *m) {
   if (!m) return;
   free(m->distribution);
   memset(m, 0, sizeof *m);
 }
 
-void ih_arith_bit_model_init(ih_arith_bit_model *m) {
+void ih__arith_bit_model_init(ih_arith_bit_model *m) {
   m->bit_0_count = 1;
   m->bit_count = 2;
   m->bit_0_prob = 1u << (IH_BM_LENGTH_SHIFT - 1);
   m->update_cycle = m->bits_until_update = 4;
 }
 
-void ih_arith_bit_model_update(ih_arith_bit_model *m) {
+void ih__arith_bit_model_update(ih_arith_bit_model *m) {
   if ((m->bit_count += m->update_cycle) > IH_BM_MAX_COUNT) {
     m->bit_count = (m->bit_count + 1) >> 1;
     m->bit_0_count = (m->bit_0_count + 1) >> 1;
@@ -100,8 +100,8 @@ void ih_arith_bit_model_update(ih_arith_bit_model *m) {
   m->bits_until_update = m->update_cycle;
 }
 
-int ih_intdec_init(ih_int_decompressor *ic, uint32_t bits, uint32_t contexts, uint32_t bits_high,
-                   uint32_t range) {
+int ih__intdec_init(ih_int_decompressor *ic, uint32_t bits, uint32_t contexts, uint32_t bits_high,
+                    uint32_t range) {
   memset(ic, 0, sizeof *ic);
   ic->bits = bits;
   ic->contexts = contexts;
@@ -131,37 +131,37 @@ int ih_intdec_init(ih_int_decompressor *ic, uint32_t bits, uint32_t contexts, ui
   ic->m_bits = calloc(contexts, sizeof *ic->m_bits);
   ic->m_corr = calloc(ic->corr_bits + 1, sizeof *ic->m_corr);
   if (!ic->m_bits || !ic->m_corr) {
-    ih_intdec_free(ic);
+    ih__intdec_free(ic);
     return -1;
   }
   for (uint32_t i = 0; i < contexts; i++)
-    if (ih_arith_model_init(&ic->m_bits[i], ic->corr_bits + 1)) {
-      ih_intdec_free(ic);
+    if (ih__arith_model_init(&ic->m_bits[i], ic->corr_bits + 1)) {
+      ih__intdec_free(ic);
       return -1;
     }
-  ih_arith_bit_model_init(&ic->m_corr0);
+  ih__arith_bit_model_init(&ic->m_corr0);
   for (uint32_t i = 1; i <= ic->corr_bits; i++) {
     uint32_t symbols = i <= bits_high ? 1u << i : 1u << bits_high;
-    if (ih_arith_model_init(&ic->m_corr[i], symbols)) {
-      ih_intdec_free(ic);
+    if (ih__arith_model_init(&ic->m_corr[i], symbols)) {
+      ih__intdec_free(ic);
       return -1;
     }
   }
   return 0;
 }
 
-void ih_intdec_reset(ih_int_decompressor *ic) {
-  for (uint32_t i = 0; i < ic->contexts; i++) ih_arith_model_reset(&ic->m_bits[i]);
-  ih_arith_bit_model_init(&ic->m_corr0);
-  for (uint32_t i = 1; i <= ic->corr_bits; i++) ih_arith_model_reset(&ic->m_corr[i]);
+void ih__intdec_reset(ih_int_decompressor *ic) {
+  for (uint32_t i = 0; i < ic->contexts; i++) ih__arith_model_reset(&ic->m_bits[i]);
+  ih__arith_bit_model_init(&ic->m_corr0);
+  for (uint32_t i = 1; i <= ic->corr_bits; i++) ih__arith_model_reset(&ic->m_corr[i]);
   ic->k = 0;
 }
 
-void ih_intdec_free(ih_int_decompressor *ic) {
+void ih__intdec_free(ih_int_decompressor *ic) {
   if (ic->m_bits)
-    for (uint32_t i = 0; i < ic->contexts; i++) ih_arith_model_free(&ic->m_bits[i]);
+    for (uint32_t i = 0; i < ic->contexts; i++) ih__arith_model_free(&ic->m_bits[i]);
   if (ic->m_corr)
-    for (uint32_t i = 1; i <= ic->corr_bits; i++) ih_arith_model_free(&ic->m_corr[i]);
+    for (uint32_t i = 1; i <= ic->corr_bits; i++) ih__arith_model_free(&ic->m_corr[i]);
   free(ic->m_bits);
   free(ic->m_corr);
   ic->m_bits = NULL;
@@ -191,8 +191,8 @@ static int32_t read_corrector(ih_int_decompressor *ic, ih_arith_decoder *d, ih_a
   return (int32_t)ih_arith_decode_bit(d, &ic->m_corr0);
 }
 
-int32_t ih_intdec_decompress(ih_int_decompressor *ic, ih_arith_decoder *d, int32_t pred,
-                             uint32_t context) {
+int32_t ih__intdec_decompress(ih_int_decompressor *ic, ih_arith_decoder *d, int32_t pred,
+                              uint32_t context) {
   if (context >= ic->contexts) context = 0; /* callers pass valid contexts; corrupt input only */
   uint32_t real = (uint32_t)pred + (uint32_t)read_corrector(ic, d, &ic->m_bits[context]);
   if ((int32_t)real < 0) real += ic->corr_range;

@@ -45,18 +45,18 @@ typedef struct ih_arith_bit_model {
 } ih_arith_bit_model;
 
 /* Start decoding data[0..len): reads the first 4 bytes. */
-void ih_arith_init(ih_arith_decoder *d, const uint8_t *data, size_t len);
+void ih__arith_init(ih_arith_decoder *d, const uint8_t *data, size_t len);
 
 /* Multi-symbol model with 2..2048 symbols. Allocates; returns 0, or -1 when out of
- * memory or symbols is out of range. ih_arith_model_reset() restores the initial state
+ * memory or symbols is out of range. ih__arith_model_reset() restores the initial state
  * without allocating (a new chunk). */
-int ih_arith_model_init(ih_arith_model *m, uint32_t symbols);
-void ih_arith_model_reset(ih_arith_model *m);
-void ih_arith_model_free(ih_arith_model *m);
-void ih_arith_model_update(ih_arith_model *m);
+int ih__arith_model_init(ih_arith_model *m, uint32_t symbols);
+void ih__arith_model_reset(ih_arith_model *m);
+void ih__arith_model_free(ih_arith_model *m);
+void ih__arith_model_update(ih_arith_model *m);
 
-void ih_arith_bit_model_init(ih_arith_bit_model *m);
-void ih_arith_bit_model_update(ih_arith_bit_model *m);
+void ih__arith_bit_model_init(ih_arith_bit_model *m);
+void ih__arith_bit_model_update(ih_arith_bit_model *m);
 
 static inline uint8_t ih_arith_get_byte_(ih_arith_decoder *d) {
   if (d->p < d->end) return *d->p++;
@@ -81,7 +81,7 @@ static inline uint32_t ih_arith_decode_bit(ih_arith_decoder *d, ih_arith_bit_mod
     d->length -= x;
   }
   if (d->length < IH_AC_MIN_LENGTH) ih_arith_renorm_(d);
-  if (--m->bits_until_update == 0) ih_arith_bit_model_update(m);
+  if (--m->bits_until_update == 0) ih__arith_bit_model_update(m);
   return sym;
 }
 
@@ -120,7 +120,7 @@ static inline uint32_t ih_arith_decode_symbol(ih_arith_decoder *d, ih_arith_mode
   d->length = y - x;
   if (d->length < IH_AC_MIN_LENGTH) ih_arith_renorm_(d);
   ++m->symbol_count[sym];
-  if (--m->symbols_until_update == 0) ih_arith_model_update(m);
+  if (--m->symbols_until_update == 0) ih__arith_model_update(m);
   return sym;
 }
 
@@ -181,13 +181,13 @@ typedef struct ih_int_decompressor {
 
 /* As LASzip's IntegerCompressor(dec, bits, contexts, bits_high, range) followed by
  * initDecompressor(). Returns 0, or -1 when out of memory. */
-int ih_intdec_init(ih_int_decompressor *ic, uint32_t bits, uint32_t contexts, uint32_t bits_high,
-                   uint32_t range);
+int ih__intdec_init(ih_int_decompressor *ic, uint32_t bits, uint32_t contexts, uint32_t bits_high,
+                    uint32_t range);
 /* Reset every model to its initial state (a new chunk); no allocation. */
-void ih_intdec_reset(ih_int_decompressor *ic);
-void ih_intdec_free(ih_int_decompressor *ic);
+void ih__intdec_reset(ih_int_decompressor *ic);
+void ih__intdec_free(ih_int_decompressor *ic);
 /* The value pred + correction, wrapped into the corrector range. */
-int32_t ih_intdec_decompress(ih_int_decompressor *ic, ih_arith_decoder *d, int32_t pred,
-                             uint32_t context);
+int32_t ih__intdec_decompress(ih_int_decompressor *ic, ih_arith_decoder *d, int32_t pred,
+                              uint32_t context);
 
 #endif

@@ -13,7 +13,7 @@
 
 #include "lidar/laz/laz_items.h"
 
-int ih_laz_byte_init(ih_laz_byte *b, int version, uint32_t number) {
+int ih__laz_byte_init(ih_laz_byte *b, int version, uint32_t number) {
   memset(b, 0, sizeof *b);
   b->version = version;
   b->number = number;
@@ -21,44 +21,44 @@ int ih_laz_byte_init(ih_laz_byte *b, int version, uint32_t number) {
   b->last = calloc(number, 1);
   int bad = !b->last;
   if (!bad && version == 1) {
-    bad = ih_intdec_init(&b->ic_byte, 8, number, 8, 0);
+    bad = ih__intdec_init(&b->ic_byte, 8, number, 8, 0);
   } else if (!bad) {
     b->m_byte = calloc(number, sizeof *b->m_byte);
     bad = !b->m_byte;
-    for (uint32_t i = 0; !bad && i < number; i++) bad = ih_arith_model_init(&b->m_byte[i], 256);
+    for (uint32_t i = 0; !bad && i < number; i++) bad = ih__arith_model_init(&b->m_byte[i], 256);
   }
   if (bad) {
-    ih_laz_byte_free(b);
+    ih__laz_byte_free(b);
     return -1;
   }
   return 0;
 }
 
-void ih_laz_byte_free(ih_laz_byte *b) {
+void ih__laz_byte_free(ih_laz_byte *b) {
   if (b->m_byte) {
-    for (uint32_t i = 0; i < b->number; i++) ih_arith_model_free(&b->m_byte[i]);
+    for (uint32_t i = 0; i < b->number; i++) ih__arith_model_free(&b->m_byte[i]);
     free(b->m_byte);
     b->m_byte = NULL;
   }
-  ih_intdec_free(&b->ic_byte);
+  ih__intdec_free(&b->ic_byte);
   free(b->last);
   b->last = NULL;
 }
 
-void ih_laz_byte_begin(ih_laz_byte *b, const uint8_t *first) {
+void ih__laz_byte_begin(ih_laz_byte *b, const uint8_t *first) {
   if (b->version == 1)
-    ih_intdec_reset(&b->ic_byte);
+    ih__intdec_reset(&b->ic_byte);
   else
-    for (uint32_t i = 0; i < b->number; i++) ih_arith_model_reset(&b->m_byte[i]);
+    for (uint32_t i = 0; i < b->number; i++) ih__arith_model_reset(&b->m_byte[i]);
   memcpy(b->last, first, b->number);
 }
 
-void ih_laz_byte_v1_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_byte_v1_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out) {
   for (uint32_t i = 0; i < b->number; i++)
-    b->last[i] = out[i] = (uint8_t)ih_intdec_decompress(&b->ic_byte, d, b->last[i], i);
+    b->last[i] = out[i] = (uint8_t)ih__intdec_decompress(&b->ic_byte, d, b->last[i], i);
 }
 
-void ih_laz_byte_v2_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_byte_v2_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out) {
   for (uint32_t i = 0; i < b->number; i++)
     b->last[i] = out[i] = (uint8_t)(b->last[i] + ih_arith_decode_symbol(d, &b->m_byte[i]));
 }

@@ -29,7 +29,7 @@ struct ih_lz_byte14 {
   byte_ctx ctx[4];
 };
 
-ih_lz_byte14 *ih_lz_byte14_create(unsigned nbytes, unsigned version, unsigned skip) {
+ih_lz_byte14 *ih__lz_byte14_new(unsigned nbytes, unsigned version, unsigned skip) {
   ih_lz_byte14 *B = calloc(1, sizeof *B);
   if (!B) return NULL;
   B->nbytes = nbytes;
@@ -45,17 +45,17 @@ ih_lz_byte14 *ih_lz_byte14_create(unsigned nbytes, unsigned version, unsigned sk
     bad = !B->ctx[c].last || !B->ctx[c].alloc || !B->ctx[c].m;
   }
   if (bad) {
-    ih_lz_byte14_free(B);
+    ih__lz_byte14_free(B);
     return NULL;
   }
   return B;
 }
 
-void ih_lz_byte14_free(ih_lz_byte14 *B) {
+void ih__lz_byte14_free(ih_lz_byte14 *B) {
   if (!B) return;
   for (int c = 0; c < 4; c++) {
     if (B->ctx[c].m)
-      for (unsigned i = 0; i < B->nbytes; i++) ih_arith_model_free(&B->ctx[c].m[i]);
+      for (unsigned i = 0; i < B->nbytes; i++) ih__arith_model_free(&B->ctx[c].m[i]);
     free(B->ctx[c].m);
     free(B->ctx[c].alloc);
     free(B->ctx[c].last);
@@ -72,13 +72,13 @@ static int ctx_create(ih_lz_byte14 *B, unsigned ci, const uint8_t *from) {
   for (unsigned i = 0; i < B->nbytes; i++) {
     if (!B->active[i]) continue;
     if (!c->alloc[i]) {
-      if (ih_arith_model_init(&c->m[i], 256)) {
+      if (ih__arith_model_init(&c->m[i], 256)) {
         B->nomem = 1;
         return -1;
       }
       c->alloc[i] = 1;
     } else {
-      ih_arith_model_reset(&c->m[i]);
+      ih__arith_model_reset(&c->m[i]);
     }
   }
   if (c->last != from) memcpy(c->last, from, B->nbytes);
@@ -86,8 +86,8 @@ static int ctx_create(ih_lz_byte14 *B, unsigned ci, const uint8_t *from) {
   return 0;
 }
 
-int ih_lz_byte14_begin(ih_lz_byte14 *B, const uint8_t *first, const ih_lz_layer *layers,
-                       uint8_t *first_out, unsigned ctx) {
+int ih__lz_byte14_begin(ih_lz_byte14 *B, const uint8_t *first, const ih_lz_layer *layers,
+                        uint8_t *first_out, unsigned ctx) {
   B->nomem = 0;
   for (unsigned i = 0; i < B->nbytes; i++) {
     B->active[i] = B->requested && layers[i].len > 0;
@@ -101,7 +101,7 @@ int ih_lz_byte14_begin(ih_lz_byte14 *B, const uint8_t *first, const ih_lz_layer 
   return ctx_create(B, B->cur, first_out);
 }
 
-void ih_lz_byte14_decode(ih_lz_byte14 *B, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx) {
+void ih__lz_byte14_decode(ih_lz_byte14 *B, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx) {
   const unsigned nb = B->nbytes;
   for (size_t p = 0; p < n; p++, out += stride) {
     unsigned want = ctx[p] & 3, li = B->cur;
@@ -131,7 +131,7 @@ void ih_lz_byte14_decode(ih_lz_byte14 *B, uint8_t *out, size_t stride, size_t n,
   }
 }
 
-ih_status ih_lz_byte14_check(const ih_lz_byte14 *B, ih_error *err) {
+ih_status ih__lz_byte14_check(const ih_lz_byte14 *B, ih_error *err) {
   if (B->nomem) return ih_fail(err, IH_ERR_NOMEM, "out of memory for the BYTE14 models");
   for (unsigned i = 0; i < B->nbytes; i++)
     if (B->active[i] && B->dec[i].overrun > IH_LZ_MAX_OVERRUN)

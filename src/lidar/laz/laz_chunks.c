@@ -1,4 +1,4 @@
-/* src/lidar/laz/laz_chunks.c: where the chunks of a LAZ file lie (ih_laz_chunks_read of laz.h).
+/* src/lidar/laz/laz_chunks.c: where the chunks of a LAZ file lie (ih__laz_chunks_read of laz.h).
  *
  * Follows LASzip 3.4's LASreadPoint::read_chunk_table (lasreadpoint.cpp) and laz-rs's
  * chunk_table.rs. Chunked files (compressors 2 and 3) start their point data with an
@@ -60,9 +60,9 @@ static ih_status pointwise(const ih_las_header *h, uint64_t start, uint64_t end,
   return IH_OK;
 }
 
-ih_status ih_laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_las_header *h,
-                             const ih_laz_vlr *v, ih_laz_chunk **chunks, size_t *n_chunks,
-                             ih_error *err) {
+ih_status ih__laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_las_header *h,
+                              const ih_laz_vlr *v, ih_laz_chunk **chunks, size_t *n_chunks,
+                              ih_error *err) {
   *chunks = NULL;
   *n_chunks = 0;
   uint64_t start = h->offset_to_point_data, pc = h->point_count;
@@ -124,13 +124,13 @@ ih_status ih_laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_l
                    "corrupt chunk table: %u chunks cannot fit in %" PRIu64 " bytes of point data", n, avail);
 
   ih_arith_decoder ad;
-  ih_arith_init(&ad, file + t + 8, (size_t)(file_size - t - 8));
+  ih__arith_init(&ad, file + t + 8, (size_t)(file_size - t - 8));
   ih_int_decompressor ic;
-  if (ih_intdec_init(&ic, 32, 2, 8, 0)) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  if (ih__intdec_init(&ic, 32, 2, 8, 0)) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   size_t cap = n < 1024 ? n : 1024;
   ih_laz_chunk *c = malloc(cap * sizeof *c);
   if (!c) {
-    ih_intdec_free(&ic);
+    ih__intdec_free(&ic);
     return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
   ih_status st = IH_OK;
@@ -149,12 +149,12 @@ ih_status ih_laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_l
     }
     uint64_t points;
     if (variable) {
-      prev_points = (uint32_t)ih_intdec_decompress(&ic, &ad, (int32_t)prev_points, 0);
+      prev_points = (uint32_t)ih__intdec_decompress(&ic, &ad, (int32_t)prev_points, 0);
       points = prev_points;
     } else {
       points = i + 1 < n ? v->chunk_size : pc - (uint64_t)(n - 1) * v->chunk_size;
     }
-    prev_bytes = (uint32_t)ih_intdec_decompress(&ic, &ad, (int32_t)prev_bytes, 1);
+    prev_bytes = (uint32_t)ih__intdec_decompress(&ic, &ad, (int32_t)prev_bytes, 1);
     uint64_t bytes = prev_bytes;
     if (ad.overrun > 4) {
       st = ih_fail(err, IH_ERR_FORMAT,
@@ -190,7 +190,7 @@ ih_status ih_laz_chunks_read(const uint8_t *file, uint64_t file_size, const ih_l
     c[i].points = points;
     offset += bytes;
   }
-  ih_intdec_free(&ic);
+  ih__intdec_free(&ic);
   if (st == IH_OK && points_sum != pc)
     st = ih_fail(err, IH_ERR_FORMAT,
                  "the LAZ chunk table's point counts add up to %" PRIu64 " but the header says %" PRIu64

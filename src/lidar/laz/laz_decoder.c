@@ -60,18 +60,18 @@ struct ih_laz_decoder {
 };
 
 /* Adapters with the slot's signature (calling through a cast pointer would be UB). */
-static void p10_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_point10_v1_decode(s, d, o); }
-static void p10_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_point10_v2_decode(s, d, o); }
-static void p10_begin(void *s, const uint8_t *f) { ih_laz_point10_begin(s, f); }
-static void gps_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_gpstime11_v1_decode(s, d, o); }
-static void gps_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_gpstime11_v2_decode(s, d, o); }
-static void gps_begin(void *s, const uint8_t *f) { ih_laz_gpstime11_begin(s, f); }
-static void rgb_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_rgb12_v1_decode(s, d, o); }
-static void rgb_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_rgb12_v2_decode(s, d, o); }
-static void rgb_begin(void *s, const uint8_t *f) { ih_laz_rgb12_begin(s, f); }
-static void byte_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_byte_v1_decode(s, d, o); }
-static void byte_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih_laz_byte_v2_decode(s, d, o); }
-static void byte_begin(void *s, const uint8_t *f) { ih_laz_byte_begin(s, f); }
+static void p10_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_point10_v1_decode(s, d, o); }
+static void p10_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_point10_v2_decode(s, d, o); }
+static void p10_begin(void *s, const uint8_t *f) { ih__laz_point10_begin(s, f); }
+static void gps_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_gpstime11_v1_decode(s, d, o); }
+static void gps_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_gpstime11_v2_decode(s, d, o); }
+static void gps_begin(void *s, const uint8_t *f) { ih__laz_gpstime11_begin(s, f); }
+static void rgb_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_rgb12_v1_decode(s, d, o); }
+static void rgb_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_rgb12_v2_decode(s, d, o); }
+static void rgb_begin(void *s, const uint8_t *f) { ih__laz_rgb12_begin(s, f); }
+static void byte_v1(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_byte_v1_decode(s, d, o); }
+static void byte_v2(void *s, ih_arith_decoder *d, uint8_t *o) { ih__laz_byte_v2_decode(s, d, o); }
+static void byte_begin(void *s, const uint8_t *f) { ih__laz_byte_begin(s, f); }
 
 static const char *item_name(unsigned type) {
   static const char *names[] = {"BYTE",      "SHORT",    "INT",          "LONG",
@@ -81,17 +81,17 @@ static const char *item_name(unsigned type) {
   return type < sizeof names / sizeof *names ? names[type] : "unknown";
 }
 
-void ih_laz_decoder_free(ih_laz_decoder *d) {
+void ih__laz_decoder_free(ih_laz_decoder *d) {
   if (!d) return;
-  ih_laz_layered_free(d->layered);
+  ih__laz_layered_free(d->layered);
   for (unsigned i = 0; i < d->n_slots; i++) {
     slot *s = &d->slots[i];
     if (!s->state) continue;
     switch (s->type) {
-      case IH_LAZ_ITEM_POINT10: ih_laz_point10_free(s->state); break;
-      case IH_LAZ_ITEM_GPSTIME11: ih_laz_gpstime11_free(s->state); break;
-      case IH_LAZ_ITEM_RGB12: ih_laz_rgb12_free(s->state); break;
-      case IH_LAZ_ITEM_BYTE: ih_laz_byte_free(s->state); break;
+      case IH_LAZ_ITEM_POINT10: ih__laz_point10_free(s->state); break;
+      case IH_LAZ_ITEM_GPSTIME11: ih__laz_gpstime11_free(s->state); break;
+      case IH_LAZ_ITEM_RGB12: ih__laz_rgb12_free(s->state); break;
+      case IH_LAZ_ITEM_BYTE: ih__laz_byte_free(s->state); break;
       default: break;
     }
     free(s->state);
@@ -111,7 +111,7 @@ static ih_status slot_init(slot *s, const ih_laz_item *it, unsigned index, ih_er
   switch (it->type) {
     case IH_LAZ_ITEM_POINT10: {
       ih_laz_point10 *p = malloc(sizeof *p);
-      if (!p || ih_laz_point10_init(p, v)) {
+      if (!p || ih__laz_point10_init(p, v)) {
         free(p);
         bad = 1;
         break;
@@ -123,7 +123,7 @@ static ih_status slot_init(slot *s, const ih_laz_item *it, unsigned index, ih_er
     }
     case IH_LAZ_ITEM_GPSTIME11: {
       ih_laz_gpstime11 *g = malloc(sizeof *g);
-      if (!g || ih_laz_gpstime11_init(g, v)) {
+      if (!g || ih__laz_gpstime11_init(g, v)) {
         free(g);
         bad = 1;
         break;
@@ -135,7 +135,7 @@ static ih_status slot_init(slot *s, const ih_laz_item *it, unsigned index, ih_er
     }
     case IH_LAZ_ITEM_RGB12: {
       ih_laz_rgb12 *c = malloc(sizeof *c);
-      if (!c || ih_laz_rgb12_init(c, v)) {
+      if (!c || ih__laz_rgb12_init(c, v)) {
         free(c);
         bad = 1;
         break;
@@ -147,7 +147,7 @@ static ih_status slot_init(slot *s, const ih_laz_item *it, unsigned index, ih_er
     }
     case IH_LAZ_ITEM_BYTE: {
       ih_laz_byte *b = malloc(sizeof *b);
-      if (!b || ih_laz_byte_init(b, v, it->size)) {
+      if (!b || ih__laz_byte_init(b, v, it->size)) {
         free(b);
         bad = 1;
         break;
@@ -172,16 +172,16 @@ static ih_status slot_init(slot *s, const ih_laz_item *it, unsigned index, ih_er
   return IH_OK;
 }
 
-ih_status ih_laz_decoder_create(const ih_laz_vlr *v, unsigned skip, ih_laz_decoder **out,
-                                ih_error *err) {
+ih_status ih__laz_decoder_new(const ih_laz_vlr *v, unsigned skip, ih_laz_decoder **out,
+                              ih_error *err) {
   *out = NULL;
   ih_laz_decoder *d = calloc(1, sizeof *d);
   if (!d) return ih_fail(err, IH_ERR_NOMEM, "out of memory for a LAZ decoder");
-  d->rec = ih_laz_record_size(v);
+  d->rec = ih__laz_record_size(v);
   if (v->compressor == IH_LAZ_COMPRESSOR_LAYERED_CHUNKED) {
-    ih_status st = ih_laz_layered_create(v, skip, &d->layered, err);
+    ih_status st = ih__laz_layered_new(v, skip, &d->layered, err);
     if (st) {
-      ih_laz_decoder_free(d);
+      ih__laz_decoder_free(d);
       return st;
     }
     *out = d;
@@ -189,11 +189,11 @@ ih_status ih_laz_decoder_create(const ih_laz_vlr *v, unsigned skip, ih_laz_decod
   }
   if (v->compressor != IH_LAZ_COMPRESSOR_POINTWISE &&
       v->compressor != IH_LAZ_COMPRESSOR_POINTWISE_CHUNKED) {
-    ih_laz_decoder_free(d);
+    ih__laz_decoder_free(d);
     return ih_fail(err, IH_ERR_UNSUPPORTED, "laszip compressor %u is unknown", v->compressor);
   }
   if (v->num_items == 0 || v->num_items > IH_LAZ_MAX_ITEMS) {
-    ih_laz_decoder_free(d);
+    ih__laz_decoder_free(d);
     return ih_fail(err, IH_ERR_FORMAT, "laszip VLR lists %u items", v->num_items);
   }
   size_t off = 0;
@@ -204,7 +204,7 @@ ih_status ih_laz_decoder_create(const ih_laz_vlr *v, unsigned skip, ih_laz_decod
     off += v->items[i].size;
     ih_status st = slot_init(s, &v->items[i], i, err);
     if (st) {
-      ih_laz_decoder_free(d);
+      ih__laz_decoder_free(d);
       return st;
     }
   }
@@ -218,9 +218,9 @@ ih_status ih_laz_decoder_create(const ih_laz_vlr *v, unsigned skip, ih_laz_decod
   return IH_OK;
 }
 
-ih_status ih_laz_decoder_begin(ih_laz_decoder *d, const uint8_t *data, size_t len,
-                               uint64_t n_points, ih_error *err) {
-  if (d->layered) return ih_laz_layered_begin(d->layered, data, len, n_points, err);
+ih_status ih__laz_decoder_begin(ih_laz_decoder *d, const uint8_t *data, size_t len,
+                                uint64_t n_points, ih_error *err) {
+  if (d->layered) return ih__laz_layered_begin(d->layered, data, len, n_points, err);
   d->data = data;
   d->len = len;
   d->left = n_points;
@@ -233,7 +233,7 @@ ih_status ih_laz_decoder_begin(ih_laz_decoder *d, const uint8_t *data, size_t le
                    len, d->rec);
   for (unsigned i = 0; i < d->n_slots; i++) d->slots[i].begin(d->slots[i].state, data + d->slots[i].offset);
   d->first_pending = 1;
-  ih_arith_init(&d->ad, data + d->rec, len - d->rec);
+  ih__arith_init(&d->ad, data + d->rec, len - d->rec);
   return IH_OK;
 }
 
@@ -249,8 +249,8 @@ static void decode_p10_gps(ih_laz_decoder *d, uint8_t *out, size_t n) {
   ih_laz_point10 *p = d->slots[0].state;
   ih_laz_gpstime11 *g = d->slots[1].state;
   for (size_t i = 0; i < n; i++, out += 28) {
-    ih_laz_point10_v2_decode(p, &d->ad, out);
-    ih_laz_gpstime11_v2_decode(g, &d->ad, out + 20);
+    ih__laz_point10_v2_decode(p, &d->ad, out);
+    ih__laz_gpstime11_v2_decode(g, &d->ad, out + 20);
   }
 }
 
@@ -259,9 +259,9 @@ static void decode_p10_gps_rgb(ih_laz_decoder *d, uint8_t *out, size_t n) {
   ih_laz_gpstime11 *g = d->slots[1].state;
   ih_laz_rgb12 *c = d->slots[2].state;
   for (size_t i = 0; i < n; i++, out += 34) {
-    ih_laz_point10_v2_decode(p, &d->ad, out);
-    ih_laz_gpstime11_v2_decode(g, &d->ad, out + 20);
-    ih_laz_rgb12_v2_decode(c, &d->ad, out + 28);
+    ih__laz_point10_v2_decode(p, &d->ad, out);
+    ih__laz_gpstime11_v2_decode(g, &d->ad, out + 20);
+    ih__laz_rgb12_v2_decode(c, &d->ad, out + 28);
   }
 }
 
@@ -272,8 +272,8 @@ static int any_nomem(const ih_laz_decoder *d) {
   return 0;
 }
 
-ih_status ih_laz_decoder_decode(ih_laz_decoder *d, uint8_t *out, size_t n, ih_error *err) {
-  if (d->layered) return ih_laz_layered_decode(d->layered, out, n, err);
+ih_status ih__laz_decoder_decode(ih_laz_decoder *d, uint8_t *out, size_t n, ih_error *err) {
+  if (d->layered) return ih__laz_layered_decode(d->layered, out, n, err);
   if (n > d->left)
     return ih_fail(err, IH_ERR_ARG, "asked for %zu records but the chunk has %" PRIu64 " left", n,
                    d->left);

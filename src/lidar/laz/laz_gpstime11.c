@@ -34,33 +34,33 @@
 
 static inline int32_t mul32(int32_t a, int32_t b) { return (int32_t)((uint32_t)a * (uint32_t)b); }
 
-int ih_laz_gpstime11_init(ih_laz_gpstime11 *g, int version) {
+int ih__laz_gpstime11_init(ih_laz_gpstime11 *g, int version) {
   memset(g, 0, sizeof *g);
   g->version = version;
   int bad;
   if (version == 1)
-    bad = ih_arith_model_init(&g->m_multi, V1_MULTIMAX) || ih_arith_model_init(&g->m_0diff, 3) ||
-          ih_intdec_init(&g->ic_time, 32, 6, 8, 0);
+    bad = ih__arith_model_init(&g->m_multi, V1_MULTIMAX) || ih__arith_model_init(&g->m_0diff, 3) ||
+          ih__intdec_init(&g->ic_time, 32, 6, 8, 0);
   else
-    bad = ih_arith_model_init(&g->m_multi, V2_MULTI_TOTAL) || ih_arith_model_init(&g->m_0diff, 6) ||
-          ih_intdec_init(&g->ic_time, 32, 9, 8, 0);
+    bad = ih__arith_model_init(&g->m_multi, V2_MULTI_TOTAL) || ih__arith_model_init(&g->m_0diff, 6) ||
+          ih__intdec_init(&g->ic_time, 32, 9, 8, 0);
   if (bad) {
-    ih_laz_gpstime11_free(g);
+    ih__laz_gpstime11_free(g);
     return -1;
   }
   return 0;
 }
 
-void ih_laz_gpstime11_free(ih_laz_gpstime11 *g) {
-  ih_arith_model_free(&g->m_multi);
-  ih_arith_model_free(&g->m_0diff);
-  ih_intdec_free(&g->ic_time);
+void ih__laz_gpstime11_free(ih_laz_gpstime11 *g) {
+  ih__arith_model_free(&g->m_multi);
+  ih__arith_model_free(&g->m_0diff);
+  ih__intdec_free(&g->ic_time);
 }
 
-void ih_laz_gpstime11_begin(ih_laz_gpstime11 *g, const uint8_t *first) {
-  ih_arith_model_reset(&g->m_multi);
-  ih_arith_model_reset(&g->m_0diff);
-  ih_intdec_reset(&g->ic_time);
+void ih__laz_gpstime11_begin(ih_laz_gpstime11 *g, const uint8_t *first) {
+  ih__arith_model_reset(&g->m_multi);
+  ih__arith_model_reset(&g->m_0diff);
+  ih__intdec_reset(&g->ic_time);
   g->last = g->next = 0;
   for (int i = 0; i < 4; i++) {
     g->last_time[i] = 0;
@@ -70,11 +70,11 @@ void ih_laz_gpstime11_begin(ih_laz_gpstime11 *g, const uint8_t *first) {
   g->last_time[0] = ih_le64(first);
 }
 
-void ih_laz_gpstime11_v1_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_gpstime11_v1_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out) {
   if (g->last_diff[0] == 0) {
     uint32_t multi = ih_arith_decode_symbol(d, &g->m_0diff);
     if (multi == 1) {
-      g->last_diff[0] = ih_intdec_decompress(&g->ic_time, d, 0, 0);
+      g->last_diff[0] = ih__intdec_decompress(&g->ic_time, d, 0, 0);
       g->last_time[0] += (uint64_t)(int64_t)g->last_diff[0];
     } else if (multi == 2) {
       g->last_time[0] = ih_arith_read_int64(d);
@@ -84,21 +84,21 @@ void ih_laz_gpstime11_v1_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_
     int32_t last = g->last_diff[0], diff;
     if (multi < V1_MULTIMAX - 2) {
       if (multi == 1) {
-        diff = ih_intdec_decompress(&g->ic_time, d, last, 1);
+        diff = ih__intdec_decompress(&g->ic_time, d, last, 1);
         g->last_diff[0] = diff;
         g->extreme_counter[0] = 0;
       } else if (multi == 0) {
-        diff = ih_intdec_decompress(&g->ic_time, d, last / 4, 2);
+        diff = ih__intdec_decompress(&g->ic_time, d, last / 4, 2);
         if (++g->extreme_counter[0] > 3) {
           g->last_diff[0] = diff;
           g->extreme_counter[0] = 0;
         }
       } else if (multi < 10) {
-        diff = ih_intdec_decompress(&g->ic_time, d, mul32(multi, last), 3);
+        diff = ih__intdec_decompress(&g->ic_time, d, mul32(multi, last), 3);
       } else if (multi < 50) {
-        diff = ih_intdec_decompress(&g->ic_time, d, mul32(multi, last), 4);
+        diff = ih__intdec_decompress(&g->ic_time, d, mul32(multi, last), 4);
       } else {
-        diff = ih_intdec_decompress(&g->ic_time, d, mul32(multi, last), 5);
+        diff = ih__intdec_decompress(&g->ic_time, d, mul32(multi, last), 5);
         if (multi == V1_MULTIMAX - 3 && ++g->extreme_counter[0] > 3) {
           g->last_diff[0] = diff;
           g->extreme_counter[0] = 0;
@@ -115,21 +115,21 @@ void ih_laz_gpstime11_v1_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_
 /* A new sequence: the high word predicted from the current sequence's, the low raw. */
 static void v2_new_sequence(ih_laz_gpstime11 *g, ih_arith_decoder *d) {
   g->next = (g->next + 1) & 3;
-  uint32_t hi = (uint32_t)ih_intdec_decompress(&g->ic_time, d,
-                                               (int32_t)(uint32_t)(g->last_time[g->last] >> 32), 8);
+  uint32_t hi = (uint32_t)ih__intdec_decompress(&g->ic_time, d,
+                                                (int32_t)(uint32_t)(g->last_time[g->last] >> 32), 8);
   g->last_time[g->next] = ((uint64_t)hi << 32) | ih_arith_read_int(d);
   g->last = g->next;
   g->last_diff[g->last] = 0;
   g->extreme_counter[g->last] = 0;
 }
 
-void ih_laz_gpstime11_v2_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_gpstime11_v2_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out) {
   for (int tries = 0; tries < 4; tries++) {
     uint32_t last = g->last;
     if (g->last_diff[last] == 0) {
       uint32_t multi = ih_arith_decode_symbol(d, &g->m_0diff);
       if (multi == 1) {
-        g->last_diff[last] = ih_intdec_decompress(&g->ic_time, d, 0, 0);
+        g->last_diff[last] = ih__intdec_decompress(&g->ic_time, d, 0, 0);
         g->last_time[last] += (uint64_t)(int64_t)g->last_diff[last];
         g->extreme_counter[last] = 0;
       } else if (multi == 2) {
@@ -143,20 +143,20 @@ void ih_laz_gpstime11_v2_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_
     int32_t multi = (int32_t)ih_arith_decode_symbol(d, &g->m_multi);
     int32_t ld = g->last_diff[last];
     if (multi == 1) {
-      g->last_time[last] += (uint64_t)(int64_t)ih_intdec_decompress(&g->ic_time, d, ld, 1);
+      g->last_time[last] += (uint64_t)(int64_t)ih__intdec_decompress(&g->ic_time, d, ld, 1);
       g->extreme_counter[last] = 0;
     } else if (multi < V2_MULTI_UNCHANGED) {
       int32_t diff;
       if (multi == 0) {
-        diff = ih_intdec_decompress(&g->ic_time, d, 0, 7);
+        diff = ih__intdec_decompress(&g->ic_time, d, 0, 7);
         if (++g->extreme_counter[last] > 3) {
           g->last_diff[last] = diff;
           g->extreme_counter[last] = 0;
         }
       } else if (multi < V2_MULTI) {
-        diff = ih_intdec_decompress(&g->ic_time, d, mul32(multi, ld), multi < 10 ? 2 : 3);
+        diff = ih__intdec_decompress(&g->ic_time, d, mul32(multi, ld), multi < 10 ? 2 : 3);
       } else if (multi == V2_MULTI) {
-        diff = ih_intdec_decompress(&g->ic_time, d, mul32(V2_MULTI, ld), 4);
+        diff = ih__intdec_decompress(&g->ic_time, d, mul32(V2_MULTI, ld), 4);
         if (++g->extreme_counter[last] > 3) {
           g->last_diff[last] = diff;
           g->extreme_counter[last] = 0;
@@ -164,9 +164,9 @@ void ih_laz_gpstime11_v2_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_
       } else {
         multi = V2_MULTI - multi;
         if (multi > V2_MULTI_MINUS) {
-          diff = ih_intdec_decompress(&g->ic_time, d, mul32(multi, ld), 5);
+          diff = ih__intdec_decompress(&g->ic_time, d, mul32(multi, ld), 5);
         } else {
-          diff = ih_intdec_decompress(&g->ic_time, d, mul32(V2_MULTI_MINUS, ld), 6);
+          diff = ih__intdec_decompress(&g->ic_time, d, mul32(V2_MULTI_MINUS, ld), 6);
           if (++g->extreme_counter[last] > 3) {
             g->last_diff[last] = diff;
             g->extreme_counter[last] = 0;

@@ -68,11 +68,11 @@ typedef struct ih_laz_point10 {
   int nomem;
 } ih_laz_point10;
 
-int ih_laz_point10_init(ih_laz_point10 *p, int version); /* 0, or -1 out of memory */
-void ih_laz_point10_free(ih_laz_point10 *p);
-void ih_laz_point10_begin(ih_laz_point10 *p, const uint8_t *first);
-void ih_laz_point10_v1_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out);
-void ih_laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out);
+int ih__laz_point10_init(ih_laz_point10 *p, int version); /* 0, or -1 out of memory */
+void ih__laz_point10_free(ih_laz_point10 *p);
+void ih__laz_point10_begin(ih_laz_point10 *p, const uint8_t *first);
+void ih__laz_point10_v1_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out);
+void ih__laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out);
 
 /* ---- GPSTIME11 (8 bytes: the double's bit pattern, predicted as a 64-bit integer) */
 
@@ -86,11 +86,11 @@ typedef struct ih_laz_gpstime11 {
   ih_int_decompressor ic_time;
 } ih_laz_gpstime11;
 
-int ih_laz_gpstime11_init(ih_laz_gpstime11 *g, int version);
-void ih_laz_gpstime11_free(ih_laz_gpstime11 *g);
-void ih_laz_gpstime11_begin(ih_laz_gpstime11 *g, const uint8_t *first);
-void ih_laz_gpstime11_v1_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out);
-void ih_laz_gpstime11_v2_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out);
+int ih__laz_gpstime11_init(ih_laz_gpstime11 *g, int version);
+void ih__laz_gpstime11_free(ih_laz_gpstime11 *g);
+void ih__laz_gpstime11_begin(ih_laz_gpstime11 *g, const uint8_t *first);
+void ih__laz_gpstime11_v1_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out);
+void ih__laz_gpstime11_v2_decode(ih_laz_gpstime11 *g, ih_arith_decoder *d, uint8_t *out);
 
 /* ---- RGB12 (6 bytes: R G B, 16 bits each) */
 
@@ -102,11 +102,11 @@ typedef struct ih_laz_rgb12 {
   ih_int_decompressor ic_rgb; /* v1 */
 } ih_laz_rgb12;
 
-int ih_laz_rgb12_init(ih_laz_rgb12 *c, int version);
-void ih_laz_rgb12_free(ih_laz_rgb12 *c);
-void ih_laz_rgb12_begin(ih_laz_rgb12 *c, const uint8_t *first);
-void ih_laz_rgb12_v1_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out);
-void ih_laz_rgb12_v2_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out);
+int ih__laz_rgb12_init(ih_laz_rgb12 *c, int version);
+void ih__laz_rgb12_free(ih_laz_rgb12 *c);
+void ih__laz_rgb12_begin(ih_laz_rgb12 *c, const uint8_t *first);
+void ih__laz_rgb12_v1_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out);
+void ih__laz_rgb12_v2_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out);
 
 /* ---- BYTE (extra bytes, `number` of them) */
 
@@ -118,10 +118,10 @@ typedef struct ih_laz_byte {
   ih_int_decompressor ic_byte; /* v1: `number` contexts */
 } ih_laz_byte;
 
-int ih_laz_byte_init(ih_laz_byte *b, int version, uint32_t number);
-void ih_laz_byte_free(ih_laz_byte *b);
-void ih_laz_byte_begin(ih_laz_byte *b, const uint8_t *first);
-void ih_laz_byte_v1_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out);
-void ih_laz_byte_v2_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out);
+int ih__laz_byte_init(ih_laz_byte *b, int version, uint32_t number);
+void ih__laz_byte_free(ih_laz_byte *b);
+void ih__laz_byte_begin(ih_laz_byte *b, const uint8_t *first);
+void ih__laz_byte_v1_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out);
+void ih__laz_byte_v2_decode(ih_laz_byte *b, ih_arith_decoder *d, uint8_t *out);
 
 #endif

@@ -53,7 +53,7 @@ static const char *item_name(unsigned type) {
 /* The name of layer j of item it, for messages. */
 static void layer_name(const lz_item *it, unsigned j, char *buf, size_t size) {
   switch (it->type) {
-    case IH_LAZ_ITEM_POINT14: snprintf(buf, size, "%s", ih_lz_point14_layer_name(j)); break;
+    case IH_LAZ_ITEM_POINT14: snprintf(buf, size, "%s", ih__lz_point14_layer_name(j)); break;
     case IH_LAZ_ITEM_RGB14: snprintf(buf, size, "RGB"); break;
     case IH_LAZ_ITEM_RGBNIR14: snprintf(buf, size, "%s", j ? "NIR" : "RGB"); break;
     case IH_LAZ_ITEM_WAVEPACKET14: snprintf(buf, size, "wave packet"); break;
@@ -61,16 +61,16 @@ static void layer_name(const lz_item *it, unsigned j, char *buf, size_t size) {
   }
 }
 
-void ih_laz_layered_free(ih_laz_layered *l) {
+void ih__laz_layered_free(ih_laz_layered *l) {
   if (!l) return;
   for (unsigned i = 0; i < l->n_items; i++) {
     lz_item *it = &l->items[i];
     switch (it->type) {
-      case IH_LAZ_ITEM_POINT14: ih_lz_point14_free(it->dec); break;
+      case IH_LAZ_ITEM_POINT14: ih__lz_point14_free(it->dec); break;
       case IH_LAZ_ITEM_RGB14:
-      case IH_LAZ_ITEM_RGBNIR14: ih_lz_rgb14_free(it->dec); break;
-      case IH_LAZ_ITEM_WAVEPACKET14: ih_lz_wave14_free(it->dec); break;
-      case IH_LAZ_ITEM_BYTE14: ih_lz_byte14_free(it->dec); break;
+      case IH_LAZ_ITEM_RGBNIR14: ih__lz_rgb14_free(it->dec); break;
+      case IH_LAZ_ITEM_WAVEPACKET14: ih__lz_wave14_free(it->dec); break;
+      case IH_LAZ_ITEM_BYTE14: ih__lz_byte14_free(it->dec); break;
       default: break;
     }
   }
@@ -79,8 +79,8 @@ void ih_laz_layered_free(ih_laz_layered *l) {
   free(l);
 }
 
-ih_status ih_laz_layered_create(const ih_laz_vlr *v, unsigned skip, ih_laz_layered **out,
-                                ih_error *err) {
+ih_status ih__laz_layered_new(const ih_laz_vlr *v, unsigned skip, ih_laz_layered **out,
+                              ih_error *err) {
   *out = NULL;
   if (v->compressor != IH_LAZ_COMPRESSOR_LAYERED_CHUNKED)
     return ih_fail(err, IH_ERR_ARG, "laszip compressor %u is not the layered one (3)", v->compressor);
@@ -123,25 +123,25 @@ ih_status ih_laz_layered_create(const ih_laz_vlr *v, unsigned skip, ih_laz_layer
     switch (vi->type) {
       case IH_LAZ_ITEM_POINT14:
         it->n_layers = IH_LZ_P14_LAYERS;
-        it->dec = ih_lz_point14_create(vi->version, skip);
+        it->dec = ih__lz_point14_new(vi->version, skip);
         break;
       case IH_LAZ_ITEM_RGB14:
       case IH_LAZ_ITEM_RGBNIR14:
         it->n_layers = vi->type == IH_LAZ_ITEM_RGBNIR14 ? 2 : 1;
-        it->dec = ih_lz_rgb14_create(vi->type == IH_LAZ_ITEM_RGBNIR14, vi->version, skip);
+        it->dec = ih__lz_rgb14_new(vi->type == IH_LAZ_ITEM_RGBNIR14, vi->version, skip);
         break;
       case IH_LAZ_ITEM_WAVEPACKET14:
         it->n_layers = 1;
-        it->dec = ih_lz_wave14_create(vi->version, skip);
+        it->dec = ih__lz_wave14_new(vi->version, skip);
         break;
       default:
         it->n_layers = vi->size;
-        it->dec = ih_lz_byte14_create(vi->size, vi->version, skip);
+        it->dec = ih__lz_byte14_new(vi->size, vi->version, skip);
         break;
     }
     l->n_items = i + 1; /* so that free() sees this item */
     if (!it->dec) {
-      ih_laz_layered_free(l);
+      ih__laz_layered_free(l);
       return ih_fail(err, IH_ERR_NOMEM, "out of memory for the layered LAZ decoder");
     }
     offset += vi->size;
@@ -151,15 +151,15 @@ ih_status ih_laz_layered_create(const ih_laz_vlr *v, unsigned skip, ih_laz_layer
   l->layers = calloc(l->n_layers, sizeof *l->layers);
   l->first_out = malloc(l->record_size);
   if (!l->layers || !l->first_out) {
-    ih_laz_layered_free(l);
+    ih__laz_layered_free(l);
     return ih_fail(err, IH_ERR_NOMEM, "out of memory for the layered LAZ decoder");
   }
   *out = l;
   return IH_OK;
 }
 
-ih_status ih_laz_layered_begin(ih_laz_layered *l, const uint8_t *data, size_t len,
-                               uint64_t n_points, ih_error *err) {
+ih_status ih__laz_layered_begin(ih_laz_layered *l, const uint8_t *data, size_t len,
+                                uint64_t n_points, ih_error *err) {
   l->ready = 0;
   l->n_points = n_points;
   l->done = 0;
@@ -209,14 +209,14 @@ ih_status ih_laz_layered_begin(ih_laz_layered *l, const uint8_t *data, size_t le
     switch (it->type) {
       case IH_LAZ_ITEM_POINT14: {
         uint8_t c8 = 0;
-        bad = ih_lz_point14_begin(it->dec, first, lay, fo, &c8);
+        bad = ih__lz_point14_begin(it->dec, first, lay, fo, &c8);
         ctx = c8;
         break;
       }
       case IH_LAZ_ITEM_RGB14:
-      case IH_LAZ_ITEM_RGBNIR14: bad = ih_lz_rgb14_begin(it->dec, first, lay, fo, ctx); break;
-      case IH_LAZ_ITEM_WAVEPACKET14: bad = ih_lz_wave14_begin(it->dec, first, lay, fo, ctx); break;
-      default: bad = ih_lz_byte14_begin(it->dec, first, lay, fo, ctx); break;
+      case IH_LAZ_ITEM_RGBNIR14: bad = ih__lz_rgb14_begin(it->dec, first, lay, fo, ctx); break;
+      case IH_LAZ_ITEM_WAVEPACKET14: bad = ih__lz_wave14_begin(it->dec, first, lay, fo, ctx); break;
+      default: bad = ih__lz_byte14_begin(it->dec, first, lay, fo, ctx); break;
     }
   }
   if (bad) return ih_fail(err, IH_ERR_NOMEM, "out of memory for the layered LAZ models");
@@ -229,11 +229,11 @@ static ih_status check_items(ih_laz_layered *l, ih_error *err) {
     lz_item *it = &l->items[i];
     ih_status st;
     switch (it->type) {
-      case IH_LAZ_ITEM_POINT14: st = ih_lz_point14_check(it->dec, err); break;
+      case IH_LAZ_ITEM_POINT14: st = ih__lz_point14_check(it->dec, err); break;
       case IH_LAZ_ITEM_RGB14:
-      case IH_LAZ_ITEM_RGBNIR14: st = ih_lz_rgb14_check(it->dec, err); break;
-      case IH_LAZ_ITEM_WAVEPACKET14: st = ih_lz_wave14_check(it->dec, err); break;
-      default: st = ih_lz_byte14_check(it->dec, err); break;
+      case IH_LAZ_ITEM_RGBNIR14: st = ih__lz_rgb14_check(it->dec, err); break;
+      case IH_LAZ_ITEM_WAVEPACKET14: st = ih__lz_wave14_check(it->dec, err); break;
+      default: st = ih__lz_byte14_check(it->dec, err); break;
     }
     if (st) {
       l->ready = 0; /* the chunk is corrupt: no more points from it */
@@ -243,7 +243,7 @@ static ih_status check_items(ih_laz_layered *l, ih_error *err) {
   return IH_OK;
 }
 
-ih_status ih_laz_layered_decode(ih_laz_layered *l, uint8_t *out, size_t n, ih_error *err) {
+ih_status ih__laz_layered_decode(ih_laz_layered *l, uint8_t *out, size_t n, ih_error *err) {
   if (!l->ready)
     return ih_fail(err, IH_ERR_ARG, "layered LAZ decode without a successful begin, or after the chunk was found corrupt");
   if (n > l->n_points - l->done)
@@ -263,11 +263,11 @@ ih_status ih_laz_layered_decode(ih_laz_layered *l, uint8_t *out, size_t n, ih_er
       lz_item *it = &l->items[i];
       uint8_t *o = out + it->offset;
       switch (it->type) {
-        case IH_LAZ_ITEM_POINT14: ih_lz_point14_decode(it->dec, o, rs, b, ctx); break;
+        case IH_LAZ_ITEM_POINT14: ih__lz_point14_decode(it->dec, o, rs, b, ctx); break;
         case IH_LAZ_ITEM_RGB14:
-        case IH_LAZ_ITEM_RGBNIR14: ih_lz_rgb14_decode(it->dec, o, rs, b, ctx); break;
-        case IH_LAZ_ITEM_WAVEPACKET14: ih_lz_wave14_decode(it->dec, o, rs, b, ctx); break;
-        default: ih_lz_byte14_decode(it->dec, o, rs, b, ctx); break;
+        case IH_LAZ_ITEM_RGBNIR14: ih__lz_rgb14_decode(it->dec, o, rs, b, ctx); break;
+        case IH_LAZ_ITEM_WAVEPACKET14: ih__lz_wave14_decode(it->dec, o, rs, b, ctx); break;
+        default: ih__lz_byte14_decode(it->dec, o, rs, b, ctx); break;
       }
     }
     out += b * rs;

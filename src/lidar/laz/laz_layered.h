@@ -2,7 +2,7 @@
  * (compressor 3, "LAZ 1.4"), the item versions 3 and 4 of point formats 6–10:
  * POINT14 (30 bytes), then optionally RGB14 (6) or RGBNIR14 (8), WAVEPACKET14 (29)
  * and BYTE14 (the extra bytes). Internal to the library; the LAZ decoder
- * (ih_laz_decoder_*) hands the chunks of compressor-3 files to it.
+ * (ih__laz_decoder_*) hands the chunks of compressor-3 files to it.
  *
  * Format, as LASzip 3.4 writes and reads it (laswritepoint.cpp / lasreadpoint.cpp,
  * lasreaditemcompressed_v3.cpp / _v4.cpp), laz-rs and laz-perf likewise. A chunk is:
@@ -50,17 +50,17 @@ typedef struct ih_laz_layered ih_laz_layered;
 
 /* v: a compressor-3 laszip VLR whose first item is POINT14 and whose other items are
  * RGB14, RGBNIR14, WAVEPACKET14 or BYTE14, versions 3 or 4. *out: free with
- * ih_laz_layered_free(). IH_ERR_UNSUPPORTED for any other item list. */
-ih_status ih_laz_layered_create(const ih_laz_vlr *v, unsigned skip, ih_laz_layered **out,
-                                ih_error *err);
-void ih_laz_layered_free(ih_laz_layered *l);
+ * ih__laz_layered_free(). IH_ERR_UNSUPPORTED for any other item list. */
+ih_status ih__laz_layered_new(const ih_laz_vlr *v, unsigned skip, ih_laz_layered **out,
+                              ih_error *err);
+void ih__laz_layered_free(ih_laz_layered *l);
 
 /* Start decoding the chunk data[0..len) of n_points points (layout above). */
-ih_status ih_laz_layered_begin(ih_laz_layered *l, const uint8_t *data, size_t len,
-                               uint64_t n_points, ih_error *err);
+ih_status ih__laz_layered_begin(ih_laz_layered *l, const uint8_t *data, size_t len,
+                                uint64_t n_points, ih_error *err);
 
 /* Decode the next n records of the chunk into out (n × record size bytes); n may
  * not exceed the points left in the chunk. */
-ih_status ih_laz_layered_decode(ih_laz_layered *l, uint8_t *out, size_t n, ih_error *err);
+ih_status ih__laz_layered_decode(ih_laz_layered *l, uint8_t *out, size_t n, ih_error *err);
 
 #endif

@@ -3,7 +3,7 @@
  * Internal to src/lidar/.
  *
  * Each item decoder:
- *   *_create(): allocates its state (models come later, when a context first needs
+ *   *_new(): allocates its state (models come later, when a context first needs
  *       them); returns NULL when out of memory;
  *   *_begin(): starts a chunk from the item's bytes of the first (raw) point and its
  *       layers; writes the first point's output bytes (skipped fields zeroed); marks
@@ -34,7 +34,7 @@ typedef struct ih_lz_layer {
 
 /* Point a decoder at a layer (len 0 allowed: reads zeros, counted as overrun). */
 static inline void ih_lz_layer_open(ih_arith_decoder *d, const ih_lz_layer *l) {
-  ih_arith_init(d, l->data, l->len);
+  ih__arith_init(d, l->data, l->len);
 }
 
 /* The models an item creates lazily: a lookup by index with "valid in this chunk"
@@ -46,13 +46,13 @@ static inline ih_arith_model *ih_lz_lazy_model(ih_arith_model *arr, uint64_t *al
   uint64_t bit = (uint64_t)1 << i;
   if (!(*valid & bit)) {
     if (!(*alloc & bit)) {
-      if (ih_arith_model_init(&arr[i], symbols)) {
+      if (ih__arith_model_init(&arr[i], symbols)) {
         *nomem = 1;
         return fallback;
       }
       *alloc |= bit;
     } else {
-      ih_arith_model_reset(&arr[i]);
+      ih__arith_model_reset(&arr[i]);
     }
     *valid |= bit;
   }
@@ -81,40 +81,40 @@ static inline void ih_lz_st64(uint8_t *p, uint64_t v) {
 /* ---- POINT14 (30 bytes, 9 layers) ---- */
 #define IH_LZ_P14_LAYERS 9
 typedef struct ih_lz_point14 ih_lz_point14;
-ih_lz_point14 *ih_lz_point14_create(unsigned version, unsigned skip);
-void ih_lz_point14_free(ih_lz_point14 *p);
-int ih_lz_point14_begin(ih_lz_point14 *p, const uint8_t *first, const ih_lz_layer *layers,
-                        uint8_t *first_out, uint8_t *ctx);
-void ih_lz_point14_decode(ih_lz_point14 *p, uint8_t *out, size_t stride, size_t n, uint8_t *ctx);
-ih_status ih_lz_point14_check(const ih_lz_point14 *p, ih_error *err);
+ih_lz_point14 *ih__lz_point14_new(unsigned version, unsigned skip);
+void ih__lz_point14_free(ih_lz_point14 *p);
+int ih__lz_point14_begin(ih_lz_point14 *p, const uint8_t *first, const ih_lz_layer *layers,
+                         uint8_t *first_out, uint8_t *ctx);
+void ih__lz_point14_decode(ih_lz_point14 *p, uint8_t *out, size_t stride, size_t n, uint8_t *ctx);
+ih_status ih__lz_point14_check(const ih_lz_point14 *p, ih_error *err);
 /* The name of layer i (0..8), for messages. */
-const char *ih_lz_point14_layer_name(unsigned i);
+const char *ih__lz_point14_layer_name(unsigned i);
 
 /* ---- RGB14 (6 bytes, 1 layer) and RGBNIR14 (8 bytes, 2 layers) ---- */
 typedef struct ih_lz_rgb14 ih_lz_rgb14;
-ih_lz_rgb14 *ih_lz_rgb14_create(int nir, unsigned version, unsigned skip);
-void ih_lz_rgb14_free(ih_lz_rgb14 *r);
-int ih_lz_rgb14_begin(ih_lz_rgb14 *r, const uint8_t *first, const ih_lz_layer *layers,
-                      uint8_t *first_out, unsigned ctx);
-void ih_lz_rgb14_decode(ih_lz_rgb14 *r, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx);
-ih_status ih_lz_rgb14_check(const ih_lz_rgb14 *r, ih_error *err);
+ih_lz_rgb14 *ih__lz_rgb14_new(int nir, unsigned version, unsigned skip);
+void ih__lz_rgb14_free(ih_lz_rgb14 *r);
+int ih__lz_rgb14_begin(ih_lz_rgb14 *r, const uint8_t *first, const ih_lz_layer *layers,
+                       uint8_t *first_out, unsigned ctx);
+void ih__lz_rgb14_decode(ih_lz_rgb14 *r, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx);
+ih_status ih__lz_rgb14_check(const ih_lz_rgb14 *r, ih_error *err);
 
 /* ---- BYTE14 (n bytes, n layers) ---- */
 typedef struct ih_lz_byte14 ih_lz_byte14;
-ih_lz_byte14 *ih_lz_byte14_create(unsigned nbytes, unsigned version, unsigned skip);
-void ih_lz_byte14_free(ih_lz_byte14 *b);
-int ih_lz_byte14_begin(ih_lz_byte14 *b, const uint8_t *first, const ih_lz_layer *layers,
-                       uint8_t *first_out, unsigned ctx);
-void ih_lz_byte14_decode(ih_lz_byte14 *b, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx);
-ih_status ih_lz_byte14_check(const ih_lz_byte14 *b, ih_error *err);
+ih_lz_byte14 *ih__lz_byte14_new(unsigned nbytes, unsigned version, unsigned skip);
+void ih__lz_byte14_free(ih_lz_byte14 *b);
+int ih__lz_byte14_begin(ih_lz_byte14 *b, const uint8_t *first, const ih_lz_layer *layers,
+                        uint8_t *first_out, unsigned ctx);
+void ih__lz_byte14_decode(ih_lz_byte14 *b, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx);
+ih_status ih__lz_byte14_check(const ih_lz_byte14 *b, ih_error *err);
 
 /* ---- WAVEPACKET14 (29 bytes, 1 layer) ---- */
 typedef struct ih_lz_wave14 ih_lz_wave14;
-ih_lz_wave14 *ih_lz_wave14_create(unsigned version, unsigned skip);
-void ih_lz_wave14_free(ih_lz_wave14 *w);
-int ih_lz_wave14_begin(ih_lz_wave14 *w, const uint8_t *first, const ih_lz_layer *layers,
-                       uint8_t *first_out, unsigned ctx);
-void ih_lz_wave14_decode(ih_lz_wave14 *w, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx);
-ih_status ih_lz_wave14_check(const ih_lz_wave14 *w, ih_error *err);
+ih_lz_wave14 *ih__lz_wave14_new(unsigned version, unsigned skip);
+void ih__lz_wave14_free(ih_lz_wave14 *w);
+int ih__lz_wave14_begin(ih_lz_wave14 *w, const uint8_t *first, const ih_lz_layer *layers,
+                        uint8_t *first_out, unsigned ctx);
+void ih__lz_wave14_decode(ih_lz_wave14 *w, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx);
+ih_status ih__lz_wave14_check(const ih_lz_wave14 *w, ih_error *err);
 
 #endif

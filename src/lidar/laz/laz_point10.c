@@ -52,42 +52,42 @@ static int32_t median3(const int32_t *d) {
   return d[1];
 }
 
-int ih_laz_point10_init(ih_laz_point10 *p, int version) {
+int ih__laz_point10_init(ih_laz_point10 *p, int version) {
   memset(p, 0, sizeof *p);
   p->version = version;
-  int bad = ih_arith_model_init(&p->m_changed, 64) || ih_arith_model_init(&p->spare, 256);
+  int bad = ih__arith_model_init(&p->m_changed, 64) || ih__arith_model_init(&p->spare, 256);
   if (version == 1) {
-    bad = bad || ih_intdec_init(&p->ic_dx, 32, 1, 8, 0) || ih_intdec_init(&p->ic_dy, 32, 20, 8, 0) ||
-          ih_intdec_init(&p->ic_z, 32, 20, 8, 0) || ih_intdec_init(&p->ic_intensity, 16, 1, 8, 0) ||
-          ih_intdec_init(&p->ic_scan, 8, 2, 8, 0) || ih_intdec_init(&p->ic_source, 16, 1, 8, 0);
+    bad = bad || ih__intdec_init(&p->ic_dx, 32, 1, 8, 0) || ih__intdec_init(&p->ic_dy, 32, 20, 8, 0) ||
+          ih__intdec_init(&p->ic_z, 32, 20, 8, 0) || ih__intdec_init(&p->ic_intensity, 16, 1, 8, 0) ||
+          ih__intdec_init(&p->ic_scan, 8, 2, 8, 0) || ih__intdec_init(&p->ic_source, 16, 1, 8, 0);
   } else {
-    bad = bad || ih_intdec_init(&p->ic_intensity, 16, 4, 8, 0) ||
-          ih_arith_model_init(&p->m_scan[0], 256) || ih_arith_model_init(&p->m_scan[1], 256) ||
-          ih_intdec_init(&p->ic_source, 16, 1, 8, 0) || ih_intdec_init(&p->ic_dx, 32, 2, 8, 0) ||
-          ih_intdec_init(&p->ic_dy, 32, 22, 8, 0) || ih_intdec_init(&p->ic_z, 32, 20, 8, 0);
+    bad = bad || ih__intdec_init(&p->ic_intensity, 16, 4, 8, 0) ||
+          ih__arith_model_init(&p->m_scan[0], 256) || ih__arith_model_init(&p->m_scan[1], 256) ||
+          ih__intdec_init(&p->ic_source, 16, 1, 8, 0) || ih__intdec_init(&p->ic_dx, 32, 2, 8, 0) ||
+          ih__intdec_init(&p->ic_dy, 32, 22, 8, 0) || ih__intdec_init(&p->ic_z, 32, 20, 8, 0);
   }
   if (bad) {
-    ih_laz_point10_free(p);
+    ih__laz_point10_free(p);
     return -1;
   }
   return 0;
 }
 
-void ih_laz_point10_free(ih_laz_point10 *p) {
-  ih_arith_model_free(&p->m_changed);
-  ih_arith_model_free(&p->spare);
-  ih_arith_model_free(&p->m_scan[0]);
-  ih_arith_model_free(&p->m_scan[1]);
-  ih_intdec_free(&p->ic_dx);
-  ih_intdec_free(&p->ic_dy);
-  ih_intdec_free(&p->ic_z);
-  ih_intdec_free(&p->ic_intensity);
-  ih_intdec_free(&p->ic_scan);
-  ih_intdec_free(&p->ic_source);
+void ih__laz_point10_free(ih_laz_point10 *p) {
+  ih__arith_model_free(&p->m_changed);
+  ih__arith_model_free(&p->spare);
+  ih__arith_model_free(&p->m_scan[0]);
+  ih__arith_model_free(&p->m_scan[1]);
+  ih__intdec_free(&p->ic_dx);
+  ih__intdec_free(&p->ic_dy);
+  ih__intdec_free(&p->ic_z);
+  ih__intdec_free(&p->ic_intensity);
+  ih__intdec_free(&p->ic_scan);
+  ih__intdec_free(&p->ic_source);
   for (int k = 0; k < 3; k++)
     for (int i = 0; i < 256; i++) {
       if (p->m_byte[k][i]) {
-        ih_arith_model_free(p->m_byte[k][i]);
+        ih__arith_model_free(p->m_byte[k][i]);
         free(p->m_byte[k][i]);
         p->m_byte[k][i] = NULL;
       }
@@ -118,26 +118,26 @@ static inline void store_last(const ih_laz_point10 *p, uint8_t *out) {
   ih_st16(out + 18, p->source);
 }
 
-void ih_laz_point10_begin(ih_laz_point10 *p, const uint8_t *first) {
+void ih__laz_point10_begin(ih_laz_point10 *p, const uint8_t *first) {
   /* a model created or reset in an earlier chunk is reset on its first use here */
   if (++p->cur_epoch == 0) {
     memset(p->epoch, 0, sizeof p->epoch);
     p->cur_epoch = 1;
   }
-  ih_arith_model_reset(&p->m_changed);
-  ih_intdec_reset(&p->ic_dx);
-  ih_intdec_reset(&p->ic_dy);
-  ih_intdec_reset(&p->ic_z);
-  ih_intdec_reset(&p->ic_intensity);
-  ih_intdec_reset(&p->ic_source);
+  ih__arith_model_reset(&p->m_changed);
+  ih__intdec_reset(&p->ic_dx);
+  ih__intdec_reset(&p->ic_dy);
+  ih__intdec_reset(&p->ic_z);
+  ih__intdec_reset(&p->ic_intensity);
+  ih__intdec_reset(&p->ic_source);
   load_last(p, first);
   if (p->version == 1) {
-    ih_intdec_reset(&p->ic_scan);
+    ih__intdec_reset(&p->ic_scan);
     for (int i = 0; i < 3; i++) p->last_x_diff[i] = p->last_y_diff[i] = 0;
     p->last_incr = 0;
   } else {
-    ih_arith_model_reset(&p->m_scan[0]);
-    ih_arith_model_reset(&p->m_scan[1]);
+    ih__arith_model_reset(&p->m_scan[0]);
+    ih__arith_model_reset(&p->m_scan[1]);
     for (int i = 0; i < 16; i++) {
       ih_median5_init(&p->med_x[i]);
       ih_median5_init(&p->med_y[i]);
@@ -155,15 +155,15 @@ static ih_arith_model *byte_model(ih_laz_point10 *p, int k, uint8_t v) {
   if (m && p->epoch[k][v] == p->cur_epoch) return m;
   if (!m) {
     m = malloc(sizeof *m);
-    if (!m || ih_arith_model_init(m, 256)) {
+    if (!m || ih__arith_model_init(m, 256)) {
       free(m);
       p->nomem = 1;
-      ih_arith_model_reset(&p->spare);
+      ih__arith_model_reset(&p->spare);
       return &p->spare;
     }
     p->m_byte[k][v] = m;
   } else {
-    ih_arith_model_reset(m);
+    ih__arith_model_reset(m);
   }
   p->epoch[k][v] = p->cur_epoch;
   return m;
@@ -171,25 +171,25 @@ static ih_arith_model *byte_model(ih_laz_point10 *p, int k, uint8_t v) {
 
 static inline uint32_t k_ctx(uint32_t k, uint32_t cap) { return k < cap ? k : cap; }
 
-void ih_laz_point10_v1_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_point10_v1_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out) {
   int32_t median_x = median3(p->last_x_diff), median_y = median3(p->last_y_diff);
-  int32_t x_diff = ih_intdec_decompress(&p->ic_dx, d, median_x, 0);
+  int32_t x_diff = ih__intdec_decompress(&p->ic_dx, d, median_x, 0);
   p->x = (int32_t)((uint32_t)p->x + (uint32_t)x_diff);
   uint32_t k_bits = p->ic_dx.k;
-  int32_t y_diff = ih_intdec_decompress(&p->ic_dy, d, median_y, k_ctx(k_bits, 19));
+  int32_t y_diff = ih__intdec_decompress(&p->ic_dy, d, median_y, k_ctx(k_bits, 19));
   p->y = (int32_t)((uint32_t)p->y + (uint32_t)y_diff);
   k_bits = (k_bits + p->ic_dy.k) / 2;
-  p->z = ih_intdec_decompress(&p->ic_z, d, p->z, k_ctx(k_bits, 19));
+  p->z = ih__intdec_decompress(&p->ic_z, d, p->z, k_ctx(k_bits, 19));
 
   uint32_t changed = ih_arith_decode_symbol(d, &p->m_changed);
   if (changed) {
     if (changed & 32)
-      p->intensity = (uint16_t)ih_intdec_decompress(&p->ic_intensity, d, p->intensity, 0);
+      p->intensity = (uint16_t)ih__intdec_decompress(&p->ic_intensity, d, p->intensity, 0);
     if (changed & 16) p->bits = (uint8_t)ih_arith_decode_symbol(d, byte_model(p, BYTE_RETURN, p->bits));
     if (changed & 8) p->cls = (uint8_t)ih_arith_decode_symbol(d, byte_model(p, BYTE_CLASS, p->cls));
-    if (changed & 4) p->scan = (uint8_t)ih_intdec_decompress(&p->ic_scan, d, p->scan, k_bits < 3);
+    if (changed & 4) p->scan = (uint8_t)ih__intdec_decompress(&p->ic_scan, d, p->scan, k_bits < 3);
     if (changed & 2) p->user = (uint8_t)ih_arith_decode_symbol(d, byte_model(p, BYTE_USER, p->user));
-    if (changed & 1) p->source = (uint16_t)ih_intdec_decompress(&p->ic_source, d, p->source, 0);
+    if (changed & 1) p->source = (uint16_t)ih__intdec_decompress(&p->ic_source, d, p->source, 0);
   }
   p->last_x_diff[p->last_incr] = x_diff;
   p->last_y_diff[p->last_incr] = y_diff;
@@ -197,7 +197,7 @@ void ih_laz_point10_v1_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *o
   store_last(p, out);
 }
 
-void ih_laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *out) {
   uint32_t changed = ih_arith_decode_symbol(d, &p->m_changed);
   uint32_t r, n, m, l;
   if (changed) {
@@ -207,8 +207,8 @@ void ih_laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *o
     m = return_map[n][r];
     l = return_level[n][r];
     if (changed & 16) {
-      p->intensity = (uint16_t)ih_intdec_decompress(&p->ic_intensity, d, p->last_intensity[m],
-                                                    m < 3 ? m : 3);
+      p->intensity = (uint16_t)ih__intdec_decompress(&p->ic_intensity, d, p->last_intensity[m],
+                                                     m < 3 ? m : 3);
       p->last_intensity[m] = p->intensity;
     } else {
       p->intensity = p->last_intensity[m];
@@ -219,7 +219,7 @@ void ih_laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *o
       p->scan = (uint8_t)(v + p->scan);
     }
     if (changed & 2) p->user = (uint8_t)ih_arith_decode_symbol(d, byte_model(p, BYTE_USER, p->user));
-    if (changed & 1) p->source = (uint16_t)ih_intdec_decompress(&p->ic_source, d, p->source, 0);
+    if (changed & 1) p->source = (uint16_t)ih__intdec_decompress(&p->ic_source, d, p->source, 0);
   } else {
     /* nothing else changed: the intensity stays the previous point's (LASzip) */
     r = p->bits & 7;
@@ -228,19 +228,19 @@ void ih_laz_point10_v2_decode(ih_laz_point10 *p, ih_arith_decoder *d, uint8_t *o
     l = return_level[n][r];
   }
   uint32_t n1 = (n == 1);
-  int32_t diff = ih_intdec_decompress(&p->ic_dx, d, p->med_x[m].v[2], n1);
+  int32_t diff = ih__intdec_decompress(&p->ic_dx, d, p->med_x[m].v[2], n1);
   p->x = (int32_t)((uint32_t)p->x + (uint32_t)diff);
   ih_median5_add(&p->med_x[m], diff);
 
   uint32_t k_bits = p->ic_dx.k;
-  diff = ih_intdec_decompress(&p->ic_dy, d, p->med_y[m].v[2],
-                              n1 + (k_bits < 20 ? (k_bits & ~1u) : 20));
+  diff = ih__intdec_decompress(&p->ic_dy, d, p->med_y[m].v[2],
+                               n1 + (k_bits < 20 ? (k_bits & ~1u) : 20));
   p->y = (int32_t)((uint32_t)p->y + (uint32_t)diff);
   ih_median5_add(&p->med_y[m], diff);
 
   k_bits = (p->ic_dx.k + p->ic_dy.k) / 2;
-  p->z = ih_intdec_decompress(&p->ic_z, d, p->last_height[l],
-                              n1 + (k_bits < 18 ? (k_bits & ~1u) : 18));
+  p->z = ih__intdec_decompress(&p->ic_z, d, p->last_height[l],
+                               n1 + (k_bits < 18 ? (k_bits & ~1u) : 18));
   p->last_height[l] = p->z;
   store_last(p, out);
 }

@@ -64,7 +64,7 @@ static const char *const layer_names[IH_LZ_P14_LAYERS] = {
     "channel/returns/XY", "Z", "classification", "flags", "intensity",
     "scan angle", "user data", "point source", "GPS time"};
 
-const char *ih_lz_point14_layer_name(unsigned i) {
+const char *ih__lz_point14_layer_name(unsigned i) {
   return i < IH_LZ_P14_LAYERS ? layer_names[i] : "?";
 }
 
@@ -159,37 +159,37 @@ struct ih_lz_point14 {
 static void free_group(p14_ctx *c, unsigned layer) {
   switch (layer) {
     case L_XY:
-      for (int i = 0; i < 8; i++) ih_arith_model_free(&c->changed[i]);
-      ih_arith_model_free(&c->channel);
-      ih_arith_model_free(&c->rn_gps_same);
+      for (int i = 0; i < 8; i++) ih__arith_model_free(&c->changed[i]);
+      ih__arith_model_free(&c->channel);
+      ih__arith_model_free(&c->rn_gps_same);
       for (int i = 0; i < 16; i++) {
-        ih_arith_model_free(&c->nor[i]);
-        ih_arith_model_free(&c->rn[i]);
+        ih__arith_model_free(&c->nor[i]);
+        ih__arith_model_free(&c->rn[i]);
       }
       c->nor_alloc = c->nor_valid = c->rn_alloc = c->rn_valid = 0;
-      ih_intdec_free(&c->dx);
-      ih_intdec_free(&c->dy);
+      ih__intdec_free(&c->dx);
+      ih__intdec_free(&c->dy);
       break;
-    case L_Z: ih_intdec_free(&c->z); break;
+    case L_Z: ih__intdec_free(&c->z); break;
     case L_CLASS:
-      for (int i = 0; i < 64; i++) ih_arith_model_free(&c->cls[i]);
+      for (int i = 0; i < 64; i++) ih__arith_model_free(&c->cls[i]);
       c->cls_alloc = c->cls_valid = 0;
       break;
     case L_FLAGS:
-      for (int i = 0; i < 64; i++) ih_arith_model_free(&c->flg[i]);
+      for (int i = 0; i < 64; i++) ih__arith_model_free(&c->flg[i]);
       c->flg_alloc = c->flg_valid = 0;
       break;
-    case L_INTENSITY: ih_intdec_free(&c->intensity); break;
-    case L_SCAN: ih_intdec_free(&c->scan); break;
+    case L_INTENSITY: ih__intdec_free(&c->intensity); break;
+    case L_SCAN: ih__intdec_free(&c->scan); break;
     case L_USER:
-      for (int i = 0; i < 64; i++) ih_arith_model_free(&c->user[i]);
+      for (int i = 0; i < 64; i++) ih__arith_model_free(&c->user[i]);
       c->user_alloc = c->user_valid = 0;
       break;
-    case L_SOURCE: ih_intdec_free(&c->source); break;
+    case L_SOURCE: ih__intdec_free(&c->source); break;
     case L_GPS:
-      ih_arith_model_free(&c->gps_multi);
-      ih_arith_model_free(&c->gps_0diff);
-      ih_intdec_free(&c->gps);
+      ih__arith_model_free(&c->gps_multi);
+      ih__arith_model_free(&c->gps_0diff);
+      ih__intdec_free(&c->gps);
       break;
   }
 }
@@ -199,20 +199,20 @@ static int alloc_group(p14_ctx *c, unsigned layer) {
   int bad = 0;
   switch (layer) {
     case L_XY:
-      for (int i = 0; i < 8; i++) bad |= ih_arith_model_init(&c->changed[i], 128);
-      bad |= ih_arith_model_init(&c->channel, 3);
-      bad |= ih_arith_model_init(&c->rn_gps_same, 13);
-      bad |= ih_intdec_init(&c->dx, 32, 2, 8, 0);
-      bad |= ih_intdec_init(&c->dy, 32, 22, 8, 0);
+      for (int i = 0; i < 8; i++) bad |= ih__arith_model_init(&c->changed[i], 128);
+      bad |= ih__arith_model_init(&c->channel, 3);
+      bad |= ih__arith_model_init(&c->rn_gps_same, 13);
+      bad |= ih__intdec_init(&c->dx, 32, 2, 8, 0);
+      bad |= ih__intdec_init(&c->dy, 32, 22, 8, 0);
       break;
-    case L_Z: bad |= ih_intdec_init(&c->z, 32, 20, 8, 0); break;
-    case L_INTENSITY: bad |= ih_intdec_init(&c->intensity, 16, 4, 8, 0); break;
-    case L_SCAN: bad |= ih_intdec_init(&c->scan, 16, 2, 8, 0); break;
-    case L_SOURCE: bad |= ih_intdec_init(&c->source, 16, 1, 8, 0); break;
+    case L_Z: bad |= ih__intdec_init(&c->z, 32, 20, 8, 0); break;
+    case L_INTENSITY: bad |= ih__intdec_init(&c->intensity, 16, 4, 8, 0); break;
+    case L_SCAN: bad |= ih__intdec_init(&c->scan, 16, 2, 8, 0); break;
+    case L_SOURCE: bad |= ih__intdec_init(&c->source, 16, 1, 8, 0); break;
     case L_GPS:
-      bad |= ih_arith_model_init(&c->gps_multi, GPS_MULTI_TOTAL);
-      bad |= ih_arith_model_init(&c->gps_0diff, 5);
-      bad |= ih_intdec_init(&c->gps, 32, 9, 8, 0);
+      bad |= ih__arith_model_init(&c->gps_multi, GPS_MULTI_TOTAL);
+      bad |= ih__arith_model_init(&c->gps_0diff, 5);
+      bad |= ih__intdec_init(&c->gps, 32, 9, 8, 0);
       break;
     default: break; /* classification, flags, user data: lazily */
   }
@@ -225,24 +225,24 @@ static int alloc_group(p14_ctx *c, unsigned layer) {
 static void reset_group(p14_ctx *c, unsigned layer) {
   switch (layer) {
     case L_XY:
-      for (int i = 0; i < 8; i++) ih_arith_model_reset(&c->changed[i]);
-      ih_arith_model_reset(&c->channel);
-      ih_arith_model_reset(&c->rn_gps_same);
+      for (int i = 0; i < 8; i++) ih__arith_model_reset(&c->changed[i]);
+      ih__arith_model_reset(&c->channel);
+      ih__arith_model_reset(&c->rn_gps_same);
       c->nor_valid = c->rn_valid = 0;
-      ih_intdec_reset(&c->dx);
-      ih_intdec_reset(&c->dy);
+      ih__intdec_reset(&c->dx);
+      ih__intdec_reset(&c->dy);
       break;
-    case L_Z: ih_intdec_reset(&c->z); break;
+    case L_Z: ih__intdec_reset(&c->z); break;
     case L_CLASS: c->cls_valid = 0; break;
     case L_FLAGS: c->flg_valid = 0; break;
-    case L_INTENSITY: ih_intdec_reset(&c->intensity); break;
-    case L_SCAN: ih_intdec_reset(&c->scan); break;
+    case L_INTENSITY: ih__intdec_reset(&c->intensity); break;
+    case L_SCAN: ih__intdec_reset(&c->scan); break;
     case L_USER: c->user_valid = 0; break;
-    case L_SOURCE: ih_intdec_reset(&c->source); break;
+    case L_SOURCE: ih__intdec_reset(&c->source); break;
     case L_GPS:
-      ih_arith_model_reset(&c->gps_multi);
-      ih_arith_model_reset(&c->gps_0diff);
-      ih_intdec_reset(&c->gps);
+      ih__arith_model_reset(&c->gps_multi);
+      ih__arith_model_reset(&c->gps_0diff);
+      ih__intdec_reset(&c->gps);
       break;
   }
 }
@@ -281,7 +281,7 @@ static int ctx_create(ih_lz_point14 *P, unsigned ci, const p14_point *from) {
   return 0;
 }
 
-ih_lz_point14 *ih_lz_point14_create(unsigned version, unsigned skip) {
+ih_lz_point14 *ih__lz_point14_new(unsigned version, unsigned skip) {
   ih_lz_point14 *P = calloc(1, sizeof *P);
   if (!P) return NULL;
   P->version = version;
@@ -293,26 +293,26 @@ ih_lz_point14 *ih_lz_point14_create(unsigned version, unsigned skip) {
   if (!(skip & IH_SKIP_POINT_SOURCE)) req |= 1u << L_SOURCE;
   if (!(skip & IH_SKIP_GPS_TIME)) req |= 1u << L_GPS;
   P->requested = req;
-  if (ih_arith_model_init(&P->fb16, 16) || ih_arith_model_init(&P->fb64, 64) ||
-      ih_arith_model_init(&P->fb256, 256)) {
-    ih_lz_point14_free(P);
+  if (ih__arith_model_init(&P->fb16, 16) || ih__arith_model_init(&P->fb64, 64) ||
+      ih__arith_model_init(&P->fb256, 256)) {
+    ih__lz_point14_free(P);
     return NULL;
   }
   return P;
 }
 
-void ih_lz_point14_free(ih_lz_point14 *P) {
+void ih__lz_point14_free(ih_lz_point14 *P) {
   if (!P) return;
   for (int c = 0; c < 4; c++)
     for (unsigned l = 0; l < IH_LZ_P14_LAYERS; l++) free_group(&P->ctx[c], l);
-  ih_arith_model_free(&P->fb16);
-  ih_arith_model_free(&P->fb64);
-  ih_arith_model_free(&P->fb256);
+  ih__arith_model_free(&P->fb16);
+  ih__arith_model_free(&P->fb64);
+  ih__arith_model_free(&P->fb256);
   free(P);
 }
 
-int ih_lz_point14_begin(ih_lz_point14 *P, const uint8_t *first, const ih_lz_layer *layers,
-                        uint8_t *first_out, uint8_t *ctx) {
+int ih__lz_point14_begin(ih_lz_point14 *P, const uint8_t *first, const ih_lz_layer *layers,
+                         uint8_t *first_out, uint8_t *ctx) {
   p14_point f;
   p14_unpack(first, &f);
   unsigned req = P->requested;
@@ -352,12 +352,12 @@ static void read_gps_time(ih_lz_point14 *P, p14_ctx *c) {
     if (c->g_diff[last] == 0) {
       uint32_t multi = ih_arith_decode_symbol(d, &c->gps_0diff);
       if (multi == 0) { /* the difference fits in 32 bits */
-        c->g_diff[last] = ih_intdec_decompress(&c->gps, d, 0, 0);
+        c->g_diff[last] = ih__intdec_decompress(&c->gps, d, 0, 0);
         c->g_time[last] += (uint64_t)(int64_t)c->g_diff[last];
         c->g_counter[last] = 0;
       } else if (multi == 1) { /* a huge difference: a new full time */
         c->g_next = (c->g_next + 1) & 3;
-        uint32_t hi = (uint32_t)ih_intdec_decompress(&c->gps, d, (int32_t)(uint32_t)(c->g_time[last] >> 32), 8);
+        uint32_t hi = (uint32_t)ih__intdec_decompress(&c->gps, d, (int32_t)(uint32_t)(c->g_time[last] >> 32), 8);
         uint32_t lo = ih_arith_read_int(d);
         c->g_time[c->g_next] = (uint64_t)hi << 32 | lo;
         c->g_last = c->g_next;
@@ -372,22 +372,22 @@ static void read_gps_time(ih_lz_point14 *P, p14_ctx *c) {
     uint32_t multi = ih_arith_decode_symbol(d, &c->gps_multi);
     int32_t ld = c->g_diff[last];
     if (multi == 1) {
-      c->g_time[last] += (uint64_t)(int64_t)ih_intdec_decompress(&c->gps, d, ld, 1);
+      c->g_time[last] += (uint64_t)(int64_t)ih__intdec_decompress(&c->gps, d, ld, 1);
       c->g_counter[last] = 0;
     } else if (multi < GPS_MULTI_CODE_FULL) {
       int32_t diff;
       if (multi == 0) {
-        diff = ih_intdec_decompress(&c->gps, d, 0, 7);
+        diff = ih__intdec_decompress(&c->gps, d, 0, 7);
         if (++c->g_counter[last] > 3) {
           c->g_diff[last] = diff;
           c->g_counter[last] = 0;
         }
       } else if (multi < GPS_MULTI) {
         int32_t pred = (int32_t)(multi * (uint32_t)ld);
-        diff = ih_intdec_decompress(&c->gps, d, pred, multi < 10 ? 2 : 3);
+        diff = ih__intdec_decompress(&c->gps, d, pred, multi < 10 ? 2 : 3);
       } else if (multi == GPS_MULTI) {
         int32_t pred = (int32_t)((uint32_t)GPS_MULTI * (uint32_t)ld);
-        diff = ih_intdec_decompress(&c->gps, d, pred, 4);
+        diff = ih__intdec_decompress(&c->gps, d, pred, 4);
         if (++c->g_counter[last] > 3) {
           c->g_diff[last] = diff;
           c->g_counter[last] = 0;
@@ -395,9 +395,9 @@ static void read_gps_time(ih_lz_point14 *P, p14_ctx *c) {
       } else {
         int32_t m = GPS_MULTI - (int32_t)multi; /* -1 .. -10 */
         if (m > GPS_MULTI_MINUS) {
-          diff = ih_intdec_decompress(&c->gps, d, (int32_t)((uint32_t)m * (uint32_t)ld), 5);
+          diff = ih__intdec_decompress(&c->gps, d, (int32_t)((uint32_t)m * (uint32_t)ld), 5);
         } else {
-          diff = ih_intdec_decompress(&c->gps, d, (int32_t)((uint32_t)GPS_MULTI_MINUS * (uint32_t)ld), 6);
+          diff = ih__intdec_decompress(&c->gps, d, (int32_t)((uint32_t)GPS_MULTI_MINUS * (uint32_t)ld), 6);
           if (++c->g_counter[last] > 3) {
             c->g_diff[last] = diff;
             c->g_counter[last] = 0;
@@ -407,7 +407,7 @@ static void read_gps_time(ih_lz_point14 *P, p14_ctx *c) {
       c->g_time[last] += (uint64_t)(int64_t)diff;
     } else if (multi == GPS_MULTI_CODE_FULL) {
       c->g_next = (c->g_next + 1) & 3;
-      uint32_t hi = (uint32_t)ih_intdec_decompress(&c->gps, d, (int32_t)(uint32_t)(c->g_time[last] >> 32), 8);
+      uint32_t hi = (uint32_t)ih__intdec_decompress(&c->gps, d, (int32_t)(uint32_t)(c->g_time[last] >> 32), 8);
       uint32_t lo = ih_arith_read_int(d);
       c->g_time[c->g_next] = (uint64_t)hi << 32 | lo;
       c->g_last = c->g_next;
@@ -423,7 +423,7 @@ static void read_gps_time(ih_lz_point14 *P, p14_ctx *c) {
 
 static inline uint32_t zero_bit_0(uint32_t k) { return k & 0xFFFFFFFEu; }
 
-void ih_lz_point14_decode(ih_lz_point14 *P, uint8_t *out, size_t stride, size_t n, uint8_t *ctx_out) {
+void ih__lz_point14_decode(ih_lz_point14 *P, uint8_t *out, size_t stride, size_t n, uint8_t *ctx_out) {
   const unsigned active = P->active;
   ih_arith_decoder *dxy = &P->dec[L_XY];
   for (size_t i = 0; i < n; i++, out += stride) {
@@ -491,18 +491,18 @@ void ih_lz_point14_decode(ih_lz_point14 *P, uint8_t *out, size_t stride, size_t 
 
     /* X and Y */
     unsigned mi = (m6 << 1) | gps_change;
-    int32_t diff = ih_intdec_decompress(&c->dx, dxy, c->mx[mi].v[2], single);
+    int32_t diff = ih__intdec_decompress(&c->dx, dxy, c->mx[mi].v[2], single);
     L->X = (int32_t)((uint32_t)L->X + (uint32_t)diff);
     ih_median5_add(&c->mx[mi], diff);
     uint32_t kb = c->dx.k;
-    diff = ih_intdec_decompress(&c->dy, dxy, c->my[mi].v[2], single + (kb < 20 ? zero_bit_0(kb) : 20));
+    diff = ih__intdec_decompress(&c->dy, dxy, c->my[mi].v[2], single + (kb < 20 ? zero_bit_0(kb) : 20));
     L->Y = (int32_t)((uint32_t)L->Y + (uint32_t)diff);
     ih_median5_add(&c->my[mi], diff);
 
     if (active & (1u << L_Z)) {
       kb = (c->dx.k + c->dy.k) / 2;
-      L->Z = ih_intdec_decompress(&c->z, &P->dec[L_Z], c->last_z[l8],
-                                  single + (kb < 18 ? zero_bit_0(kb) : 18));
+      L->Z = ih__intdec_decompress(&c->z, &P->dec[L_Z], c->last_z[l8],
+                                   single + (kb < 18 ? zero_bit_0(kb) : 18));
       c->last_z[l8] = L->Z;
     }
     if (active & (1u << L_CLASS)) {
@@ -522,20 +522,20 @@ void ih_lz_point14_decode(ih_lz_point14 *P, uint8_t *out, size_t stride, size_t 
     }
     if (active & (1u << L_INTENSITY)) {
       unsigned ii = (cpr << 1) | gps_change;
-      L->intensity = (uint16_t)ih_intdec_decompress(&c->intensity, &P->dec[L_INTENSITY],
-                                                    c->last_intensity[ii], cpr);
+      L->intensity = (uint16_t)ih__intdec_decompress(&c->intensity, &P->dec[L_INTENSITY],
+                                                     c->last_intensity[ii], cpr);
       c->last_intensity[ii] = L->intensity;
     }
     if ((active & (1u << L_SCAN)) && scan_angle_change)
-      L->scan_angle = (int16_t)(uint16_t)ih_intdec_decompress(&c->scan, &P->dec[L_SCAN],
-                                                              L->scan_angle, gps_change);
+      L->scan_angle = (int16_t)(uint16_t)ih__intdec_decompress(&c->scan, &P->dec[L_SCAN],
+                                                               L->scan_angle, gps_change);
     if (active & (1u << L_USER)) {
       ih_arith_model *m = ih_lz_lazy_model(c->user, &c->user_alloc, &c->user_valid,
                                            L->user_data >> 2, 256, &P->fb256, &P->nomem);
       L->user_data = (uint8_t)ih_arith_decode_symbol(&P->dec[L_USER], m);
     }
     if ((active & (1u << L_SOURCE)) && point_source_change)
-      L->source = (uint16_t)ih_intdec_decompress(&c->source, &P->dec[L_SOURCE], L->source, 0);
+      L->source = (uint16_t)ih__intdec_decompress(&c->source, &P->dec[L_SOURCE], L->source, 0);
     if ((active & (1u << L_GPS)) && gps_change) {
       read_gps_time(P, c);
       L->gps = c->g_time[c->g_last];
@@ -545,7 +545,7 @@ void ih_lz_point14_decode(ih_lz_point14 *P, uint8_t *out, size_t stride, size_t 
   }
 }
 
-ih_status ih_lz_point14_check(const ih_lz_point14 *P, ih_error *err) {
+ih_status ih__lz_point14_check(const ih_lz_point14 *P, ih_error *err) {
   if (P->nomem) return ih_fail(err, IH_ERR_NOMEM, "out of memory for the POINT14 models");
   for (unsigned l = 0; l < IH_LZ_P14_LAYERS; l++)
     if ((P->active & (1u << l)) && P->dec[l].overrun > IH_LZ_MAX_OVERRUN)

@@ -17,45 +17,45 @@
 #include "lidar/las_internal.h"
 #include "lidar/laz/laz_items.h"
 
-int ih_laz_rgb12_init(ih_laz_rgb12 *c, int version) {
+int ih__laz_rgb12_init(ih_laz_rgb12 *c, int version) {
   memset(c, 0, sizeof *c);
   c->version = version;
   int bad;
   if (version == 1) {
-    bad = ih_arith_model_init(&c->m_used, 64) || ih_intdec_init(&c->ic_rgb, 8, 6, 8, 0);
+    bad = ih__arith_model_init(&c->m_used, 64) || ih__intdec_init(&c->ic_rgb, 8, 6, 8, 0);
   } else {
-    bad = ih_arith_model_init(&c->m_used, 128);
-    for (int i = 0; i < 6; i++) bad = bad || ih_arith_model_init(&c->m_diff[i], 256);
+    bad = ih__arith_model_init(&c->m_used, 128);
+    for (int i = 0; i < 6; i++) bad = bad || ih__arith_model_init(&c->m_diff[i], 256);
   }
   if (bad) {
-    ih_laz_rgb12_free(c);
+    ih__laz_rgb12_free(c);
     return -1;
   }
   return 0;
 }
 
-void ih_laz_rgb12_free(ih_laz_rgb12 *c) {
-  ih_arith_model_free(&c->m_used);
-  for (int i = 0; i < 6; i++) ih_arith_model_free(&c->m_diff[i]);
-  ih_intdec_free(&c->ic_rgb);
+void ih__laz_rgb12_free(ih_laz_rgb12 *c) {
+  ih__arith_model_free(&c->m_used);
+  for (int i = 0; i < 6; i++) ih__arith_model_free(&c->m_diff[i]);
+  ih__intdec_free(&c->ic_rgb);
 }
 
-void ih_laz_rgb12_begin(ih_laz_rgb12 *c, const uint8_t *first) {
-  ih_arith_model_reset(&c->m_used);
+void ih__laz_rgb12_begin(ih_laz_rgb12 *c, const uint8_t *first) {
+  ih__arith_model_reset(&c->m_used);
   if (c->version == 1)
-    ih_intdec_reset(&c->ic_rgb);
+    ih__intdec_reset(&c->ic_rgb);
   else
-    for (int i = 0; i < 6; i++) ih_arith_model_reset(&c->m_diff[i]);
+    for (int i = 0; i < 6; i++) ih__arith_model_reset(&c->m_diff[i]);
   for (int i = 0; i < 3; i++) c->last[i] = ih_le16(first + 2 * i);
 }
 
-void ih_laz_rgb12_v1_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_rgb12_v1_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out) {
   uint32_t sym = ih_arith_decode_symbol(d, &c->m_used);
   for (int i = 0; i < 3; i++) {
     uint32_t lo = c->last[i] & 0xFF, hi = c->last[i] >> 8;
-    if (sym & (1u << (2 * i))) lo = (uint32_t)ih_intdec_decompress(&c->ic_rgb, d, (int32_t)lo, 2 * i) & 0xFF;
+    if (sym & (1u << (2 * i))) lo = (uint32_t)ih__intdec_decompress(&c->ic_rgb, d, (int32_t)lo, 2 * i) & 0xFF;
     if (sym & (1u << (2 * i + 1)))
-      hi = (uint32_t)ih_intdec_decompress(&c->ic_rgb, d, (int32_t)hi, 2 * i + 1) & 0xFF;
+      hi = (uint32_t)ih__intdec_decompress(&c->ic_rgb, d, (int32_t)hi, 2 * i + 1) & 0xFF;
     c->last[i] = (uint16_t)(lo | (hi << 8));
   }
   for (int i = 0; i < 3; i++) ih_st16(out + 2 * i, c->last[i]);
@@ -63,7 +63,7 @@ void ih_laz_rgb12_v1_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out) 
 
 static inline int32_t clamp8(int32_t v) { return v <= 0 ? 0 : v >= 255 ? 255 : v; }
 
-void ih_laz_rgb12_v2_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out) {
+void ih__laz_rgb12_v2_decode(ih_laz_rgb12 *c, ih_arith_decoder *d, uint8_t *out) {
   uint32_t sym = ih_arith_decode_symbol(d, &c->m_used);
   const uint16_t *l = c->last;
   uint32_t item[3];

@@ -39,10 +39,10 @@ struct ih_lz_rgb14 {
 };
 
 static void free_models(rgb_ctx *c) {
-  ih_arith_model_free(&c->rgb_used);
-  for (int i = 0; i < 6; i++) ih_arith_model_free(&c->rgb_diff[i]);
-  ih_arith_model_free(&c->nir_used);
-  for (int i = 0; i < 2; i++) ih_arith_model_free(&c->nir_diff[i]);
+  ih__arith_model_free(&c->rgb_used);
+  for (int i = 0; i < 6; i++) ih__arith_model_free(&c->rgb_diff[i]);
+  ih__arith_model_free(&c->nir_used);
+  for (int i = 0; i < 2; i++) ih__arith_model_free(&c->nir_diff[i]);
   c->alloc = 0;
 }
 
@@ -50,8 +50,8 @@ static int ctx_create(ih_lz_rgb14 *R, unsigned ci, const uint16_t *from) {
   rgb_ctx *c = &R->ctx[ci];
   if (R->act_rgb) {
     if (!(c->alloc & 1)) {
-      int bad = ih_arith_model_init(&c->rgb_used, 128);
-      for (int i = 0; i < 6; i++) bad |= ih_arith_model_init(&c->rgb_diff[i], 256);
+      int bad = ih__arith_model_init(&c->rgb_used, 128);
+      for (int i = 0; i < 6; i++) bad |= ih__arith_model_init(&c->rgb_diff[i], 256);
       if (bad) {
         free_models(c);
         R->nomem = 1;
@@ -59,13 +59,13 @@ static int ctx_create(ih_lz_rgb14 *R, unsigned ci, const uint16_t *from) {
       }
       c->alloc |= 1;
     }
-    ih_arith_model_reset(&c->rgb_used);
-    for (int i = 0; i < 6; i++) ih_arith_model_reset(&c->rgb_diff[i]);
+    ih__arith_model_reset(&c->rgb_used);
+    for (int i = 0; i < 6; i++) ih__arith_model_reset(&c->rgb_diff[i]);
   }
   if (R->act_nir) {
     if (!(c->alloc & 2)) {
-      int bad = ih_arith_model_init(&c->nir_used, 4);
-      for (int i = 0; i < 2; i++) bad |= ih_arith_model_init(&c->nir_diff[i], 256);
+      int bad = ih__arith_model_init(&c->nir_used, 4);
+      for (int i = 0; i < 2; i++) bad |= ih__arith_model_init(&c->nir_diff[i], 256);
       if (bad) {
         free_models(c);
         R->nomem = 1;
@@ -73,8 +73,8 @@ static int ctx_create(ih_lz_rgb14 *R, unsigned ci, const uint16_t *from) {
       }
       c->alloc |= 2;
     }
-    ih_arith_model_reset(&c->nir_used);
-    for (int i = 0; i < 2; i++) ih_arith_model_reset(&c->nir_diff[i]);
+    ih__arith_model_reset(&c->nir_used);
+    for (int i = 0; i < 2; i++) ih__arith_model_reset(&c->nir_diff[i]);
   }
   uint16_t v[4];
   memcpy(v, from, sizeof v);
@@ -83,7 +83,7 @@ static int ctx_create(ih_lz_rgb14 *R, unsigned ci, const uint16_t *from) {
   return 0;
 }
 
-ih_lz_rgb14 *ih_lz_rgb14_create(int nir, unsigned version, unsigned skip) {
+ih_lz_rgb14 *ih__lz_rgb14_new(int nir, unsigned version, unsigned skip) {
   ih_lz_rgb14 *R = calloc(1, sizeof *R);
   if (!R) return NULL;
   R->nir = nir;
@@ -93,7 +93,7 @@ ih_lz_rgb14 *ih_lz_rgb14_create(int nir, unsigned version, unsigned skip) {
   return R;
 }
 
-void ih_lz_rgb14_free(ih_lz_rgb14 *R) {
+void ih__lz_rgb14_free(ih_lz_rgb14 *R) {
   if (!R) return;
   for (int c = 0; c < 4; c++) free_models(&R->ctx[c]);
   free(R);
@@ -106,8 +106,8 @@ static void pack(const ih_lz_rgb14 *R, const uint16_t *v, uint8_t *o) {
   if (R->nir) ih_lz_st16(o + 6, v[3]);
 }
 
-int ih_lz_rgb14_begin(ih_lz_rgb14 *R, const uint8_t *first, const ih_lz_layer *layers,
-                      uint8_t *first_out, unsigned ctx) {
+int ih__lz_rgb14_begin(ih_lz_rgb14 *R, const uint8_t *first, const ih_lz_layer *layers,
+                       uint8_t *first_out, unsigned ctx) {
   uint16_t v[4] = {0, 0, 0, 0};
   if (R->req_rgb)
     for (int i = 0; i < 3; i++) v[i] = (uint16_t)(first[2 * i] | first[2 * i + 1] << 8);
@@ -169,7 +169,7 @@ static inline void decode_nir(ih_arith_decoder *d, rgb_ctx *c, uint16_t *last) {
   last[3] = (uint16_t)(lo | hi << 8);
 }
 
-void ih_lz_rgb14_decode(ih_lz_rgb14 *R, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx) {
+void ih__lz_rgb14_decode(ih_lz_rgb14 *R, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx) {
   for (size_t i = 0; i < n; i++, out += stride) {
     unsigned want = ctx[i] & 3, li = R->cur;
     if (want != R->cur) {
@@ -197,7 +197,7 @@ void ih_lz_rgb14_decode(ih_lz_rgb14 *R, uint8_t *out, size_t stride, size_t n, c
   }
 }
 
-ih_status ih_lz_rgb14_check(const ih_lz_rgb14 *R, ih_error *err) {
+ih_status ih__lz_rgb14_check(const ih_lz_rgb14 *R, ih_error *err) {
   const char *item = R->nir ? "RGBNIR14" : "RGB14";
   if (R->nomem) return ih_fail(err, IH_ERR_NOMEM, "out of memory for the %s models", item);
   if (R->act_rgb && R->drgb.overrun > IH_LZ_MAX_OVERRUN)

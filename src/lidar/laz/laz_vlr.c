@@ -21,7 +21,7 @@ static int item_known(const ih_laz_item *it) {
   }
 }
 
-ih_status ih_laz_vlr_parse(const uint8_t *d, size_t len, ih_laz_vlr *v, ih_error *err) {
+ih_status ih__laz_vlr_parse(const uint8_t *d, size_t len, ih_laz_vlr *v, ih_error *err) {
   if (len < 34) return ih_fail(err, IH_ERR_FORMAT, "laszip VLR is %zu bytes, too short (34+)", len);
   v->compressor = ih_le16(d);
   v->coder = ih_le16(d + 2);
@@ -56,7 +56,7 @@ ih_status ih_laz_vlr_parse(const uint8_t *d, size_t len, ih_laz_vlr *v, ih_error
   return IH_OK;
 }
 
-size_t ih_laz_record_size(const ih_laz_vlr *v) {
+size_t ih__laz_record_size(const ih_laz_vlr *v) {
   size_t s = 0;
   for (unsigned i = 0; i < v->num_items; i++) s += v->items[i].size;
   return s;

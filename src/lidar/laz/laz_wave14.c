@@ -36,12 +36,12 @@ struct ih_lz_wave14 {
 };
 
 static void free_models(wave_ctx *c) {
-  ih_arith_model_free(&c->packet_index);
-  for (int i = 0; i < 4; i++) ih_arith_model_free(&c->offset_diff[i]);
-  ih_intdec_free(&c->ic_offset_diff);
-  ih_intdec_free(&c->ic_packet_size);
-  ih_intdec_free(&c->ic_return_point);
-  ih_intdec_free(&c->ic_xyz);
+  ih__arith_model_free(&c->packet_index);
+  for (int i = 0; i < 4; i++) ih__arith_model_free(&c->offset_diff[i]);
+  ih__intdec_free(&c->ic_offset_diff);
+  ih__intdec_free(&c->ic_packet_size);
+  ih__intdec_free(&c->ic_return_point);
+  ih__intdec_free(&c->ic_xyz);
   c->alloc = 0;
 }
 
@@ -49,12 +49,12 @@ static int ctx_create(ih_lz_wave14 *W, unsigned ci, const uint8_t *from) {
   wave_ctx *c = &W->ctx[ci];
   if (W->active) {
     if (!c->alloc) {
-      int bad = ih_arith_model_init(&c->packet_index, 256);
-      for (int i = 0; i < 4; i++) bad |= ih_arith_model_init(&c->offset_diff[i], 4);
-      bad |= ih_intdec_init(&c->ic_offset_diff, 32, 1, 8, 0);
-      bad |= ih_intdec_init(&c->ic_packet_size, 32, 1, 8, 0);
-      bad |= ih_intdec_init(&c->ic_return_point, 32, 1, 8, 0);
-      bad |= ih_intdec_init(&c->ic_xyz, 32, 3, 8, 0);
+      int bad = ih__arith_model_init(&c->packet_index, 256);
+      for (int i = 0; i < 4; i++) bad |= ih__arith_model_init(&c->offset_diff[i], 4);
+      bad |= ih__intdec_init(&c->ic_offset_diff, 32, 1, 8, 0);
+      bad |= ih__intdec_init(&c->ic_packet_size, 32, 1, 8, 0);
+      bad |= ih__intdec_init(&c->ic_return_point, 32, 1, 8, 0);
+      bad |= ih__intdec_init(&c->ic_xyz, 32, 3, 8, 0);
       if (bad) {
         free_models(c);
         W->nomem = 1;
@@ -62,12 +62,12 @@ static int ctx_create(ih_lz_wave14 *W, unsigned ci, const uint8_t *from) {
       }
       c->alloc = 1;
     }
-    ih_arith_model_reset(&c->packet_index);
-    for (int i = 0; i < 4; i++) ih_arith_model_reset(&c->offset_diff[i]);
-    ih_intdec_reset(&c->ic_offset_diff);
-    ih_intdec_reset(&c->ic_packet_size);
-    ih_intdec_reset(&c->ic_return_point);
-    ih_intdec_reset(&c->ic_xyz);
+    ih__arith_model_reset(&c->packet_index);
+    for (int i = 0; i < 4; i++) ih__arith_model_reset(&c->offset_diff[i]);
+    ih__intdec_reset(&c->ic_offset_diff);
+    ih__intdec_reset(&c->ic_packet_size);
+    ih__intdec_reset(&c->ic_return_point);
+    ih__intdec_reset(&c->ic_xyz);
   }
   c->last_diff_32 = 0;
   c->sym_last_offset_diff = 0;
@@ -76,7 +76,7 @@ static int ctx_create(ih_lz_wave14 *W, unsigned ci, const uint8_t *from) {
   return 0;
 }
 
-ih_lz_wave14 *ih_lz_wave14_create(unsigned version, unsigned skip) {
+ih_lz_wave14 *ih__lz_wave14_new(unsigned version, unsigned skip) {
   ih_lz_wave14 *W = calloc(1, sizeof *W);
   if (!W) return NULL;
   W->version = version;
@@ -84,14 +84,14 @@ ih_lz_wave14 *ih_lz_wave14_create(unsigned version, unsigned skip) {
   return W;
 }
 
-void ih_lz_wave14_free(ih_lz_wave14 *W) {
+void ih__lz_wave14_free(ih_lz_wave14 *W) {
   if (!W) return;
   for (int c = 0; c < 4; c++) free_models(&W->ctx[c]);
   free(W);
 }
 
-int ih_lz_wave14_begin(ih_lz_wave14 *W, const uint8_t *first, const ih_lz_layer *layers,
-                       uint8_t *first_out, unsigned ctx) {
+int ih__lz_wave14_begin(ih_lz_wave14 *W, const uint8_t *first, const ih_lz_layer *layers,
+                        uint8_t *first_out, unsigned ctx) {
   W->nomem = 0;
   W->active = W->requested && layers[0].len > 0;
   if (W->active) ih_lz_layer_open(&W->dec, &layers[0]);
@@ -114,21 +114,21 @@ static void decode_one(ih_arith_decoder *d, wave_ctx *c, uint8_t *last) {
     case 0: offset = last_offset; break;
     case 1: offset = last_offset + last_size; break;
     case 2:
-      c->last_diff_32 = ih_intdec_decompress(&c->ic_offset_diff, d, c->last_diff_32, 0);
+      c->last_diff_32 = ih__intdec_decompress(&c->ic_offset_diff, d, c->last_diff_32, 0);
       offset = last_offset + (uint64_t)(int64_t)c->last_diff_32;
       break;
     default: offset = ih_arith_read_int64(d); break;
   }
   ih_lz_st64(item + 1, offset);
-  ih_lz_st32(item + 9, (uint32_t)ih_intdec_decompress(&c->ic_packet_size, d, (int32_t)last_size, 0));
-  ih_lz_st32(item + 13, (uint32_t)ih_intdec_decompress(&c->ic_return_point, d, (int32_t)ih_le32(last + 13), 0));
+  ih_lz_st32(item + 9, (uint32_t)ih__intdec_decompress(&c->ic_packet_size, d, (int32_t)last_size, 0));
+  ih_lz_st32(item + 13, (uint32_t)ih__intdec_decompress(&c->ic_return_point, d, (int32_t)ih_le32(last + 13), 0));
   for (int k = 0; k < 3; k++)
     ih_lz_st32(item + 17 + 4 * k,
-               (uint32_t)ih_intdec_decompress(&c->ic_xyz, d, (int32_t)ih_le32(last + 17 + 4 * k), (uint32_t)k));
+               (uint32_t)ih__intdec_decompress(&c->ic_xyz, d, (int32_t)ih_le32(last + 17 + 4 * k), (uint32_t)k));
   memcpy(last, item, 29);
 }
 
-void ih_lz_wave14_decode(ih_lz_wave14 *W, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx) {
+void ih__lz_wave14_decode(ih_lz_wave14 *W, uint8_t *out, size_t stride, size_t n, const uint8_t *ctx) {
   for (size_t p = 0; p < n; p++, out += stride) {
     unsigned want = ctx[p] & 3, li = W->cur;
     if (want != W->cur) {
@@ -154,7 +154,7 @@ void ih_lz_wave14_decode(ih_lz_wave14 *W, uint8_t *out, size_t stride, size_t n,
   }
 }
 
-ih_status ih_lz_wave14_check(const ih_lz_wave14 *W, ih_error *err) {
+ih_status ih__lz_wave14_check(const ih_lz_wave14 *W, ih_error *err) {
   if (W->nomem) return ih_fail(err, IH_ERR_NOMEM, "out of memory for the WAVEPACKET14 models");
   if (W->active && W->dec.overrun > IH_LZ_MAX_OVERRUN)
     return ih_fail(err, IH_ERR_FORMAT,
