@@ -1,14 +1,19 @@
 #!/usr/bin/env bash
-# scripts/test.sh: install what is missing, then build and test isohyp in five builds, all
-# with warnings as errors (scripts/build.sh):
-#   1. GCC, Release (-O3): every test (unit, data on ../shared, and the installed binary
-#      from a temporary prefix, tests/install/); the benchmarks are built here only;
+# scripts/test.sh: what CI runs (.ci/run): install the missing Debian packages
+# (scripts/install-deps.sh), then build and test isohyp five times, each build through
+# scripts/build.sh (warnings as errors, IH_WERROR=ON; ccache when installed):
+#   1. GCC, Release (-O3): every ctest test: "unit" (tests/unit/test_*.c) and "data" (the
+#      tests/*/test_*.sh scripts: the isohyp program on ../shared data, the server's API
+#      and the web app in headless Chromium, the installed binary from a temporary prefix
+#      in tests/install/); the benchmarks (bench/) are built in this build only;
 #   2. GCC, the default build type (RelWithDebInfo): the unit tests;
 #   3. clang, Release: the unit tests;
-#   4. GCC, Debug + ASan/UBSan: the unit tests;
-#   5. clang, the default build type with the libFuzzer/ASan/UBSan instrumentation: the unit
-#      tests and the libFuzzer targets replaying their seed corpora (and the shared lidar).
-# Each step prints its wall time.
+#   4. GCC, Debug + ASan/UBSan (IH_SANITIZE): the unit tests;
+#   5. clang, RelWithDebInfo with the libFuzzer/ASan/UBSan instrumentation (IH_FUZZ), when
+#      fuzz/ has targets: the unit tests and the "fuzz" tests: each target replays its
+#      seed corpus (fuzz/corpus/), fuzz_las_file and fuzz_copc also the shared lidar
+#      files, fuzz_omap the shared .omap files (fuzz/CMakeLists.txt).
+# Each step prints its wall time; the first failure stops the script (set -e).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

@@ -1,15 +1,25 @@
-/* isohyp/mapmaker.h: the whole way from lidar (or a DEM) to an orienteering map:
- * DEM tiles (dem.h) → the contour method (method.h: raw isolines, normal-field
- * smoothing, naive or optimize, through ih_method_run) → contours (contour.h: marching squares + topology-preserving RDP) →
- * cartography (carto.h: dot knolls, elongated knolls, depressions, index contours,
- * slope lines, Bézier curves) → a georeferenced .omap rotated to magnetic north
- * (omap.h, georef.h), and on request a GeoJSON of every object, the DEM as GeoTIFF
- * and a PNG preview.
+/* isohyp/mapmaker.h: the whole way from lidar (or a DEM) to an orienteering map, as
+ * `isohyp map`, `isohyp demo` and the web app's Generate run it (ih_mapmaker_run):
+ *   1. DEM tiles (dem.h: Sibson Z0 of the ground points, or the input rasters), limited
+ *      to o->dem's polygon or area, assembled into one raster in memory;
+ *   2. the contour method (method.h, through ih_method_run, o->method): raw isolines,
+ *      normal-field smoothing (smooth, the default; smooth.h), the thesis's naive
+ *      correction or the S_λ optimiser; raw and smooth on the whole raster, naive and
+ *      optimize as the seamless mosaic of 256² windows from the centre (§4.1.2);
+ *   3. contours of its result (contour.h: marching squares + topology-preserving RDP) at
+ *      method.score.interval, and with form_lines the half-interval candidates;
+ *   4. cartography on the true DEM (carto.h: dot knolls, elongated knolls, depressions,
+ *      index contours, slope lines, form lines, Bézier curves);
+ *   5. a georeferenced .omap in ISOM 2017-2 symbols (or o->symbols) rotated to magnetic
+ *      north (omap.h, georef.h, wmm.h), and on request a GeoJSON (or GeoPackage) of every
+ *      object, the DEM as GeoTIFF and a PNG preview.
+ * ih_mapmaker_stage_at names these stages for a progress value; ih_mapmaker_summary
+ * counts what each made and times it.
  *
- * The DEM tiles are assembled into one raster in memory (4 bytes a cell: 16 MB a km²
- * at 0.5 m) and the method runs on the whole of it as a seamless mosaic (§4.1.2) and
- * the contours on its result, so the map has no tile seams. Areas larger than memory are for the batch mode (tile by tile
- * with frozen overlaps), which this function does not do.
+ * The map is bounded by memory: the raster takes 4 bytes a cell (16 MB a km² at 0.5 m),
+ * the method's result as much again, and a run refuses an area too large for one map
+ * (IH_ERR_NOMEM: limit it with a polygon). A batch mode that streams windows to disk is
+ * not built.
  */
 #ifndef ISOHYP_MAPMAKER_H
 #define ISOHYP_MAPMAKER_H

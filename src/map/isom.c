@@ -1,5 +1,9 @@
-/* src/map/isom.c: isohyp's own ISOM 2017-2 symbol set (the symbols the contour and
- * vegetation stages emit), as OpenOrienteering Mapper XML.
+/* src/map/isom.c: isohyp's own ISOM 2017-2 symbol set, ih_symbol_set_isom2017 (omap.h),
+ * as OpenOrienteering Mapper XML: 19 symbols in 1:15000 or 1:10000. The cartography
+ * stage (src/carto, ih_carto_code) emits 101, 101.1, 102, 103, 109, 110 and 111; the
+ * others (103.1, 112, 201, 202, 301, 302, 401, 403, 405, 406, 408, 410) are defined for
+ * the base-map stages still to come and for drawing by hand in Mapper: no stage emits
+ * them yet.
  *
  * Written here from the International Specification for Orienteering Maps ISOM 2017-2
  * (IOF, 2019): the colours of its colour appendix (CMYK: black 0/0/0/100, brown
