@@ -202,9 +202,9 @@ ih_status generate_area_to_crs(const char *feature, const char *wkt, const doubl
     st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
   if (!st) st = ih_crs_from_user_string("EPSG:4326", &wgs, err);
   if (!st) st = ih_crs_from_user_string(wkt, &dst, err);
-  if (!st) st = ih_crs_transformer_create(wgs, dst, &tr, err);
+  if (!st) st = ih_crs_transformer_new(wgs, dst, &tr, err);
   double box[4] = {-180, -90, 180, 90};
-  if (!st && data_ext) st = ih_crs_transformer_create(dst, wgs, &back, err);
+  if (!st && data_ext) st = ih_crs_transformer_new(dst, wgs, &back, err);
   if (!st && data_ext) st = data_box_lonlat(back, data_ext, box, err);
   const double step = fmax(box[2] - box[0], box[3] - box[1]) / 256;
   lonlat_ring ring = {0}, tmp = {0};
