@@ -453,8 +453,8 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
   {
     double units_at_once = threads < (int)n_keys ? threads : (double)n_keys;
     double unit = (double)job.cells * (double)job.cells * DEM_BYTES_PER_UNIT_CELL +
-                  (double)ih_bins_point_copies(bins) / (double)n_keys * DEM_BYTES_PER_POINT;
-    double need = (double)ih_bins_memory_in_use(bins) + units_at_once * unit;
+                  (double)ih__bins_point_copies(bins) / (double)n_keys * DEM_BYTES_PER_POINT;
+    double need = (double)ih__bins_memory_in_use(bins) + units_at_once * unit;
     char detail[200];
     snprintf(detail, sizeof detail, "%.0f work units at once of %zu x %zu cells at %g m (tile %d + "
              "overlap), %.0f bytes a cell", units_at_once, job.cells, job.cells, o->res,
