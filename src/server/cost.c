@@ -10,29 +10,20 @@
  *   map      = the cells of the part mapped at its resolution, 114 bytes each (the peak of
  *              `isohyp map` per DEM cell, measured in issue 12), plus its contour vertices
  *              as above.
- * A request is refused when one set has more than COST_MAX_LEVELS levels or the estimate
- * exceeds cost_budget_bytes(). */
+ * A request is refused when one set has more than IH_COST_MAX_LEVELS levels or the estimate
+ * exceeds half of the physical memory: the level count, the limit and the budget are the
+ * library's (include/isohyp/cost.h), shared with `isohyp map`, `contours` and `score`; the
+ * byte model is the server's own, since a job here also holds its GeoJSON text. */
 #include "server/cost.h"
+
+#include "isohyp/cost.h"
 
 #include <math.h>
 #include <stdio.h>
-#include <unistd.h>
 
 #define PREVIEW_CELL_BYTES 64.0
 #define MAP_CELL_BYTES 114.0
 #define VERTEX_BYTES 64.0
-
-double cost_levels(double zmin, double zmax, double interval) {
-  if (!isfinite(zmin) || !isfinite(zmax) || !(interval > 0) || zmax < zmin) return 0;
-  double n = floor(zmax / interval) - ceil(zmin / interval) + 1;
-  return n > 0 ? n : 0;
-}
-
-double cost_budget_bytes(void) {
-  long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
-  if (pages <= 0 || size <= 0) return 4.0 * (1 << 30);
-  return 0.5 * (double)pages * (double)size;
-}
 
 static double vertices(double levels, double cells) { return levels * 4 * sqrt(cells); }
 
@@ -42,7 +33,7 @@ static ih_status too_many_levels(const char *what, double interval, double zmin,
   return ih_fail(err, IH_ERR_ARG,
                  "%s %g m on heights of about %.1f..%.1f m makes about %.0f contour levels (at most %d): "
                  "choose a larger %s",
-                 what, interval, zmin, zmax, levels, COST_MAX_LEVELS, what);
+                 what, interval, zmin, zmax, levels, IH_COST_MAX_LEVELS, what);
 }
 
 static ih_status over_budget(const char *job, double cells, double levels, double bytes,
@@ -51,7 +42,7 @@ static ih_status over_budget(const char *job, double cells, double levels, doubl
                  "the %s would take about %.1f GB (%.0f cells, %.0f contour levels), more than "
                  "the %.1f GB this server plans for one job: choose a larger interval or "
                  "resolution, or a smaller area",
-                 job, bytes / 1e9, cells, levels, cost_budget_bytes() / 1e9);
+                 job, bytes / 1e9, cells, levels, (double)ih_cost_memory_budget(0) / 1e9);
 }
 
 ih_status cost_check_preview(const serve_snapshot *in, const ih_params *o, const ih_params *cmp,
@@ -63,12 +54,12 @@ ih_status cost_check_preview(const serve_snapshot *in, const ih_params *o, const
       {"interval", o->interval}, {"basemap", o->basemap}, {"interval", cmp ? cmp->interval : 0}};
   double levels = 0;
   for (int k = 0; k < 3; k++) {
-    double n = sets[k].interval > 0 ? cost_levels(zmin, zmax, sets[k].interval) : 0;
-    if (n > COST_MAX_LEVELS) return too_many_levels(sets[k].what, sets[k].interval, zmin, zmax, n, err);
+    double n = sets[k].interval > 0 ? ih_cost_levels(zmin, zmax, 0, sets[k].interval) : 0;
+    if (n > IH_COST_MAX_LEVELS) return too_many_levels(sets[k].what, sets[k].interval, zmin, zmax, n, err);
     levels += n;
   }
   double bytes = cells * PREVIEW_CELL_BYTES + vertices(levels, cells) * VERTEX_BYTES;
-  if (bytes > cost_budget_bytes()) return over_budget("preview", cells, levels, bytes, err);
+  if (bytes > (double)ih_cost_memory_budget(0)) return over_budget("preview", cells, levels, bytes, err);
   return IH_OK;
 }
 
@@ -78,9 +69,9 @@ ih_status cost_check_map(const double ext[4], double zmin, double zmax, int lida
   double w = ext[2] - ext[0], h = ext[3] - ext[1];
   if (!(cell > 0) || !isfinite(w) || !isfinite(h)) return IH_OK;
   double cells = fmax(ceil(w / cell), 1) * fmax(ceil(h / cell), 1);
-  double levels = cost_levels(zmin, zmax, o->interval);
-  if (levels > COST_MAX_LEVELS) return too_many_levels("interval", o->interval, zmin, zmax, levels, err);
+  double levels = ih_cost_levels(zmin, zmax, 0, o->interval);
+  if (levels > IH_COST_MAX_LEVELS) return too_many_levels("interval", o->interval, zmin, zmax, levels, err);
   double bytes = cells * MAP_CELL_BYTES + vertices(levels, cells) * VERTEX_BYTES;
-  if (bytes > cost_budget_bytes()) return over_budget("map", cells, levels, bytes, err);
+  if (bytes > (double)ih_cost_memory_budget(0)) return over_budget("map", cells, levels, bytes, err);
   return IH_OK;
 }

@@ -11,18 +11,9 @@
 #include "isohyp/options.h"
 #include "server/catalog.h"
 
-/* At most this many contour levels in one set (a contour map with more is unreadable). */
-#define COST_MAX_LEVELS 5000
-
-/* The levels k * interval within [zmin, zmax]; 0 when the range is unknown (NaN) or empty. */
-double cost_levels(double zmin, double zmax, double interval);
-
-/* The memory the server may plan to use for one job: half the physical memory. */
-double cost_budget_bytes(void);
-
 /* The preview of a tile of `in` (3 x 3 tiles) with options o (and cmp when compare): fails
  * with IH_ERR_ARG saying the levels, cells and bytes when a contour set has more than
- * COST_MAX_LEVELS levels or the estimate exceeds the budget. */
+ * IH_COST_MAX_LEVELS (isohyp/cost.h) levels or the estimate exceeds the budget. */
 ih_status cost_check_preview(const serve_snapshot *in, const ih_params *o, const ih_params *cmp,
                              ih_error *err);
 
