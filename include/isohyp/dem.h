@@ -140,9 +140,9 @@ ih_status ih_dem_build(const char *const *inputs, size_t n_inputs, const ih_dem_
                        const ih_dem_callbacks *cb, void *user, ih_dem_summary *summary,
                        ih_error *err);
 
-/* Writers. ih_dem_mosaic_* assembles the tile cores into one tiled, DEFLATE-compressed
- * Float32 GeoTIFF (written to a temporary name, renamed on finish; blocks written as
- * tiles arrive, so memory stays at GDAL's block cache). ih_dem_dir_* writes one GeoTIFF
+/* Writers. ih_dem_writer_open_mosaic assembles the tile cores into one tiled, DEFLATE-
+ * compressed Float32 GeoTIFF (written to a temporary name, renamed on finish; blocks written
+ * as tiles arrive, so memory stays at GDAL's block cache). ih_dem_writer_open_dir writes one GeoTIFF
  * per tile core, DIR/tile_I_J.tif, and DIR/dem.vrt over them. */
 typedef struct ih_dem_writer ih_dem_writer;
 ih_status ih_dem_writer_open_mosaic(const char *path, ih_dem_writer **out, ih_error *err);

@@ -4,11 +4,11 @@
  * What a preview does now:
  *   1. the DEM of the tiles (dem_source_read: a DEM input is read from its file, a lidar
  *      input is gridded by the DEM builder at `res`);
- *   2. per tile, on up to 9 threads (ih_parallel_for): the method (raw; smooth =
- *      ih_smooth_normals with `iterations`, the tile read with ih_smooth_radius() of
- *      overlap so that tiles agree where they meet; naive and optimize = ih_method_tile
- *      on the tile and the same overlap, each tile on its own, so their contours may
- *      differ slightly where two tiles meet), contours at `interval`
+ *   2. the method, through ih_method_run (method.h) with the options of the one table
+ *      (ih_params_method_options) in the window's units: raw and smooth per tile, each
+ *      tile read with ih_smooth_radius() of overlap so that tiles agree where they meet;
+ *      naive and optimize once over the whole window as a seamless mosaic, as a map
+ *      makes it; then per tile, on up to 9 threads (ih_parallel_for), contours at `interval`
  *      (ih_contours_extract) simplified by RDP at 0.1 m, the base map's raw contours
  *      at `basemap` when it is not 0, and the tile's score S_λ (score.h: ih_score_dem of
  *      the method's DEM against the tile's DEM, the contours drawn, λ = `lambda`);
