@@ -75,6 +75,10 @@ typedef struct ih_dem_options {
   uint8_t classes[256];  /* 1 = use this class (default 2 ground and 9 water) */
   int threads;           /* <= 0: all cores */
   size_t memory_budget;  /* bytes of binned points before spilling (default 256 MiB) */
+  size_t memory_limit;   /* bytes the gridding may plan to use: the bins plus one unit's
+                            raster, masks and triangulation per thread, estimated before
+                            the first unit (cost.h); over it the run fails with IH_ERR_ARG.
+                            0 (default): half the physical memory */
   const char *temp_dir;  /* for spill files (NULL: $TMPDIR or /tmp) */
   const char *crs;       /* override every input's CRS ("EPSG:3006"); NULL: from the files */
   const char *polygon;   /* GeoJSON (any OGR vector) area: only tiles touching it; NULL: all */
@@ -113,6 +117,9 @@ typedef struct ih_dem_summary {
   char unit_name[32];
   char *crs_wkt;             /* malloc'ed, NULL when no input has a CRS; ih_dem_summary_free */
   uint64_t spilled_bytes;
+  int has_data_box;          /* data_box is known (raster inputs): the tiles' cells outside
+                                it hold no data, so a caller need not keep them */
+  double data_box[4];        /* xmin, ymin, xmax, ymax of the inputs, CRS units */
   char warnings[2048];       /* one per line */
 } ih_dem_summary;
 
@@ -133,9 +140,9 @@ ih_status ih_dem_build(const char *const *inputs, size_t n_inputs, const ih_dem_
                        const ih_dem_callbacks *cb, void *user, ih_dem_summary *summary,
                        ih_error *err);
 
-/* Writers. ih_dem_mosaic_* assembles the tile cores into one tiled, DEFLATE-compressed
- * Float32 GeoTIFF (written to a temporary name, renamed on finish; blocks written as
- * tiles arrive, so memory stays at GDAL's block cache). ih_dem_dir_* writes one GeoTIFF
+/* Writers. ih_dem_writer_open_mosaic assembles the tile cores into one tiled, DEFLATE-
+ * compressed Float32 GeoTIFF (written to a temporary name, renamed on finish; blocks written
+ * as tiles arrive, so memory stays at GDAL's block cache). ih_dem_writer_open_dir writes one GeoTIFF
  * per tile core, DIR/tile_I_J.tif, and DIR/dem.vrt over them. */
 typedef struct ih_dem_writer ih_dem_writer;
 ih_status ih_dem_writer_open_mosaic(const char *path, ih_dem_writer **out, ih_error *err);

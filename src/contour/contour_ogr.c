@@ -26,7 +26,7 @@
 
 #include "base/ih_base.h"
 #include "base/output_set.h"
-#include "contour/contour_write.h"
+#include "contour/contour_internal.h"
 #include "isohyp/contour.h"
 
 static const char *gdal_msg(void) {
@@ -227,7 +227,7 @@ ih_status ih_contours_write(const ih_contour_set *set, const char *path, const c
     ih__temp_file tf;
     st = ih__temp_file_begin(&tf, path, err);
     if (!st) {
-      st = !strcmp(drv, "GeoJSON") ? ih_contours_write_geojson_file(set, tf.path, path, crs_wkt, err)
+      st = !strcmp(drv, "GeoJSON") ? ih__contours_write_geojson_file(set, tf.path, path, crs_wkt, err)
                                    : write_layer(set, drv, tf.path, path, crs_wkt, err);
       if (!st) st = ih__temp_file_commit(&tf, err);
       else ih__temp_file_discard(&tf);

@@ -15,6 +15,7 @@
 #include "dem/gap_mask.h"
 #include "dem/ghost.h"
 #include "dem/point_bins.h"
+#include "isohyp/cost.h"
 #include "isohyp/crs.h"
 #include "isohyp/dem.h"
 #include "isohyp/las.h"
@@ -134,7 +135,7 @@ static ih_status read_points(ih_las_reader *r, const ih_dem_options *o, ih_bins 
       pts[m++] = (ih_bin_point){p.x, p.y, p.z};
     }
     if (st) break;
-    st = ih_bins_add(bins, pts, m, err);
+    st = ih__bins_add(bins, pts, m, err);
     if (st) {
       ih_error_prefix(err, "%s: ", ih_las_path(r));
       break;
@@ -148,6 +149,12 @@ static ih_status read_points(ih_las_reader *r, const ih_dem_options *o, ih_bins 
   free(pts);
   return st;
 }
+
+/* What gridding one unit holds: per raster cell the raster (4 bytes) and the gap and hull
+ * masks' scratch; per point its bin copy, the integer coordinates and the triangulation
+ * (dem.h: about 150 bytes a point). */
+#define DEM_BYTES_PER_UNIT_CELL 16.0
+#define DEM_BYTES_PER_POINT 150.0
 
 /* ---- gridding the units ------------------------------------------------------------- */
 
@@ -242,7 +249,7 @@ static int grid_one(void *ctx, size_t item, int worker) {
   ih_tin *tin = NULL;
   ih_tin_query *query = NULL;
   ih_raster r = {0};
-  ih_status st = ih_bins_take(job->bins, *k, &pts, &n, err);
+  ih_status st = ih__bins_take(job->bins, *k, &pts, &n, err);
   if (st) goto done;
   /* the real points inside the tile core: a unit needs three, not all on a line */
   double cx0 = k->i * job->T, cy0 = k->j * job->T;
@@ -258,7 +265,7 @@ static int grid_one(void *ctx, size_t item, int worker) {
   double ux0 = cx0 - job->ov - job->margin, uy0 = cy0 - job->ov - job->margin;
   double ux1 = cx0 + job->T + job->ov + job->margin, uy1 = cy0 + job->T + job->ov + job->margin;
   ih_bin_point ghosts[4];
-  ih_ghost_corners(pts, n, ux0, uy0, ux1, uy1, ghosts);
+  ih__ghost_corners(pts, n, ux0, uy0, ux1, uy1, ghosts);
   size_t m = n + 4;
   xi = malloc(m * sizeof *xi);
   yi = malloc(m * sizeof *yi);
@@ -294,7 +301,7 @@ static int grid_one(void *ctx, size_t item, int worker) {
     /* masks first (NaN = leave out), then Z0 at the cells that remain */
     for (size_t c = 0; c < r.nx * r.ny; c++) r.z[c] = 0.0f;
     mask_ghost_influence(tin, n, &r, gx0, gy0, gd);
-    if (ih_gap_mask(&r, pts, n, job->max_gap) == (size_t)-1 || ih_hull_mask(&r, pts, n) == (size_t)-1) {
+    if (ih__gap_mask(&r, pts, n, job->max_gap) == (size_t)-1 || ih__hull_mask(&r, pts, n) == (size_t)-1) {
       st = ih_fail(err, IH_ERR_NOMEM, "tile %d,%d: out of memory", (int)k->i, (int)k->j);
       goto done;
     }
@@ -391,7 +398,7 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
   ih_bins_options bo = {.origin_x = 0, .origin_y = 0, .tile_size = s->tile_size_units,
                         .overlap = s->overlap_units + margin_units,
                         .memory_budget = o->memory_budget, .temp_dir = o->temp_dir};
-  st = ih_bins_create(&bo, &bins, err);
+  st = ih__bins_new(&bo, &bins, err);
   if (st) goto out;
   uint64_t done = 0;
   for (size_t k = 0; k < n_inputs && !st; k++) {
@@ -400,29 +407,29 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
     readers[k] = NULL;
   }
   if (st) goto out;
-  s->spilled_bytes = ih_bins_spilled_bytes(bins);
+  s->spilled_bytes = ih__bins_spilled_bytes(bins);
   if (s->points_read == 0) {
     st = ih_fail(err, IH_ERR_EMPTY, "%s%s: no points of the chosen classes (default 2 ground, 9 water): "
                  "is the file classified? (--classes)", inputs[0], n_inputs > 1 ? " and the other inputs" : "");
     goto out;
   }
-  st = ih_bins_keys(bins, &keys, &n_keys, err);
+  st = ih__bins_keys(bins, &keys, &n_keys, err);
   if (st) goto out;
   /* keep the units whose tile core touches the area polygon */
   ih_dem_area *area = NULL;
-  st = ih_dem_area_open(o, &area, err);
+  st = ih__dem_area_open(o, &area, err);
   if (st) goto out;
   if (area) {
     size_t kept = 0;
     for (size_t t = 0; t < n_keys; t++) {
       double x0 = keys[t].i * s->tile_size_units, y0 = keys[t].j * s->tile_size_units;
-      if (ih_dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
+      if (ih__dem_area_touches(area, x0, y0, x0 + s->tile_size_units, y0 + s->tile_size_units))
         keys[kept++] = keys[t];
     }
-    ih_dem_area_free(area);
+    ih__dem_area_free(area);
     if (!kept) {
       st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data",
-                   ih_dem_area_label(o));
+                   ih__dem_area_label(o));
       goto out;
     }
     n_keys = kept;
@@ -435,7 +442,6 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
     if (keys[t].j < s->tile_min_j) s->tile_min_j = keys[t].j;
     if (keys[t].j > s->tile_max_j) s->tile_max_j = keys[t].j;
   }
-  if (cb && cb->begin && (st = cb->begin(user, s, err))) goto out;
   /* grid */
   int threads = ih_threads_resolve(o->threads);
   grid_job job = {.o = o, .cb = cb, .user = user, .bins = bins, .keys = keys, .n_keys = n_keys,
@@ -443,6 +449,20 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
                   .res = s->res_units, .core = (size_t)o->tile_cells,
                   .cells = (size_t)o->tile_cells + 2 * (size_t)llround(s->overlap_units / s->res_units),
                   .crs_wkt = s->crs_wkt, .s = s, .max_gap = o->max_gap / u2m};
+  /* bounded work: the plan's memory before the first unit (include/isohyp/cost.h) */
+  {
+    double units_at_once = threads < (int)n_keys ? threads : (double)n_keys;
+    double unit = (double)job.cells * (double)job.cells * DEM_BYTES_PER_UNIT_CELL +
+                  (double)ih__bins_point_copies(bins) / (double)n_keys * DEM_BYTES_PER_POINT;
+    double need = (double)ih__bins_memory_in_use(bins) + units_at_once * unit;
+    char detail[200];
+    snprintf(detail, sizeof detail, "%.0f work units at once of %zu x %zu cells at %g m (tile %d + "
+             "overlap), %.0f bytes a cell", units_at_once, job.cells, job.cells, o->res,
+             o->tile_cells, DEM_BYTES_PER_UNIT_CELL);
+    size_t limit = o->memory_limit ? o->memory_limit : ih_cost_memory_budget(0);
+    if ((st = ih_cost_check_bytes(need, limit, "the DEM", detail, err))) goto out;
+  }
+  if (cb && cb->begin && (st = cb->begin(user, s, err))) goto out;
   /* integer unit: the finest input scale, coarsened until a unit spans under 2^29 */
   double span = s->tile_size_units + 2 * (s->overlap_units + margin_units);
   job.quantum = min_scale > 0 ? min_scale : 0.001;
@@ -476,7 +496,7 @@ out:
   for (size_t k = 0; k < n_inputs; k++) ih_las_close(readers[k]);
   free(readers);
   free(keys);
-  ih_bins_free(bins);
+  ih__bins_free(bins);
   ih_crs_free(crs);
   return st;
 }
@@ -506,6 +526,6 @@ ih_status ih_dem_build(const char *const *inputs, size_t n_inputs, const ih_dem_
   for (size_t k = 0; k < n_inputs; k++) rasters += !looks_like_las(inputs[k]);
   if (rasters && rasters != n_inputs)
     return ih_fail(err, IH_ERR_ARG, "mixing lidar and raster inputs is not supported: make the DEM of each kind separately");
-  if (rasters) return ih_dem_build_rasters(inputs, n_inputs, o, cb, user, s, err);
+  if (rasters) return ih__dem_build_rasters(inputs, n_inputs, o, cb, user, s, err);
   return build_lidar(inputs, n_inputs, o, cb, user, s, err);
 }

@@ -16,6 +16,7 @@
 #include "base/output_set.h"
 #include "isohyp/parallel.h"
 #include "isohyp/contour.h"
+#include "isohyp/cost.h"
 #include "isohyp/crs.h"
 #include "isohyp/georef.h"
 #include "isohyp/mapmaker.h"
@@ -43,22 +44,50 @@ typedef struct mosaic {
   ih_raster r;
   int32_t min_i, max_j;
   int tile_cells;
+  size_t budget; /* bytes (cost.h) */
+  size_t full_nx, full_ny; /* the tiles' extent, which places the map's centre */
+  int over_budget;
+  ih_method method;
 } mosaic;
+
+/* What a map run holds per DEM cell, besides a bounded working set (src/method/mosaic.c:
+ * the smoothing in blocks, naive/optimize per window): the DEM mosaic and the method's
+ * result (4 + 4 bytes), naive/optimize's first-cover values (4), and the contours and
+ * cartography on them; measured with bench/bench_map_memory.sh. */
+#define MAP_BYTES_PER_CELL 24.0
+#define MAP_BYTES_FIXED (96.0 * 1048576) /* libraries, a smoothing block, GDAL: 60-85 MiB measured */
 
 static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *err) {
   mosaic *m = user;
   double T = plan->tile_size_units;
   size_t nx = (size_t)(plan->tile_max_i - plan->tile_min_i + 1) * (size_t)plan->tile_cells;
   size_t ny = (size_t)(plan->tile_max_j - plan->tile_min_j + 1) * (size_t)plan->tile_cells;
-  if ((double)nx * (double)ny * 4.0 > 8.0 * (1u << 30))
-    return ih_fail(err, IH_ERR_NOMEM, "the area is %zu x %zu cells (%.1f GB): too large for one map; "
-                   "limit it with --polygon", nx, ny, nx * (double)ny * 4e-9);
+  double x0 = plan->origin_x + plan->tile_min_i * T, y1 = plan->origin_y + (plan->tile_max_j + 1) * T;
+  m->full_nx = nx;
+  m->full_ny = ny;
+  /* the tiles' cells beyond the data hold nothing: the mosaic stops at the data's east and
+   * south edges (a 100000 x 1 DEM is 100000 cells, not 391 tiles of 256²) */
+  if (plan->has_data_box) {
+    double res = plan->res_units;
+    double cols = ceil((plan->data_box[2] - x0) / res - 1e-6);
+    double rows = ceil((y1 - plan->data_box[1]) / res - 1e-6);
+    if (cols >= 1 && cols < (double)nx) nx = (size_t)cols;
+    if (rows >= 1 && rows < (double)ny) ny = (size_t)rows;
+  }
+  double need = (double)nx * (double)ny * MAP_BYTES_PER_CELL + MAP_BYTES_FIXED;
+  char detail[160];
+  snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
+           plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
+  ih_status st = ih_cost_check_bytes(need, m->budget, "the map", detail, err);
+  if (st) {
+    m->over_budget = 1;
+    return st;
+  }
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
   m->tile_cells = plan->tile_cells;
-  return ih_raster_alloc(&m->r, nx, ny, plan->origin_x + plan->tile_min_i * T,
-                         plan->origin_y + (plan->tile_max_j + 1) * T, plan->res_units, plan->res_units,
-                         plan->crs_wkt, err);
+  return ih_raster_alloc(&m->r, nx, ny, x0, y1, plan->res_units, plan->res_units, plan->crs_wkt,
+                         err);
 }
 
 static ih_status mosaic_tile(void *user, const ih_dem_tile *t, ih_error *err) {
@@ -66,9 +95,12 @@ static ih_status mosaic_tile(void *user, const ih_dem_tile *t, ih_error *err) {
   mosaic *m = user;
   size_t x0 = (size_t)(t->i - m->min_i) * (size_t)m->tile_cells;
   size_t y0 = (size_t)(m->max_j - t->j) * (size_t)m->tile_cells;
-  for (size_t row = 0; row < t->core_n; row++)
+  if (x0 >= m->r.nx || y0 >= m->r.ny) return IH_OK;
+  size_t cols = m->r.nx - x0 < t->core_n ? m->r.nx - x0 : t->core_n;
+  size_t rows = m->r.ny - y0 < t->core_n ? m->r.ny - y0 : t->core_n;
+  for (size_t row = 0; row < rows; row++)
     memcpy(m->r.z + (y0 + row) * m->r.nx + x0,
-           t->raster->z + (t->core_y0 + row) * t->raster->nx + t->core_x0, t->core_n * sizeof(float));
+           t->raster->z + (t->core_y0 + row) * t->raster->nx + t->core_x0, cols * sizeof(float));
   return IH_OK;
 }
 
@@ -258,12 +290,25 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   const uint64_t *E = stage_ends(o->method.method);
   /* 1. DEM */
   ih_dem_options dopt = o->dem;
+  m.budget = o->memory_budget ? o->memory_budget : ih_cost_memory_budget(0);
+  m.method = o->method.method;
+  if (!dopt.memory_limit) dopt.memory_limit = m.budget;
+  /* a fine res: tiles wide enough for the overlap and margin (dem.h), which a map user
+   * does not choose */
+  if (dopt.res > 0 && dopt.overlap + dopt.margin >= 0.5 * dopt.res * dopt.tile_cells) {
+    double cells = floor(2 * (dopt.overlap + dopt.margin) / dopt.res) + 1;
+    cells = ceil(cells / 16) * 16;
+    if (cells <= 8192) dopt.tile_cells = (int)cells;
+  }
   stage_progress p_read = {o, 0, E[0]}, p_grid = {o, E[0], E[1] - E[0]};
   dopt.progress_read = (ih_progress){stage_cb, &p_read};
   dopt.progress_grid = (ih_progress){stage_cb, &p_grid};
   ih_dem_callbacks cb = {mosaic_begin, mosaic_tile};
   st = ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
-  if (st) goto out;
+  if (st) {
+    s->refused = st == IH_ERR_ARG && (m.over_budget || strstr(err->message, "memory budget"));
+    goto out;
+  }
   s->seconds_dem = ih_now_seconds() - t0;
   /* the CRS, which Mapper needs as an EPSG code */
   if (!s->dem.crs_wkt) {
@@ -289,6 +334,12 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_method_options mu;
   if ((st = ih_method_options_in_units(&o->method, units, &mu, err))) goto out;
   const ih_method m_id = o->method.method;
+  /* bounded work: the contour levels in the DEM's heights, before the method runs */
+  if ((st = ih_cost_check_raster_levels(&m.r, mu.score.base, mu.score.interval,
+                                        u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    s->refused = 1;
+    goto out;
+  }
   st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
   if (st) goto out;
   {
@@ -378,7 +429,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 
   /* 5. the map file */
   double t4 = ih_now_seconds();
-  if ((st = ih_map_create(&map, err)) || (st = add_features(map, &cs, err))) goto out;
+  if ((st = ih_map_new(&map, err)) || (st = add_features(map, &cs, err))) goto out;
   s->objects = map->count;
   double zsum = 0;
   size_t zn = 0;
@@ -388,8 +439,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       zn++;
     }
   ih_georef_params gp = {.scale = o->scale, .epsg = s->epsg,
-                         .center_x = m.r.x0 + 0.5 * m.r.nx * m.r.dx,
-                         .center_y = m.r.y0 - 0.5 * m.r.ny * m.r.dy,
+                         .center_x = m.r.x0 + 0.5 * m.full_nx * m.r.dx,
+                         .center_y = m.r.y0 - 0.5 * m.full_ny * m.r.dy,
                          .height_m = zn ? zsum / zn * u2m : 0, .decimal_year = o->decimal_year,
                          .wmm = o->wmm, .declination_deg = o->declination};
   ih_georef g;
@@ -415,7 +466,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       !(st = ih_omap_write(t_omap, map, &oo, err)) &&
       !(st = t_geojson ? write_geojson(t_geojson, &cs, s->dem.crs_wkt, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
-      !(st = t_png ? ih_map_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
+      !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);
   else
