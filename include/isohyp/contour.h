@@ -78,6 +78,7 @@ ih_status ih_contours_extract(const ih_raster *dem, const ih_contour_options *op
 typedef struct ih_simplify_stats {
   size_t vertices_in, vertices_out;
   size_t topology_splits; /* shortcuts refused because they would cross or enclose a line */
+  size_t lines_dropped;   /* lines under epsilon after RDP, left out of the set */
 } ih_simplify_stats;
 
 /* Simplify every line in place with Ramer-Douglas-Peucker at tolerance epsilon (map
@@ -87,6 +88,11 @@ typedef struct ih_simplify_stats {
  * farthest vertex instead) when it would cross or touch any segment of any line, or
  * when the region between it and the part it replaces would contain a vertex of any
  * other part of the drawing. So simplified lines never cross, touch, or change sides.
+ * Then every line whose extent (the diagonal of its bounding box) is under epsilon is
+ * dropped from the set: a ring smaller than the tolerance is a point, not a contour
+ * (marching squares makes such rings of 1e-5 m around cells a hair above a level, and
+ * clipping a line to a box can leave such stubs). Every front end (maps, previews,
+ * `contours`, the score) simplifies through here, so none draws or scores them.
  * stats may be NULL. epsilon <= 0 leaves the set unchanged. */
 ih_status ih_contours_simplify(ih_contour_set *set, double epsilon, ih_simplify_stats *stats,
                                ih_error *err);

@@ -44,6 +44,16 @@
  * rings. Zero-length segments are skipped (a repeated vertex counts once). Units 1/m².
  * A circle of radius r sampled by n equal chords gives F = (π/n)² / (r sin(π/n))² → 1/r².
  *
+ * Normal form of a scored set (docs/design.md): every contour set is scored as (1) clipped
+ * to the rectangle of T's pixel centres (ih_contours_read for files; T's own isolines lie
+ * inside it), (2) simplified by topology-preserving RDP at ε = opt->simplify (0.1 m), which
+ * also removes the mm stubs a clip leaves, (3) without the lines whose extent (the
+ * diagonal of their bounding box) is under ε: a ring smaller than ε is a point, not a
+ * contour (marching squares' 1e-5 m rings around cells a hair above a level carried
+ * F ≈ 6e9 and made S ≈ 1e8). (2) and (3) are ih_contours_simplify; ih_score_dem and the
+ * scorer apply them, ih_score_contours scores the set given (the caller's: `isohyp score`
+ * reads, clips and simplifies a file's lines first). ε = 0: the set as it is.
+ *
  * MSE: over the cells where T is valid (N² = their number); I is defined everywhere.
  * All functions are thread-safe on distinct objects; the library never prints.
  */
@@ -96,6 +106,8 @@ typedef struct ih_score {
 
 /* F of one line (see above); 0 for lines with fewer than 3 distinct vertices. */
 double ih_polyline_energy(const ih_polyline *line);
+/* The length of the line (the sum of its segments; a ring's closing segment included). */
+double ih_polyline_length(const ih_polyline *line);
 /* Σ F over the set. */
 double ih_contour_set_energy(const ih_contour_set *set);
 
@@ -116,8 +128,13 @@ ih_status ih_score_contours(const ih_raster *T, const ih_contour_set *C,
                             const ih_score_options *opt, ih_score *out, float *interp,
                             ih_error *err);
 
-/* S_λ(A|T): C(A) = ih_contours_extract(A, interval, base, saddle) then
- * ih_contours_simplify(opt->simplify), then ih_score_contours. A is nx*ny floats on T's
+/* C(A) as ih_score_dem scores it: ih_contours_extract(A, interval, base, saddle) then
+ * ih_contours_simplify(opt->simplify) (which drops the lines under the tolerance), into
+ * *C (freed with ih_contour_set_free). A as for ih_score_dem. */
+ih_status ih_score_dem_contours(const ih_raster *T, const float *A, const ih_score_options *opt,
+                                ih_contour_set *C, ih_error *err);
+
+/* S_λ(A|T): ih_score_contours of ih_score_dem_contours(T, A, opt). A is nx*ny floats on T's
  * grid (NaN = missing), or NULL for A = T (the raw isolines of T). */
 ih_status ih_score_dem(const ih_raster *T, const float *A, const ih_score_options *opt,
                        ih_score *out, float *interp, ih_error *err);

@@ -23,6 +23,7 @@
 #include "base/output_set.h"
 #include "cli/cli.h"
 #include "cli/cli_map.h"
+#include "contour/contour_internal.h"
 #include "isohyp/contour.h"
 #include "isohyp/crs.h"
 #include "isohyp/method.h"
@@ -139,7 +140,9 @@ static int write_tile(void *user, const ih_mosaic_tile *t) {
   ih_status st = ih__output_set_add(to->outputs, final_path, &path, &to->err);
   if (!st) st = ih_contours_extract(&r, to->co, &set, &to->err);
   if (!st) {
-    st = ih_contours_simplify(&set, to->eps, NULL, &to->err);
+    /* RDP without dropping the lines under eps: a window's lines are pieces of the whole
+     * set's, and a small piece cut by a seam continues in the neighbour's window */
+    st = ih__contours_rdp(&set, to->eps, NULL, &to->err);
     if (!st) st = ih_contours_write(&set, path, d->crs_wkt, &to->err);
     ih_contour_set_free(&set);
   }

@@ -15,7 +15,7 @@
 static void help(void) {
   printf("Usage: isohyp score DEM [CONTOURS] [--interval 5] [--base 0] [--lambda 0.01]\n"
          "                    [--min-slope S] [--simplify 0.1] [--saddle mean|fixed] [--exact]\n"
-         "                    [--json] [--error-png FILE.png] [--clip M] [--band 1]\n\n"
+         "                    [--json] [--lines] [--error-png FILE.png] [--clip M] [--band 1]\n\n"
          "The contour-quality score S = ||T - I(C)||^2 / N^2 + lambda * sum F(c) of the\n"
          "thesis (eq. 3.1): T the DEM, I(C) Sibson's Z1 re-interpolation of the contours\n"
          "(gradients across the lines, eq. 3.3), F the bending energy per length of a line.\n"
@@ -30,18 +30,53 @@ static void help(void) {
          "  --lambda L       weight of the energy term (default 0.01)\n"
          "  --min-slope S    smallest gradient at a contour vertex, z per map unit\n"
          "                   (default interval / 50 m)\n"
-         "  --simplify EPS   RDP tolerance applied to the contours, also to CONTOURS\n"
-         "                   (default 0.1; 0 keeps them as they are)\n"
+         "  --simplify EPS   RDP tolerance applied to the contours, also to CONTOURS; lines\n"
+         "                   smaller than EPS are then dropped (default 0.1; 0 keeps them\n"
+         "                   as they are)\n"
          "  --saddle RULE    marching-squares saddles: mean (default) or fixed\n"
          "  --exact          natural neighbours with exact predicates at every cell (slow;\n"
          "                   the default evaluation gives the same values to rounding)\n"
          "  --json           one JSON object: mse, energy, S, lambda, interval, ...\n"
+         "  --lines          each line's level, length, vertices, F and share of lambda *\n"
+         "                   energy, the heaviest first (JSON: the array \"by_line\")\n"
          "  --error-png F    write T - I as a PNG (blue: I above T, red: below) over a hillshade\n"
          "  --clip M         |T - I| that saturates the PNG's colours (default: 99th percentile)\n"
          "  --band N         raster band of the DEM (default 1)\n"
          "  --memory MIB     memory budget; a DEM that needs more is refused before any work\n"
          "                   (default: half of the physical memory)\n"
          "  -h, --help       this help\n");
+}
+
+/* The lines of C by their energy term F (ih_polyline_energy, the heaviest first), with
+ * their share of lambda * energy (F / energy): as the JSON member "by_line" (json), or as
+ * a text table. */
+static int cmp_weight(const void *a, const void *b) {
+  const double *x = a, *y = b;
+  return (x[0] < y[0]) - (x[0] > y[0]);
+}
+static int print_line_terms(const ih_contour_set *C, const ih_score *s, int json) {
+  size_t n = C->count;
+  double *w = malloc((n ? n : 1) * 2 * sizeof *w); /* (F, index) pairs */
+  if (!w) return -1;
+  for (size_t i = 0; i < n; i++) w[2 * i] = ih_polyline_energy(&C->lines[i]), w[2 * i + 1] = (double)i;
+  qsort(w, n, 2 * sizeof *w, cmp_weight);
+  if (json) printf(",\"by_line\":[");
+  else printf("line  level  length  vertices  F  share\n");
+  for (size_t k = 0; k < n; k++) {
+    const ih_polyline *l = &C->lines[(size_t)w[2 * k + 1]];
+    double share = s->energy > 0 ? w[2 * k] / s->energy : 0;
+    if (json)
+      printf("%s{\"level\":%.17g,\"length\":%.17g,\"vertices\":%zu,\"closed\":%s,\"F\":%.17g,"
+             "\"share\":%.17g}",
+             k ? "," : "", l->level, ih_polyline_length(l), l->n, l->closed ? "true" : "false",
+             w[2 * k], share);
+    else
+      printf("%zu  %g  %.6g  %zu  %.6g  %.4f\n", k + 1, l->level, ih_polyline_length(l), l->n,
+             w[2 * k], share);
+  }
+  if (json) printf("]");
+  free(w);
+  return 0;
 }
 
 int cmd_score(int argc, char **argv) {
@@ -53,6 +88,7 @@ int cmd_score(int argc, char **argv) {
                                        {"saddle", required_argument, 0, 'S'},
                                        {"exact", no_argument, 0, 'x'},
                                        {"json", no_argument, 0, 'j'},
+                                       {"lines", no_argument, 0, 'L'},
                                        {"error-png", required_argument, 0, 'p'},
                                        {"clip", required_argument, 0, 'c'},
                                        {"band", required_argument, 0, 'n'},
@@ -61,7 +97,7 @@ int cmd_score(int argc, char **argv) {
                                        {0, 0, 0, 0}};
   ih_score_options so;
   ih_score_options_default(&so);
-  int json = 0, c;
+  int json = 0, per_line = 0, c;
   const char *png = NULL;
   double clip = 0;
   long band = 1;
@@ -97,6 +133,7 @@ int cmd_score(int argc, char **argv) {
         break;
       case 'x': so.exact = 1; break;
       case 'j': json = 1; break;
+      case 'L': per_line = 1; break;
       case 'p': png = optarg; break;
       case 'c':
         if (cli_parse_double(optarg, &clip) || !(clip > 0) || !isfinite(clip))
@@ -150,7 +187,8 @@ int cmd_score(int argc, char **argv) {
       ih_error_prefix(&err, "%s: ", dem_path);
       goto fail;
     }
-  } else if (ih_score_dem(&T, NULL, &so, &s, I, &err)) {
+  } else if (ih_score_dem_contours(&T, NULL, &so, &C, &err) ||
+             ih_score_contours(&T, &C, &so, &s, I, &err)) { /* = ih_score_dem */
     ih_error_prefix(&err, "%s: ", dem_path);
     goto fail;
   }
@@ -172,6 +210,7 @@ int cmd_score(int argc, char **argv) {
            "\"cells\":%zu,\"lines\":%zu,\"sites\":%zu",
            so.interval, so.base, so.lambda, ms, so.simplify, so.exact ? "true" : "false", s.mse,
            s.energy, s.S, s.cells, s.lines, s.sites);
+    if (per_line && print_line_terms(&C, &s, 1)) goto nomem;
     if (cpath)
       printf(",\"read\":{\"features\":%zu,\"level_field\":%zu,\"level_z\":%zu,\"level_dem\":%zu,"
              "\"reversed\":%zu,\"skipped\":%zu}",
@@ -188,8 +227,11 @@ int cmd_score(int argc, char **argv) {
            so.simplify, so.exact ? ", exact" : "");
     printf("mse     %.9g\nenergy  %.9g\nS       %.9g\n", s.mse, s.energy, s.S);
     if (png) printf("wrote %s\n", png);
+    if (per_line && print_line_terms(&C, &s, 0)) goto nomem;
   }
   goto done;
+nomem:
+  ih_fail(&err, IH_ERR_NOMEM, "out of memory listing %zu lines", C.count);
 fail:
   cli_print_error(&err);
   rc = IH_EXIT_FAILED;

@@ -19,6 +19,15 @@ ih_status ih__omap_contours_parse(const char *data, size_t size, const char *nam
                                   ih_contour_set *out, ih_contour_read_stats *stats,
                                   ih_error *err);
 
+/* ih_contours_simplify without dropping the lines under epsilon (simplify.c): the
+ * incremental scorer keeps every raw line next to its simplified one and leaves the
+ * small ones out of its view with ih__polyline_below_tolerance, the same rule. */
+ih_status ih__contours_rdp(ih_contour_set *set, double epsilon, ih_simplify_stats *stats,
+                           ih_error *err);
+/* 1 when the line's extent (the diagonal of its bounding box) is under epsilon > 0: a
+ * speck, not a contour (simplify.c; always 0 for epsilon <= 0). */
+int ih__polyline_below_tolerance(const ih_polyline *line, double epsilon);
+
 /* Liang–Barsky: the part [*t0, *t1] of the segment (x0, y0) + t·(dx, dy), t in [0, 1],
  * inside xmin <= x <= xmax, ymin <= y <= ymax. Returns 0 when no part is inside. */
 static inline int ih_clip_segment(double x0, double y0, double dx, double dy, double xmin,

@@ -23,6 +23,12 @@
  * can only refuse a chord, never let a crossing through. Coordinates are shifted to the
  * set's south-west corner first so the products stay small.
  *
+ * Then ih_contours_simplify drops every line whose extent (the diagonal of its bounding
+ * box) is under epsilon: a ring smaller than the tolerance is a point, not a contour (the
+ * normal form of a scored set, isohyp/score.h). ih__contours_rdp is the RDP alone, for the
+ * incremental scorer, which applies the same rule (ih__polyline_below_tolerance) to its
+ * view.
+ *
  * The index: a uniform grid of buckets over the set's bounding box; every segment is
  * registered in each bucket its (slightly widened) extent meets, row span by row span.
  * Original segments are in compact arrays (one slot per segment start), chords in
@@ -39,6 +45,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contour/contour_internal.h"
 #include "isohyp/contour.h"
 
 #define DEL UINT32_MAX
@@ -334,8 +341,8 @@ static void rdp(simp *s, uint32_t line, uint32_t a0, uint32_t b0, double eps, ra
   }
 }
 
-ih_status ih_contours_simplify(ih_contour_set *set, double epsilon, ih_simplify_stats *stats,
-                               ih_error *err) {
+ih_status ih__contours_rdp(ih_contour_set *set, double epsilon, ih_simplify_stats *stats,
+                           ih_error *err) {
   size_t nv = ih_contour_set_vertices(set);
   if (stats) {
     memset(stats, 0, sizeof *stats);
@@ -478,4 +485,38 @@ done:
   free(s.chstamp);
   free(s.lk);
   return st;
+}
+
+int ih__polyline_below_tolerance(const ih_polyline *line, double epsilon) {
+  if (!(epsilon > 0)) return 0;
+  if (!line->n) return 1;
+  double minx = line->xy[0], maxx = minx, miny = line->xy[1], maxy = miny;
+  for (size_t i = 1; i < line->n; i++) {
+    minx = fmin(minx, line->xy[2 * i]);
+    maxx = fmax(maxx, line->xy[2 * i]);
+    miny = fmin(miny, line->xy[2 * i + 1]);
+    maxy = fmax(maxy, line->xy[2 * i + 1]);
+  }
+  return hypot(maxx - minx, maxy - miny) < epsilon;
+}
+
+ih_status ih_contours_simplify(ih_contour_set *set, double epsilon, ih_simplify_stats *stats,
+                               ih_error *err) {
+  ih_status st = ih__contours_rdp(set, epsilon, stats, err);
+  if (st || !(epsilon > 0)) return st;
+  /* drop the specks: lines (their storage stays in the pool) whose extent is under epsilon */
+  size_t kept = 0, dropped_vertices = 0;
+  for (size_t l = 0; l < set->count; l++) {
+    if (ih__polyline_below_tolerance(&set->lines[l], epsilon)) {
+      dropped_vertices += set->lines[l].n;
+      continue;
+    }
+    set->lines[kept++] = set->lines[l];
+  }
+  if (stats) {
+    stats->lines_dropped = set->count - kept;
+    stats->vertices_out -= dropped_vertices;
+  }
+  set->count = kept;
+  return IH_OK;
 }

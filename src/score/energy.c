@@ -52,6 +52,13 @@ double ih_polyline_energy(const ih_polyline *line) {
   return F;
 }
 
+double ih_polyline_length(const ih_polyline *line) {
+  double L = 0;
+  for (size_t k = 0; line && k + 1 < line->n; k++)
+    L += hypot(line->xy[2 * k + 2] - line->xy[2 * k], line->xy[2 * k + 3] - line->xy[2 * k + 1]);
+  return L;
+}
+
 double ih_contour_set_energy(const ih_contour_set *set) {
   double s = 0;
   for (size_t i = 0; set && i < set->count; i++) s += ih_polyline_energy(&set->lines[i]);

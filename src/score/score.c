@@ -109,15 +109,24 @@ ih_status ih__sc_contours_of(const ih_raster *T, const float *A, const ih_score_
   return st;
 }
 
-ih_status ih_score_dem(const ih_raster *T, const float *A, const ih_score_options *opt,
-                       ih_score *out, float *interp, ih_error *err) {
+ih_status ih_score_dem_contours(const ih_raster *T, const float *A, const ih_score_options *opt,
+                                ih_contour_set *C, ih_error *err) {
   ih_score_options d;
   if (!opt) ih_score_options_default(&d), opt = &d;
   ih_status st = ih__sc_check(T, opt, NULL, err);
   if (st) return st;
-  ih_contour_set C;
-  st = ih__sc_contours_of(T, A, opt, &C, err);
+  st = ih__sc_contours_of(T, A, opt, C, err);
   if (st) return ih_error_prefix(err, "score: contours: ");
+  return IH_OK;
+}
+
+ih_status ih_score_dem(const ih_raster *T, const float *A, const ih_score_options *opt,
+                       ih_score *out, float *interp, ih_error *err) {
+  ih_score_options d;
+  if (!opt) ih_score_options_default(&d), opt = &d;
+  ih_contour_set C;
+  ih_status st = ih_score_dem_contours(T, A, opt, &C, err);
+  if (st) return st;
   st = ih_score_contours(T, &C, opt, out, interp, err);
   ih_contour_set_free(&C);
   return st;

@@ -13,7 +13,9 @@
  * B; if one of them ends on R's edge where that is not the tile's, it was cut by R and the
  * update gives up (the caller re-contours everything).
  *
- * Local simplification. ih_contours_simplify decides each shortcut of a line against the
+ * Local simplification (RDP: ih__contours_rdp; the lines that ih_contours_simplify would
+ * then drop, those under epsilon, stay in raw/simp and are left out of the view only).
+ * ih_contours_simplify decides each shortcut of a line against the
  * current drawing of all lines, so in general a line's result depends on the others and
  * on their order. But a shortcut replaces a part of the line by a chord within epsilon of
  * it, and the checks (crossing, touching, enclosing a vertex) only involve other lines
@@ -29,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contour/contour_internal.h"
 #include "score/scorer_lines.h"
 
 void ih__sc_lines_free(sc_lines *L) {
@@ -92,16 +95,20 @@ static int rebuild_view(sc_lines *L, double interval, double base) {
     memcpy(L->raw, r, n * sizeof *r);
     memcpy(L->simp, s, n * sizeof *s);
   }
-  for (size_t i = 0; i < n; i++)
-    v[i] = (ih_polyline){L->simp[i].level, L->simp[i].closed, L->simp[i].n, L->simp[i].xy};
+  size_t nv = 0;
+  for (size_t i = 0; i < n; i++) {
+    v[nv] = (ih_polyline){L->simp[i].level, L->simp[i].closed, L->simp[i].n, L->simp[i].xy};
+    if (!ih__polyline_below_tolerance(&v[nv], L->epsilon)) nv++;
+  }
   free(L->view.lines);
-  L->view = (ih_contour_set){n, v, interval, base, NULL};
+  L->view = (ih_contour_set){nv, v, interval, base, NULL};
   free(idx), free(r), free(s);
   return 0;
 }
 
 int ih__sc_lines_copy(sc_lines *dst, const sc_lines *src) {
   memset(dst, 0, sizeof *dst);
+  dst->epsilon = src->epsilon;
   if (reserve(dst, src->n ? src->n : 1)) goto fail;
   for (size_t i = 0; i < src->n; i++) {
     const sc_line *r = &src->raw[i], *m = &src->simp[i];
@@ -144,7 +151,8 @@ ih_status ih__sc_lines_full(sc_lines *L, const ih_raster *T, const float *A, con
     L->simp[i].xy = NULL;
     L->n = i + 1;
   }
-  if (o->simplify > 0 && (st = ih_contours_simplify(&C, o->simplify, NULL, err))) {
+  L->epsilon = o->simplify;
+  if (o->simplify > 0 && (st = ih__contours_rdp(&C, o->simplify, NULL, err))) {
     ih_contour_set_free(&C);
     for (size_t i = 0; i < L->n; i++) free(L->raw[i].xy);
     L->n = 0;
@@ -385,7 +393,7 @@ int ih__sc_lines_update(sc_lines *L, const ih_raster *T, const float *A, float *
     if (o->simplify > 0) {
       ih_polyline one = {ss[i].level, ss[i].closed, ss[i].n, ss[i].xy};
       ih_contour_set s1 = {1, &one, o->interval, o->base, NULL};
-      if ((*st = ih_contours_simplify(&s1, o->simplify, NULL, err))) bad = 2;
+      if ((*st = ih__contours_rdp(&s1, o->simplify, NULL, err))) bad = 2;
       ss[i].n = one.n;
       ss[i].closed = one.closed;
     }

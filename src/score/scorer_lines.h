@@ -21,7 +21,9 @@ typedef struct sc_lines {
   size_t n, cap;
   sc_line *raw, *simp; /* line i: its marching-squares and its simplified geometry */
   ih_contour_set view; /* the simplified lines as a set (lines array owned, xy borrowed),
-                          sorted by level */
+                          sorted by level, without those under epsilon (as
+                          ih_contours_simplify drops them) */
+  double epsilon;      /* the simplification tolerance */
 } sc_lines;
 
 /* A deep copy of src into dst (zeroed first). 0, or -1 when out of memory (dst empty). */

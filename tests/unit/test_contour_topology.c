@@ -116,8 +116,27 @@ static void check_grid(const char *name, const ih_raster *g, double base, double
           bad_rings++;
       CHECK(bad_rings == 0);
       if (n0) {
+        /* the lines ih_contours_simplify dropped (extent under eps) leave the set in
+         * order; each kept one keeps its first vertex: map them back to the raw lines
+         * and compare the nesting of the kept ones */
         char *n1 = nesting(&s);
-        CHECK_MSG(!memcmp(n0, n1, raw.count * raw.count), "%s: nesting changed at %g", name, eps[e]);
+        size_t *of = malloc((s.count + 1) * sizeof *of), r = 0, mapped = 0;
+        for (size_t i = 0; i < s.count; i++) {
+          while (r < raw.count && (raw.lines[r].level != s.lines[i].level ||
+                                   raw.lines[r].xy[0] != s.lines[i].xy[0] ||
+                                   raw.lines[r].xy[1] != s.lines[i].xy[1]))
+            r++;
+          if (r < raw.count) of[i] = r++, mapped++;
+        }
+        CHECK_MSG(mapped == s.count, "%s: %zu of %zu simplified lines found in the raw set", name,
+                  mapped, s.count);
+        CHECK(st.lines_dropped == raw.count - s.count);
+        size_t changed = 0;
+        for (size_t a = 0; a < s.count && mapped == s.count; a++)
+          for (size_t b = 0; b < s.count; b++)
+            changed += n1[a * s.count + b] != n0[of[a] * raw.count + of[b]];
+        CHECK_MSG(changed == 0, "%s: nesting changed at %g (%zu pairs)", name, eps[e], changed);
+        free(of);
         free(n1);
       }
       ih_contour_set t = copy_set(&raw);
