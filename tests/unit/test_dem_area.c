@@ -15,37 +15,12 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "dem_testutil.h"
 #include "isohyp/dem.h"
 
-#define MAXT 256
-
-typedef struct store {
-  int n;
-  int32_t i[MAXT], j[MAXT];
-  ih_raster r[MAXT];
-} store;
-
-static ih_status keep(void *user, const ih_dem_tile *t, ih_error *err) {
-  store *s = user;
-  if (s->n == MAXT) return ih_fail(err, IH_ERR_ARG, "too many tiles for the test");
-  ih_raster *c = &s->r[s->n];
-  ih_status st = ih_raster_alloc(c, t->raster->nx, t->raster->ny, t->raster->x0, t->raster->y0,
-                                 t->raster->dx, t->raster->dy, NULL, err);
-  if (st) return st;
-  memcpy(c->z, t->raster->z, c->nx * c->ny * sizeof(float));
-  s->i[s->n] = t->i, s->j[s->n] = t->j;
-  s->n++;
-  return IH_OK;
-}
-
-static void store_free(store *s) {
-  for (int k = 0; k < s->n; k++) ih_raster_free(&s->r[k]);
-  s->n = 0;
-}
-
-static int find(const store *s, int32_t i, int32_t j) {
+static int find(const dem_store *s, int32_t i, int32_t j) {
   for (int k = 0; k < s->n; k++)
-    if (s->i[k] == i && s->j[k] == j) return k;
+    if (s->t[k].i == i && s->t[k].j == j) return k;
   return -1;
 }
 
@@ -55,26 +30,26 @@ static int same_raster(const ih_raster *a, const ih_raster *b) {
 }
 
 /* Tiles of b are exactly the tiles of a (same set, same cells). */
-static int same_tiles(const store *a, const store *b) {
+static int same_tiles(const dem_store *a, const dem_store *b) {
   if (a->n != b->n) return 0;
   for (int k = 0; k < a->n; k++) {
-    int m = find(b, a->i[k], a->j[k]);
+    int m = find(b, a->t[k].i, a->t[k].j);
     if (m < 0 || !same_raster(&a->r[k], &b->r[m])) return 0;
   }
   return 1;
 }
 
 /* Every tile of part is the full run's tile. */
-static int subset_of(const store *part, const store *full) {
+static int subset_of(const dem_store *part, const dem_store *full) {
   for (int k = 0; k < part->n; k++) {
-    int m = find(full, part->i[k], part->j[k]);
+    int m = find(full, part->t[k].i, part->t[k].j);
     if (m < 0 || !same_raster(&part->r[k], &full->r[m])) return 0;
   }
   return 1;
 }
 
 static ih_status run(const char *input, const char *polygon, const ih_dem_area_shape *area,
-                     store *s, ih_dem_summary *sum, ih_error *err) {
+                     dem_store *s, ih_dem_summary *sum, ih_error *err) {
   ih_dem_options o;
   ih_dem_options_default(&o);
   o.res = 0.5;
@@ -82,7 +57,7 @@ static ih_status run(const char *input, const char *polygon, const ih_dem_area_s
   o.threads = 2;
   o.polygon = polygon;
   if (area) o.area = *area;
-  ih_dem_callbacks cb = {NULL, keep};
+  ih_dem_callbacks cb = {NULL, dem_store_keep};
   memset(sum, 0, sizeof *sum);
   const char *in[1] = {input};
   return ih_dem_build(in, 1, &o, &cb, s, sum, err);
@@ -115,7 +90,7 @@ int main(void) {
   const char *tmp = getenv("TMPDIR");
   snprintf(path, sizeof path, "%s/isohyp_test_dem_area_%d.geojson", tmp ? tmp : "/tmp",
            (int)getpid());
-  static store full, from_file, in_memory;
+  static dem_store full, from_file, in_memory;
   ih_dem_summary sum;
   ih_error err = {0};
   ih_status st = run(input, NULL, NULL, &full, &sum, &err);
@@ -155,8 +130,8 @@ int main(void) {
   CHECK_MSG(same_tiles(&from_file, &in_memory), "polygon: %d tiles from the file, %d in memory",
             from_file.n, in_memory.n);
   CHECK(subset_of(&in_memory, &full));
-  store_free(&from_file);
-  store_free(&in_memory);
+  dem_store_free(&from_file);
+  dem_store_free(&in_memory);
 
   /* ---- a bounding box ---- */
   const double box[4] = {X0 + 0.3 * W, Y0 + 0.25 * H, X0 + 0.6 * W, Y0 + 0.7 * H};
@@ -175,10 +150,10 @@ int main(void) {
   CHECK(subset_of(&in_memory, &full));
   int expected = 0, missing = 0;
   for (int k = 0; k < full.n; k++) {
-    double x0 = ox + full.i[k] * T, y0 = oy + full.j[k] * T;
+    double x0 = ox + full.t[k].i * T, y0 = oy + full.t[k].j * T;
     if (x0 <= box[2] && x0 + T >= box[0] && y0 <= box[3] && y0 + T >= box[1]) {
       expected++;
-      missing += find(&in_memory, full.i[k], full.j[k]) < 0;
+      missing += find(&in_memory, full.t[k].i, full.t[k].j) < 0;
     }
   }
   CHECK_MSG(expected == in_memory.n && missing == 0, "box: %d tiles expected, %d kept, %d missing",
@@ -188,19 +163,19 @@ int main(void) {
   /* ---- an area that misses the data, and both forms at once ---- */
   ih_dem_area_shape away = {.kind = IH_DEM_AREA_BOX, .box = {X1 + 1000, Y1 + 1000, X1 + 1100, Y1 + 1100},
                             .name = "the test area"};
-  store_free(&in_memory);
+  dem_store_free(&in_memory);
   st = run(input, NULL, &away, &in_memory, &sum, &err);
   ih_dem_summary_free(&sum);
   CHECK_MSG(st == IH_ERR_EMPTY && strstr(err.message, "the test area: the area polygon does not touch"),
             "%d %s", (int)st, err.message);
-  store_free(&in_memory);
+  dem_store_free(&in_memory);
   st = run(input, path, &bx, &in_memory, &sum, &err);
   ih_dem_summary_free(&sum);
   CHECK_MSG(st == IH_ERR_ARG, "%d %s", (int)st, err.message);
 
   unlink(path);
-  store_free(&full);
-  store_free(&from_file);
-  store_free(&in_memory);
+  dem_store_free(&full);
+  dem_store_free(&from_file);
+  dem_store_free(&in_memory);
   return check_summary();
 }

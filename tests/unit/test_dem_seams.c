@@ -10,28 +10,8 @@
 #include <string.h>
 
 #include "check.h"
+#include "dem_testutil.h"
 #include "isohyp/dem.h"
-
-#define MAXT 64
-typedef struct {
-  int n;
-  ih_dem_tile t[MAXT];
-  ih_raster r[MAXT];
-} store;
-
-static ih_status keep(void *user, const ih_dem_tile *t, ih_error *err) {
-  store *s = user;
-  if (s->n == MAXT) return ih_fail(err, IH_ERR_ARG, "too many tiles for the test");
-  ih_raster *c = &s->r[s->n];
-  ih_status st = ih_raster_alloc(c, t->raster->nx, t->raster->ny, t->raster->x0, t->raster->y0,
-                                 t->raster->dx, t->raster->dy, NULL, err);
-  if (st) return st;
-  memcpy(c->z, t->raster->z, c->nx * c->ny * sizeof(float));
-  s->t[s->n] = *t;
-  s->t[s->n].raster = c;
-  s->n++;
-  return IH_OK;
-}
 
 int main(void) {
   const char *shared = check_shared();
@@ -42,8 +22,8 @@ int main(void) {
   ih_dem_options o;
   ih_dem_options_default(&o);
   o.threads = 2;
-  ih_dem_callbacks cb = {NULL, keep};
-  static store s;
+  ih_dem_callbacks cb = {NULL, dem_store_keep};
+  static dem_store s;
   ih_dem_summary sum;
   ih_error err = {0};
   ih_status st = ih_dem_build(in, 2, &o, &cb, &s, &sum, &err);
@@ -77,7 +57,7 @@ int main(void) {
   CHECK_MSG(worst <= 1e-6, "worst %.3g", worst);
   /* tile cores: every core cell is a data cell of exactly one unit's core */
   CHECK(s.t[0].core_n == 256 && s.t[0].raster->nx == 256 + 2 * 28);
-  for (int p = 0; p < s.n; p++) ih_raster_free(&s.r[p]);
+  dem_store_free(&s);
   ih_dem_summary_free(&sum);
   return check_summary();
 }
