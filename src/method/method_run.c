@@ -1,4 +1,3 @@
-#define _DEFAULT_SOURCE /* M_PI */
 /* src/method/method_run.c: ih_method_run(), the one entry point through which every front
  * end (the map run, the preview, `isohyp contours`, Generate) runs a contour method
  * (include/isohyp/method.h): the options' lengths from metres on the ground to the
@@ -7,15 +6,13 @@
 #include <math.h>
 #include <string.h>
 
+#include "base/ih_base.h"
 #include "isohyp/method.h"
-
-/* Metres per degree of latitude (the WGS 84 mean, as the map and the preview use it). */
-#define METRES_PER_DEGREE 111320.0
 
 ih_method_units ih_method_units_of(double unit_to_metre, double lat_deg) {
   if (unit_to_metre > 0 && isfinite(unit_to_metre))
     return (ih_method_units){unit_to_metre, unit_to_metre};
-  double u = METRES_PER_DEGREE * cos(lat_deg * M_PI / 180);
+  double u = IH_METRES_PER_DEGREE * cos(lat_deg * IH_DEG_TO_RAD);
   return (ih_method_units){u > 1 ? u : 1, 1};
 }
 

@@ -53,7 +53,7 @@ static void hillshade(cairo_surface_t *s, const view *v, const ih_raster *dem) {
   unsigned char *data = cairo_image_surface_get_data(s);
   int stride = cairo_image_surface_get_stride(s), W = cairo_image_surface_get_width(s),
       H = cairo_image_surface_get_height(s);
-  const double az = 315 * M_PI / 180, alt = 45 * M_PI / 180;
+  const double az = 315 * IH_PI / 180, alt = 45 * IH_PI / 180;
   for (int y = 0; y < H; y++)
     for (int x = 0; x < W; x++) {
       double gx = v->x0 + (x + 0.5) / v->px_per_m, gy = v->y0 - (y + 0.5) / v->px_per_m;
@@ -70,7 +70,7 @@ static void hillshade(cairo_surface_t *s, const view *v, const ih_raster *dem) {
           double dzdx = ((cc + 2 * f + k) - (a + 2 * d + g)) / (8 * dem->dx);
           double dzdy = ((g + 2 * h + k) - (a + 2 * b + cc)) / (8 * dem->dy);
           double slope = atan(hypot(dzdx, dzdy)), aspect = atan2(dzdy, -dzdx);
-          double l = sin(alt) * cos(slope) + cos(alt) * sin(slope) * cos(az - M_PI / 2 - aspect);
+          double l = sin(alt) * cos(slope) + cos(alt) * sin(slope) * cos(az - IH_PI / 2 - aspect);
           shade = 0.55 + 0.45 * (l < 0 ? 0 : l);
         }
       }
@@ -110,19 +110,19 @@ ih_status ih__mapmaker_render_png(const char *path, const ih_raster *dem, const 
       cairo_save(c);
       cairo_translate(c, px, py);
       if (!strcmp(f->code, "110") || !strcmp(f->code, "101.1"))
-        cairo_rotate(c, -(f->angle - M_PI / 2)); /* the symbol's up axis along angle */
+        cairo_rotate(c, -(f->angle - IH_PI / 2)); /* the symbol's up axis along angle */
       if (!strcmp(f->code, "109")) {
-        cairo_arc(c, 0, 0, 0.375 * mm, 0, 2 * M_PI);
+        cairo_arc(c, 0, 0, 0.375 * mm, 0, 2 * IH_PI);
         cairo_fill(c);
       } else if (!strcmp(f->code, "110")) {
         cairo_save(c);
         cairo_scale(c, 0.35 * mm, 0.6 * mm);
-        cairo_arc(c, 0, 0, 1, 0, 2 * M_PI);
+        cairo_arc(c, 0, 0, 1, 0, 2 * IH_PI);
         cairo_restore(c);
         cairo_fill(c);
       } else if (!strcmp(f->code, "111")) {
         cairo_set_line_width(c, 0.18 * mm);
-        cairo_arc_negative(c, 0, -0.1 * mm, 0.4 * mm, M_PI, 0);
+        cairo_arc_negative(c, 0, -0.1 * mm, 0.4 * mm, IH_PI, 0);
         cairo_stroke(c);
       } else if (!strcmp(f->code, "101.1")) {
         cairo_set_line_width(c, 0.14 * mm);

@@ -189,7 +189,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const c
     if (f->geom == IH_CARTO_POINT) {
       g = OGR_G_CreateGeometry(wkbPoint);
       OGR_G_SetPoint_2D(g, 0, f->v[0].x, f->v[0].y);
-      OGR_F_SetFieldDouble(feat, 2, f->angle * 180.0 / M_PI);
+      OGR_F_SetFieldDouble(feat, 2, f->angle * 180.0 / IH_PI);
     } else if (f->geom == IH_CARTO_RING) {
       OGRGeometryH ring = OGR_G_CreateGeometry(wkbLinearRing);
       flatten(f, ring);

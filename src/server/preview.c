@@ -666,15 +666,11 @@ static ih_status preview_run_tiles(preview_state *p, ih_error *err) {
   const ih_raster *win = &p->win;
   run_ctx *c = &p->c;
   c->win = win;
-  double u = in->unit_to_metre;
-  if (!(u > 0)) { /* geographic: metres per degree at the tile's latitude */
-    double lat = win->y0 - 0.5 * win->ny * win->dy;
-    u = IH_METRES_PER_DEGREE * cos(lat * IH_DEG_TO_RAD);
-    if (!(u > 1)) u = 1;
-  }
+  /* the window's units (geographic: metres per degree at its latitude), once */
+  c->units = ih_method_units_of(in->unit_to_metre, win->y0 - 0.5 * win->ny * win->dy);
+  const double u = c->units.xy_metres;
   c->res_m = sqrt(win->dx * win->dy) * u;
   c->eps = 0.1 / u;
-  c->units = ih_method_units_of(in->unit_to_metre, win->y0 - 0.5 * win->ny * win->dy);
   job_stage(p->job, req->opt.method == IH_METHOD_RAW && !req->compare ? "contouring and scoring"
                     : "method, contours and score");
   ih_status st = IH_OK;
