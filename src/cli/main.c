@@ -14,6 +14,7 @@ int cmd_dem(int argc, char **argv);
 int cmd_map(int argc, char **argv);
 int cmd_serve(int argc, char **argv);
 int cmd_score(int argc, char **argv);
+int cmd_slurm(int argc, char **argv);
 
 static const ih_command commands[] = {
     {"demo", cmd_demo, "write a synthetic lidar tile of orienteering terrain and describe it"},
@@ -25,6 +26,7 @@ static const ih_command commands[] = {
     {"contours", cmd_contours, "contour lines of a DEM (GeoJSON, GeoPackage, Shapefile, DXF)"},
     {"serve", cmd_serve, "web app to tune the map parameters on a test tile (local HTTP server)"},
     {"score", cmd_score, "contour-quality score S (re-interpolation error + energy) against a DEM"},
+    {"slurm", cmd_slurm, "Slurm batch scripts of a plan: a job array per wave, then the merge"},
 };
 
 static void usage(FILE *f) {
