@@ -32,10 +32,9 @@ say() { echo "slurm-local: $*" >&2; }
 # pids of the processes that carry our tag (daemons and the job steps they started)
 our_pids() {
   local f pid
-  for f in /proc/[0-9]*/environ; do
+  for f in $(grep -lzxF -- "$TAG" /proc/[0-9]*/environ 2>/dev/null); do
     pid=${f#/proc/}; pid=${pid%/environ}
-    [ "$pid" = $$ ] && continue
-    grep -qzxF -- "$TAG" "$f" 2>/dev/null && echo "$pid"
+    [ "$pid" = $$ ] || echo "$pid"
   done
   return 0
 }
@@ -87,7 +86,16 @@ do_stop() {
       done
     fi
   fi
+  local ports="" t
+  [ -f "$CONF" ] && ports=$(sed -n 's/^Slurm\(ctld\|d\)Port=//p' "$CONF" | tr '\n' ' ')
   kill_ours
+  for t in $(seq 50); do # until the ports are closed, so that a new start may have them
+    local used p busy=""
+    used=" $(listening_ports | tr '\n' ' ') "
+    for p in $ports; do case "$used" in *" $p "*) busy=1 ;; esac; done
+    [ -z "$busy" ] && break
+    sleep 0.1
+  done
   rm -rf "$DIR"
 }
 
@@ -205,7 +213,7 @@ case "${1:-}" in
     ;;
   status)
     if healthy; then
-      timeout 5 sinfo -N -o '%N %t %c CPUs %m MiB' >&2
+      timeout 5 sinfo -h -N -o 'node %N: %t, %c CPUs, %m MiB' >&2
       exit 0
     fi
     say "not running ($DIR)"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # scripts/test.sh: what CI runs (.ci/run): install the missing Debian packages
-# (scripts/install-deps.sh), then build and test isohyp five times, each build through
+# (scripts/install-deps.sh), start a single-node Slurm (scripts/slurm-local.sh, stopped on
+# exit), then build and test isohyp five times, each build through
 # scripts/build.sh (warnings as errors, IH_WERROR=ON; ccache when installed):
 #   1. GCC, Release (-O3): every ctest test: "unit" (tests/unit/test_*.c) and "data" (the
 #      tests/*/test_*.sh scripts: the isohyp program on ../shared data, the server's API
@@ -17,6 +18,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+# A single-node Slurm on loopback (scripts/slurm-local.sh) for the tests that submit jobs
+# (tests/cluster/); stopped at the end unless it was running before.
+slurm_started=""
+if ! bash scripts/slurm-local.sh status 2>/dev/null; then
+  bash scripts/slurm-local.sh start >/dev/null
+  slurm_started=1
+fi
+trap '[ -z "$slurm_started" ] || bash scripts/slurm-local.sh stop' EXIT
 j=$(nproc)
 t0=$SECONDS
 step() { # NAME COMMAND...: run and time one step

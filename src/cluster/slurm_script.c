@@ -46,7 +46,8 @@ static int take_number(const char **p, int max_digits, long *v) {
 
 ih_status ih_slurm_check_time(const char *time, ih_error *err) {
   /* sbatch --time: "minutes", "minutes:seconds", "hours:minutes:seconds", "days-hours",
-   * "days-hours:minutes", "days-hours:minutes:seconds", or UNLIMITED / INFINITE */
+   * "days-hours:minutes", "days-hours:minutes:seconds", or UNLIMITED / INFINITE; 0 is no
+   * limit */
   const char *s = time ? time : "";
   if (!strcmp(s, "UNLIMITED") || !strcmp(s, "INFINITE")) return IH_OK;
   const char *p = s;
@@ -62,8 +63,7 @@ ih_status ih_slurm_check_time(const char *time, ih_error *err) {
     ok = take_number(&p, 9, &f[n++]);
   }
   int fields_after_day = n - days;
-  if (!ok || *p || (days && fields_after_day > 3) || (!days && n > 3) || n == 0 ||
-      (n == 1 && f[0] == 0))
+  if (!ok || *p || (days && fields_after_day > 3) || (!days && n > 3) || n == 0)
     return ih_fail(err, IH_ERR_ARG,
                    "time limit '%s' is not one that sbatch --time takes (MM, MM:SS, HH:MM:SS, "
                    "D-HH, D-HH:MM or D-HH:MM:SS)", s);
@@ -236,6 +236,7 @@ static void put_submit(text *t, const ih_slurm_plan *pl, const ih_slurm_scripts 
          "# cancels the jobs submitted before it. Running it again is safe: isohyp run skips\n"
          "# the units already done.\n"
          "set -euo pipefail\n"
+         "shopt -s inherit_errexit\n"
          "here=$(cd \"$(dirname \"$0\")\" && pwd)\n"
          "logs=");
   put_sh(t, pl->plan_dir);
@@ -248,11 +249,13 @@ static void put_submit(text *t, const ih_slurm_plan *pl, const ih_slurm_scripts 
          "submit() {\n"
          "  local out\n"
          "  if [ -n \"$1\" ]; then\n"
-         "    out=$(sbatch --parsable --kill-on-invalid-dep=yes --dependency=\"afterok:$1\" \"$here/$2\")\n"
+         "    out=$(sbatch --parsable --kill-on-invalid-dep=yes --dependency=\"afterok:$1\" \"$here/$2\") || return 1\n"
          "  else\n"
-         "    out=$(sbatch --parsable \"$here/$2\")\n"
+         "    out=$(sbatch --parsable \"$here/$2\") || return 1\n"
          "  fi\n"
-         "  echo \"${out%%%%;*}\"\n"
+         "  out=${out%%%%;*} # --parsable prints JOBID or JOBID;CLUSTER\n"
+         "  [[ $out =~ ^[0-9]+$ ]] || { echo \"submit.sh: sbatch $2 printed '$out', not a job id\" >&2; return 1; }\n"
+         "  echo \"$out\"\n"
          "}\n"
          "dep=\"\"\n");
   size_t n_jobs = s->n; /* the arrays and the merge, submit.sh not yet among them */
