@@ -12,7 +12,9 @@
 # count and whether every unit of the earlier waves was done when it started (the order
 # that afterok must give). The unit named in $STANDIN_SLOW_UNIT sleeps 120 s on its first
 # attempt ($SLURM_RESTART_COUNT unset or 0), so that the test can requeue it mid-run;
-# the others sleep $STANDIN_SLEEP seconds (default 0.3).
+# the one in $STANDIN_LONG_UNIT sleeps 8 s (long enough for the scheduler to start later
+# waves on the free CPUs, were they not held back); the others $STANDIN_SLEEP seconds
+# (default 0.3).
 import json, os, sys, time
 
 def log(plan_dir, *words):
@@ -60,7 +62,8 @@ def run(plan_path, wave, index):
     with open(os.path.join(tmp, "objects.txt"), "w") as f:
         f.write(f"{u['id']} {u['name']}\n")
     slow = os.environ.get("STANDIN_SLOW_UNIT") == u["name"] and restart == "0"
-    time.sleep(120 if slow else float(os.environ.get("STANDIN_SLEEP", "0.3")))
+    long = os.environ.get("STANDIN_LONG_UNIT") == u["name"]
+    time.sleep(120 if slow else 8 if long else float(os.environ.get("STANDIN_SLEEP", "0.3")))
     with open(os.path.join(tmp, "unit.json"), "w") as f:
         json.dump({"id": u["id"], "name": u["name"], "status": "done"}, f)
     os.rename(tmp, final)

@@ -9,7 +9,9 @@
 # must survive the #SBATCH lines). Three runs:
 #   1. the chain: every job COMPLETED, every unit done exactly once, every task started
 #      after every unit of the earlier waves was done (the stand-in checks it as it starts,
-#      and the start and end times say so), the merge last, a log per task;
+#      and the start and end times say so; unit 0_0 takes 8 s, in which a chain without
+#      its dependencies starts later waves: the test then fails), the merge last, a log
+#      per task;
 #   2. requeue: one task of wave 1 is requeued (scontrol requeue) while it runs; the
 #      killed attempt leaves nothing, the task runs again, the later waves wait for it,
 #      and the result is complete with each unit done once;
@@ -83,7 +85,7 @@ count() { grep -c "$1" "$2" || true; } # PATTERN FILE
 
 # ---- 1. the chain
 D=$(setup chain)
-bash "$D/slurm/submit.sh" 2>"$TMP/submit1.err"
+STANDIN_LONG_UNIT=0_0 bash "$D/slurm/submit.sh" 2>"$TMP/submit1.err"
 check test $? -eq 0
 wait_chain "$D"
 states "$D" >"$TMP/states1"
