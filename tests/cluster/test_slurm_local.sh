@@ -14,7 +14,8 @@
 #      per task;
 #   2. requeue: one task of wave 1 is requeued (scontrol requeue) while it runs; the
 #      killed attempt leaves nothing, the task runs again, the later waves wait for it,
-#      and the result is complete with each unit done once;
+#      and the result is complete with each unit done once (wave 0 is cut into two
+#      arrays here, --max-array 3);
 #   3. resume: one task of wave 1 is killed (kill -9, a failure): the later waves and the
 #      merge are cancelled (--kill-on-invalid-dep), nothing of them runs; submit.sh again
 #      finishes the run, skipping the units already done.
@@ -64,12 +65,13 @@ states() {
     scontrol -o show job "$id" | sed -E 's/^JobId=([0-9]+) .*JobState=([A-Z_]+) .*/\1 \2/'
   done
 }
-setup() { # NAME: a plan and its scripts in a fresh folder; prints the folder
+setup() { # NAME [OPTION...]: a plan and its scripts in a fresh folder; prints the folder
   local d="$TMP/$1 run%1"
+  shift
   mkdir -p "$d"
   python3 "$FIXTURE" 3 3 "$d/plan.json"
   "$ISOHYP" slurm "$d/plan.json" --isohyp "$RUNNER" --partition "$PART" --cpus 1 --mem 50M \
-    --time 5 --merge-out "$d/merged.txt" 2>/dev/null || fail "isohyp slurm $d"
+    --time 5 --merge-out "$d/merged.txt" "$@" 2>/dev/null || fail "isohyp slurm $d"
   echo "$d"
 }
 unit_names() { python3 -c 'import json,sys; print(" ".join(u["name"] for u in json.load(open(sys.argv[1]))["units"]))' "$1/plan.json"; }
@@ -78,7 +80,7 @@ contract_complete() { # PLANDIR: every unit done, no temporaries, the merge writ
   for n in $(unit_names "$d"); do check test -f "$d/units/$n/unit.json"; done
   check test "$(find "$d/units" -maxdepth 1 -name '.*tmp*' | wc -l)" -eq 0
   check test -s "$d/merged.txt"
-  check test "$(ls "$d/logs" | grep -c '^wave-[0-3]-[0-9]*\.out$')" -eq 9
+  check test "$(ls "$d/logs" | grep -c '^wave-[0-9-]*\.out$')" -eq 9
   check test -f "$d/logs/merge.out"
 }
 count() { grep -c "$1" "$2" || true; } # PATTERN FILE
@@ -115,8 +117,9 @@ check test $? -eq 0
 # contract: the merge holds every unit once, in id order
 check test "$(awk '{print $2}' "$D/merged.txt" | tr '\n' ' ')" = "$(unit_names "$D") "
 
-# ---- 2. requeue a running task of wave 1 (unit 1_2, the wave's second)
-D=$(setup requeue)
+# ---- 2. requeue a running task of wave 1 (unit 1_2, the wave's second); wave 0 in two
+# arrays (--max-array 3: tasks 0-2 and 3), which wave 1 waits for both of
+D=$(setup requeue --max-array 3)
 L=$D/standin-runs.log
 STANDIN_SLOW_UNIT=1_2 bash "$D/slurm/submit.sh" 2>"$TMP/submit2.err"
 t0=$SECONDS

@@ -87,7 +87,9 @@ echo "$*" >>"$FAKE_DIR/sbatch.calls"
 echo $((100 + n))
 EOF
 printf '#!/bin/bash\necho "$*" >>"$FAKE_DIR/scancel.calls"\n' >"$TMP/bin/scancel"
-chmod +x "$TMP/bin/sbatch" "$TMP/bin/scancel"
+# squeue: the jobs named in $FAKE_QUEUED are still queued
+printf '#!/bin/bash\necho "$*" >>"$FAKE_DIR/squeue.calls"\nfor j in ${FAKE_QUEUED:-}; do echo "$j"; done\n' >"$TMP/bin/squeue"
+chmod +x "$TMP/bin/sbatch" "$TMP/bin/scancel" "$TMP/bin/squeue"
 export FAKE_DIR=$TMP/fake
 mkdir -p "$FAKE_DIR"
 PATH=$TMP/bin:$PATH bash "$P/slurm/submit.sh" 2>"$TMP/submit.err"
@@ -101,6 +103,13 @@ check test "$(sed -n 5p "$FAKE_DIR/sbatch.calls")" = "--parsable --kill-on-inval
 check test "$(wc -l <"$FAKE_DIR/sbatch.calls")" -eq 5
 check test "$(cat "$S/jobs.txt" | tr '\n' ' ')" = "wave-0.sbatch 101 wave-1.sbatch 102 wave-2.sbatch 103 wave-3.sbatch 104 merge.sbatch 105 "
 check test ! -e "$FAKE_DIR/scancel.calls"
+# again while a job of that submission is queued: refused, nothing submitted
+rm -rf "$FAKE_DIR"; mkdir -p "$FAKE_DIR"
+FAKE_QUEUED=104 PATH=$TMP/bin:$PATH bash "$P/slurm/submit.sh" 2>"$TMP/submit.err"
+check test $? -eq 1
+check grep -q 'still queued or running (104)' "$TMP/submit.err"
+check test "$(cat "$FAKE_DIR/squeue.calls")" = "-h -o %A -j 101,102,103,104,105"
+check test ! -e "$FAKE_DIR/sbatch.calls"
 # a submission that fails: exit non-zero, the jobs submitted before it cancelled
 rm -rf "$FAKE_DIR"; mkdir -p "$FAKE_DIR"
 FAKE_FAIL_AT=3 PATH=$TMP/bin:$PATH bash "$P/slurm/submit.sh" 2>"$TMP/submit.err"
@@ -168,6 +177,12 @@ expect 2 "PLAN" --
 "$ISOHYP" slurm --help >"$TMP/help.txt"
 check test $? -eq 0
 check grep -q -- '--partition' "$TMP/help.txt"
+# the defaults the help states are those the scripts get without options (dry2.txt above)
+check grep -q -- '--cpus N .*(default 1;' "$TMP/help.txt"
+check grep -q -- '--mem M .*(default 2G)' "$TMP/help.txt"
+check grep -q -- '--time T .*(default 1:00:00)' "$TMP/help.txt"
+check grep -q -- '--job-name NAME .*(default isohyp)' "$TMP/help.txt"
+check grep -qx '#SBATCH --job-name=isohyp-wave-0' "$TMP/dry2.txt"
 
 # ---- a running Slurm accepts the scripts (sbatch --test-only); skipped without one
 if eval "$(bash "$HERE/../../scripts/slurm-local.sh" env 2>/dev/null)" &&

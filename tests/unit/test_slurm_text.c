@@ -5,7 +5,6 @@
  * paths with a quote, a space and '%' written so that bash (the reference for shell
  * quoting) reads back the same argument, and '%' doubled in the #SBATCH --output pattern;
  * paths that cannot be written (a newline, '"', not absolute) and bad options refused. */
-#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
