@@ -5,7 +5,9 @@
 #   start   munged, slurmctld and slurmd (Debian bookworm's munge and slurm-wlm 22.05, see
 #           scripts/install-deps.sh) with a one-node slurm.conf: this machine's CPUs (nproc)
 #           and 90 % of its memory, proctrack/linuxproc, task/none, select/cons_tres
-#           (cores and memory), no accounting; a partition "debug". Its own munge key and
+#           (cores and memory), no accounting; a partition "debug"; job credentials that
+#           expire after 15 s, not 120, which is also how long a requeued job waits
+#           before it starts again (slurm.conf(5), AuthInfo cred_expire). Its own munge key and
 #           socket, state, spool and logs all in one folder, $ISOHYP_SLURM_DIR (default
 #           /tmp/isohyp-slurm), so nothing of a system Slurm or munge is touched. Ports
 #           16817/16818 (slurmctld/slurmd), or the next free pair. Returns once the node is
@@ -150,7 +152,7 @@ SlurmUser=$(id -un)
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$SOCK
+AuthInfo=socket=$SOCK,cred_expire=15
 StateSaveLocation=$DIR/state
 SlurmdSpoolDir=$DIR/spool
 SlurmctldPidFile=$DIR/slurmctld.pid

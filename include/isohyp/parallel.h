@@ -19,7 +19,8 @@ extern "C" {
 
 typedef int (*ih_work_fn)(void *ctx, size_t item, int worker);
 
-/* The number of online cores (at least 1). */
+/* The number of online cores (at least 1), or fewer when the process may run only on
+ * fewer (its CPU affinity: a Slurm job's CPUs, taskset). */
 int ih_cpu_count(void);
 
 /* Resolve a thread-count option: <= 0 means ih_cpu_count(). */

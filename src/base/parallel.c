@@ -1,9 +1,11 @@
 /* src/base/parallel.c: ih_parallel_for on POSIX threads with an atomic work counter.
  * Threads are started per call; callers give each call enough work (a LAZ chunk, a
  * DEM tile) that thread start-up (~20 µs) is negligible. */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "isohyp/parallel.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <time.h>
@@ -11,6 +13,12 @@
 
 int ih_cpu_count(void) {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
+  /* the CPUs this process may run on: a Slurm job's (task/affinity, task/cgroup), taskset's */
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) {
+    int k = CPU_COUNT(&set);
+    if (k >= 1 && (n < 1 || k < n)) n = k;
+  }
   return n < 1 ? 1 : (int)n;
 }
 

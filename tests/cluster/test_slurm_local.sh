@@ -84,6 +84,13 @@ contract_complete() { # PLANDIR: every unit done, no temporaries, the merge writ
   check test -f "$d/logs/merge.out"
 }
 count() { grep -c "$1" "$2" || true; } # PATTERN FILE
+dump() { # PLANDIR STATES: what happened, when a run went wrong
+  echo "---- $1: job states" >&2; cat "$2" >&2
+  echo "---- standin-runs.log" >&2; cat "$1/standin-runs.log" >&2
+  echo "---- jobs.txt" >&2; cat "$1/slurm/jobs.txt" >&2
+  local f
+  for f in "$1"/logs/*.out; do echo "---- ${f##*/}" >&2; cat "$f" >&2; done
+}
 
 # ---- 1. the chain
 D=$(setup chain)
@@ -91,6 +98,7 @@ STANDIN_LONG_UNIT=0_0 bash "$D/slurm/submit.sh" 2>"$TMP/submit1.err"
 check test $? -eq 0
 wait_chain "$D"
 states "$D" >"$TMP/states1"
+grep -vq ' COMPLETED$' "$TMP/states1" && dump "$D" "$TMP/states1"
 check test "$(wc -l <"$TMP/states1")" -eq 10 # 9 array tasks and the merge
 check test "$(grep -vc ' COMPLETED$' "$TMP/states1")" -eq 0
 contract_complete "$D"
@@ -127,14 +135,11 @@ until grep -q '^start 1 1 1_2 ' "$L" 2>/dev/null || [ $((SECONDS - t0)) -gt "$TI
 check grep -q '^start 1 1 1_2 ' "$L"
 W1=$(awk '$1 == "wave-1.sbatch" {print $2}' "$D/slurm/jobs.txt")
 check scontrol requeue "${W1}_1"
-# Slurm holds a requeued job back for a while (BeginTime); let it go at once
-for i in $(seq 100); do
-  [ "$(squeue -h -j "${W1}_1" -o %T 2>/dev/null)" = PENDING ] && break
-  sleep 0.2
-done
-scontrol update JobId="${W1}_1" StartTime=now 2>/dev/null
+# Slurm holds a requeued job back until the killed attempt's credential has expired
+# (cred_expire, 15 s on the local Slurm): starting it earlier fails it ("credential revoked")
 wait_chain "$D"
 states "$D" >"$TMP/states2"
+grep -vq ' COMPLETED$' "$TMP/states2" && dump "$D" "$TMP/states2"
 check test "$(grep -vc ' COMPLETED$' "$TMP/states2")" -eq 0
 contract_complete "$D"
 check test "$(count '^start 1 1 1_2 .* 0 order-ok$' "$L")" -eq 1 # stand-in: the killed attempt
@@ -176,6 +181,7 @@ STANDIN_SLOW_UNIT= bash "$D/slurm/submit.sh" 2>"$TMP/submit3b.err"
 check test $? -eq 0
 wait_chain "$D"
 states "$D" >"$TMP/states3b"
+grep -vq ' COMPLETED$' "$TMP/states3b" && dump "$D" "$TMP/states3b"
 check test "$(grep -vc ' COMPLETED$' "$TMP/states3b")" -eq 0
 contract_complete "$D"
 check test "$(count '^skip ' "$L")" -eq 5    # stand-in: wave 0 and unit 1_0 were done
