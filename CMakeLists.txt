@@ -53,6 +53,8 @@ configure_file(${CMAKE_SOURCE_DIR}/cmake/ih_version.h.in ${IH_GENERATED_DIR}/ih_
 # The library: every .c under src/ except the front ends (cli, server).
 file(GLOB_RECURSE IH_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 list(FILTER IH_LIB_SOURCES EXCLUDE REGEX "/src/(cli|server)/")
+# the server's JSON writer and parser are the library's too (src/cluster reads and writes PLAN.json)
+list(APPEND IH_LIB_SOURCES ${CMAKE_SOURCE_DIR}/src/server/json.c)
 add_library(isohyp_lib STATIC ${IH_LIB_SOURCES})
 set_target_properties(isohyp_lib PROPERTIES OUTPUT_NAME isohyp)
 target_include_directories(isohyp_lib PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src
@@ -63,6 +65,7 @@ target_link_libraries(isohyp_lib PUBLIC Threads::Threads PkgConfig::PROJ PkgConf
 # embedded by cmake/web.cmake; a library of its own so that its unit tests and the JSON
 # fuzz target link it.
 file(GLOB IH_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/server/*.c)
+list(FILTER IH_SERVER_SOURCES EXCLUDE REGEX "/src/server/json\\.c$")
 pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 add_library(isohyp_server STATIC ${IH_SERVER_SOURCES})
 target_include_directories(isohyp_server PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${IH_GENERATED_DIR})

@@ -80,6 +80,16 @@ typedef struct ih_mapmaker_options {
   size_t memory_budget;        /* bytes the run may plan to use (cost.h); 0: half the
                                   physical memory. Checked when the DEM's extent is known,
                                   before any tile is gridded */
+  const char *out_surface;     /* optional: the contour method's result as GeoTIFF */
+  int has_core;                /* a work unit of a plan (cluster.h): the traced contours are
+                                  cut at `core` before they are simplified (closed ones
+                                  smaller than core_whole on both sides kept whole by the
+                                  core holding their centre, ih_contours_cut_box); in the
+                                  GeoJSON/GeoPackage output areas and cliffs are cut at the
+                                  core and points kept when the core holds them. out_omap
+                                  may then be NULL */
+  double core[4];              /* minx, miny, maxx, maxy (CRS units), half-open */
+  double core_whole;
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -97,6 +107,7 @@ typedef struct ih_mapmaker_summary {
   size_t cliffs, impassable_cliffs, north_lines; /* 202 + 201 lines, of them 201; 601 */
   size_t boulders, large_boulders;               /* 204 + 205 points, of them 205 */
   size_t objects;
+  size_t geojson_objects;      /* features written to out_geojson (after the core's cut) */
   size_t veg_polygons;         /* vegetation areas written */
   double veg_area_m2[IH_VEG_CLASSES]; /* ground area of each class (before simplification) */
   char veg_note[512];          /* why there is no vegetation, when there is none */

@@ -67,6 +67,12 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
       if (!strcmp(d->name, "res")) res_given = 1;
       continue;
     }
+    if (c >= O_BASE && c < O_PARAM && optarg && x->n_given < 32)
+      for (size_t f = 0; f < sizeof fixed / sizeof *fixed; f++)
+        if (fixed[f].val == c) {
+          x->given_name[x->n_given] = fixed[f].name;
+          x->given_value[x->n_given++] = optarg;
+        }
     switch (c) {
       case 'o':
         if (demo) x->demo_dir = optarg;
@@ -137,6 +143,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
   /* an explicit --res X also resamples a DEM input (--res auto keeps its cells) */
   if (res_given && p.res != IH_DEM_RES_AUTO) o->dem.resample = 1;
   x->basemap = p.basemap;
+  x->params = p;
   x->first_input = optind;
   return -1;
 }

@@ -14,6 +14,11 @@ typedef struct cli_map_extra {
   long seed;
   double size, density;
   double basemap;       /* --basemap (the web app's; the map run has no base map) */
+  ih_params params;     /* the table's values as parsed (isohyp plan stores them) */
+  /* the run's own options given with a value (--base 2 ...), by long name, in order
+   * (isohyp plan stores them; -o is not among them) */
+  int n_given;
+  const char *given_name[32], *given_value[32];
 } cli_map_extra;
 
 /* Parse argv. Returns -1 to go on, or an exit code (help printed: 0; usage error: 2).

@@ -14,6 +14,8 @@ int cmd_dem(int argc, char **argv);
 int cmd_map(int argc, char **argv);
 int cmd_serve(int argc, char **argv);
 int cmd_score(int argc, char **argv);
+int cmd_plan(int argc, char **argv);
+int cmd_run(int argc, char **argv);
 
 static const ih_command commands[] = {
     {"demo", cmd_demo, "write a synthetic lidar tile of orienteering terrain and describe it"},
@@ -25,6 +27,8 @@ static const ih_command commands[] = {
     {"contours", cmd_contours, "contour lines of a DEM (GeoJSON, GeoPackage, Shapefile, DXF)"},
     {"serve", cmd_serve, "web app to tune the map parameters on a test tile (local HTTP server)"},
     {"score", cmd_score, "contour-quality score S (re-interpolation error + energy) against a DEM"},
+    {"plan", cmd_plan, "work units of a region from its files' headers, for a cluster (PLAN.json)"},
+    {"run", cmd_run, "one work unit of a plan into its folder (resumable; Slurm array task)"},
 };
 
 static void usage(FILE *f) {

@@ -15,6 +15,7 @@
 #include "base/ih_base.h"
 #include "base/output_set.h"
 #include "isohyp/parallel.h"
+#include "isohyp/cluster.h"
 #include "isohyp/contour.h"
 #include "isohyp/cost.h"
 #include "isohyp/crs.h"
@@ -274,9 +275,26 @@ static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
   }
 }
 
+/* With a core (a plan's work unit): areas and cliffs cut at it (OGR's intersection), points
+ * kept where it holds them; contours and their cartography were cut before (map run). */
+static int in_core(const double *core, double x, double y) {
+  return !core || (x >= core[0] && x < core[2] && y >= core[1] && y < core[3]);
+}
+
+static OGRGeometryH core_cut(OGRGeometryH g, OGRGeometryH box) {
+  if (!box) return g;
+  OGRGeometryH c = OGR_G_Intersection(g, box);
+  OGR_G_DestroyGeometry(g);
+  if (c && OGR_G_IsEmpty(c)) {
+    OGR_G_DestroyGeometry(c);
+    c = NULL;
+  }
+  return c;
+}
+
 static ih_status write_geojson(const char *path, const ih_carto_set *cs, const ih_veg_polygons *veg,
                                const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_relief_set *rs, const char *wkt,
-                               ih_error *err) {
+                               const double *core, size_t *written, ih_error *err) {
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
@@ -301,6 +319,18 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
   OGR_Fld_Destroy(fc);
   OGR_Fld_Destroy(fl);
   OGR_Fld_Destroy(fa);
+  OGRGeometryH box = NULL;
+  if (core) {
+    OGRGeometryH ring = OGR_G_CreateGeometry(wkbLinearRing);
+    OGR_G_AddPoint_2D(ring, core[0], core[1]);
+    OGR_G_AddPoint_2D(ring, core[2], core[1]);
+    OGR_G_AddPoint_2D(ring, core[2], core[3]);
+    OGR_G_AddPoint_2D(ring, core[0], core[3]);
+    OGR_G_AddPoint_2D(ring, core[0], core[1]);
+    box = OGR_G_CreateGeometry(wkbPolygon);
+    OGR_G_AddGeometryDirectly(box, ring);
+  }
+  *written = 0;
   for (size_t k = 0; k < veg->count + wat->count && !st; k++) { /* the areas first, as in the map */
     const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : &wat->items[k - veg->count];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
@@ -312,9 +342,12 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
       for (size_t v = 0; v < p->ring_n[r]; v++, xy += 2) OGR_G_AddPoint_2D(ring, xy[0], xy[1]);
       OGR_G_AddGeometryDirectly(g, ring);
     }
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   const double *bxy = bld->xy;
@@ -324,9 +357,12 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon), ring = OGR_G_CreateGeometry(wkbLinearRing);
     for (size_t v = 0; v < bld->n[k]; v++, bxy += 2) OGR_G_AddPoint_2D(ring, bxy[0], bxy[1]);
     OGR_G_AddGeometryDirectly(g, ring);
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < cs->count && !st; k++) {
@@ -352,6 +388,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetGeometryDirectly(feat, g);
     if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    ++*written;
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < rs->count && !st; k++) { /* cliffs (level: their height), north lines */
@@ -361,13 +398,18 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetFieldDouble(feat, 1, l->height);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbLineString);
     for (size_t v = 0; v < l->n; v++) OGR_G_AddPoint_2D(g, l->xy[2 * v], l->xy[2 * v + 1]);
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < rs->npoints && !st; k++) { /* boulders (level: their height) */
     const ih_relief_point *q = &rs->points[k];
+    if (!in_core(core, q->x, q->y)) continue;
+    ++*written;
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
     OGR_F_SetFieldString(feat, 0, q->code);
     OGR_F_SetFieldDouble(feat, 1, q->height);
@@ -378,6 +420,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
     OGR_F_Destroy(feat);
   }
+  if (box) OGR_G_DestroyGeometry(box);
   CPLErrorReset();
   GDALClose(ds);
   if (!st && CPLGetLastErrorType() >= CE_Failure)
@@ -440,7 +483,7 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
   memset(s, 0, sizeof *s);
-  if (!o->out_omap) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
+  if (!o->out_omap && !(o->has_core && o->out_geojson)) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
   if (!(o->method.score.interval > 0))
     return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
   if (o->scale != 15000 && o->scale != 10000)
@@ -593,6 +636,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   st = ih_contours_extract(A, &co, &cs_lines, err);
   if (st) goto out;
   have_lines = 1;
+  /* a plan's unit: cut at the core before simplifying, which keeps the ends */
+  if (o->has_core && (st = ih_contours_cut_box(&cs_lines, o->core, o->core_whole, err))) goto out;
   ih_simplify_stats ss;
   if (mu.score.simplify > 0 && (st = ih_contours_simplify(&cs_lines, mu.score.simplify, &ss, err)))
     goto out;
@@ -625,6 +670,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ho.interval = co.interval / 2;
     if ((st = ih_contours_extract(A, &ho, &half, err))) goto out;
     have_half = 1;
+    if (o->has_core && (st = ih_contours_cut_box(&half, o->core, o->core_whole, err))) {
+      ih_contour_set_free(&half);
+      goto out;
+    }
     if (mu.score.simplify > 0 && (st = ih_contours_simplify(&half, mu.score.simplify, &ss, err))) {
       ih_contour_set_free(&half);
       goto out;
@@ -735,13 +784,17 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih__output_set outs;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
-  if (!(st = ih__output_set_add(&outs, o->out_omap, &t_omap, err)) &&
+  const char *t_surface = NULL;
+  if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
-      !(st = ih_omap_write(t_omap, map, &oo, err)) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt, err) : IH_OK) &&
+      !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
+      !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
+      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt,
+                                       o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
+      !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
       !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);

@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""tests/cluster/check_units.py PLAN.json WHOLE.gpkg: the units of a plan against the
+one-machine map of the same area (isohyp map --geojson WHOLE.gpkg), read through GDAL's
+ogr2ogr (GeoJSON), independently of isohyp's reader:
+  1. seams: every end of a contour piece (ISOM 101/102) that lies on an edge its unit's core
+     shares with an existing neighbour has an end of the same level in that neighbour within
+     1 mm, or else the whole map's line ends within the simplification tolerance of it (the
+     neighbour's piece was a speck shorter than the tolerance, which simplification drops
+     in both maps alike);
+  2. union: per contour level, the total length of the units' pieces is within 0.5 % of the
+     whole map's (levels with more than 20 m of line in the whole map).
+Prints the figures; exits 1 on a failure."""
+import json, math, os, subprocess, sys, tempfile
+
+plan_path, whole = sys.argv[1], sys.argv[2]
+plan = json.load(open(plan_path))
+pdir = os.path.dirname(os.path.abspath(plan_path))
+tmp = tempfile.mkdtemp()
+
+
+def features(gpkg):
+    out = os.path.join(tmp, "f%d.json" % len(os.listdir(tmp)))
+    subprocess.run(["ogr2ogr", "-f", "GeoJSON", out, gpkg, "map"], check=True)
+    return json.load(open(out))["features"]
+
+
+def lines(feats):
+    for f in feats:
+        p, g = f["properties"], f["geometry"]
+        if p["code"] not in ("101", "102") or g is None:
+            continue
+        if g["type"] == "LineString":
+            yield p["level"], g["coordinates"], False
+        elif g["type"] == "Polygon":
+            yield p["level"], g["coordinates"][0], True
+
+
+def length(c):
+    return sum(math.hypot(c[k][0] - c[k - 1][0], c[k][1] - c[k - 1][1]) for k in range(1, len(c)))
+
+
+def clipped(c, b):
+    """length of polyline c inside box b (closed form per segment, Liang-Barsky)"""
+    tot = 0.0
+    for k in range(1, len(c)):
+        p, q = c[k - 1], c[k]
+        t0, t1 = 0.0, 1.0
+        ok = True
+        for a in (0, 1):
+            d = q[a] - p[a]
+            lo, hi = b[a], b[a + 2]
+            if d == 0:
+                if p[a] < lo or p[a] > hi: ok = False
+                continue
+            ta, tb = (lo - p[a]) / d, (hi - p[a]) / d
+            if ta > tb: ta, tb = tb, ta
+            t0, t1 = max(t0, ta), min(t1, tb)
+        if ok and t1 > t0:
+            tot += (t1 - t0) * math.hypot(q[0] - p[0], q[1] - p[1])
+    return tot
+
+
+units = plan["units"]
+by_ij = {(u["i"], u["j"]): u for u in units}
+ends = {}  # unit id -> list of (level, x, y)
+per_level = {}
+for u in units:
+    feats = features(os.path.join(pdir, u["dir"], "objects.gpkg"))
+    ends[u["id"]] = []
+    for lev, c, closed in lines(feats):
+        per_level[lev] = per_level.get(lev, 0) + length(c)
+        if not closed:
+            ends[u["id"]] += [(lev, c[0][0], c[0][1]), (lev, c[-1][0], c[-1][1])]
+whole_level = {}
+whole_lines = list(lines(features(whole)))
+whole_ends = []
+for lev, c, closed in whole_lines:
+    whole_level[lev] = whole_level.get(lev, 0) + length(c)
+    if not closed:
+        whole_ends += [(lev, c[0][0], c[0][1]), (lev, c[-1][0], c[-1][1])]
+tol = float(plan["options"].get("simplify", "0.1")) if "simplify" in plan["options"] else 0.1
+if os.environ.get("CHECK_UNITS_DETAIL"):
+    for u in units:
+        feats = features(os.path.join(pdir, u["dir"], "objects.gpkg"))
+        mine = {}
+        for lev, c, closed in lines(feats):
+            mine[lev] = mine.get(lev, 0) + length(c)
+        theirs = {}
+        for lev, c, closed in whole_lines:
+            theirs[lev] = theirs.get(lev, 0) + clipped(c, u["core"])
+        for lev in sorted(set(mine) | set(theirs)):
+            if abs(mine.get(lev, 0) - theirs.get(lev, 0)) > 1:
+                print("unit %s level %g: unit %.2f m, whole map in its core %.2f m" % (u["name"], lev, mine.get(lev, 0), theirs.get(lev, 0)))
+
+fail = 0
+seam_ends = matched = specks = 0
+worst = 0.0
+for u in units:
+    x0, y0, x1, y1 = u["core"]
+    for lev, x, y in ends[u["id"]]:
+        nb = []
+        if abs(x - x0) < 1e-6: nb.append((u["i"] - 1, u["j"]))
+        if abs(x - x1) < 1e-6: nb.append((u["i"] + 1, u["j"]))
+        if abs(y - y0) < 1e-6: nb.append((u["i"], u["j"] - 1))
+        if abs(y - y1) < 1e-6: nb.append((u["i"], u["j"] + 1))
+        nb = [by_ij[k] for k in nb if k in by_ij]
+        if not nb:
+            continue
+        seam_ends += 1
+        best = min((math.hypot(x - a, y - b) for v in nb for (l2, a, b) in ends[v["id"]] if l2 == lev),
+                   default=float("inf"))
+        worst = max(worst, best)
+        if best <= 1e-3:
+            matched += 1
+        elif min((math.hypot(x - a, y - b) for (l2, a, b) in whole_ends if l2 == lev), default=9) < tol:
+            specks += 1  # the neighbour's piece was shorter than the simplification tolerance: dropped as a speck
+        else:
+            fail += 1
+            if fail < 10:
+                print("unmatched end: unit %s level %g at (%.3f, %.3f): nearest %.4f m" % (u["name"], lev, x, y, best))
+print("seams: %d line ends on shared core edges, %d joined within 1 mm, %d whose neighbour's piece is a "
+      "speck under the simplification tolerance (%g m) that the whole map also ends within" % (seam_ends, matched, specks, tol))
+if seam_ends == 0:
+    print("no line ends on shared edges: the test proves nothing"); fail += 1
+tot_u = tot_w = 0
+for lev in sorted(whole_level):
+    w, g = whole_level[lev], per_level.get(lev, 0)
+    if w < 20: continue
+    tot_u += g; tot_w += w
+    rel = abs(g - w) / w
+    print("level %g: units %.1f m, whole map %.1f m, %+.3f %%" % (lev, g, w, 100 * (g - w) / w))
+    if rel > 0.005: fail += 1
+print("all levels: units %.1f m, whole map %.1f m, %+.3f %%" % (tot_u, tot_w, 100 * (tot_u - tot_w) / max(tot_w, 1)))
+sys.exit(1 if fail else 0)
