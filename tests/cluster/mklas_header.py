@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """tests/cluster/mklas_header.py: small LAS 1.2 (point format 0) files written from the
 ASPRS LAS 1.2 layout, with the CRS as a GeoTIFF GeoKeyDirectory VLR (LASF_Projection 34735:
-GTModelType projected, ProjectedCSType EPSG), for the plan's tests and bench/bench_plan.sh.
+GTModelType projected, ProjectedCSType EPSG; for 4326, 4258 and 4269 geographic,
+GeographicType EPSG), for the plan's tests and bench/bench_plan.sh.
 
   mklas_header.py OUT.las EPSG|none MINX MINY SIZE [POINTS]
   mklas_header.py --grid DIR EPSG NX NY SIZE [POINTS]   NX x NY abutting tiles DIR/t_I_J.las
@@ -20,7 +21,8 @@ def write(out, epsg, minx, miny, size, npts=4):
     scale, off = 0.01, (float(int(minx)), float(int(miny)), 0.0)
     vlr = b""
     if epsg != "none":
-        keys = [1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, int(epsg)]
+        geographic = int(epsg) in (4326, 4258, 4269)  # GTModelType 2, GeographicType 2048
+        keys = [1, 1, 0, 2, 1024, 0, 1, 2 if geographic else 1, 2048 if geographic else 3072, 0, 1, int(epsg)]
         payload = struct.pack("<%dH" % len(keys), *keys)
         vlr = struct.pack("<H16sHH32s", 0, b"LASF_Projection", 34735, len(payload), b"GeoKeyDirectoryTag") + payload
     h = bytearray(227)
