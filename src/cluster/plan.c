@@ -166,6 +166,39 @@ static int meets(const double *b, const double *box) { /* closed bounds against 
   return b[0] < box[2] && b[2] >= box[0] && b[1] < box[3] && b[3] >= box[1];
 }
 
+/* The CRS of each distinct set of CRS VLRs, parsed once: a catalogue's files mostly carry
+ * the same ones, and building a CRS through PROJ costs more than reading a header. */
+typedef struct crs_entry {
+  uint8_t *sig;
+  size_t len;
+  ih_crs *crs; /* owned; NULL: the file has no CRS */
+} crs_entry;
+
+static int crs_vlr(const ih_vlr *v) {
+  return !strcmp(v->user_id, "LASF_Projection") || (!strcmp(v->user_id, "liblas") && v->record_id == 2112);
+}
+
+/* The signature of a header's CRS VLRs (record id, length, payload of each), malloc'd. */
+static uint8_t *crs_signature(const ih_las_header *h, size_t *len) {
+  size_t n = 1;
+  for (size_t k = 0; k < h->vlr_count; k++)
+    if (crs_vlr(&h->vlrs[k])) n += 2 + 8 + h->vlrs[k].length;
+  uint8_t *s = malloc(n);
+  if (!s) return NULL;
+  size_t o = 0;
+  s[o++] = 1;
+  for (size_t k = 0; k < h->vlr_count; k++) {
+    const ih_vlr *v = &h->vlrs[k];
+    if (!crs_vlr(v)) continue;
+    memcpy(s + o, &v->record_id, 2);
+    memcpy(s + o + 2, &v->length, 8);
+    if (v->length) memcpy(s + o + 10, v->data, v->length);
+    o += 10 + v->length;
+  }
+  *len = o;
+  return s;
+}
+
 ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_options *po,
                         ih_plan *p, ih_error *err) {
   memset(p, 0, sizeof *p);
@@ -182,6 +215,8 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
     return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
   const char *first_crs_file = NULL;
+  crs_entry *cache = NULL;
+  size_t n_cache = 0;
   for (size_t k = 0; k < n && !st; k++) {
     ih_las_reader *r = NULL;
     if ((st = ih_las_open(paths[k], NULL, &r, err))) {
@@ -199,7 +234,28 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
                    paths[k], in->bounds[0], in->bounds[1], in->bounds[2], in->bounds[3]);
     }
     ih_crs *c = NULL;
-    if (!st) st = ih_crs_from_las(h, paths[k], &c, NULL, 0, err);
+    if (!st) { /* from the cache, else parsed and cached (the cache owns it) */
+      size_t sl = 0;
+      uint8_t *sig = crs_signature(h, &sl);
+      if (!sig) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+      size_t e = 0;
+      while (!st && e < n_cache && !(cache[e].len == sl && !memcmp(cache[e].sig, sig, sl))) e++;
+      if (!st && e < n_cache) {
+        c = cache[e].crs;
+        free(sig);
+      } else if (!st) {
+        crs_entry *nc = realloc(cache, (n_cache + 1) * sizeof *nc);
+        if (!nc) {
+          free(sig);
+          st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+        } else {
+          cache = nc;
+          st = ih_crs_from_las(h, paths[k], &c, NULL, 0, err);
+          if (st) free(sig);
+          else cache[n_cache++] = (crs_entry){sig, sl, c};
+        }
+      }
+    }
     ih_las_close(r);
     if (st) break;
     if (!c && !user) {
@@ -211,15 +267,13 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
       if (!plan_crs) {
         plan_crs = c;
         first_crs_file = paths[k];
-        c = NULL;
-      } else if (!ih_crs_equivalent(plan_crs, c)) {
+      } else if (c != plan_crs && !ih_crs_equivalent(plan_crs, c)) {
         st = ih_fail(err, IH_ERR_CRS, "%s: its CRS (%s) differs from that of %s (%s): a plan needs one CRS "
                      "(reproject the files, or give --crs if the headers are wrong)",
                      paths[k], ih_crs_name(c), first_crs_file, ih_crs_name(plan_crs));
       }
     }
-    in->epsg = c ? ih_crs_epsg(c) : plan_crs && !user ? ih_crs_epsg(plan_crs) : 0;
-    ih_crs_free(c);
+    in->epsg = c ? ih_crs_epsg(c) : 0;
     if (!st) st = stored_path(paths[k], po->plan_path, &in->path, err);
   }
   const ih_crs *crs = user ? user : plan_crs;
@@ -232,7 +286,11 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
     if (wkt && !(p->crs_wkt = strdup(wkt))) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
   ih_crs_free(user);
-  ih_crs_free(plan_crs);
+  for (size_t e = 0; e < n_cache; e++) {
+    free(cache[e].sig);
+    ih_crs_free(cache[e].crs);
+  }
+  free(cache);
   if (!st) { /* the DEM cell and the overlap it needs */
     double pts = 0, area = 0;
     for (size_t k = 0; k < p->n_inputs; k++) {
