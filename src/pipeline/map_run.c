@@ -283,7 +283,36 @@ static int in_core(const double *core, double x, double y) {
 
 static OGRGeometryH core_cut(OGRGeometryH g, OGRGeometryH box) {
   if (!box) return g;
+  CPLPushErrorHandler(CPLQuietErrorHandler);
   OGRGeometryH c = OGR_G_Intersection(g, box);
+  if (!c) { /* GEOS refuses an invalid polygon (a ring touching itself): made valid first */
+    OGRGeometryH v = OGR_G_MakeValid(g);
+    if (v) c = OGR_G_Intersection(v, box);
+    if (v) OGR_G_DestroyGeometry(v);
+  }
+  CPLPopErrorHandler();
+  CPLErrorReset();
+  int dim = OGR_G_GetDimension(g);
+  if (c && wkbFlatten(OGR_G_GetGeometryType(c)) == wkbGeometryCollection) {
+    /* an area's cut can touch the box in points or lines: keep the parts of the area's own
+     * dimension (a polygon's polygons, a line's lines), as one multi-geometry */
+    OGRGeometryH m = OGR_G_CreateGeometry(dim == 2 ? wkbMultiPolygon : wkbMultiLineString);
+    for (int k = 0; k < OGR_G_GetGeometryCount(c); k++) {
+      OGRGeometryH part = OGR_G_GetGeometryRef(c, k);
+      if (OGR_G_GetDimension(part) != dim) continue;
+      OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(part));
+      if (t == wkbMultiPolygon || t == wkbMultiLineString)
+        for (int q = 0; q < OGR_G_GetGeometryCount(part); q++) OGR_G_AddGeometry(m, OGR_G_GetGeometryRef(part, q));
+      else
+        OGR_G_AddGeometry(m, part);
+    }
+    OGR_G_DestroyGeometry(c);
+    c = m;
+  }
+  if (c && OGR_G_GetDimension(c) != dim) { /* an area that only touches the core */
+    OGR_G_DestroyGeometry(c);
+    c = NULL;
+  }
   OGR_G_DestroyGeometry(g);
   if (c && OGR_G_IsEmpty(c)) {
     OGR_G_DestroyGeometry(c);

@@ -8,7 +8,10 @@ ogr2ogr (GeoJSON), independently of isohyp's reader:
      neighbour's piece was a speck shorter than the tolerance, which simplification drops
      in both maps alike);
   2. union: per contour level, the total length of the units' pieces is within 0.5 % of the
-     whole map's (levels with more than 20 m of line in the whole map).
+     whole map's (levels with more than 20 m of line in the whole map);
+  3. areas: per ISOM code of the areas (vegetation 4xx, water 301, buildings 521), the units'
+     total area (cut at their cores) is within 0.5 % of the whole map's (codes with more
+     than 100 m²), and every area feature is a Polygon or MultiPolygon.
 Prints the figures; exits 1 on a failure."""
 import json, math, os, subprocess, sys, tempfile
 
@@ -33,6 +36,24 @@ def lines(feats):
             yield p["level"], g["coordinates"], False
         elif g["type"] == "Polygon":
             yield p["level"], g["coordinates"][0], True
+
+
+def ring_area(r):
+    return 0.5 * abs(sum(r[k][0] * r[k + 1][1] - r[k + 1][0] * r[k][1] for k in range(len(r) - 1)))
+
+
+def areas(feats, acc):
+    bad = 0
+    for f in feats:
+        g, code = f["geometry"], f["properties"]["code"]
+        if g is None or not code.startswith(("3", "4", "5")):
+            continue
+        if g["type"] not in ("Polygon", "MultiPolygon"):
+            bad += 1
+            continue
+        for poly in ([g["coordinates"]] if g["type"] == "Polygon" else g["coordinates"]):
+            acc[code] = acc.get(code, 0) + ring_area(poly[0]) - sum(ring_area(h) for h in poly[1:])
+    return bad
 
 
 def length(c):
@@ -64,15 +85,20 @@ units = plan["units"]
 by_ij = {(u["i"], u["j"]): u for u in units}
 ends = {}  # unit id -> list of (level, x, y)
 per_level = {}
+unit_area, bad_areas = {}, 0
 for u in units:
     feats = features(os.path.join(pdir, u["dir"], "objects.gpkg"))
+    bad_areas += areas(feats, unit_area)
     ends[u["id"]] = []
     for lev, c, closed in lines(feats):
         per_level[lev] = per_level.get(lev, 0) + length(c)
         if not closed:
             ends[u["id"]] += [(lev, c[0][0], c[0][1]), (lev, c[-1][0], c[-1][1])]
 whole_level = {}
-whole_lines = list(lines(features(whole)))
+whole_feats = features(whole)
+whole_area = {}
+areas(whole_feats, whole_area)
+whole_lines = list(lines(whole_feats))
 whole_ends = []
 for lev, c, closed in whole_lines:
     whole_level[lev] = whole_level.get(lev, 0) + length(c)
@@ -131,4 +157,11 @@ for lev in sorted(whole_level):
     print("level %g: units %.1f m, whole map %.1f m, %+.3f %%" % (lev, g, w, 100 * (g - w) / w))
     if rel > 0.005: fail += 1
 print("all levels: units %.1f m, whole map %.1f m, %+.3f %%" % (tot_u, tot_w, 100 * (tot_u - tot_w) / max(tot_w, 1)))
+for code in sorted(whole_area):
+    w, g = whole_area[code], unit_area.get(code, 0)
+    if w < 100: continue
+    print("areas %s: units %.1f m², whole map %.1f m², %+.3f %%" % (code, g, w, 100 * (g - w) / w))
+    if abs(g - w) / w > 0.005: fail += 1
+if bad_areas:
+    print("%d area features of the units are not polygons" % bad_areas); fail += 1
 sys.exit(1 if fail else 0)
