@@ -205,25 +205,35 @@ ih_status ih__output_set_add(ih__output_set *s, const char *final_path, const ch
                             ih_error *err) {
   if (s->n == s->cap) {
     size_t cap = s->cap ? 2 * s->cap : 4;
-    struct ih__output_item *ni = realloc(s->items, cap * sizeof *ni);
+    struct ih__output_item **ni = realloc(s->items, cap * sizeof *ni);
     if (!ni) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
     s->items = ni;
     s->cap = cap;
   }
-  struct ih__output_item *it = &s->items[s->n];
-  if (!(it->final_path = strdup(final_path))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  /* each item in its own block: the temporary paths handed out stay where they are when
+   * the list grows */
+  struct ih__output_item *it = malloc(sizeof *it);
+  if (!it) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  if (!(it->final_path = strdup(final_path))) {
+    free(it);
+    return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  }
   ih_status st = ih__temp_file_begin(&it->tmp, it->final_path, err);
   if (st) {
     free(it->final_path);
+    free(it);
     return st;
   }
-  s->n++;
+  s->items[s->n++] = it;
   *tmp_path = it->tmp.path;
   return IH_OK;
 }
 
 static void set_free(ih__output_set *s) {
-  for (size_t k = 0; k < s->n; k++) free(s->items[k].final_path);
+  for (size_t k = 0; k < s->n; k++) {
+    free(s->items[k]->final_path);
+    free(s->items[k]);
+  }
   free(s->items);
   memset(s, 0, sizeof *s);
 }
@@ -232,18 +242,18 @@ ih_status ih__output_set_commit(ih__output_set *s, ih_error *err) {
   ih_status st = IH_OK;
   struct stat sb;
   for (size_t k = 0; k < s->n && !st; k++)
-    if (lstat(s->items[k].tmp.path, &sb) != 0)
-      st = ih_fail(err, IH_ERR_IO, "%s: was not written", s->items[k].final_path);
-    else if (stat(s->items[k].final_path, &sb) == 0 && S_ISDIR(sb.st_mode))
-      st = ih_fail(err, IH_ERR_IO, "%s: is a folder", s->items[k].final_path);
+    if (lstat(s->items[k]->tmp.path, &sb) != 0)
+      st = ih_fail(err, IH_ERR_IO, "%s: was not written", s->items[k]->final_path);
+    else if (stat(s->items[k]->final_path, &sb) == 0 && S_ISDIR(sb.st_mode))
+      st = ih_fail(err, IH_ERR_IO, "%s: is a folder", s->items[k]->final_path);
   size_t k = 0;
-  for (; k < s->n && !st; k++) st = ih__temp_file_commit(&s->items[k].tmp, err);
-  for (; k < s->n; k++) ih__temp_file_discard(&s->items[k].tmp);
+  for (; k < s->n && !st; k++) st = ih__temp_file_commit(&s->items[k]->tmp, err);
+  for (; k < s->n; k++) ih__temp_file_discard(&s->items[k]->tmp);
   set_free(s);
   return st;
 }
 
 void ih__output_set_abort(ih__output_set *s) {
-  for (size_t k = 0; k < s->n; k++) ih__temp_file_discard(&s->items[k].tmp);
+  for (size_t k = 0; k < s->n; k++) ih__temp_file_discard(&s->items[k]->tmp);
   set_free(s);
 }

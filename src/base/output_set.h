@@ -53,7 +53,7 @@ int ih__temp_sweep(const char *final_path);
 
 /* Several outputs committed together. */
 typedef struct ih__output_set {
-  struct ih__output_item *items;
+  struct ih__output_item **items;
   size_t n, cap;
 } ih__output_set;
 void ih__output_set_init(ih__output_set *s);
