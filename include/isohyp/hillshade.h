@@ -38,6 +38,12 @@ void ih_hillshade_options_default(ih_hillshade_options *o);
 ih_status ih_hillshade(const ih_raster *dem, const ih_hillshade_options *opt, uint8_t *out,
                        ih_error *err);
 
+/* The slope in degrees (0..90) from the same Horn gradient, as `gdaldem slope` computes
+ * it (src/dem/slope.c): atan(sqrt(p² + q²)); NaN on the edge and where a cell or one of
+ * its 8 neighbours is missing. scale: horizontal units per vertical unit (1; as gdaldem
+ * -s). out: nx * ny floats (caller's memory). threads <= 0: all cores. */
+ih_status ih_slope(const ih_raster *dem, double scale, int threads, float *out, ih_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -77,6 +77,14 @@ typedef struct ih_mapmaker_options {
   int water;                   /* water (301) from class 9 (water.h; default on); no
                                   contours inside it */
   ih_wat_options wat;
+  int templates;               /* the template GeoTIFFs (default on): MAP.hillshade.tif and
+                                  MAP.slope.tif, for lidar with vegetation also
+                                  MAP.canopy.tif and MAP.vegdensity.tif, beside the map
+                                  (MAP: out_omap without .omap), part of its output set and
+                                  linked as georeferenced templates (map_templates.c) */
+  double basemap;              /* > 0: the base map (thesis fig. 5.10): raw contours of the
+                                  true DEM at this interval (m), as hidden non-printing
+                                  helper lines 101.2; 0 none (default) */
   size_t memory_budget;        /* bytes the run may plan to use (cost.h); 0: half the
                                   physical memory. Checked when the DEM's extent is known,
                                   before any tile is gridded */
@@ -108,6 +116,8 @@ typedef struct ih_mapmaker_summary {
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
+  size_t basemap_contours;     /* 101.2 helper lines written */
+  size_t templates;            /* template GeoTIFFs written and linked */
   double declination, convergence, grivation; /* degrees, as written */
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_relief, seconds_write;

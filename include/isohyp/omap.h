@@ -118,7 +118,8 @@ typedef struct ih_symbol_info {
 /* isohyp's own ISOM 2017-2 set, written from the specification's dimensions, for scale
  * 15000 or 10000 (at 1:10000 every dimension is 150%, as ISOM 2017-2 prescribes).
  * Codes: 101 101.1 102 103 103.1 109 110 111 112 201 202 204 205 301 302 401 402 403 404
- * 405 406 407 408 409 410 521 601. Other scales: IH_ERR_UNSUPPORTED. */
+ * 405 406 407 408 409 410 521 601, and the helper 101.2 (base-map contours: Mapper's
+ * is_helper_symbol, not printed, and hidden). Other scales: IH_ERR_UNSUPPORTED. */
 ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *err);
 
 /* The colours and symbols of a Mapper file (.omap or .xmap, XML format): every <color>
@@ -143,10 +144,23 @@ ih_status ih_symbol_set_find(const ih_symbol_set *set, const char *code, ih_symb
 
 /* ---- writing ---- */
 
+/* A georeferenced raster template (Mapper's <template type="GdalTemplate" georef="true">):
+ * an 8-bit GeoTIFF (gray, or gray and alpha) in the map's projected CRS, which Mapper
+ * places by the file's own geotransform. */
+typedef struct ih_omap_template {
+  const char *relpath; /* the file relative to the map's folder ("MAP.hillshade.tif"):
+                          where Mapper looks first */
+  const char *path;    /* its absolute path (Mapper's own "path": where Mapper looks when
+                          the map was copied elsewhere without it); NULL: relpath */
+  int visible;         /* shown in the map's view when the map is opened */
+} ih_omap_template;
+
 typedef struct ih_omap_options {
   const ih_georef *georef;       /* required: scale, CRS, reference point, grivation */
   const ih_symbol_set *symbols;  /* required */
   const char *notes;             /* optional text for the map's notes */
+  const ih_omap_template *templates; /* optional, drawn under the map (first at the bottom) */
+  size_t ntemplates;
 } ih_omap_options;
 
 /* Write the map to path (via a temporary file in the same folder, then rename).

@@ -86,6 +86,7 @@ typedef struct ih_params {
   int boulders;            /* 0 / 1 */
   double boulder_min;      /* m */
   int north_lines;         /* 0 / 1 */
+  int templates;           /* 0 / 1: the hillshade, slope, canopy and density GeoTIFFs as Mapper templates */
 } ih_params;
 
 typedef enum ih_param_type {
@@ -160,8 +161,8 @@ void ih_params_method_options(const ih_params *p, ih_method_options *mo);
 /* Put the parameters into a map run's options (include/isohyp/mapmaker.h): the method's
  * (ih_params_method_options into o->method), form-lines, knoll-min/knoll-max
  * (carto.knoll_min_area/knoll_max_area), bezier-error (carto.bezier_error), scale, and
- * res (dem.res; a res other than the default also resamples DEM inputs). basemap has no
- * counterpart in a map run (the preview draws it) and is left out. IH_ERR_ARG when
+ * res (dem.res; a res other than the default also resamples DEM inputs), basemap
+ * (the base map's helper contours, 101.2) and templates. IH_ERR_ARG when
  * ih_params_check fails. */
 struct ih_mapmaker_options;
 ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_error *err);

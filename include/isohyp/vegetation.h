@@ -168,6 +168,13 @@ void ih_veg_polygons_free(ih_veg_polygons *p);
 ih_status ih_veg_run(const char *const *inputs, size_t n_inputs, const ih_raster *dem,
                      double unit_to_metre, const ih_veg_options *o, ih_veg_polygons *out,
                      char *note, size_t note_size, ih_error *err);
+/* ih_veg_run that hands the rasters of step 1 to the caller in *keep (to free with
+ * ih_veg_rasters_free; zeroed when the file has no returns above the ground, so no
+ * vegetation): the map's canopy-height and density templates are drawn from them.
+ * keep NULL: ih_veg_run. */
+ih_status ih_veg_run_keep(const char *const *inputs, size_t n_inputs, const ih_raster *dem,
+                          double unit_to_metre, const ih_veg_options *o, ih_veg_polygons *out,
+                          char *note, size_t note_size, ih_veg_rasters *keep, ih_error *err);
 
 #ifdef __cplusplus
 }

@@ -200,9 +200,6 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     }
   }
   o->wmm = wmm;
-  if (x->basemap > 0)
-    fprintf(stderr, "isohyp: warning: --basemap is shown by the web app's preview only; "
-                    "the map file has no base map layer\n");
   cli_progress pr;
   cli_progress_init(&pr, "map");
   o->progress = (ih_progress){cli_progress_cb, &pr};
@@ -242,6 +239,12 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     printf("%s: %zu buildings from %zu class 6 returns\n", o->out_omap, s.buildings, s.building_returns);
   if (s.water_returns)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
+  if (s.basemap_contours)
+    printf("%s: base map: %zu contours every %g m (101.2, a hidden helper symbol)\n", o->out_omap,
+           s.basemap_contours, o->basemap);
+  if (s.templates)
+    printf("%s: %zu templates (hillshade, slope%s) beside it\n", o->out_omap, s.templates,
+           s.templates > 2 ? ", canopy height, vegetation density" : "");
   if (o->out_png) printf("%s: preview\n", o->out_png);
   if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);

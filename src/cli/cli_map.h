@@ -13,7 +13,7 @@ typedef struct cli_map_extra {
   const char *demo_dir; /* demo: -o DIR */
   long seed;
   double size, density;
-  double basemap;       /* --basemap (the web app's; the map run has no base map) */
+  double basemap;       /* --basemap (also in the map options: o->basemap) */
 } cli_map_extra;
 
 /* Parse argv. Returns -1 to go on, or an exit code (help printed: 0; usage error: 2).

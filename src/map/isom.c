@@ -1,5 +1,5 @@
 /* src/map/isom.c: isohyp's own ISOM 2017-2 symbol set, ih_symbol_set_isom2017 (omap.h),
- * as OpenOrienteering Mapper XML: 27 symbols in 1:15000 or 1:10000. The cartography
+ * as OpenOrienteering Mapper XML: 28 symbols in 1:15000 or 1:10000. The cartography
  * stage (src/carto, ih_carto_code) emits 101, 101.1, 102, 103, 109, 110 and 111, the
  * relief stage (src/relief) 201, 202, 204, 205 and 601, the vegetation stage
  * (src/vegetation) 401-410, the building stage (src/buildings) 521; the others (103.1,
@@ -39,6 +39,11 @@
  *   402 / 404: 401 / 403 with white dots 0.4 / 0.5 in a 45° grid 0.7 / 0.8 apart.
  *   407 / 409: green lines 0.12 / 0.14 wide, 0.84 / 0.42 apart, north-oriented.
  *   521 building: black 100%.
+ *   101.2 basemap contour (not an ISOM symbol: the thin contours of the thesis's figure
+ *     5.10 at the base-map interval, for fieldwork; the code is the one OmapMaker's and
+ *     omap-rs's sets give it): brown line 0.07, half a contour's width, marked as Mapper's
+ *     helper symbol (is_helper_symbol: never printed nor exported) and hidden
+ *     (is_hidden: not drawn until the mapper shows it in the symbol pane).
  * (*) figures that could not be re-read when this was written (no copy of the PDF's
  * drawings at hand); the values are those of the printed specification as remembered and
  * agree with Mapper's set. Bezier arcs use the usual kappa = 4/3 tan(pi/8).
@@ -203,6 +208,17 @@ static void point_open(ih_sbuf *b, const gen *g, int rotatable, double radius, i
 
 static void symbol_open(ih_sbuf *b, int type, int id, const char *code, const char *name) {
   ih__sbuf_addf(b, "<symbol type=\"%d\" id=\"%d\" code=\"%s\" name=\"%s\">", type, id, code, name);
+}
+
+/* A non-printing, hidden helper line (Mapper's symbol.cpp: is_helper_symbol, is_hidden;
+ * written only when true, as Mapper writes them). */
+static char *helper_line(const gen *g, int id, const char *code, const char *name, const line_def *d) {
+  ih_sbuf b = {0};
+  ih__sbuf_addf(&b, "<symbol type=\"2\" id=\"%d\" code=\"%s\" name=\"%s\" is_helper_symbol=\"true\" "
+                   "is_hidden=\"true\">", id, code, name);
+  line_symbol(&b, g, d);
+  ih__sbuf_add(&b, "</symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static const double KAPPA = 0.55228474983079339840; /* 4/3 tan(pi/8) */
@@ -400,6 +416,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
   const line_def cliff = {.color = C_BLACK, .width = 0.25, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   const line_def bank = {.color = C_BLACK, .width = 0.18, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   const line_def north = {.color = C_BLACK, .width = 0.10, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
+  const line_def basemap = {.color = C_BROWN, .width = 0.07, .join = JOIN_ROUND, .cap = CAP_ROUND, .show_one = 1};
   const line_def shallow = {.color = C_BLUE, .width = 0.10, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
 
   struct {
@@ -434,6 +451,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       {"204", "Boulder", IH_SYMBOL_POINT, 0},
       {"205", "Large boulder", IH_SYMBOL_POINT, 0},
       {"601", "Magnetic north line", IH_SYMBOL_LINE, 0},
+      {"101.2", "Basemap contour", IH_SYMBOL_LINE, 0},
   };
   const int n = (int)(sizeof table / sizeof table[0]);
   for (int id = 0; id < n && !st; id++) {
@@ -467,6 +485,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       case 24: x = dot(&g, id, code, nm, 0.2); break;
       case 25: x = dot(&g, id, code, nm, 0.3); break;
       case 26: x = plain_line(&g, id, code, nm, &north); break;
+      case 27: x = helper_line(&g, id, code, nm, &basemap); break;
     }
     st = ih__symbol_set_add_symbol(set, code, nm, table[id].type, id, table[id].rotatable, x, err);
   }

@@ -6,6 +6,8 @@
  * taken), so that Mapper re-saves the file with nothing changed but formatting:
  *   <map xmlns=".../xml/v2" version="9"> <notes> <georeferencing> <colors>
  *   <barrier version="6" required="0.6.0"> <symbols> <parts> <templates> <view> </barrier>
+ * Templates (ih_omap_template): georeferenced GeoTIFFs, written as Mapper's GdalTemplate
+ * (write_templates below).
  * Georeferencing attributes: scale; grid_scale_factor (the combined factor) and
  * auxiliary_scale_factor with 6 decimals; declination and grivation with 2; the projected
  * reference point with 6 and the geographic one with 8 decimals, trailing zeros dropped
@@ -188,6 +190,59 @@ static ih_status write_object(writer *wr, const ih_map_object *o, size_t i, cons
   return IH_OK;
 }
 
+/* The templates and the view, as Mapper 0.9.5 writes them (xml_file_format.cpp
+ * exportTemplates, template.cpp saveTemplateConfiguration, template_image.cpp's
+ * <crs_spec>, map_view.cpp MapView::save): every template open, drawn in front of the map
+ * (first_front_template 0; the map's white forest would hide anything behind it), with
+ * its file name, its absolute path and its path relative to the map, as Mapper writes
+ * them (Mapper 0.9.5's GdalTemplate takes path when that file exists, else relpath
+ * beside the map, else the name in the map's folder: a map copied elsewhere without its
+ * GeoTIFFs still finds them, one moved with them finds them by relpath) and, being
+ * georeferenced, the CRS its
+ * geotransform is in: the map's own. In the view the visible ones at half opacity, the
+ * others listed hidden (Mapper leaves visible="false" out). */
+static void write_templates(writer *wr, const ih_omap_options *opt, const ih_georef *g) {
+  char num[32], spec[48];
+  snprintf(spec, sizeof spec, "+init=epsg:%d", g->epsg);
+  start(wr, "templates");
+  snprintf(num, sizeof num, "%zu", opt->ntemplates);
+  attr(wr, "count", num);
+  attr(wr, "first_front_template", "0");
+  for (size_t i = 0; i < opt->ntemplates; i++) {
+    const char *rel = opt->templates[i].relpath;
+    const char *path = opt->templates[i].path ? opt->templates[i].path : rel;
+    const char *slash = strrchr(rel, '/');
+    raw(wr, "\n");
+    start(wr, "template");
+    attr(wr, "type", "GdalTemplate");
+    attr(wr, "open", "true");
+    attr(wr, "name", slash ? slash + 1 : rel);
+    attr(wr, "path", path);
+    attr(wr, "relpath", rel);
+    attr(wr, "georef", "true");
+    text_element(wr, "crs_spec", spec);
+    end(wr);
+  }
+  raw(wr, "\n<defaults use_meters_per_pixel=\"true\" meters_per_pixel=\"0\" dpi=\"0\" scale=\"0\"/>\n");
+  end(wr);
+  raw(wr, "\n<view>\n<grid color=\"#80646464\" display=\"0\" alignment=\"0\" additional_rotation=\"0\" "
+          "unit=\"1\" h_spacing=\"500\" v_spacing=\"500\" h_offset=\"0\" v_offset=\"0\" "
+          "snapping_enabled=\"true\"/>\n<map_view zoom=\"1\" position_x=\"0\" position_y=\"0\">"
+          "<map opacity=\"1\" visible=\"true\"/>");
+  start(wr, "templates");
+  attr(wr, "count", num);
+  for (size_t i = 0; i < opt->ntemplates; i++) {
+    start(wr, "ref");
+    snprintf(num, sizeof num, "%zu", i);
+    attr(wr, "template", num);
+    if (opt->templates[i].visible) attr(wr, "visible", "true");
+    attr(wr, "opacity", opt->templates[i].visible ? "0.5" : "1");
+    end(wr);
+  }
+  end(wr); /* templates */
+  raw(wr, "</map_view>\n</view>\n");
+}
+
 static ih_status write_all(writer *wr, const ih_map *map, const ih_omap_options *opt, ih_error *err) {
   const ih_georef *g = opt->georef;
   const ih_symbol_set *set = opt->symbols;
@@ -264,15 +319,7 @@ static ih_status write_all(writer *wr, const ih_map *map, const ih_omap_options 
   end(wr); /* parts */
   raw(wr, "\n");
 
-  start(wr, "templates");
-  attr(wr, "count", "0");
-  attr(wr, "first_front_template", "0");
-  raw(wr, "\n<defaults use_meters_per_pixel=\"true\" meters_per_pixel=\"0\" dpi=\"0\" scale=\"0\"/>\n");
-  end(wr);
-  raw(wr, "\n<view>\n<grid color=\"#80646464\" display=\"0\" alignment=\"0\" additional_rotation=\"0\" "
-          "unit=\"1\" h_spacing=\"500\" v_spacing=\"500\" h_offset=\"0\" v_offset=\"0\" "
-          "snapping_enabled=\"true\"/>\n<map_view zoom=\"1\" position_x=\"0\" position_y=\"0\">"
-          "<map opacity=\"1\" visible=\"true\"/><templates count=\"0\"/></map_view>\n</view>\n");
+  write_templates(wr, opt, g);
   end(wr); /* barrier */
   raw(wr, "\n");
   end(wr); /* map */

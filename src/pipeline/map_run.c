@@ -24,6 +24,7 @@
 #include "isohyp/omap.h"
 #include "isohyp/score.h"
 #include "isohyp/vegetation.h"
+#include "pipeline/map_layers.h"
 #include "pipeline/map_render.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
@@ -40,6 +41,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   ih_bld_options_default(&o->bld);
   o->water = 1;
   ih_wat_options_default(&o->wat);
+  o->templates = 1;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -455,6 +457,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_raster method_r = {0};
   ih_relief_set rs = {0};
   ih_veg_polygons veg = {0};
+  ih_veg_rasters veg_r = {0}; /* kept for the templates */
   ih_bld_set bld = {0};
   ih_wat_set wat = {0};
   int have_lines = 0, have_carto = 0;
@@ -513,7 +516,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ih_veg_options vo = o->veg;
     vo.threads = o->dem.threads;
     vo.scale = o->scale;
-    st = ih_veg_run(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note, err);
+    st = ih_veg_run_keep(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note,
+                         o->templates ? &veg_r : NULL, err);
     if (st) goto out;
     s->veg_polygons = veg.count;
     memcpy(s->veg_area_m2, veg.area_m2, sizeof s->veg_area_m2);
@@ -580,6 +584,14 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
+    goto out;
+  }
+
+  /* bounded work for the base map too (its levels on the true DEM) */
+  if (o->basemap > 0 && (st = ih_cost_check_raster_levels(&m.r, mu.score.base, o->basemap / u2m,
+                                                          u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    ih_error_prefix(err, "--basemap %g: ", o->basemap);
+    s->refused = 1;
     goto out;
   }
 
@@ -726,15 +738,38 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->seconds_relief += ih_now_seconds() - t6;
   }
   if ((st = add_relief(map, &rs, err))) goto out;
+  /* the base map (thesis fig. 5.10): raw contours of the true DEM under the helper 101.2 */
+  if (o->basemap > 0) {
+    ih_symbol_info si;
+    if ((st = ih_symbol_set_find(symbols, "101.2", &si, err))) {
+      ih_error_prefix(err, "--basemap: the base map's contours need the helper symbol 101.2: ");
+      goto out;
+    }
+    if ((st = ih__map_basemap(&m.r, o->basemap / u2m, mu.score.base, mu.score.simplify, map,
+                              &s->basemap_contours, err)))
+      goto out;
+  }
   s->objects = map->count;
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
            n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
-  /* all outputs or none: each is written to its temporary, then all are renamed */
+  /* all outputs or none: each is written to its temporary, then all are renamed; the
+   * template GeoTIFFs first, so that the map that links them comes last */
   ih__output_set outs;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
+  ih__map_templates tpl = {0};
+  if (o->templates) {
+    if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
+                                      &tpl, err))) {
+      ih__output_set_abort(&outs);
+      goto out;
+    }
+    oo.templates = tpl.items;
+    oo.ntemplates = tpl.count;
+    s->templates = tpl.count;
+  }
   if (!(st = ih__output_set_add(&outs, o->out_omap, &t_omap, err)) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
@@ -752,6 +787,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   progress(o, 1000);
 out:
   ih_veg_polygons_free(&veg);
+  ih_veg_rasters_free(&veg_r);
   ih_bld_set_free(&bld);
   ih_wat_set_free(&wat);
   if (have_carto) ih_carto_set_free(&cs);

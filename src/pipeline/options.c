@@ -63,6 +63,13 @@
  *   boulders on         ISOM 2017-2 204/205 boulders (relief.h)
  *   boulder-min 1 m     ISOM 2017-2 204: a boulder "should be higher than 1 m"
  *   north-lines on      ISOM 2017-2 601: every map has magnetic north lines, 300 m apart
+ *   templates on        the mapper's fieldwork wants the rasters the map was made from
+ *                       under it (issue 13): hillshade, slope, canopy height and
+ *                       vegetation density as GeoTIFFs beside the map, linked as
+ *                       georeferenced Mapper templates (src/pipeline/map_templates.c)
+ *   basemap 0 (above)   a map run writes it too, as hidden non-printing 101.2 helper
+ *                       lines (src/pipeline/map_basemap.c); off unless asked for, as the
+ *                       thesis's figure 5.10 is an option of its application
  */
 #include "isohyp/options.h"
 
@@ -185,6 +192,9 @@ static const ih_param_desc table[] = {
      "height above the ground around that makes a boulder", OFF(boulder_min)},
     {"north-lines", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "North lines",
      "magnetic north lines (601) 300 m apart", OFF(north_lines)},
+    {"templates", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Templates",
+     "hillshade, slope, canopy height and vegetation density GeoTIFFs beside the map, linked as its "
+     "georeferenced templates", OFF(templates)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -500,6 +510,8 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->relief.boulders = p->boulders;
   o->relief.boulder_min = p->boulder_min;
   o->relief.north_lines = p->north_lines;
+  o->templates = p->templates;
+  o->basemap = p->basemap;
   o->dem.res = p->res;
   if (p->res != IH_DEM_RES_AUTO) o->dem.resample = 1;
   o->vegetation = p->vegetation;

@@ -10,7 +10,14 @@
 ih_status ih_veg_run(const char *const *inputs, size_t n_inputs, const ih_raster *dem,
                      double unit_to_metre, const ih_veg_options *o, ih_veg_polygons *out,
                      char *note, size_t note_size, ih_error *err) {
+  return ih_veg_run_keep(inputs, n_inputs, dem, unit_to_metre, o, out, note, note_size, NULL, err);
+}
+
+ih_status ih_veg_run_keep(const char *const *inputs, size_t n_inputs, const ih_raster *dem,
+                          double unit_to_metre, const ih_veg_options *o, ih_veg_polygons *out,
+                          char *note, size_t note_size, ih_veg_rasters *keep, ih_error *err) {
   memset(out, 0, sizeof *out);
+  if (keep) memset(keep, 0, sizeof *keep);
   if (note && note_size) note[0] = '\0';
   ih_veg_rasters r;
   ih_status st = ih_veg_rasters_build(inputs, n_inputs, dem, unit_to_metre, o, &r, err);
@@ -31,6 +38,9 @@ ih_status ih_veg_run(const char *const *inputs, size_t n_inputs, const ih_raster
   st = ih_veg_classify(&r, unit_to_metre, o, cls, err);
   if (!st) st = ih_veg_polygonize(cls, &r, unit_to_metre, o, out, err);
   free(cls);
-  ih_veg_rasters_free(&r);
+  if (!st && keep)
+    *keep = r;
+  else
+    ih_veg_rasters_free(&r);
   return st;
 }

@@ -19,7 +19,7 @@ t1=$(date +%s%N)
 echo "isohyp demo (default, 400 m, 10 pts/m2): $(( (t1 - t0) / 1000000 )) ms"
 check [ "$rc" -eq 0 ]
 check [ -f "$TMP/d/demo.las" ]
-check [ "$(ls -A "$TMP/d" | tr '\n' ' ')" = "demo.las demo.omap demo.png " ]
+check [ "$(ls -A "$TMP/d" | tr '\n' ' ')" = "demo.canopy.tif demo.hillshade.tif demo.las demo.omap demo.png demo.slope.tif demo.vegdensity.tif " ] # the map and its templates
 check grep -q "$TMP/d/demo.omap: 1:15000, EPSG:3006" "$TMP/out"
 check grep -q "wrote $TMP/d/demo.las" "$TMP/out"
 "$ISOHYP" info "$TMP/d/demo.las" >"$TMP/info"

@@ -86,6 +86,14 @@ def main():
     bad = 0
     seen_known = set()
     for code, s in ours[2].items():
+        # helper symbols (101.2, the base map's contours) are not ISOM symbols: Mapper's
+        # ISOM sets have none to compare with; they must be non-printing and hidden
+        if s.get('is_helper_symbol') == 'true':
+            if s.get('is_hidden') != 'true':
+                print(f'{code}: a helper symbol that is not hidden'); bad += 1
+            else:
+                print(f'{code}: helper symbol (non-printing, hidden), not in ISOM: skipped')
+            continue
         # Mapper's sets code the plain north line 601.1 (601.2-601.4: pattern, blue)
         m = theirs[2].get({'601': '601.1'}.get(code, code))
         if m is None:

@@ -22,7 +22,7 @@
 #include "isohyp/score.h"
 
 /* The library's default of a table option, as the table formats it; NULL for an option
- * without a counterpart in a run's options (basemap: the preview's alone). */
+ * without a counterpart in a run's options (none now: basemap is a map run's too). */
 static const char *library_default(const char *name, char *buf, size_t size) {
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
@@ -72,6 +72,8 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "building-min-area")) v = mo.bld.min_area;
   else if (!strcmp(name, "water")) return snprintf(buf, size, "%s", mo.water ? "on" : "off"), buf;
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
+  else if (!strcmp(name, "templates")) return snprintf(buf, size, "%s", mo.templates ? "on" : "off"), buf;
+  else if (!strcmp(name, "basemap")) v = mo.basemap;
   else return NULL;
   snprintf(buf, size, "%.15g", v);
   return buf;
@@ -154,6 +156,6 @@ int main(int argc, char **argv) {
     if (strcmp(lib, tab)) fprintf(stderr, "  %s: table %s, library %s\n", d->name, tab, lib);
     CHECK(strcmp(lib, tab) == 0);
   }
-  CHECK(with == ih_param_count() - 1); /* all but basemap */
+  CHECK(with == ih_param_count()); /* every option has a map run's counterpart */
   return check_summary();
 }

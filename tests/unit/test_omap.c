@@ -158,7 +158,7 @@ static int write_sample(const char *dir, const char *name, int epsg, double cx, 
   sample_content(&c);
   char path[2048];
   snprintf(path, sizeof path, "%s/%s", dir, name);
-  ih_omap_options opt = {&g, set, "isohyp test map: every ISOM symbol isohyp emits"};
+  ih_omap_options opt = {.georef = &g, .symbols = set, .notes = "isohyp test map: every ISOM symbol isohyp emits"};
   int good = c.ok;
   if (good && ih_omap_write(path, c.m, &opt, &err)) {
     fprintf(stderr, "%s: %s\n", path, err.message);
@@ -306,7 +306,7 @@ static void test_builtin_sets(void) {
   CHECK(bad == NULL);
   const char *codes[] = {"101", "101.1", "102", "103", "103.1", "109", "110", "111", "112", "201",
                          "202", "301", "302", "401", "403", "405", "406", "408", "410", "402",
-                         "404", "407", "409", "521", "204", "205", "601"};
+                         "404", "407", "409", "521", "204", "205", "601", "101.2"};
   CHECK(ih_symbol_set_count(s15) == sizeof codes / sizeof codes[0]);
   for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++) {
     ih_symbol_info a, b;
@@ -368,7 +368,7 @@ static void test_write(const char *dir, const char *shared) {
   CHECK(ih_map_add_point(m, "109", 674001, 6580001, 0.3, &err) == IH_OK); /* not rotatable */
   char path[1024];
   snprintf(path, sizeof path, "%s/unit.omap", dir);
-  ih_omap_options opt = {&g, s15, "notes <&> \"quoted\""};
+  ih_omap_options opt = {.georef = &g, .symbols = s15, .notes = "notes <&> \"quoted\""};
   CHECK_MSG(ih_omap_write(path, m, &opt, &err) == IH_OK, "%s", err.message);
 
   xmlDoc *doc = xmlReadFile(path, NULL, XML_PARSE_NONET);
@@ -396,7 +396,7 @@ static void test_write(const char *dir, const char *shared) {
     CHECK(st && !strcmp((const char *)st, "+init=epsg:3006"));
     xmlFree(st);
     CHECK(count_children(find_elem(root->children, "colors"), "color") == 13);
-    CHECK(count_children(find_elem(root->children, "symbols"), "symbol") == 27);
+    CHECK(count_children(find_elem(root->children, "symbols"), "symbol") == 28);
     xmlNode *objs = find_elem(root->children, "objects");
     CHECK(count_children(objs, "object") == 4);
     int k = 0;
@@ -445,7 +445,7 @@ static void test_write(const char *dir, const char *shared) {
   ih_georef g10 = test_georef(10000);
   char path10[1024];
   snprintf(path10, sizeof path10, "%s/unit10.omap", dir);
-  ih_omap_options opt10 = {&g10, s10, NULL};
+  ih_omap_options opt10 = {.georef = &g10, .symbols = s10};
   CHECK(ih_omap_write(path10, m, &opt10, &err) == IH_OK);
   xmlDoc *d15 = xmlReadFile(path, NULL, XML_PARSE_NONET), *d10 = xmlReadFile(path10, NULL, XML_PARSE_NONET);
   CHECK(d15 && d10);
@@ -513,7 +513,7 @@ static void test_write(const char *dir, const char *shared) {
     CHECK(ih_symbol_set_find(us, "410", &si, &err) == IH_OK && si.id == 93 && si.type == IH_SYMBOL_AREA);
     CHECK(ih_symbol_set_find(us, "110", &si, &err) == IH_OK && si.rotatable);
     snprintf(path, sizeof path, "%s/user.omap", dir);
-    ih_omap_options uo = {&g, us, NULL};
+    ih_omap_options uo = {.georef = &g, .symbols = us, .notes = NULL};
     CHECK_MSG(ih_omap_write(path, m, &uo, &err) == IH_OK, "%s", err.message);
     xmlDoc *in = xmlReadFile(user, NULL, XML_PARSE_NONET), *out = xmlReadFile(path, NULL, XML_PARSE_NONET);
     CHECK(in && out);

@@ -35,7 +35,7 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 39);
+  CHECK(ih_param_count() == 40);
   CHECK(o.water == 1 && o.water_min_area == 64);
   CHECK(o.vegetation == 1 && o.veg_cell == 2 && o.veg_under_min == 0.25 && o.veg_under_max == 1.2);
   CHECK(o.veg_low_min == 0.5 && o.veg_low_max == 3 && o.veg_open_cover == 0.25);
@@ -44,7 +44,7 @@ int main(void) {
   CHECK(o.naive_steps == 4 && o.optimize_evaluations == 60 && o.optimize_seed == 1);
   CHECK(o.form_lines == 0 && o.scale == 15000 && o.res == IH_DEM_RES_AUTO && o.lambda == 0.01);
   CHECK(o.cliffs == 1 && o.cliff_small == 1.15 && o.cliff_large == 2.0 && o.cliff_min_length == 9);
-  CHECK(o.boulders == 1 && o.boulder_min == 1 && o.north_lines == 1);
+  CHECK(o.boulders == 1 && o.boulder_min == 1 && o.north_lines == 1 && o.templates == 1);
   CHECK(ih_params_check(&o, &err) == IH_OK);
 
   /* res: "auto" is its 0 (the cell size from the density, dem.h), read and written as the
@@ -213,6 +213,11 @@ int main(void) {
   CHECK(mo.method.score.interval == 2.5 && mo.method.method == IH_METHOD_RAW && mo.method.smooth.iterations == 7);
   CHECK(mo.carto.knoll_max_area == 300 && mo.carto.bezier_error == 0.5 && mo.scale == 10000);
   CHECK(mo.dem.res == 1 && mo.dem.resample == 1);
+  CHECK(mo.templates == 1 && mo.basemap == 0);
+  CHECK(ih_param_set_text(&o, "templates", "off", &err) == IH_OK);
+  CHECK(ih_param_set_text(&o, "basemap", "0.5", &err) == IH_OK);
+  CHECK(ih_params_apply(&o, &mo, &err) == IH_OK);
+  CHECK(mo.templates == 0 && mo.basemap == 0.5);
   CHECK(ih_param_set_text(&o, "method", "naive", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "naive-steps", "6", &err) == IH_OK);
   CHECK(ih_param_set_text(&o, "lambda", "0.05", &err) == IH_OK);

@@ -1,0 +1,38 @@
+/* src/pipeline/map_layers.h: two extras of the map run (map_run.c), one file each: the
+ * template GeoTIFFs beside the map (map_templates.c) and the base map's helper contours
+ * (map_basemap.c). Library-private. */
+#ifndef IH_PIPELINE_MAP_LAYERS_H
+#define IH_PIPELINE_MAP_LAYERS_H
+
+#include "base/ih_base.h"
+#include "base/output_set.h"
+#include "isohyp/omap.h"
+#include "isohyp/raster.h"
+#include "isohyp/vegetation.h"
+
+/* The template GeoTIFFs that a map run writes, in the order of the map's template list. */
+enum { IH_TPL_HILLSHADE, IH_TPL_SLOPE, IH_TPL_CANOPY, IH_TPL_VEGDENSITY, IH_TPL_COUNT };
+
+typedef struct ih__map_templates {
+  size_t count;
+  char names[IH_TPL_COUNT][IH_PATH_MAX]; /* relative to the map's folder: file names */
+  char abs[IH_TPL_COUNT][IH_PATH_MAX];   /* absolute paths of the final files */
+  ih_omap_template items[IH_TPL_COUNT];  /* what the .omap links (paths into names) */
+} ih__map_templates;
+
+/* Register the templates of out_omap in outs (before the map itself, so that the map that
+ * links them is renamed into place last) and write them to their temporaries: hillshade
+ * and slope of dem (the true DEM) on its grid; canopy height and vegetation density of veg
+ * on its grid when veg has cells (lidar with vegetation). All in the CRS crs_wkt.
+ * Errors name the final file. */
+ih_status ih__map_templates_write(const char *out_omap, const ih_raster *dem, const ih_veg_rasters *veg,
+                                  const char *crs_wkt, int threads,
+                                  ih__output_set *outs, ih__map_templates *t, ih_error *err);
+
+/* The base map: contours of dem (its units) at base + k * interval, simplified by
+ * simplify (its units, 0: none), added to map as 101.2 lines and rings. *count: lines
+ * added. */
+ih_status ih__map_basemap(const ih_raster *dem, double interval, double base, double simplify,
+                          ih_map *map, size_t *count, ih_error *err);
+
+#endif

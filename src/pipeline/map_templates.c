@@ -1,0 +1,173 @@
+/* src/pipeline/map_templates.c: the rasters a map was made from, as GeoTIFFs beside it that
+ * its .omap links as georeferenced templates (issue 13: the mapper opens the map and finds
+ * them in OpenOrienteering Mapper's template list, aligned).
+ *
+ *   MAP.hillshade.tif   Horn/Lambert hillshade of the true DEM (ih_hillshade: gdaldem's
+ *                       model, light from 315°, 45° high), its DEM grid
+ *   MAP.slope.tif       Horn slope of the true DEM (ih_slope: gdaldem slope), DEM grid:
+ *                       gray = 255 - round(min(slope, 60°) * 4.25), white flat, black 60°
+ *   MAP.canopy.tif      highest return above the ground in each vegetation cell
+ *                       (ih_veg_rasters.canopy): gray = 255 - round(min(h, 51 m) * 5)
+ *   MAP.vegdensity.tif  low-vegetation share of the vegetation stage (returns in
+ *                       [veg-low-min, veg-low-max) / returns below veg-low-max, what
+ *                       decides 406/408/410, vegetation.h) per cell, unsmoothed:
+ *                       gray = 255 - round(share * 255)
+ * (MAP: the .omap's path without its extension.) Darker is more everywhere but in the
+ * hillshade. The last two only for lidar inputs with returns above the ground.
+ *
+ * Format: 8-bit GeoTIFF, band 1 gray, band 2 alpha (0 where there is no data: the DEM's
+ * gaps and edge, cells without returns), deflate. 8 bits because OpenOrienteering Mapper
+ * 0.9.5 shows only GDT_Byte rasters (src/gdal/gdal_image_reader.cpp: gray, gray + alpha,
+ * palette or RGB(A) of bytes); the mappings above give back the values (slope within
+ * 0.12°, height within 0.1 m). Geotransform and CRS are the DEM's (the map's CRS), north
+ * up, so Mapper places them by the file itself. The .omap names each by its path relative
+ * to the map and by its absolute path, as Mapper itself writes them. Written through GDAL into temporaries of
+ * the map's output set (base/output_set.h): all outputs or none.
+ */
+#define _DEFAULT_SOURCE /* realpath */
+#include "pipeline/map_layers.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <cpl_string.h>
+#include <gdal.h>
+
+#include "isohyp/hillshade.h"
+
+static const char *const KIND[IH_TPL_COUNT] = {"hillshade", "slope", "canopy", "vegdensity"};
+
+/* MAP.KIND.tif beside out_omap (MAP: out_omap without a .omap / .xmap extension). */
+static ih_status template_path(const char *out_omap, int kind, char *buf, size_t size, ih_error *err) {
+  size_t n = strlen(out_omap);
+  if (n > 5 && (!strcmp(out_omap + n - 5, ".omap") || !strcmp(out_omap + n - 5, ".xmap"))) n -= 5;
+  int w = snprintf(buf, size, "%.*s.%s.tif", (int)n, out_omap, KIND[kind]);
+  if (w < 0 || (size_t)w >= size) return ih_fail(err, IH_ERR_ARG, "%s: the path is too long", out_omap);
+  return IH_OK;
+}
+
+/* gray + alpha bytes (nx * ny each) as a GeoTIFF at tmp (final: the name for messages) */
+static ih_status write_gray_alpha(const char *tmp, const char *final, const uint8_t *gray,
+                                  const uint8_t *alpha, size_t nx, size_t ny, double x0, double y0,
+                                  double dx, double dy, const char *crs_wkt, ih_error *err) {
+  GDALAllRegister();
+  GDALDriverH drv = GDALGetDriverByName("GTiff");
+  if (!drv) return ih_fail(err, IH_ERR_UNSUPPORTED, "%s: GDAL has no GTiff driver", final);
+  if (nx > INT32_MAX || ny > INT32_MAX) return ih_fail(err, IH_ERR_ARG, "%s: too large", final);
+  char **opts = NULL;
+  opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
+  opts = CSLSetNameValue(opts, "PHOTOMETRIC", "MINISBLACK");
+  opts = CSLSetNameValue(opts, "ALPHA", "YES"); /* band 2: unassociated alpha */
+  opts = CSLSetNameValue(opts, "TILED", "YES");
+  CPLErrorReset();
+  GDALDatasetH ds = GDALCreate(drv, tmp, (int)nx, (int)ny, 2, GDT_Byte, opts);
+  CSLDestroy(opts);
+  if (!ds) return ih_fail(err, IH_ERR_IO, "%s: cannot create it (GDAL: %s)", final, CPLGetLastErrorMsg());
+  double gt[6] = {x0, dx, 0, y0, 0, -dy};
+  ih_status st = IH_OK;
+  if (GDALSetGeoTransform(ds, gt) != CE_None || (crs_wkt && GDALSetProjection(ds, crs_wkt) != CE_None))
+    st = ih_fail(err, IH_ERR_IO, "%s: cannot set its georeferencing (GDAL: %s)", final, CPLGetLastErrorMsg());
+  const uint8_t *band[2] = {gray, alpha};
+  for (int b = 0; b < 2 && !st; b++) {
+    GDALRasterBandH h = GDALGetRasterBand(ds, b + 1);
+    if (GDALRasterIO(h, GF_Write, 0, 0, (int)nx, (int)ny, (void *)band[b], (int)nx, (int)ny, GDT_Byte, 0, 0) != CE_None)
+      st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", final, CPLGetLastErrorMsg());
+  }
+  CPLErrorReset();
+  GDALClose(ds);
+  if (!st && CPLGetLastErrorType() >= CE_Failure)
+    st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", final, CPLGetLastErrorMsg());
+  return st;
+}
+
+/* The absolute path of final (its folder exists: the map goes there) into out
+ * (IH_PATH_MAX); "" when it cannot be made. */
+static void absolute(const char *final, char *out) {
+  out[0] = '\0';
+  const char *slash = strrchr(final, '/');
+  char dir[IH_PATH_MAX], real[PATH_MAX];
+  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - final) + (slash == final) : 1, slash ? final : ".");
+  if (!realpath(dir, real)) return;
+  int w = snprintf(out, IH_PATH_MAX, "%s/%s", strcmp(real, "/") ? real : "", slash ? slash + 1 : final);
+  if (w < 0 || w >= IH_PATH_MAX) out[0] = '\0';
+}
+
+static uint8_t darker(double v, double per_unit, double max_v) {
+  if (v < 0) v = 0;
+  if (v > max_v) v = max_v;
+  double g = 255.0 - floor(v * per_unit + 0.5);
+  return (uint8_t)(g < 0 ? 0 : g);
+}
+
+/* the gray and alpha of one template into g, a (n bytes each) */
+static ih_status fill(int kind, const ih_raster *dem, const ih_veg_rasters *veg, int threads,
+                      uint8_t *g, uint8_t *a, ih_error *err) {
+  size_t n = kind <= IH_TPL_SLOPE ? dem->nx * dem->ny : veg->nx * veg->ny;
+  ih_status st = IH_OK;
+  if (kind == IH_TPL_HILLSHADE) {
+    ih_hillshade_options ho;
+    ih_hillshade_options_default(&ho);
+    ho.threads = threads;
+    if ((st = ih_hillshade(dem, &ho, g, err))) return st;
+    for (size_t k = 0; k < n; k++) a[k] = g[k] ? 255 : 0;
+  } else if (kind == IH_TPL_SLOPE) {
+    float *s = malloc(n * sizeof *s);
+    if (!s) return ih_fail(err, IH_ERR_NOMEM, "slope template: out of memory");
+    if (!(st = ih_slope(dem, 1.0, threads, s, err)))
+      for (size_t k = 0; k < n; k++) {
+        a[k] = isnan(s[k]) ? 0 : 255;
+        g[k] = isnan(s[k]) ? 0 : darker(s[k], 255.0 / 60.0, 60.0);
+      }
+    free(s);
+  } else if (kind == IH_TPL_CANOPY) {
+    for (size_t k = 0; k < n; k++) {
+      float h = veg->canopy[k];
+      a[k] = isnan(h) ? 0 : 255;
+      g[k] = isnan(h) ? 0 : darker(h, 5.0, 51.0);
+    }
+  } else {
+    for (size_t k = 0; k < n; k++) {
+      uint32_t below = veg->n_below[k];
+      a[k] = below ? 255 : 0;
+      g[k] = below ? darker((double)veg->n_low[k] / below, 255.0, 1.0) : 0;
+    }
+  }
+  return st;
+}
+
+ih_status ih__map_templates_write(const char *out_omap, const ih_raster *dem, const ih_veg_rasters *veg,
+                                  const char *crs_wkt, int threads,
+                                  ih__output_set *outs, ih__map_templates *t, ih_error *err) {
+  memset(t, 0, sizeof *t);
+  int nk = veg && veg->nx && veg->ny && veg->canopy && veg->n_below ? IH_TPL_COUNT : IH_TPL_CANOPY;
+  size_t most = dem->nx * dem->ny;
+  if (nk == IH_TPL_COUNT && veg->nx * veg->ny > most) most = veg->nx * veg->ny;
+  uint8_t *g = malloc(most), *a = malloc(most);
+  ih_status st = g && a ? IH_OK : ih_fail(err, IH_ERR_NOMEM, "templates: out of memory");
+  char final[IH_PATH_MAX];
+  for (int k = 0; k < nk && !st; k++) {
+    const char *tmp;
+    if ((st = template_path(out_omap, k, final, sizeof final, err))) break;
+    if ((st = ih__output_set_add(outs, final, &tmp, err))) break;
+    if ((st = fill(k, dem, veg, threads, g, a, err))) break;
+    if (k <= IH_TPL_SLOPE)
+      st = write_gray_alpha(tmp, final, g, a, dem->nx, dem->ny, dem->x0, dem->y0, dem->dx, dem->dy, crs_wkt, err);
+    else
+      st = write_gray_alpha(tmp, final, g, a, veg->nx, veg->ny, veg->x0, veg->y0, veg->cell, veg->cell, crs_wkt, err);
+    if (st) break;
+    const char *slash = strrchr(final, '/');
+    snprintf(t->names[t->count], IH_PATH_MAX, "%s", slash ? slash + 1 : final);
+    absolute(final, t->abs[t->count]);
+    t->items[t->count] = (ih_omap_template){t->names[t->count], t->abs[t->count][0] ? t->abs[t->count] : NULL,
+                                            k == IH_TPL_HILLSHADE};
+    t->count++;
+  }
+  free(g);
+  free(a);
+  return st;
+}
