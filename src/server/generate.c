@@ -368,7 +368,9 @@ static void today(double *year) {
 }
 
 const char *const generate_file_ext[GENERATE_FILES] = {"omap", "png", "geojson", "tif",
-                                                        "area.geojson"};
+                                                        "area.geojson", "hillshade.tif",
+                                                        "slope.tif", "canopy.tif",
+                                                        "vegdensity.tif"};
 
 int generate_wants(const generate_request *r, generate_file k) {
   switch (k) {
@@ -377,6 +379,11 @@ int generate_wants(const generate_request *r, generate_file k) {
     case GENERATE_GEOJSON: return r->geojson;
     case GENERATE_DEM: return r->dem;
     case GENERATE_AREA: return r->area != NULL;
+    case GENERATE_HILLSHADE:
+    case GENERATE_SLOPE:
+    case GENERATE_CANOPY:
+    case GENERATE_VEGDENSITY:
+      return r->opt.templates && (!r->ran || (size_t)(k - GENERATE_HILLSHADE) < r->templates);
     default: return 0;
   }
 }
@@ -596,6 +603,8 @@ void generate_run(serve_job *job, void *arg) {
   memset(&s, 0, sizeof s);
   st = gen_write_area(req, &p, &err);
   if (!st) st = ih_mapmaker_run((const char *const *)req->inputs, req->n, &o, &s, &err);
+  req->ran = 1;
+  req->templates = s.templates;
   if (!st && job_stale(job)) st = ih_fail(&err, IH_ERR_CANCELLED, "cancelled");
   if (!st) st = gen_move_into_place(req, &p, &err);
   outdir_remove_tree(req->out_fd, p.dir);

@@ -60,6 +60,10 @@ typedef enum generate_file {
   GENERATE_GEOJSON,
   GENERATE_DEM,
   GENERATE_AREA,
+  GENERATE_HILLSHADE, /* the map's templates (src/pipeline/map_templates.c), in its order */
+  GENERATE_SLOPE,
+  GENERATE_CANOPY,
+  GENERATE_VEGDENSITY,
   GENERATE_FILES
 } generate_file;
 extern const char *const generate_file_ext[GENERATE_FILES]; /* "omap", ..., "area.geojson" */
@@ -87,6 +91,8 @@ typedef struct generate_request {
   char *command;          /* the `isohyp map` line (owned, may be NULL) */
   generate_slot *slot;
   uint64_t ticket;        /* its hold on the slot, released when the job is freed */
+  int ran;                /* the map run has finished: templates says how many it wrote */
+  size_t templates;
 } generate_request;
 
 void generate_request_free(void *req);
@@ -103,7 +109,8 @@ int generate_sweep_partials(int out_fd);
  * out (GENERATE_NAME_MAX + 1 bytes). -1 with a message otherwise. */
 int generate_name_ok(const char *name, char *out, char *msg, size_t size);
 
-/* Does the request write file k? */
+/* Does the request write file k? The templates: before the run every one the options ask
+ * for (opt.templates), after it the ones the run wrote. */
 int generate_wants(const generate_request *r, generate_file k);
 
 /* The area (a GeoJSON Feature with a Polygon in EPSG:4326, as area.h keeps it) in the

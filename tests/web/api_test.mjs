@@ -321,7 +321,7 @@ try {
   check(prog.length >= 2 && prog.every((p, k) => k === 0 || p.done >= prog[k - 1].done) && prog[prog.length - 1].done === 1000, 'progress rises to 1000 per mille');
   check(prog.some((p) => typeof p.eta_s === 'number'), 'with an estimate of the time left');
   if (gr && gr.files) {
-    check(gr.files.map((f) => f.name).join(' ') === 'dtm.omap dtm.png dtm.geojson dtm.tif dtm.area.geojson', 'files written: ' + gr.files.map((f) => f.name));
+    check(gr.files.map((f) => f.name).join(' ') === 'dtm.omap dtm.png dtm.geojson dtm.tif dtm.area.geojson dtm.hillshade.tif dtm.slope.tif', 'files written: ' + gr.files.map((f) => f.name));
     // the command shown makes the same map: run it (into TMP) and compare what it reports
     const words = execFileSync('sh', ['-c', 'printf "%s\\n" ' + gr.command.slice('isohyp map '.length)]).toString().trim().split('\n');
     check(words.includes('--polygon') && words[words.indexOf('--polygon') + 1] === path.join(out, 'dtm.area.geojson'), 'the command names the area written: ' + gr.command);
@@ -337,7 +337,7 @@ try {
     check(info.size[0] * info.size[1] < 1000 * 1000, `the area limits the DEM to the tiles it touches: ${info.size}`);
     console.log(`generate: ${gr.contours} contours, ${gr.files.length} files in ${Date.now() - tg} ms, DEM ${info.size}`);
   }
-  check(listOut() === 'area.geojson dtm.area.geojson dtm.geojson dtm.omap dtm.png dtm.tif', 'exactly those files under --out: ' + listOut());
+  check(listOut() === 'area.geojson dtm.area.geojson dtm.geojson dtm.hillshade.tif dtm.omap dtm.png dtm.slope.tif dtm.tif', 'exactly those files under --out: ' + listOut());
   r = await gen({ name: 'dtm', files: [0] });
   check(r.status === 409 && /exists/.test(JSON.parse(r.body).error), 'an existing map is not replaced unasked: ' + r.status);
   // cancel: a lidar map at 0.25 m is long enough to be cancelled; nothing is left behind

@@ -299,8 +299,8 @@ try {
   const genText = await page.textContent('#gen-stage');
   check(await page.getAttribute('body', 'data-generate') === 'done', 'generated: ' + genText);
   const written = await page.$$eval('#gen-written li', (l) => l.map((e) => e.textContent));
-  check(written.length === 3 && written[0].startsWith(path.join(outDir, 'ui-map.omap')) && written[1].includes('ui-map.png') &&
-    written[2].includes('ui-map.area.geojson'),
+  check(written.length === 5 && written[0].startsWith(path.join(outDir, 'ui-map.omap')) && written[1].includes('ui-map.png') &&
+    written[2].includes('ui-map.area.geojson') && written[3].includes('ui-map.hillshade.tif') && written[4].includes('ui-map.slope.tif'),
     'the page lists the files written: ' + written.join('; '));
   check(fs.existsSync(path.join(outDir, 'ui-map.omap')) && fs.existsSync(path.join(outDir, 'ui-map.png')), 'they are under --out');
   check(Number(await page.getAttribute('#gen-progress', 'value')) === 1, 'the progress bar is full');
@@ -382,7 +382,8 @@ try {
   await shot(page, '8-bad-file-generate');
   check(await serving() === 200, 'the server still serves');
   const outNow = fs.readdirSync(outDir).sort().join(' ');
-  check(outAfterGen === 'area.geojson ui-map.area.geojson ui-map.omap ui-map.png' && outNow === 'ui-map.area.geojson ui-map.omap ui-map.png',
+  check(outAfterGen === 'area.geojson ui-map.area.geojson ui-map.hillshade.tif ui-map.omap ui-map.png ui-map.slope.tif' &&
+    outNow === 'ui-map.area.geojson ui-map.hillshade.tif ui-map.omap ui-map.png ui-map.slope.tif',
     `nothing half-written under --out: ${outAfterGen} after generating, ${outNow} at the end (area cleared)`);
 
   check(errors.length === 0, 'no page errors: ' + errors.join('; '));
