@@ -14,6 +14,7 @@ int cmd_dem(int argc, char **argv);
 int cmd_map(int argc, char **argv);
 int cmd_serve(int argc, char **argv);
 int cmd_score(int argc, char **argv);
+int cmd_merge(int argc, char **argv);
 
 static const ih_command commands[] = {
     {"demo", cmd_demo, "write a synthetic lidar tile of orienteering terrain and describe it"},
@@ -24,6 +25,7 @@ static const ih_command commands[] = {
     {"dem", cmd_dem, "DEM tiles from lidar: Sibson natural-neighbour gridding, seamless (GeoTIFF)"},
     {"contours", cmd_contours, "contour lines of a DEM (GeoJSON, GeoPackage, Shapefile, DXF)"},
     {"serve", cmd_serve, "web app to tune the map parameters on a test tile (local HTTP server)"},
+    {"merge", cmd_merge, "join the finished work units of a plan into one map (.omap, sheets or .gpkg)"},
     {"score", cmd_score, "contour-quality score S (re-interpolation error + energy) against a DEM"},
 };
 
