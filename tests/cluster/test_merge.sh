@@ -14,7 +14,8 @@
 #   - same-code areas no longer meet along an interior edge (dissolved);
 #   - the .omap's reference point is the merged area's centre (the inputs' bounds within
 #     the units' cores), each sheet's its own sheet's centre; --sheet makes the expected
-#     files; the .omap and the sheets open in OpenOrienteering Mapper without a warning;
+#     files; the .omap and the sheets open in OpenOrienteering Mapper without a warning,
+#     and Mapper's re-save of the .omap changes nothing but formatting;
 #   - --polygon clips (nothing outside it);
 #   - a unit without unit.json: exit 1, the message names it, no output.
 . "$(dirname "$0")/../lib.sh"
@@ -230,6 +231,15 @@ for m in "$TMP/merged.omap" "$TMP"/sheet_*_*.omap; do
   [ $crc -eq 3 ] && { bash "$TOOLS/check_omap.sh" "$m" "$TMP/$b.check.png" 60 > "$TMP/$b.check" 2>&1; crc=$?; }
   [ $crc -eq 0 ] && pass || { fail "$b: check_omap.sh exit $crc"; cat "$TMP/$b.check" >&2; }
 done
+
+# Mapper's re-save of the merged map changes nothing but formatting (the strong check)
+bash "$TOOLS/roundtrip_omap.sh" "$TMP/merged.omap" "$TMP/resaved.omap" > "$TMP/rt.log" 2>&1; rc=$?
+[ $rc -eq 3 ] && { bash "$TOOLS/roundtrip_omap.sh" "$TMP/merged.omap" "$TMP/resaved.omap" > "$TMP/rt.log" 2>&1; rc=$?; }
+if [ $rc -eq 0 ]; then
+  pass
+  /usr/bin/python3 "$TOOLS/compare_omap.py" "$TMP/merged.omap" "$TMP/resaved.omap" > "$TMP/cmp.log" 2>&1 \
+    && pass || { fail "Mapper changed the merged map"; cat "$TMP/cmp.log" >&2; }
+else fail "roundtrip_omap.sh exit $rc"; cat "$TMP/rt.log" >&2; fi
 
 # ---- --polygon: nothing outside it -----------------------------------------------------------
 python3 -c "
