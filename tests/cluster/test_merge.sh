@@ -209,6 +209,17 @@ read -r rx ry <<<"$(ref "$TMP/merged.omap")"
 check awk -v a="$rx" -v b="$cx" -v c="$ry" -v d="$cy" 'BEGIN{exit !((a-b)^2 < 1e-6 && (c-d)^2 < 1e-6)}'
 echo "merged area centre $cx $cy, .omap reference point $rx $ry"
 
+# the declination is the WMM's at that centre (as isohyp magnetic gives it there)
+"$ISOHYP" merge "$TMP/plan.json" -o "$TMP/dated.omap" --date 2026-06-01 >"$TMP/m6.out" 2>&1
+check [ $? -eq 0 ]
+read -r lat lon decl <<<"$(python3 -c '
+import re, sys
+t = open(sys.argv[1]).read()
+print(re.search(r"<ref_point_deg lat=\"([-0-9.]+)\" lon=\"([-0-9.]+)\"", t).group(1, 2), re.search(r"<georeferencing [^>]*declination=\"([-0-9.]+)\"", t).group(1))' "$TMP/dated.omap" | tr -d "(),'")"
+want=$("$ISOHYP" magnetic "$lat" "$lon" --height-km 0.33 --date 2026-06-01 --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["declination"])')
+echo "declination at the centre ($lat, $lon): $decl, isohyp magnetic: $want"
+check awk -v a="$decl" -v b="$want" 'BEGIN{exit !(a - b <= 0.0051 && b - a <= 0.0051)}'
+
 # ---- sheets: 100 x 300 m from the area's north-west corner ----------------------------------
 "$ISOHYP" merge "$TMP/plan.json" -o "$TMP/sheet.omap" --sheet 100x300 --declination 0 >"$TMP/m3.out" 2>&1
 check [ $? -eq 0 ]
