@@ -15,7 +15,8 @@
  *      through the map's reference point);
  *   5. a georeferenced .omap in ISOM 2017-2 symbols (or o->symbols) rotated to magnetic
  *      north (omap.h, georef.h, wmm.h), and on request a GeoJSON (or GeoPackage) of every
- *      object, the DEM as GeoTIFF and a PNG preview.
+ *      object, the DEM as GeoTIFF and a PNG of the whole map (ISOM colours and patterns,
+ *      default 600 dpi; its pixels count against the memory budget before the DEM).
  * ih_mapmaker_stage_at names these stages for a progress value; ih_mapmaker_summary
  * counts what each made and times it.
  *
@@ -65,9 +66,11 @@ typedef struct ih_mapmaker_options {
   const char *out_omap;        /* required */
   const char *out_geojson;     /* optional: every object with its ISOM code */
   const char *out_dem;         /* optional: the DEM as GeoTIFF */
-  const char *out_png;         /* optional: a preview in ISOM colours */
-  double png_dpi;              /* default 300 */
-  int png_hillshade;           /* draw a hillshade under the preview */
+  const char *out_png;         /* optional: the whole map as a picture, ISOM 2017-2 colours
+                                  and patterns (src/pipeline/map_render.c), grid north up */
+  double png_dpi;              /* its dots per inch of paper at the map scale (default 600,
+                                  print quality) */
+  int png_hillshade;           /* a hillshade multiplied over the picture's area colours */
   ih_progress progress;        /* whole run, in per mille */
   int vegetation;              /* the vegetation layer (vegetation.h; default on): lidar
                                   inputs only, its areas under the contours */
@@ -111,6 +114,7 @@ typedef struct ih_mapmaker_summary {
   double declination, convergence, grivation; /* degrees, as written */
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_relief, seconds_write;
+  double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
 } ih_mapmaker_summary;

@@ -242,12 +242,12 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     printf("%s: %zu buildings from %zu class 6 returns\n", o->out_omap, s.buildings, s.building_returns);
   if (s.water_returns)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
-  if (o->out_png) printf("%s: preview\n", o->out_png);
+  if (o->out_png) printf("%s: the whole map as a picture, %g dpi at 1:%u\n", o->out_png, o->png_dpi, o->scale);
   if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);
-  fprintf(stderr, "isohyp: times: DEM %.2fs, vegetation %.2fs, buildings %.2fs, method %.2fs, contours %.2fs, cartography %.2fs, relief %.2fs, writing %.2fs\n",
+  fprintf(stderr, "isohyp: times: DEM %.2fs, vegetation %.2fs, buildings %.2fs, method %.2fs, contours %.2fs, cartography %.2fs, relief %.2fs, writing %.2fs (picture %.2fs)\n",
           s.seconds_dem, s.seconds_veg, s.seconds_buildings, s.seconds_method, s.seconds_contours, s.seconds_carto,
-          s.seconds_relief, s.seconds_write);
+          s.seconds_relief, s.seconds_write, s.seconds_png);
   ih_mapmaker_summary_free(&s);
   return IH_EXIT_OK;
 }

@@ -1,7 +1,9 @@
 /* src/cli/cmd_demo.c: `isohyp demo [-o DIR]`: survey the built-in synthetic
  * orienteering terrain (isohyp/demo.h) into DIR/demo.las with isohyp's LAS writer, then
  * describe the file as `isohyp info` does and map it as `isohyp map` does, with the
- * default options: DIR/demo.omap and a preview DIR/demo.png. */
+ * default options: DIR/demo.omap and the whole base map as a picture, DIR/demo.png (every
+ * layer in ISOM 2017-2 colours and patterns at the default 600 dpi, as printed: no
+ * hillshade). */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <getopt.h>
@@ -38,7 +40,8 @@ static void help(void) {
          "Write a synthetic lidar tile of orienteering terrain (valley with a stream, ridge,\n"
          "knolls, depressions, a lake, forest) as DIR/demo.las (LAS 1.2, point format 1,\n"
          "SWEREF99 TM EPSG:3006 + RH2000), describe it as 'isohyp info' does, and map it as\n"
-         "'isohyp map' does with its defaults: DIR/demo.omap and the preview DIR/demo.png.\n"
+         "'isohyp map' does with its defaults: DIR/demo.omap and the whole base map as a\n"
+         "picture, DIR/demo.png (ISOM colours, 600 dpi at 1:15000).\n"
          "The same seed gives the same points.\n\n"
          "  -o, --output DIR  output folder, created if missing (default demo-out)\n"
          "  --seed N          terrain and point seed, 0 or more (default 1)\n"
@@ -158,8 +161,7 @@ int cmd_demo(int argc, char **argv) {
     ih_mapmaker_options mo;
     ih_mapmaker_options_default(&mo);
     mo.out_omap = omap;
-    mo.out_png = png;
-    mo.png_hillshade = 1;
+    mo.out_png = png; /* every layer, as printed (no hillshade) */
     cli_map_extra x = {0};
     ih_wmm_model *probe = NULL;
     if (cli_wmm_load(NULL, &probe)) {

@@ -33,7 +33,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   ih_carto_options_default(&o->carto);
   ih_relief_options_default(&o->relief);
   o->scale = 15000;
-  o->png_dpi = 300;
+  o->png_dpi = 600;
   o->vegetation = 1;
   ih_veg_options_default(&o->veg);
   o->buildings = 1;
@@ -59,6 +59,10 @@ typedef struct mosaic {
   double veg_cell_m; /* > 0: the vegetation layer's cell (metres), for the memory check */
   double bld_cell_m; /* > 0: the building grid's cell (metres) */
   int water;         /* the water grid (src/water), on the DEM's cells */
+  const char *png;   /* the picture (src/pipeline/map_render.c), for its size and memory */
+  double png_dpi;
+  unsigned scale;
+  int png_hillshade;
 } mosaic;
 
 /* What a map run holds per DEM cell, besides a bounded working set (src/method/mosaic.c:
@@ -101,6 +105,18 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
     need += (double)nx * (double)ny * r * r * BLD_BYTES_PER_CELL;
   }
   if (m->water) need += (double)nx * (double)ny * BLD_BYTES_PER_CELL;
+  if (m->png) { /* the picture's pixels, out of what the map leaves of the budget: on the
+                  mosaic's extent, a bound of the picture's (the cells with a height) */
+    int w, h;
+    double u = plan->res_units * plan->unit_to_metre;
+    ih_status pst = ih__mapmaker_png_size(m->png, nx * u, ny * u, m->scale, m->png_dpi, m->png_hillshade,
+                                          need < (double)m->budget ? (size_t)((double)m->budget - need) : 0,
+                                          &w, &h, NULL, err);
+    if (pst) {
+      m->over_budget = 1;
+      return pst;
+    }
+  }
   char detail[160];
   snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
            plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
@@ -403,6 +419,17 @@ static ih_status form_error(void *user, const ih_contour_set *set, const ih_rast
   return IH_OK;
 }
 
+/* The picture of the whole map (src/pipeline/map_render.c), timed. */
+static ih_status render_png(const char *path, const ih_raster *dem, double u2m, const ih_map *map,
+                            const ih_mapmaker_options *o, double grivation, size_t budget,
+                            double *seconds, ih_error *err) {
+  double t = ih_now_seconds();
+  ih_status st = ih__mapmaker_render_png(path, dem, u2m, map, o->scale, o->png_dpi, grivation,
+                                         o->png_hillshade, budget, err);
+  *seconds = ih_now_seconds() - t;
+  return st;
+}
+
 /* ---- the run ----------------------------------------------------------------------- */
 
 static int progress(const ih_mapmaker_options *o, uint64_t permille) {
@@ -472,6 +499,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   m.veg_cell_m = o->vegetation ? o->veg.cell : 0;
   m.bld_cell_m = o->buildings ? o->bld.cell : 0;
   m.water = o->water;
+  m.png = o->out_png;
+  m.png_dpi = o->png_dpi;
+  m.scale = o->scale;
+  m.png_hillshade = o->png_hillshade;
   if (!dopt.memory_limit) dopt.memory_limit = m.budget;
   /* a fine res: tiles wide enough for the overlap and margin (dem.h), which a map user
    * does not choose */
@@ -742,7 +773,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       !(st = ih_omap_write(t_omap, map, &oo, err)) &&
       !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
-      !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
+      !(st = t_png ? render_png(t_png, &m.r, u2m, map, o, g.grivation, m.budget, &s->seconds_png, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);
   else

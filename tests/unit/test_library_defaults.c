@@ -100,7 +100,7 @@ static void print_defaults(void) {
   ih_mapmaker_options_default(&mo);
   printf("map\t--base\t%.15g\n", mo.method.score.base);
   printf("map\t--filter\t%d\n", mo.method.smooth.filter);
-  printf("map\t--png\t%.15g\n", mo.png_dpi); /* "--png FILE ... (--dpi N, default 300" */
+  printf("map\t--png\t%.15g\n", mo.png_dpi); /* "--png FILE ... (--dpi N, default 600" */
   ih_method_options me;
   ih_method_options_default(&me);
   ih_mosaic_options mz;
