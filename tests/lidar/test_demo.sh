@@ -1,7 +1,8 @@
 # tests/lidar/test_demo.sh: `isohyp demo` and the LAS files isohyp writes.
 # 1. The default run exits 0, leaves exactly DIR/demo.las, names it, then prints what
 #    `isohyp info` prints for it; the file has ground (2), water (9), vegetation and the
-#    planted buildings (6).
+#    planted buildings (6); the map's picture has the size that 600 dpi at 1:15000 gives
+#    (its pixels: tests/unit/test_map_png.c).
 # 2. Same seed, same file (creation date bytes aside); another seed, another file.
 # 3. Failures exit 1 and leave nothing: a missing parent, a folder in the way of the
 #    target, a write that fails part-way (file size limit), SIGTERM part-way, a
@@ -34,6 +35,15 @@ ok = d["version"] == "1.2" and d["point_format"] == 1 and c.get(2, 0) > 0 and c.
      and sum(c.get(k, 0) for k in (3, 4, 5)) > 0 and 8 <= d["points"] / area <= 12 \
      and 0.3 <= c[2] / d["points"] <= 0.5 and set(c) <= {2, 3, 4, 5, 6, 9} and c.get(6, 0) > 0
 sys.exit(0 if ok else 1)' "$TMP/info.json"
+# the picture of the whole map: 400 m at 600 dpi of 1:15000 is ceil(400 / 15000 / 0.0254 x 600)
+# = 630 pixels a side, and its pHYs says 600 dpi (23622 pixels a metre)
+check python3 -c '
+import struct, sys
+d = open(sys.argv[1], "rb").read(80)
+w, h = struct.unpack(">II", d[16:24])
+k = d.find(b"pHYs")
+px, py, unit = struct.unpack(">IIB", d[k + 4:k + 13])
+sys.exit(0 if (w, h) == (630, 630) and k > 0 and px == py == 23622 and unit == 1 else 1)' "$TMP/d/demo.png"
 rm -rf "$TMP/d"
 
 # 2. determinism

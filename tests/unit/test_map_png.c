@@ -22,7 +22,8 @@
  *      spacing is ISOM's x1.5 (ISOM 2017-2: all dimensions 150% at 1:10000).
  *   4. A picture too big for the memory budget, or over cairo's 32767 pixels a side, is
  *      refused before the DEM is built, with a message naming the file and --dpi, and
- *      leaves no file. */
+ *      leaves no file.
+ *   5. With the hillshade the level lake is its blue times the shading of a flat cell. */
 #define _GNU_SOURCE
 #include <gdal.h>
 #include <math.h>
@@ -173,7 +174,7 @@ static int deep(const ih_demo_terrain *t, double x, double y, double r, int code
 }
 
 static int run_map(const char *dir, const char *las, const char *tag, unsigned scale, double dpi,
-                   size_t budget, ih_error *err) {
+                   size_t budget, int shade, ih_error *err) {
   char omap[512], png[512], tif[512];
   snprintf(omap, sizeof omap, "%s/%s.omap", dir, tag);
   snprintf(png, sizeof png, "%s/%s.png", dir, tag);
@@ -187,6 +188,7 @@ static int run_map(const char *dir, const char *las, const char *tag, unsigned s
   mo.scale = scale;
   mo.png_dpi = dpi;
   mo.memory_budget = budget;
+  mo.png_hillshade = shade;
   ih_mapmaker_summary s;
   const char *in[] = {las};
   ih_status st = ih_mapmaker_run(in, 1, &mo, &s, err);
@@ -257,7 +259,7 @@ int main(void) {
   GDALAllRegister();
 
   /* 2. 1:15000, 600 dpi */
-  CHECK_MSG(run_map(dir, las, "a", 15000, 600, 0, &err) == IH_OK, "%s", err.message);
+  CHECK_MSG(run_map(dir, las, "a", 15000, 600, 0, 0, &err) == IH_OK, "%s", err.message);
   snprintf(png, sizeof png, "%s/a.png", dir);
   snprintf(tif, sizeof tif, "%s/a.tif", dir);
   pic p = {0};
@@ -385,7 +387,7 @@ int main(void) {
   free(p.rgb);
 
   /* 3. 1:10000 at 300 dpi */
-  CHECK_MSG(run_map(dir, las, "b", 10000, 300, 0, &err) == IH_OK, "%s", err.message);
+  CHECK_MSG(run_map(dir, las, "b", 10000, 300, 0, 0, &err) == IH_OK, "%s", err.message);
   snprintf(png, sizeof png, "%s/b.png", dir);
   snprintf(tif, sizeof tif, "%s/b.tif", dir);
   pic q = {0};
@@ -402,13 +404,40 @@ int main(void) {
   }
   free(q.rgb);
 
+  /* 5. --hillshade: Horn's shading multiplies the area inks; on the level lake it is
+   * 0.55 + 0.45 sin 45 deg = 0.868 of the sun's full light, so blue (0, 255, 255) becomes
+   * (0, 221, 221) */
+  CHECK_MSG(run_map(dir, las, "h", 15000, 300, 0, 1, &err) == IH_OK, "%s", err.message);
+  snprintf(png, sizeof png, "%s/h.png", dir);
+  snprintf(tif, sizeof tif, "%s/h.tif", dir);
+  pic hp = {0};
+  CHECK(read_png(png, tif, &hp));
+  hp.ppm = 300 / 25.4 * 1000.0 / 15000;
+  if (hp.rgb) {
+    size_t n = 0, ok = 0;
+    int g = (int)(255 * (0.55 + 0.45 * sin(IH_PI / 4)));
+    for (double y = to.y0; y < to.y0 + to.height; y += 1)
+      for (double x = to.x0; x < to.x0 + to.width; x += 1) {
+        int in = 1;
+        for (int k = 0; k < 9 && in; k++)
+          in = ih_demo_terrain_is_water(t, x + (k ? 5 * cos(k * IH_PI / 4) : 0), y + (k ? 5 * sin(k * IH_PI / 4) : 0));
+        if (!in) continue;
+        n++;
+        const unsigned char *c = at(&hp, x, y);
+        ok += c && c[0] <= 3 && abs(c[1] - g) <= 3 && abs(c[2] - g) <= 3;
+      }
+    printf("hillshade: %zu of %zu lake samples (0, %d, %d)\n", ok, n, g, g);
+    CHECK(n > 100 && ok >= 0.9 * n);
+  }
+  free(hp.rgb);
+
   /* 4. too big: 9000 dpi of the 400 m demo is 9449² px, 341 MiB, over what a budget of
    * 256 MiB leaves beside the map (about 120 MiB); 40000 dpi is over cairo's 32767 px a
    * side whatever the budget */
   const struct { double dpi; size_t budget; } big[] = {{9000, (size_t)256 << 20}, {40000, 0}};
   for (int k = 0; k < 2; k++) {
     ih_error e4 = {0};
-    ih_status st = run_map(dir, las, "c", 15000, big[k].dpi, big[k].budget, &e4);
+    ih_status st = run_map(dir, las, "c", 15000, big[k].dpi, big[k].budget, 0, &e4);
     printf("refused: %s\n", e4.message);
     CHECK(st == IH_ERR_ARG && strstr(e4.message, "--dpi") && strstr(e4.message, "c.png"));
     snprintf(png, sizeof png, "%s/c.png", dir);
