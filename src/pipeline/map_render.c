@@ -342,8 +342,8 @@ ih_status ih__mapmaker_png_size(const char *what, double width_m, double height_
   if (need > (double)budget)
     return ih_fail(err, IH_ERR_ARG,
                    "%s: a %.0f x %.0f pixel picture (%g dpi at 1:%u over %.0f m x %.0f m) needs "
-                   "about %.0f MiB, over the %.0f MiB of the memory budget it may use: lower --dpi "
-                   "or make the area smaller",
+                   "about %.0f MiB, over the %.0f MiB of the memory budget it may use: lower --dpi, "
+                   "make the area smaller or raise --memory",
                    what, W, H, dpi, scale, width_m, height_m, need / 1048576.0, budget / 1048576.0);
   *w = (int)W;
   *h = (int)H;

@@ -10,7 +10,7 @@
 /* The picture of a ground extent (metres) at 1:scale and dpi: ceil(extent / scale in
  * inches x dpi) pixels each way. IH_ERR_ARG (naming what) when a side is under 1 or over
  * cairo's 32767 pixels, or when its bytes (4 a pixel, 8 with the hillshade) exceed
- * budget: "lower --dpi or make the area smaller". *bytes may be NULL. */
+ * budget: "lower --dpi, make the area smaller or raise --memory". *bytes may be NULL. */
 ih_status ih__mapmaker_png_size(const char *what, double width_m, double height_m,
                                 unsigned scale, double dpi, int hillshade, size_t budget,
                                 int *w, int *h, double *bytes, ih_error *err);

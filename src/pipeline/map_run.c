@@ -105,6 +105,14 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
     need += (double)nx * (double)ny * r * r * BLD_BYTES_PER_CELL;
   }
   if (m->water) need += (double)nx * (double)ny * BLD_BYTES_PER_CELL;
+  char detail[160];
+  snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
+           plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
+  ih_status st = ih_cost_check_bytes(need, m->budget, "the map", detail, err);
+  if (st) {
+    m->over_budget = 1;
+    return st;
+  }
   if (m->png) { /* the picture's pixels, out of what the map leaves of the budget: on the
                   mosaic's extent, a bound of the picture's (the cells with a height) */
     int w, h;
@@ -116,14 +124,6 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
       m->over_budget = 1;
       return pst;
     }
-  }
-  char detail[160];
-  snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
-           plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
-  ih_status st = ih_cost_check_bytes(need, m->budget, "the map", detail, err);
-  if (st) {
-    m->over_budget = 1;
-    return st;
   }
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
