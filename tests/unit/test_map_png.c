@@ -80,6 +80,10 @@ static void check_table(void) {
     for (size_t q = 0; q < set->nsymbols; q++)
       if (!strcmp(set->symbols[q].code, st[k].code)) xml = set->symbols[q].xml;
     if (!xml) continue;
+    if (!st[k].nparts) { /* drawn as nothing: only a non-printing helper symbol may be */
+      CHECK_MSG(strstr(xml, "is_helper_symbol=\"true\"") != NULL, "%s is not drawn but prints", st[k].code);
+      continue;
+    }
     const ih_isom_part *p = &st[k].parts[st[k].nparts - 1];
     if (si.type == IH_SYMBOL_LINE) /* the first line_width is the line's own */
       CHECK_MSG(fabs(attr(xml, "line_width") - 1000 * st[k].parts[0].width) < 1, "%s width", st[k].code);
