@@ -13,7 +13,7 @@ typedef struct cli_map_extra {
   const char *demo_dir; /* demo: -o DIR */
   long seed;
   double size, density;
-  double basemap;       /* --basemap (the web app's; the map run has no base map) */
+  double basemap;       /* --basemap (also in the map options: o->basemap) */
   ih_params params;     /* the table's values as parsed (isohyp plan stores them) */
   /* the run's own options given with a value (--base 2 ...), by long name, in order
    * (isohyp plan stores them; -o is not among them) */

@@ -25,6 +25,7 @@
 #include "isohyp/omap.h"
 #include "isohyp/score.h"
 #include "isohyp/vegetation.h"
+#include "pipeline/map_layers.h"
 #include "pipeline/map_render.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
@@ -34,13 +35,14 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   ih_carto_options_default(&o->carto);
   ih_relief_options_default(&o->relief);
   o->scale = 15000;
-  o->png_dpi = 300;
+  o->png_dpi = 600;
   o->vegetation = 1;
   ih_veg_options_default(&o->veg);
   o->buildings = 1;
   ih_bld_options_default(&o->bld);
   o->water = 1;
   ih_wat_options_default(&o->wat);
+  o->templates = 1;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -60,6 +62,10 @@ typedef struct mosaic {
   double veg_cell_m; /* > 0: the vegetation layer's cell (metres), for the memory check */
   double bld_cell_m; /* > 0: the building grid's cell (metres) */
   int water;         /* the water grid (src/water), on the DEM's cells */
+  const char *png;   /* the picture (src/pipeline/map_render.c), for its size and memory */
+  double png_dpi;
+  unsigned scale;
+  int png_hillshade;
 } mosaic;
 
 /* What a map run holds per DEM cell, besides a bounded working set (src/method/mosaic.c:
@@ -109,6 +115,18 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   if (st) {
     m->over_budget = 1;
     return st;
+  }
+  if (m->png) { /* the picture's pixels, out of what the map leaves of the budget: on the
+                  mosaic's extent, a bound of the picture's (the cells with a height) */
+    int w, h;
+    double u = plan->res_units * plan->unit_to_metre;
+    ih_status pst = ih__mapmaker_png_size(m->png, nx * u, ny * u, m->scale, m->png_dpi, m->png_hillshade,
+                                          need < (double)m->budget ? (size_t)((double)m->budget - need) : 0,
+                                          &w, &h, NULL, err);
+    if (pst) {
+      m->over_budget = 1;
+      return pst;
+    }
   }
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
@@ -475,6 +493,17 @@ static ih_status form_error(void *user, const ih_contour_set *set, const ih_rast
   return IH_OK;
 }
 
+/* The picture of the whole map (src/pipeline/map_render.c), timed. */
+static ih_status render_png(const char *path, const ih_raster *dem, double u2m, const ih_map *map,
+                            const ih_mapmaker_options *o, double grivation, size_t budget,
+                            double *seconds, ih_error *err) {
+  double t = ih_now_seconds();
+  ih_status st = ih__mapmaker_render_png(path, dem, u2m, map, o->scale, o->png_dpi, grivation,
+                                         o->png_hillshade, budget, err);
+  *seconds = ih_now_seconds() - t;
+  return st;
+}
+
 /* ---- the run ----------------------------------------------------------------------- */
 
 static int progress(const ih_mapmaker_options *o, uint64_t permille) {
@@ -527,6 +556,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_raster method_r = {0};
   ih_relief_set rs = {0};
   ih_veg_polygons veg = {0};
+  ih_veg_rasters veg_r = {0}; /* kept for the templates */
   ih_bld_set bld = {0};
   ih_wat_set wat = {0};
   int have_lines = 0, have_carto = 0;
@@ -544,6 +574,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   m.veg_cell_m = o->vegetation ? o->veg.cell : 0;
   m.bld_cell_m = o->buildings ? o->bld.cell : 0;
   m.water = o->water;
+  m.png = o->out_png;
+  m.png_dpi = o->png_dpi;
+  m.scale = o->scale;
+  m.png_hillshade = o->png_hillshade;
   if (!dopt.memory_limit) dopt.memory_limit = m.budget;
   /* a fine res: tiles wide enough for the overlap and margin (dem.h), which a map user
    * does not choose */
@@ -585,7 +619,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ih_veg_options vo = o->veg;
     vo.threads = o->dem.threads;
     vo.scale = o->scale;
-    st = ih_veg_run(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note, err);
+    st = ih_veg_run_keep(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note,
+                         o->templates ? &veg_r : NULL, err);
     if (st) goto out;
     s->veg_polygons = veg.count;
     memcpy(s->veg_area_m2, veg.area_m2, sizeof s->veg_area_m2);
@@ -652,6 +687,14 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
+    goto out;
+  }
+
+  /* bounded work for the base map too (its levels on the true DEM) */
+  if (o->basemap > 0 && (st = ih_cost_check_raster_levels(&m.r, mu.score.base, o->basemap / u2m,
+                                                          u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    ih_error_prefix(err, "--basemap %g: ", o->basemap);
+    s->refused = 1;
     goto out;
   }
 
@@ -804,15 +847,38 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->seconds_relief += ih_now_seconds() - t6;
   }
   if ((st = add_relief(map, &rs, err))) goto out;
+  /* the base map (thesis fig. 5.10): raw contours of the true DEM under the helper 101.2 */
+  if (o->basemap > 0) {
+    ih_symbol_info si;
+    if ((st = ih_symbol_set_find(symbols, "101.2", &si, err))) {
+      ih_error_prefix(err, "--basemap: the base map's contours need the helper symbol 101.2: ");
+      goto out;
+    }
+    if ((st = ih__map_basemap(&m.r, o->basemap / u2m, mu.score.base, mu.score.simplify, map,
+                              &s->basemap_contours, err)))
+      goto out;
+  }
   s->objects = map->count;
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
            n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
-  /* all outputs or none: each is written to its temporary, then all are renamed */
+  /* all outputs or none: each is written to its temporary, then all are renamed; the
+   * template GeoTIFFs first, so that the map that links them comes last */
   ih__output_set outs;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
+  ih__map_templates tpl = {0};
+  if (o->templates && o->out_omap) { /* a unit (o->out_omap NULL) has no map to link them to */
+    if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
+                                      &tpl, err))) {
+      ih__output_set_abort(&outs);
+      goto out;
+    }
+    oo.templates = tpl.items;
+    oo.ntemplates = tpl.count;
+    s->templates = tpl.count;
+  }
   const char *t_surface = NULL;
   if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
@@ -824,7 +890,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                                        o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
-      !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
+      !(st = t_png ? render_png(t_png, &m.r, u2m, map, o, g.grivation, m.budget, &s->seconds_png, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);
   else
@@ -834,6 +900,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   progress(o, 1000);
 out:
   ih_veg_polygons_free(&veg);
+  ih_veg_rasters_free(&veg_r);
   ih_bld_set_free(&bld);
   ih_wat_set_free(&wat);
   if (have_carto) ih_carto_set_free(&cs);
