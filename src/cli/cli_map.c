@@ -67,6 +67,12 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
       if (!strcmp(d->name, "res")) res_given = 1;
       continue;
     }
+    if (c >= O_BASE && c < O_PARAM && optarg && x->n_given < 32)
+      for (size_t f = 0; f < sizeof fixed / sizeof *fixed; f++)
+        if (fixed[f].val == c) {
+          x->given_name[x->n_given] = fixed[f].name;
+          x->given_value[x->n_given++] = optarg;
+        }
     switch (c) {
       case 'o':
         if (demo) x->demo_dir = optarg;
@@ -137,6 +143,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
   /* an explicit --res X also resamples a DEM input (--res auto keeps its cells) */
   if (res_given && p.res != IH_DEM_RES_AUTO) o->dem.resample = 1;
   x->basemap = p.basemap;
+  x->params = p;
   x->first_input = optind;
   return -1;
 }
@@ -200,9 +207,6 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     }
   }
   o->wmm = wmm;
-  if (x->basemap > 0)
-    fprintf(stderr, "isohyp: warning: --basemap is shown by the web app's preview only; "
-                    "the map file has no base map layer\n");
   cli_progress pr;
   cli_progress_init(&pr, "map");
   o->progress = (ih_progress){cli_progress_cb, &pr};
@@ -242,12 +246,18 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     printf("%s: %zu buildings from %zu class 6 returns\n", o->out_omap, s.buildings, s.building_returns);
   if (s.water_returns)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
-  if (o->out_png) printf("%s: preview\n", o->out_png);
+  if (s.basemap_contours)
+    printf("%s: base map: %zu contours every %g m (101.2, a hidden helper symbol)\n", o->out_omap,
+           s.basemap_contours, o->basemap);
+  if (s.templates)
+    printf("%s: %zu templates (hillshade, slope%s) beside it\n", o->out_omap, s.templates,
+           s.templates > 2 ? ", canopy height, vegetation density" : "");
+  if (o->out_png) printf("%s: the whole map as a picture, %g dpi at 1:%u\n", o->out_png, o->png_dpi, o->scale);
   if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);
-  fprintf(stderr, "isohyp: times: DEM %.2fs, vegetation %.2fs, buildings %.2fs, method %.2fs, contours %.2fs, cartography %.2fs, relief %.2fs, writing %.2fs\n",
+  fprintf(stderr, "isohyp: times: DEM %.2fs, vegetation %.2fs, buildings %.2fs, method %.2fs, contours %.2fs, cartography %.2fs, relief %.2fs, writing %.2fs (picture %.2fs)\n",
           s.seconds_dem, s.seconds_veg, s.seconds_buildings, s.seconds_method, s.seconds_contours, s.seconds_carto,
-          s.seconds_relief, s.seconds_write);
+          s.seconds_relief, s.seconds_write, s.seconds_png);
   ih_mapmaker_summary_free(&s);
   return IH_EXIT_OK;
 }

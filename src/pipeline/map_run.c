@@ -15,6 +15,7 @@
 #include "base/ih_base.h"
 #include "base/output_set.h"
 #include "isohyp/parallel.h"
+#include "isohyp/cluster.h"
 #include "isohyp/contour.h"
 #include "isohyp/cost.h"
 #include "isohyp/crs.h"
@@ -24,6 +25,7 @@
 #include "isohyp/omap.h"
 #include "isohyp/score.h"
 #include "isohyp/vegetation.h"
+#include "pipeline/map_layers.h"
 #include "pipeline/map_render.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
@@ -33,13 +35,14 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   ih_carto_options_default(&o->carto);
   ih_relief_options_default(&o->relief);
   o->scale = 15000;
-  o->png_dpi = 300;
+  o->png_dpi = 600;
   o->vegetation = 1;
   ih_veg_options_default(&o->veg);
   o->buildings = 1;
   ih_bld_options_default(&o->bld);
   o->water = 1;
   ih_wat_options_default(&o->wat);
+  o->templates = 1;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -59,6 +62,10 @@ typedef struct mosaic {
   double veg_cell_m; /* > 0: the vegetation layer's cell (metres), for the memory check */
   double bld_cell_m; /* > 0: the building grid's cell (metres) */
   int water;         /* the water grid (src/water), on the DEM's cells */
+  const char *png;   /* the picture (src/pipeline/map_render.c), for its size and memory */
+  double png_dpi;
+  unsigned scale;
+  int png_hillshade;
 } mosaic;
 
 /* What a map run holds per DEM cell, besides a bounded working set (src/method/mosaic.c:
@@ -108,6 +115,18 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   if (st) {
     m->over_budget = 1;
     return st;
+  }
+  if (m->png) { /* the picture's pixels, out of what the map leaves of the budget: on the
+                  mosaic's extent, a bound of the picture's (the cells with a height) */
+    int w, h;
+    double u = plan->res_units * plan->unit_to_metre;
+    ih_status pst = ih__mapmaker_png_size(m->png, nx * u, ny * u, m->scale, m->png_dpi, m->png_hillshade,
+                                          need < (double)m->budget ? (size_t)((double)m->budget - need) : 0,
+                                          &w, &h, NULL, err);
+    if (pst) {
+      m->over_budget = 1;
+      return pst;
+    }
   }
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
@@ -274,9 +293,55 @@ static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
   }
 }
 
+/* With a core (a plan's work unit): areas and cliffs cut at it (OGR's intersection), points
+ * kept where it holds them; contours and their cartography were cut before (map run). */
+static int in_core(const double *core, double x, double y) {
+  return !core || (x >= core[0] && x < core[2] && y >= core[1] && y < core[3]);
+}
+
+static OGRGeometryH core_cut(OGRGeometryH g, OGRGeometryH box) {
+  if (!box) return g;
+  CPLPushErrorHandler(CPLQuietErrorHandler);
+  OGRGeometryH c = OGR_G_Intersection(g, box);
+  if (!c) { /* GEOS refuses an invalid polygon (a ring touching itself): made valid first */
+    OGRGeometryH v = OGR_G_MakeValid(g);
+    if (v) c = OGR_G_Intersection(v, box);
+    if (v) OGR_G_DestroyGeometry(v);
+  }
+  CPLPopErrorHandler();
+  CPLErrorReset();
+  int dim = OGR_G_GetDimension(g);
+  if (c && wkbFlatten(OGR_G_GetGeometryType(c)) == wkbGeometryCollection) {
+    /* an area's cut can touch the box in points or lines: keep the parts of the area's own
+     * dimension (a polygon's polygons, a line's lines), as one multi-geometry */
+    OGRGeometryH m = OGR_G_CreateGeometry(dim == 2 ? wkbMultiPolygon : wkbMultiLineString);
+    for (int k = 0; k < OGR_G_GetGeometryCount(c); k++) {
+      OGRGeometryH part = OGR_G_GetGeometryRef(c, k);
+      if (OGR_G_GetDimension(part) != dim) continue;
+      OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(part));
+      if (t == wkbMultiPolygon || t == wkbMultiLineString)
+        for (int q = 0; q < OGR_G_GetGeometryCount(part); q++) OGR_G_AddGeometry(m, OGR_G_GetGeometryRef(part, q));
+      else
+        OGR_G_AddGeometry(m, part);
+    }
+    OGR_G_DestroyGeometry(c);
+    c = m;
+  }
+  if (c && OGR_G_GetDimension(c) != dim) { /* an area that only touches the core */
+    OGR_G_DestroyGeometry(c);
+    c = NULL;
+  }
+  OGR_G_DestroyGeometry(g);
+  if (c && OGR_G_IsEmpty(c)) {
+    OGR_G_DestroyGeometry(c);
+    c = NULL;
+  }
+  return c;
+}
+
 static ih_status write_geojson(const char *path, const ih_carto_set *cs, const ih_veg_polygons *veg,
                                const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_relief_set *rs, const char *wkt,
-                               ih_error *err) {
+                               const double *core, size_t *written, ih_error *err) {
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
@@ -301,6 +366,18 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
   OGR_Fld_Destroy(fc);
   OGR_Fld_Destroy(fl);
   OGR_Fld_Destroy(fa);
+  OGRGeometryH box = NULL;
+  if (core) {
+    OGRGeometryH ring = OGR_G_CreateGeometry(wkbLinearRing);
+    OGR_G_AddPoint_2D(ring, core[0], core[1]);
+    OGR_G_AddPoint_2D(ring, core[2], core[1]);
+    OGR_G_AddPoint_2D(ring, core[2], core[3]);
+    OGR_G_AddPoint_2D(ring, core[0], core[3]);
+    OGR_G_AddPoint_2D(ring, core[0], core[1]);
+    box = OGR_G_CreateGeometry(wkbPolygon);
+    OGR_G_AddGeometryDirectly(box, ring);
+  }
+  *written = 0;
   for (size_t k = 0; k < veg->count + wat->count && !st; k++) { /* the areas first, as in the map */
     const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : &wat->items[k - veg->count];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
@@ -312,9 +389,12 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
       for (size_t v = 0; v < p->ring_n[r]; v++, xy += 2) OGR_G_AddPoint_2D(ring, xy[0], xy[1]);
       OGR_G_AddGeometryDirectly(g, ring);
     }
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   const double *bxy = bld->xy;
@@ -324,9 +404,12 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon), ring = OGR_G_CreateGeometry(wkbLinearRing);
     for (size_t v = 0; v < bld->n[k]; v++, bxy += 2) OGR_G_AddPoint_2D(ring, bxy[0], bxy[1]);
     OGR_G_AddGeometryDirectly(g, ring);
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < cs->count && !st; k++) {
@@ -352,6 +435,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetGeometryDirectly(feat, g);
     if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    ++*written;
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < rs->count && !st; k++) { /* cliffs (level: their height), north lines */
@@ -361,13 +445,18 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetFieldDouble(feat, 1, l->height);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbLineString);
     for (size_t v = 0; v < l->n; v++) OGR_G_AddPoint_2D(g, l->xy[2 * v], l->xy[2 * v + 1]);
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < rs->npoints && !st; k++) { /* boulders (level: their height) */
     const ih_relief_point *q = &rs->points[k];
+    if (!in_core(core, q->x, q->y)) continue;
+    ++*written;
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
     OGR_F_SetFieldString(feat, 0, q->code);
     OGR_F_SetFieldDouble(feat, 1, q->height);
@@ -378,6 +467,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
     OGR_F_Destroy(feat);
   }
+  if (box) OGR_G_DestroyGeometry(box);
   CPLErrorReset();
   GDALClose(ds);
   if (!st && CPLGetLastErrorType() >= CE_Failure)
@@ -401,6 +491,17 @@ static ih_status form_error(void *user, const ih_contour_set *set, const ih_rast
   for (size_t k = 0; k < dem->nx * dem->ny; k++)
     out->z[k] = isnan(dem->z[k]) || isnan(out->z[k]) ? NAN : fabsf(out->z[k] - dem->z[k]);
   return IH_OK;
+}
+
+/* The picture of the whole map (src/pipeline/map_render.c), timed. */
+static ih_status render_png(const char *path, const ih_raster *dem, double u2m, const ih_map *map,
+                            const ih_mapmaker_options *o, double grivation, size_t budget,
+                            double *seconds, ih_error *err) {
+  double t = ih_now_seconds();
+  ih_status st = ih__mapmaker_render_png(path, dem, u2m, map, o->scale, o->png_dpi, grivation,
+                                         o->png_hillshade, budget, err);
+  *seconds = ih_now_seconds() - t;
+  return st;
 }
 
 /* ---- the run ----------------------------------------------------------------------- */
@@ -440,7 +541,7 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
   memset(s, 0, sizeof *s);
-  if (!o->out_omap) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
+  if (!o->out_omap && !(o->has_core && o->out_geojson)) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
   if (!(o->method.score.interval > 0))
     return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
   if (o->scale != 15000 && o->scale != 10000)
@@ -455,6 +556,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_raster method_r = {0};
   ih_relief_set rs = {0};
   ih_veg_polygons veg = {0};
+  ih_veg_rasters veg_r = {0}; /* kept for the templates */
   ih_bld_set bld = {0};
   ih_wat_set wat = {0};
   int have_lines = 0, have_carto = 0;
@@ -472,6 +574,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   m.veg_cell_m = o->vegetation ? o->veg.cell : 0;
   m.bld_cell_m = o->buildings ? o->bld.cell : 0;
   m.water = o->water;
+  m.png = o->out_png;
+  m.png_dpi = o->png_dpi;
+  m.scale = o->scale;
+  m.png_hillshade = o->png_hillshade;
   if (!dopt.memory_limit) dopt.memory_limit = m.budget;
   /* a fine res: tiles wide enough for the overlap and margin (dem.h), which a map user
    * does not choose */
@@ -513,7 +619,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ih_veg_options vo = o->veg;
     vo.threads = o->dem.threads;
     vo.scale = o->scale;
-    st = ih_veg_run(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note, err);
+    st = ih_veg_run_keep(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note,
+                         o->templates ? &veg_r : NULL, err);
     if (st) goto out;
     s->veg_polygons = veg.count;
     memcpy(s->veg_area_m2, veg.area_m2, sizeof s->veg_area_m2);
@@ -583,6 +690,14 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     goto out;
   }
 
+  /* bounded work for the base map too (its levels on the true DEM) */
+  if (o->basemap > 0 && (st = ih_cost_check_raster_levels(&m.r, mu.score.base, o->basemap / u2m,
+                                                          u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    ih_error_prefix(err, "--basemap %g: ", o->basemap);
+    s->refused = 1;
+    goto out;
+  }
+
   /* 3. contours */
   double t2 = ih_now_seconds();
   ih_contour_options co;
@@ -593,6 +708,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   st = ih_contours_extract(A, &co, &cs_lines, err);
   if (st) goto out;
   have_lines = 1;
+  /* a plan's unit: cut at the core before simplifying, which keeps the ends */
+  if (o->has_core && (st = ih_contours_cut_box(&cs_lines, o->core, o->core_whole, err))) goto out;
   ih_simplify_stats ss;
   if (mu.score.simplify > 0 && (st = ih_contours_simplify(&cs_lines, mu.score.simplify, &ss, err)))
     goto out;
@@ -625,6 +742,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ho.interval = co.interval / 2;
     if ((st = ih_contours_extract(A, &ho, &half, err))) goto out;
     have_half = 1;
+    if (o->has_core && (st = ih_contours_cut_box(&half, o->core, o->core_whole, err))) {
+      ih_contour_set_free(&half);
+      goto out;
+    }
     if (mu.score.simplify > 0 && (st = ih_contours_simplify(&half, mu.score.simplify, &ss, err))) {
       ih_contour_set_free(&half);
       goto out;
@@ -726,23 +847,50 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->seconds_relief += ih_now_seconds() - t6;
   }
   if ((st = add_relief(map, &rs, err))) goto out;
+  /* the base map (thesis fig. 5.10): raw contours of the true DEM under the helper 101.2 */
+  if (o->basemap > 0) {
+    ih_symbol_info si;
+    if ((st = ih_symbol_set_find(symbols, "101.2", &si, err))) {
+      ih_error_prefix(err, "--basemap: the base map's contours need the helper symbol 101.2: ");
+      goto out;
+    }
+    if ((st = ih__map_basemap(&m.r, o->basemap / u2m, mu.score.base, mu.score.simplify, map,
+                              &s->basemap_contours, err)))
+      goto out;
+  }
   s->objects = map->count;
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
            n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
-  /* all outputs or none: each is written to its temporary, then all are renamed */
+  /* all outputs or none: each is written to its temporary, then all are renamed; the
+   * template GeoTIFFs first, so that the map that links them comes last */
   ih__output_set outs;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
-  if (!(st = ih__output_set_add(&outs, o->out_omap, &t_omap, err)) &&
+  ih__map_templates tpl = {0};
+  if (o->templates && o->out_omap) { /* a unit (o->out_omap NULL) has no map to link them to */
+    if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
+                                      &tpl, err))) {
+      ih__output_set_abort(&outs);
+      goto out;
+    }
+    oo.templates = tpl.items;
+    oo.ntemplates = tpl.count;
+    s->templates = tpl.count;
+  }
+  const char *t_surface = NULL;
+  if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
-      !(st = ih_omap_write(t_omap, map, &oo, err)) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt, err) : IH_OK) &&
+      !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
+      !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
+      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt,
+                                       o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
-      !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
+      !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
+      !(st = t_png ? render_png(t_png, &m.r, u2m, map, o, g.grivation, m.budget, &s->seconds_png, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);
   else
@@ -752,6 +900,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   progress(o, 1000);
 out:
   ih_veg_polygons_free(&veg);
+  ih_veg_rasters_free(&veg_r);
   ih_bld_set_free(&bld);
   ih_wat_set_free(&wat);
   if (have_carto) ih_carto_set_free(&cs);
