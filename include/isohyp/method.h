@@ -124,9 +124,10 @@ typedef struct ih_method_stats {
   int steps;            /* updates done (naive) or moves accepted (optimize) */
   int evaluations;      /* score evaluations */
   double seconds;
-  int area_fallback;    /* optimize by ih_method_run as a mosaic: 0 its own result was
-                           kept; 1 raw's, 2 smooth's, which scored lower over the whole
-                           area (method_run.c) */
+  int area_fallback;    /* optimize by ih_method_run as a mosaic: 0 its own result (the
+                           windows' λ, area_lambda) was kept; 1 raw's, 2 smooth's, 3 the
+                           mosaic whose windows all use λ, which scored lower over the
+                           whole area (method_run.c) */
 } ih_method_stats;
 
 /* One tile: T (raster, square pixels) → A (T->nx * T->ny floats, caller's). frozen and
@@ -155,6 +156,15 @@ typedef struct ih_mosaic_options {
   int blend;     /* cells of smooth-step blend after the pinned row / column, 0..tile;
                   * at most overlap / 2 − 1 is used (default 15) */
   int threads;   /* tiles run at once; <= 0: all cores */
+  int area_lambda; /* 1 (default): optimize's window w weighs energy with
+                    * λ_w = λ · N / N_w (ih_mosaic_window_lambda; N, N_w: valid cells of T
+                    * and of the window), so that its objective is the whole area's S
+                    * restricted to the window (up to a positive factor): the mse is a
+                    * mean over the area, the energy a sum over all its lines.
+                    * ih_method_run then also runs the mosaic with 0 and keeps the better
+                    * over the area (twice optimize's time; method_run.c says why).
+                    * 0: every window uses λ (each window optimised as if it were the
+                    * map) */
   ih_progress progress; /* tiles done of all, from the calling thread; non-zero cancels */
   /* Called once per tile, in processing order, from the calling thread; returning
    * non-zero cancels. May be NULL. */
@@ -163,6 +173,11 @@ typedef struct ih_mosaic_options {
 } ih_mosaic_options;
 
 void ih_mosaic_options_default(ih_mosaic_options *o);
+
+/* λ_w = lambda · area_cells / window_cells, the λ of a window of window_cells valid cells
+ * in a mosaic over area_cells valid cells (area_lambda; src/method/mosaic.c says why);
+ * lambda itself when either count is 0. */
+double ih_mosaic_window_lambda(double lambda, size_t area_cells, size_t window_cells);
 
 /* Run the method over T (any size) in windows of tile x tile cells that overlap by
  * `overlap` (clipped at the DEM's edges, so edge windows are smaller), starting from the
@@ -186,6 +201,8 @@ void ih_mosaic_options_default(ih_mosaic_options *o);
  * blocks of 512² cells with ih_smooth_radius() cells of halo, which gives exactly the
  * whole-grid values (smooth.h; wbt_compat's in-place scan runs on the whole of T at once);
  * on_tile still gets their crops.
+ * optimize's windows weigh the energy with λ_w = λ · N / N_w (area_lambda above), so that
+ * each window minimises the whole area's S, not its own (on_tile's stats carry λ_w).
  * Memory besides T and A: naive and optimize 4 bytes a cell (the first-cover values) plus
  * per thread 3 tile² floats and one ih_method_tile(), plus 4 · threads tile² floats
  * of results in flight; smooth one block's scratch (about 100 bytes a cell of a 534²
@@ -231,8 +248,9 @@ ih_status ih_method_options_in_units(const ih_method_options *o, ih_method_units
  *            §4.1.2; raw and smooth on the whole of T at once); stats, when not NULL, gets
  *            the sums of the tiles' steps and evaluations and the time (start and end
  *            zero: per-tile scores come through mo->on_tile). optimize's mosaic is
- *            then scored over the whole of T against raw's and smooth's, and the lowest
- *            S of the three is what A gets (stats->area_fallback says which).
+ *            then scored over the whole of T against raw's and smooth's and, with
+ *            mo->area_lambda and more than one window, the mosaic whose windows use λ,
+ *            and the lowest S is what A gets (stats->area_fallback says which).
  * When u.xy_metres differs from u.z_metres (a geographic CRS) the methods run on a copy
  * of T's geometry scaled so that its cells are in z's unit (slopes are then dz/dx in one
  * unit); A is on T's grid either way. Fails as ih_method_tile / ih_method_mosaic, or

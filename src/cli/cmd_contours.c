@@ -358,7 +358,10 @@ int cmd_contours(int argc, char **argv) {
                      : ih_fail(&err, IH_ERR_NOMEM, "out of memory for a %zu x %zu DEM",
                                dem.nx, dem.ny);
   cli_progress_done(&bar);
-  if (!st && mstats.area_fallback)
+  if (!st && mstats.area_fallback == 3)
+    fprintf(stderr, "isohyp: optimize: the windows' mosaic with lambda unscaled scores lower "
+            "over the whole DEM than with the windows' lambda: kept it\n");
+  else if (!st && mstats.area_fallback)
     fprintf(stderr, "isohyp: optimize: %s's contours score lower over the whole DEM than the "
             "optimised windows' mosaic: kept %s's\n", mstats.area_fallback == 1 ? "raw" : "smooth",
             mstats.area_fallback == 1 ? "raw" : "smooth");

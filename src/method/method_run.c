@@ -61,7 +61,9 @@ static int add_tile_stats(void *user, const ih_mosaic_tile *t) {
  * bench/bench_density.sh). So the mosaic's result is scored over the whole area, as
  * `isohyp score` and the map's contours see it, against raw's and smooth's over the same
  * area, and the lowest S is kept: optimize is never worse than raw or smooth over the
- * area it is run on. Costs three whole-area scores and one grid (smooth's). */
+ * area it is run on. Costs three whole-area scores and one grid (smooth's); with the
+ * windows' λ (mosaic.c, area_lambda) also the mosaic with λ in every window and its score,
+ * which doubles optimize's time on a DEM of more than one window. */
 static ih_status best_over_area(const ih_raster *T, const ih_method_options *o,
                                 const ih_mosaic_options *mo, float *A, ih_method_stats *stats,
                                 ih_error *err) {
@@ -72,13 +74,28 @@ static ih_status best_over_area(const ih_raster *T, const ih_method_options *o,
   if (rc) return rc;
   float *B = malloc(n * sizeof *B);
   if (!B) return ih_fail(err, IH_ERR_NOMEM, "optimize: out of memory for the area check");
-  ih_method_options so = *o;
-  so.method = IH_METHOD_SMOOTH;
   ih_mosaic_options m = *mo;
   m.on_tile = NULL, m.progress = (ih_progress){0};
-  rc = ih_method_mosaic(T, &so, &m, B, err);
-  if (!rc) rc = ih_score_dem(T, B, &o->score, &s_smooth, NULL, err);
   int kept = 0;
+  /* the windows' λ (area_lambda, mosaic.c) against the caller's λ in every window: each
+   * window's ghost corners make its objective differ from the area's, and on sparse
+   * contours λ_w can lose over the area (lasR_bcts_1.laz at 5 m); the better is kept */
+  if (mo->area_lambda && (T->nx > (size_t)mo->tile || T->ny > (size_t)mo->tile)) {
+    ih_score s_plain;
+    m.area_lambda = 0;
+    rc = ih_method_mosaic(T, o, &m, B, err);
+    if (!rc) rc = ih_score_dem(T, B, &o->score, &s_plain, NULL, err);
+    if (!rc && s_plain.S < s_opt.S) {
+      memcpy(A, B, n * sizeof *A);
+      s_opt = s_plain;
+      kept = 3;
+    }
+    m.area_lambda = mo->area_lambda;
+  }
+  ih_method_options so = *o;
+  so.method = IH_METHOD_SMOOTH;
+  if (!rc) rc = ih_method_mosaic(T, &so, &m, B, err);
+  if (!rc) rc = ih_score_dem(T, B, &o->score, &s_smooth, NULL, err);
   if (!rc && s_smooth.S < s_opt.S && s_smooth.S <= s_raw.S) {
     memcpy(A, B, n * sizeof *A);
     kept = 2;

@@ -48,6 +48,30 @@
  * depend on which runs first, or on the thread count. (Clipping to the DEM only
  * shrinks the intersections.)
  *
+ * The windows' λ (area_lambda, default on; optimize only, the one method whose moves
+ * weigh the two terms). Over the whole area, as `isohyp score` and the map see it,
+ * S = SSE / N + λ · Σ_lines F, with SSE the squared error summed over the N valid cells of
+ * T: the mse is a mean over the area, the energy a sum over its lines. A window scores
+ * mse_w + λ · E_w with mse_w = SSE_w / N_w over its own N_w valid cells. A move inside
+ * the window that changes SSE by δ and the energy by ΔF changes the area's S by
+ * δ / N + λ ΔF and the window's by δ / N_w + λ ΔF: with the caller's λ a window takes
+ * energy N / N_w times too cheaply, and over many windows the mosaic's λ·energy rules the
+ * area's S (docs/quality.md, "Whole areas"). With λ_w = λ · N / N_w
+ * (ih_mosaic_window_lambda) the window's objective is (N / N_w) · (SSE_w / N + λ E_w),
+ * the area's S restricted to the window times a positive constant, so every move the
+ * window accepts lowers the area's S by the same sign, and the window objectives weighted
+ * by N_w / N add up to Σ SSE_w / N + λ Σ E_w: the area's S up to the cells and lines the
+ * overlaps count twice. N_w counts the whole window (overlap included), where mse_w is
+ * taken; one window (N_w = N) keeps λ. The windows' stats (on_tile) are scored with their
+ * λ_w (ih_score.lambda says which).
+ * The equality holds for the interpolation a window sees, and that differs from the
+ * area's: a window's score pins its four corners to T with ghost sites (score.h), which
+ * on sparse contours carry much of its interpolation, so a window can drop or bend a
+ * line cheaply that the area needs (method_run.c, best_over_area), and with λ_w it is
+ * pushed harder to do so (lasR_bcts_1.laz at 5 m: over the area mse 0.98 with λ_w
+ * against 0.48 with λ, 24 lines against 26; docs/quality.md, "Whole areas").
+ * ih_method_run therefore runs the mosaic both ways and keeps the better over the area.
+ *
  * Memory (beyond T and A, the caller's): F (4 bytes a cell); per worker thread a crop
  * of T, frozen values and weights (3 · tile² floats) plus what ih_method_tile()
  * allocates for one tile; per batch of windows in flight (4 · threads at most) their
@@ -67,6 +91,12 @@ void ih_mosaic_options_default(ih_mosaic_options *o) {
   o->overlap = 32;
   o->blend = 15;
   o->threads = 0;
+  o->area_lambda = 1;
+}
+
+double ih_mosaic_window_lambda(double lambda, size_t area_cells, size_t window_cells) {
+  if (!window_cells || !area_cells) return lambda;
+  return lambda * (double)area_cells / (double)window_cells;
 }
 
 typedef struct win {
@@ -84,6 +114,7 @@ typedef struct mosaic_job {
   const ih_raster *T;
   const ih_method_options *o;
   const ih_mosaic_options *mo;
+  size_t area_cells; /* valid cells of T, for the windows' λ (area_lambda) */
   float *A;
   float *F;         /* every cell's value from the first window (in ring order) covering it */
   size_t step, ov;
@@ -227,7 +258,12 @@ static int run_window(void *ctx, size_t item, int worker) {
   tile.y0 = T->y0 - (double)w->y0 * T->dy;
   tile.z = crop;
   tile.crs_wkt = NULL;
-  J->st[slot] = ih_method_tile(&tile, J->o, frozen, weight, out, &J->stats[slot], &J->errs[slot]);
+  /* optimize's objective per window: the area's S restricted to the window, scaled by
+   * N_area / N_w, i.e. λ_w = λ · N_area / N_w (see the header, "The windows' λ") */
+  ih_method_options ow = *J->o;
+  if (J->mo->area_lambda && ow.method == IH_METHOD_OPTIMIZE)
+    ow.score.lambda = ih_mosaic_window_lambda(ow.score.lambda, J->area_cells, nvalid);
+  J->st[slot] = ih_method_tile(&tile, &ow, frozen, weight, out, &J->stats[slot], &J->errs[slot]);
   return 0; /* errors are reported in processing order by the caller */
 }
 
@@ -433,6 +469,7 @@ ih_status ih_method_mosaic(const ih_raster *T, const ih_method_options *o,
   int workers = threads < (int)batch ? threads : (int)batch;
   J.step = step;
   J.ov = ov;
+  for (size_t c = 0; c < T->nx * T->ny; c++) J.area_cells += !ih_raster_missing(T, T->z[c]);
   J.blend = mo->blend < (int)ov / 2 - 1 ? mo->blend : (int)ov / 2 - 1;
   J.F = malloc(T->nx * T->ny * sizeof *J.F);
   J.out = calloc(batch, sizeof *J.out);
