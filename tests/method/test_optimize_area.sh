@@ -5,11 +5,12 @@
 # thin_las.py, seed 1: about 0.045 points/m²), each set of contours of `isohyp contours`
 # scored over the whole DEM by `isohyp score`, as `isohyp map` makes them.
 #   - At a 0.5 m cell the unbounded optimiser's (--max-shift none) 256² windows' mosaic
-#     scored 1.79 against smooth's 1.37 and raw's 1.65 (each window's score pins its
-#     corners, which on sparse contours carry much of its interpolation): the check over
-#     the area keeps smooth's, says so, and optimize's S is ≤ min(raw, smooth). With the
-#     default bound (max-shift I/4) the same windows score 0.42 and no fallback is needed;
-#     either way optimize's S is ≤ min(raw, smooth).
+#     with λ in every window scored 1.79 against smooth's 1.37 and raw's 1.65 (each
+#     window's score pins its corners, which on sparse contours carry much of its
+#     interpolation), and the check over the area kept smooth's. With the windows' λ
+#     (λ·N/N_w, src/method/mosaic.c, area_lambda) the same mosaic scores 0.43: no fallback
+#     (no "kept" message), and S ≤ 0.8 × min(raw, smooth). With the default bound
+#     (max-shift I/4) optimize's S is ≤ min(raw, smooth) too.
 #   - At the density's cell size (--res auto, 2.25 m: the file is one window) optimize
 #     wins outright: S ≤ 0.8 × min(raw, smooth), with no fallback.
 source "$(dirname "$0")/../lib.sh"
@@ -35,9 +36,9 @@ for res in 0.5 auto; do
   else fail "res $res: optimize $o worse than raw $r or smooth $s"; fi
 done
 f=$(num S <"$TMP/free0.5.json"); echo "res 0.5, max-shift none: S optimize $f"
-check grep -q "kept smooth's" "$TMP/free0.5.err"
-if awk -v r="$(num S <"$TMP/raw0.5.json")" -v s="$(num S <"$TMP/smooth0.5.json")" -v o="$f" 'BEGIN{b=r<s?r:s; exit !(o<=b*(1+1e-9))}'; then pass
-else fail "res 0.5, max-shift none: optimize $f worse than raw or smooth"; fi
+if grep -q "kept" "$TMP/free0.5.err"; then fail "res 0.5, max-shift none: fell back: $(cat "$TMP/free0.5.err")"; else pass; fi
+if awk -v r="$(num S <"$TMP/raw0.5.json")" -v s="$(num S <"$TMP/smooth0.5.json")" -v o="$f" 'BEGIN{b=r<s?r:s; exit !(o<=0.8*b)}'; then pass
+else fail "res 0.5, max-shift none: optimize $f not 0.8 x the better of raw and smooth"; fi
 if awk -v r="$(num S <"$TMP/rawauto.json")" -v s="$(num S <"$TMP/smoothauto.json")" -v o="$(num S <"$TMP/optimizeauto.json")" \
    'BEGIN{b=r<s?r:s; exit !(o<=0.8*b)}'; then pass; else fail "res auto: optimize not 0.8 x the better of raw and smooth"; fi
 if grep -q "kept" "$TMP/optimizeauto.err"; then fail "res auto: fell back"; else pass; fi

@@ -11,7 +11,9 @@
  *     `isohyp score` sees the map's contours) the mosaic with the windows' λ scores lower
  *     than the one whose windows each use λ, and with less energy; the windows' objectives
  *     weighted by N_w / N add up to the area's mse plus λ times the windows' summed
- *     energy (which over-counts the overlaps only: it is at least the area's). */
+ *     energy (which over-counts the overlaps only: it is at least the area's);
+ *   - ih_method_run keeps the lower over the area of the mosaic with the windows' λ and
+ *     the one with λ in every window (method_run.c, best_over_area). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -172,6 +174,23 @@ int main(void) {
          sum_e, s1.lambda * s1.energy);
   CHECK_MSG(sum_e > 0.5 * s1.lambda * s1.energy && sum_e < 3 * s1.lambda * s1.energy,
             "Σ λ E_w %g, λ E %g", sum_e, s1.lambda * s1.energy);
+  /* ih_method_run, as the front ends run it: scored over the area against the mosaic
+   * whose windows use λ (and raw's, smooth's), the lowest kept: here at most the lower of
+   * the two mosaics above, with area_fallback naming the one kept */
+  {
+    float *Ar = malloc(n * sizeof *Ar);
+    ih_method_stats st;
+    setup(&o, &mo, 1);
+    ih_score sr;
+    CHECK(ih_method_run(&T, (ih_method_units){1, 1}, &o, &mo, Ar, &st, &err) == IH_OK);
+    CHECK(ih_score_dem(&T, Ar, &o.score, &sr, NULL, &err) == IH_OK);
+    double lo = fmin(s1.S, s0.S);
+    CHECK_MSG(sr.S <= lo * (1 + 1e-9), "ih_method_run S %g, mosaics %g / %g", sr.S, s1.S, s0.S);
+    CHECK(st.area_fallback == (s1.S <= s0.S ? 0 : 3) || st.area_fallback == 1 ||
+          st.area_fallback == 2);
+    printf("ih_method_run: S %.5f, kept %d\n", sr.S, st.area_fallback);
+    free(Ar);
+  }
   free(A1);
   free(A0);
   ih_raster_free(&T);
