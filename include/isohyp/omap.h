@@ -41,6 +41,8 @@ extern "C" {
  * last vertex of the line and of every ring. The values are Mapper's (MapCoord flags). */
 #define IH_MAP_CURVE_START 1u
 #define IH_MAP_PART_END 16u
+/* Mapper's DashPoint: where a line symbol's dash symbol is drawn (510/511: the pylons). */
+#define IH_MAP_DASH_POINT 32u
 
 typedef enum ih_map_geometry { IH_MAP_POINT = 0, IH_MAP_LINE = 1, IH_MAP_RING = 2 } ih_map_geometry;
 

@@ -1,8 +1,10 @@
 /* src/map/isom.c: isohyp's own ISOM 2017-2 symbol set, ih_symbol_set_isom2017 (omap.h),
- * as OpenOrienteering Mapper XML: 27 symbols in 1:15000 or 1:10000. The cartography
+ * as OpenOrienteering Mapper XML: 41 symbols in 1:15000 or 1:10000. The cartography
  * stage (src/carto, ih_carto_code) emits 101, 101.1, 102, 103, 109, 110 and 111, the
  * relief stage (src/relief) 201, 202, 204, 205 and 601, the vegetation stage
- * (src/vegetation) 401-410, the building stage (src/buildings) 521; the others (103.1,
+ * (src/vegetation) 401-410, the building stage (src/buildings) 521, the vector stage
+ * (src/vector: the user's roads, paths, railways, power lines, fences, streams, buildings
+ * and water) 304-306, 502-511, 516, 521 and 301; the others (103.1,
  * 112, 301, 302) are defined for the base-map stages still to come and for drawing by
  * hand in Mapper.
  *
@@ -39,12 +41,24 @@
  *   402 / 404: 401 / 403 with white dots 0.4 / 0.5 in a 45° grid 0.7 / 0.8 apart.
  *   407 / 409: green lines 0.12 / 0.14 wide, 0.84 / 0.42 apart, north-oriented.
  *   521 building: black 100%.
+ *   304 crossable watercourse: blue line 0.30; 305 small crossable watercourse: 0.18;
+ *   306 minor/seasonal water channel: 0.18, dashes 1.25, gaps 0.25.
+ *   502 wide road: brown 50% 0.30 between black edge lines 0.14 (minimum width).
+ *   503 road: black 0.35. 504 vehicle track: 0.35, dashes 3.0, gaps 0.25.
+ *   505 footpath: 0.25, dashes 2.0, gaps 0.25. 506 small footpath: 0.18, dashes 1.0,
+ *   gaps 0.25. 507 less distinct small footpath: 0.18, pairs of 1.0 dashes 0.25 apart,
+ *   0.8 between pairs. 508 narrow ride: 0.14, dashes 2.0, gaps 0.25.
+ *   509 railway: black dashes 1.5 with gaps 1.0 on a white line 0.35 with black edges 0.10.
+ *   510 power line: black 0.14, a bar 0.74 x 0.14 across it at each pylon (dash point).
+ *   511 major power line: two black lines 0.14, centres 0.4 apart, bars 1.14 x 0.2.
+ *   516 fence: black 0.14, ticks 0.5 long at 60 degrees every 2.0 (1.0 from the ends).
+ *   Minimum lengths (isolated) as ISOM 2017-2 gives them (two dashes, ...).
  * (*) figures that could not be re-read when this was written (no copy of the PDF's
  * drawings at hand); the values are those of the printed specification as remembered and
  * agree with Mapper's set. Bezier arcs use the usual kappa = 4/3 tan(pi/8).
  *
- * Colour order (Mapper draws lower priority numbers on top): black, blue, brown, blue
- * area fills, white forest, greens, yellows.
+ * Colour order (Mapper draws lower priority numbers on top): black, the railway's white
+ * (under its black dashes), blue, brown, the wide road's brown 50%, blue area fills, white forest, greens, yellows.
  */
 #include <math.h>
 #include <stdio.h>
@@ -54,7 +68,7 @@
 #include "base/ih_base.h"
 #include "map/map_internal.h"
 
-enum { C_BLACK, C_BLUE, C_BROWN, C_BLUE_AREA, C_BLUE50, C_WHITE_GREEN, C_GREEN, C_GREEN60,
+enum { C_BLACK, C_WHITE_RAIL, C_BLUE, C_BROWN, C_BROWN50, C_BLUE_AREA, C_BLUE50, C_WHITE_GREEN, C_GREEN, C_GREEN60,
        C_GREEN30, C_GREEN_UNDER, C_WHITE_YELLOW, C_YELLOW, C_YELLOW50, NCOLORS };
 
 typedef struct color_def {
@@ -68,8 +82,10 @@ typedef struct color_def {
 
 static const color_def COLORS[NCOLORS] = {
     [C_BLACK] = {"Black 100%", "BLACK", 0, 1, 0, 0, 0, 1, 0},
+    [C_WHITE_RAIL] = {"White for railway", NULL, C_BLACK, 0, 0, 0, 0, 0, 1},
     [C_BLUE] = {"Blue 100%", "BLUE", 0, 1, 1, 0, 0, 0, 0},
     [C_BROWN] = {"Brown 100%", "BROWN", 0, 1, 0, 0.56, 1, 0.18, 0},
+    [C_BROWN50] = {"Brown 50% for roads", NULL, C_BROWN, 0.5, 0, 0, 0, 0, 1},
     [C_BLUE_AREA] = {"Blue 100% for area features", NULL, C_BLUE, 1, 0, 0, 0, 0, 1},
     [C_BLUE50] = {"Blue 50%", NULL, C_BLUE, 0.5, 0, 0, 0, 0, 1},
     [C_WHITE_GREEN] = {"White over green", NULL, C_GREEN, 0, 0, 0, 0, 0, 1},
@@ -97,9 +113,18 @@ static char *color_xml(int i) {
   ih__format_fixed(m, 3, fm);
   ih__format_fixed(y, 3, fy);
   ih__format_fixed(k, 3, fk);
-  ih__format_fixed((1 - c) * (1 - k), 3, r);
-  ih__format_fixed((1 - m) * (1 - k), 3, g);
-  ih__format_fixed((1 - y) * (1 - k), 3, bl);
+  /* RGB as Mapper derives it: a spot colour's from its CMYK, a screen's as the base's RGB
+   * screened over white (the same for bases without black; brown has k 0.18) */
+  double R = (1 - c) * (1 - k), G = (1 - m) * (1 - k), B = (1 - y) * (1 - k);
+  if (!d->spot) {
+    const color_def *bd = &COLORS[d->base];
+    R = 1 - d->factor * (1 - (1 - bd->c) * (1 - bd->k));
+    G = 1 - d->factor * (1 - (1 - bd->m) * (1 - bd->k));
+    B = 1 - d->factor * (1 - (1 - bd->y) * (1 - bd->k));
+  }
+  ih__format_fixed(R, 3, r);
+  ih__format_fixed(G, 3, g);
+  ih__format_fixed(B, 3, bl);
   ih__format_fixed(d->factor, 6, fac);
   ih_sbuf b = {0};
   ih__sbuf_addf(&b, "<color priority=\"%d\" name=\"%s\" c=\"%s\" m=\"%s\" y=\"%s\" k=\"%s\" opacity=\"1\">",
@@ -136,6 +161,11 @@ typedef struct line_def {
   double spacing, end_length;    /* mid symbols */
   int show_one;                  /* show_at_least_one_symbol */
   const char *start, *mid, *end; /* point <symbol> elements, or NULL */
+  int group;                     /* dashes in a group (507: 2); 0 or 1: single dashes */
+  double in_group_gap;           /* the gap inside a group */
+  const char *dash_sym;          /* point <symbol> drawn at each dash point (510, 511) */
+  int border_color;              /* borders: on both sides when border_width > 0 */
+  double border_width, border_shift;
 } line_def;
 
 /* <line_symbol .../> (dash/segment defaults as Mapper writes unused values) */
@@ -148,10 +178,11 @@ static void line_symbol(ih_sbuf *b, const gen *g, const line_def *d) {
                 d->mid ? um(g, d->end_length) : 0L);
   if (d->show_one) ih__sbuf_add(b, " show_at_least_one_symbol=\"true\"");
   ih__sbuf_addf(b, " minimum_mid_symbol_count=\"0\" minimum_mid_symbol_count_when_closed=\"0\" "
-                  "dash_length=\"%ld\" break_length=\"%ld\" dashes_in_group=\"1\" in_group_break_length=\"500\" "
+                  "dash_length=\"%ld\" break_length=\"%ld\" dashes_in_group=\"%d\" in_group_break_length=\"%ld\" "
                   "mid_symbols_per_spot=\"1\" mid_symbol_distance=\"0\"",
-               d->dashed ? um(g, d->dash) : 4000L, d->dashed ? um(g, d->gap) : 1000L);
-  if (!d->start && !d->mid && !d->end) {
+               d->dashed ? um(g, d->dash) : 4000L, d->dashed ? um(g, d->gap) : 1000L,
+               d->group > 1 ? d->group : 1, d->group > 1 ? um(g, d->in_group_gap) : 500L);
+  if (!d->start && !d->mid && !d->end && !d->dash_sym && !(d->border_width > 0)) {
     ih__sbuf_add(b, "/>");
     return;
   }
@@ -159,6 +190,10 @@ static void line_symbol(ih_sbuf *b, const gen *g, const line_def *d) {
   if (d->start) ih__sbuf_addf(b, "<start_symbol>%s</start_symbol>", d->start);
   if (d->mid) ih__sbuf_addf(b, "<mid_symbol>%s</mid_symbol>", d->mid);
   if (d->end) ih__sbuf_addf(b, "<end_symbol>%s</end_symbol>", d->end);
+  if (d->dash_sym) ih__sbuf_addf(b, "<dash_symbol>%s</dash_symbol>", d->dash_sym);
+  if (d->border_width > 0)
+    ih__sbuf_addf(b, "<borders><border color=\"%d\" width=\"%ld\" shift=\"%ld\"/></borders>",
+                  d->border_color, um(g, d->border_width), um(g, d->border_shift));
   ih__sbuf_add(b, "</line_symbol>");
 }
 
@@ -377,6 +412,67 @@ static char *water(const gen *g, int id, const char *code, const char *name, int
   return ih__sbuf_take(&b);
 }
 
+/* A rotatable point symbol of one straight black line from (x0, y0) to (x1, y1), width w:
+ * a fence tick (mid symbol) or a pylon bar (dash symbol; y across the line). */
+static char *bar_symbol(const gen *g, const char *name, double w, double x0, double y0, double x1,
+                        double y1) {
+  ih_sbuf b = {0};
+  ih__sbuf_addf(&b, "<symbol type=\"1\" code=\"\" name=\"%s\">", name);
+  point_open(&b, g, 1, 0, -1, 1);
+  line_def d = {.color = C_BLACK, .width = w, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
+  pt p[2] = {{x0, y0, 0}, {x1, y1, IH_MAP_PART_END}};
+  element_line(&b, g, &d, p, 2);
+  ih__sbuf_add(&b, "</point_symbol></symbol>");
+  return ih__sbuf_take(&b);
+}
+
+/* 510 / 511: a line (511: two lines, as the borders of an invisible 0.4 mm core) with a
+ * bar across it at each dash point, which the vector stage sets on the pylons. */
+static char *power_line(const gen *g, int id, const char *code, const char *name, int major) {
+  char *bar = major ? bar_symbol(g, "Dash symbol", 0.2, 0, -0.57, 0, 0.57)
+                    : bar_symbol(g, "Dash symbol", 0.14, 0, -0.37, 0, 0.37);
+  if (!bar) return NULL;
+  line_def d = {.color = major ? -1 : C_BLACK, .width = major ? 0.4 : 0.14,
+                .min_length = major ? 0 : 5.0, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1,
+                .dash_sym = bar};
+  if (major) {
+    d.border_color = C_BLACK;
+    d.border_width = 0.14;
+  }
+  char *s = plain_line(g, id, code, name, &d);
+  free(bar);
+  return s;
+}
+
+/* 516: a line 0.14 with ticks 0.5 mm long at 60 degrees every 2 mm (1 mm from the ends). */
+static char *fence(const gen *g, int id) {
+  char *tick = bar_symbol(g, "Mid symbol", 0.14, 0, 0, 0.25, 0.433);
+  if (!tick) return NULL;
+  line_def d = {.color = C_BLACK, .width = 0.14, .min_length = 1.5, .join = JOIN_MITER,
+                .cap = CAP_FLAT, .show_one = 1, .spacing = 2.0, .end_length = 1.0, .mid = tick};
+  char *s = plain_line(g, id, "516", "Fence", &d);
+  free(tick);
+  return s;
+}
+
+/* 509: black dashes 1.5 mm long, 1.0 mm apart, on a white line 0.35 mm with black edges
+ * 0.10 mm (a combined symbol of two private lines). */
+static char *railway(const gen *g, int id) {
+  const line_def dashes = {.color = C_BLACK, .width = 0.35, .min_length = 4.0, .join = JOIN_MITER,
+                           .cap = CAP_FLAT, .dashed = 1, .dash = 1.5, .gap = 1.0, .show_one = 1};
+  const line_def core = {.color = C_WHITE_RAIL, .width = 0.35, .min_length = 4.0, .join = JOIN_MITER,
+                         .cap = CAP_FLAT, .show_one = 1, .border_color = C_BLACK,
+                         .border_width = 0.10};
+  ih_sbuf b = {0};
+  symbol_open(&b, 16, id, "509", "Railway");
+  ih__sbuf_add(&b, "<combined_symbol parts=\"2\"><part private=\"true\"><symbol type=\"2\" code=\"\">");
+  line_symbol(&b, g, &dashes);
+  ih__sbuf_add(&b, "</symbol></part><part private=\"true\"><symbol type=\"2\" code=\"\">");
+  line_symbol(&b, g, &core);
+  ih__sbuf_add(&b, "</symbol></part></combined_symbol></symbol>");
+  return ih__sbuf_take(&b);
+}
+
 ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *err) {
   gen g;
   if (scale == 15000)
@@ -401,6 +497,28 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
   const line_def bank = {.color = C_BLACK, .width = 0.18, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   const line_def north = {.color = C_BLACK, .width = 0.10, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   const line_def shallow = {.color = C_BLUE, .width = 0.10, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
+  /* the vector stage's lines (src/vector): watercourses, roads, tracks and paths */
+  const line_def stream = {.color = C_BLUE, .width = 0.30, .min_length = 1.0, .join = JOIN_ROUND,
+                           .cap = CAP_FLAT, .show_one = 1};
+  const line_def small_stream = {.color = C_BLUE, .width = 0.18, .min_length = 1.0, .join = JOIN_ROUND,
+                                 .cap = CAP_FLAT, .show_one = 1};
+  const line_def channel = {.color = C_BLUE, .width = 0.18, .min_length = 2.75, .join = JOIN_ROUND,
+                            .cap = CAP_FLAT, .dashed = 1, .dash = 1.25, .gap = 0.25, .show_one = 1};
+  const line_def wide_road = {.color = C_BROWN50, .width = 0.30, .join = JOIN_MITER, .cap = CAP_FLAT,
+                              .show_one = 1, .border_color = C_BLACK, .border_width = 0.14,
+                              .border_shift = 0.07};
+  const line_def road = {.color = C_BLACK, .width = 0.35, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
+  const line_def track = {.color = C_BLACK, .width = 0.35, .min_length = 6.25, .join = JOIN_MITER,
+                          .cap = CAP_FLAT, .dashed = 1, .dash = 3.0, .gap = 0.25, .show_one = 1};
+  const line_def footpath = {.color = C_BLACK, .width = 0.25, .min_length = 4.25, .join = JOIN_MITER,
+                             .cap = CAP_FLAT, .dashed = 1, .dash = 2.0, .gap = 0.25, .show_one = 1};
+  const line_def small_path = {.color = C_BLACK, .width = 0.18, .min_length = 2.25, .join = JOIN_MITER,
+                               .cap = CAP_FLAT, .dashed = 1, .dash = 1.0, .gap = 0.25, .show_one = 1};
+  const line_def faint_path = {.color = C_BLACK, .width = 0.18, .min_length = 5.3, .join = JOIN_MITER,
+                               .cap = CAP_FLAT, .dashed = 1, .dash = 1.0, .gap = 0.8, .group = 2,
+                               .in_group_gap = 0.25, .show_one = 1};
+  const line_def ride = {.color = C_BLACK, .width = 0.14, .min_length = 3.25, .join = JOIN_MITER,
+                         .cap = CAP_FLAT, .dashed = 1, .dash = 2.0, .gap = 0.25, .show_one = 1};
 
   struct {
     const char *code, *name;
@@ -434,6 +552,20 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       {"204", "Boulder", IH_SYMBOL_POINT, 0},
       {"205", "Large boulder", IH_SYMBOL_POINT, 0},
       {"601", "Magnetic north line", IH_SYMBOL_LINE, 0},
+      {"304", "Crossable watercourse", IH_SYMBOL_LINE, 0},
+      {"305", "Small crossable watercourse", IH_SYMBOL_LINE, 0},
+      {"306", "Minor/seasonal water channel", IH_SYMBOL_LINE, 0},
+      {"502", "Wide road, minimum width", IH_SYMBOL_LINE, 0},
+      {"503", "Road", IH_SYMBOL_LINE, 0},
+      {"504", "Vehicle track", IH_SYMBOL_LINE, 0},
+      {"505", "Footpath", IH_SYMBOL_LINE, 0},
+      {"506", "Small footpath", IH_SYMBOL_LINE, 0},
+      {"507", "Less distinct small footpath", IH_SYMBOL_LINE, 0},
+      {"508", "Narrow ride", IH_SYMBOL_LINE, 0},
+      {"509", "Railway", IH_SYMBOL_COMBINED, 0},
+      {"510", "Power line, cableway or skilift", IH_SYMBOL_LINE, 0},
+      {"511", "Major power line, minimum width", IH_SYMBOL_LINE, 0},
+      {"516", "Fence", IH_SYMBOL_LINE, 0},
   };
   const int n = (int)(sizeof table / sizeof table[0]);
   for (int id = 0; id < n && !st; id++) {
@@ -467,6 +599,20 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       case 24: x = dot(&g, id, code, nm, 0.2); break;
       case 25: x = dot(&g, id, code, nm, 0.3); break;
       case 26: x = plain_line(&g, id, code, nm, &north); break;
+      case 27: x = plain_line(&g, id, code, nm, &stream); break;
+      case 28: x = plain_line(&g, id, code, nm, &small_stream); break;
+      case 29: x = plain_line(&g, id, code, nm, &channel); break;
+      case 30: x = plain_line(&g, id, code, nm, &wide_road); break;
+      case 31: x = plain_line(&g, id, code, nm, &road); break;
+      case 32: x = plain_line(&g, id, code, nm, &track); break;
+      case 33: x = plain_line(&g, id, code, nm, &footpath); break;
+      case 34: x = plain_line(&g, id, code, nm, &small_path); break;
+      case 35: x = plain_line(&g, id, code, nm, &faint_path); break;
+      case 36: x = plain_line(&g, id, code, nm, &ride); break;
+      case 37: x = railway(&g, id); break;
+      case 38: x = power_line(&g, id, code, nm, 0); break;
+      case 39: x = power_line(&g, id, code, nm, 1); break;
+      case 40: x = fence(&g, id); break;
     }
     st = ih__symbol_set_add_symbol(set, code, nm, table[id].type, id, table[id].rotatable, x, err);
   }

@@ -73,7 +73,7 @@ static ih_status check_part(const ih_map_vertex *v, size_t n, const char *what, 
   for (size_t i = 0; i < n; i++) {
     if (!isfinite(v[i].x) || !isfinite(v[i].y))
       return ih_fail(err, IH_ERR_ARG, "map: %s vertex %zu is not finite", what, i);
-    if (v[i].flags & ~(IH_MAP_CURVE_START | IH_MAP_PART_END))
+    if (v[i].flags & ~(IH_MAP_CURVE_START | IH_MAP_PART_END | IH_MAP_DASH_POINT))
       return ih_fail(err, IH_ERR_ARG, "map: %s vertex %zu has unknown flags 0x%x", what, i,
                      v[i].flags);
   }
@@ -117,9 +117,9 @@ static ih_status append_part(ih_map_object *o, const ih_map_vertex *v, size_t n,
   if (!nv) return ih_fail(err, IH_ERR_NOMEM, "map: out of memory for %zu vertices", add);
   o->vertices = nv;
   ih_map_vertex *dst = nv + o->nvertices;
-  for (size_t i = 0; i < n; i++) dst[i] = (ih_map_vertex){v[i].x, v[i].y, v[i].flags & IH_MAP_CURVE_START};
+  for (size_t i = 0; i < n; i++) dst[i] = (ih_map_vertex){v[i].x, v[i].y, v[i].flags & (IH_MAP_CURVE_START | IH_MAP_DASH_POINT)};
   if (add > n) dst[n] = (ih_map_vertex){v[0].x, v[0].y, 0};
-  dst[add - 1].flags = IH_MAP_PART_END; /* the end vertex never starts a curve */
+  dst[add - 1].flags = IH_MAP_PART_END | (dst[add - 1].flags & IH_MAP_DASH_POINT); /* never a curve start */
   o->nvertices += add;
   return IH_OK;
 }

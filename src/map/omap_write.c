@@ -171,7 +171,7 @@ static ih_status write_object(writer *wr, const ih_map_object *o, size_t i, cons
                      i, o->code, k, v->x, v->y);
     unsigned f = 0;
     if (o->geometry != IH_MAP_POINT) {
-      f = v->flags & (IH_MAP_CURVE_START | IH_MAP_PART_END);
+      f = v->flags & (IH_MAP_CURVE_START | IH_MAP_PART_END | IH_MAP_DASH_POINT);
       if ((f & IH_MAP_PART_END) && o->geometry == IH_MAP_RING) f |= 2u; /* ClosePoint */
     }
     if (f)

@@ -306,7 +306,8 @@ static void test_builtin_sets(void) {
   CHECK(bad == NULL);
   const char *codes[] = {"101", "101.1", "102", "103", "103.1", "109", "110", "111", "112", "201",
                          "202", "301", "302", "401", "403", "405", "406", "408", "410", "402",
-                         "404", "407", "409", "521", "204", "205", "601"};
+                         "404", "407", "409", "521", "204", "205", "601", "304", "305", "306",
+                         "502", "503", "504", "505", "506", "507", "508", "509", "510", "511", "516"};
   CHECK(ih_symbol_set_count(s15) == sizeof codes / sizeof codes[0]);
   for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++) {
     ih_symbol_info a, b;
@@ -395,8 +396,8 @@ static void test_write(const char *dir, const char *shared) {
     xmlChar *st = xmlNodeGetContent(spec);
     CHECK(st && !strcmp((const char *)st, "+init=epsg:3006"));
     xmlFree(st);
-    CHECK(count_children(find_elem(root->children, "colors"), "color") == 13);
-    CHECK(count_children(find_elem(root->children, "symbols"), "symbol") == 27);
+    CHECK(count_children(find_elem(root->children, "colors"), "color") == 15);
+    CHECK(count_children(find_elem(root->children, "symbols"), "symbol") == 41);
     xmlNode *objs = find_elem(root->children, "objects");
     CHECK(count_children(objs, "object") == 4);
     int k = 0;
