@@ -591,7 +591,8 @@
     if (!token) { status('No access token: open the address isohyp serve printed.'); return; }
     try {
       const [, opts, area, st] = await Promise.all([loadFiles(), api('/api/options'), api('/api/area'), api('/api/status')]);
-      state.options = opts.options;
+      // file options (vector) are the server's own: isohyp serve --vector FILE, not a form field
+      state.options = opts.options.filter((o) => o.type !== 'files');
       renderParams();
       lastOptions = JSON.stringify(currentOptions());
       await updateCommand();

@@ -29,6 +29,7 @@
 
 #include "isohyp/buildings.h"
 #include "isohyp/water.h"
+#include "isohyp/vector.h"
 #include "isohyp/carto.h"
 #include "isohyp/dem.h"
 #include "isohyp/error.h"
@@ -77,6 +78,10 @@ typedef struct ih_mapmaker_options {
   int water;                   /* water (301) from class 9 (water.h; default on); no
                                   contours inside it */
   ih_wat_options wat;
+  const char *vector[IH_VEC_FILES_MAX]; /* the user's vector files (vector.h: roads, paths, railways,
+                                  power lines, fences, streams, buildings, water), n_vector
+                                  of them; they take precedence over the lidar's 521/301 */
+  size_t n_vector;
   size_t memory_budget;        /* bytes the run may plan to use (cost.h); 0: half the
                                   physical memory. Checked when the DEM's extent is known,
                                   before any tile is gridded */
@@ -108,6 +113,12 @@ typedef struct ih_mapmaker_summary {
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
+  size_t vector_objects;       /* objects from the vector files (vector.h) */
+  size_t vector_read, vector_unmapped, vector_outside; /* features read, mapped by no rule,
+                                  wholly outside the map's area */
+  size_t vector_replaced_buildings, vector_replaced_water; /* lidar 521 / 301 areas dropped
+                                  for the vector ones they overlap */
+  double seconds_vector;
   double declination, convergence, grivation; /* degrees, as written */
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_relief, seconds_write;

@@ -29,6 +29,7 @@
  *   vegetation, veg-*   the vegetation layer and its bands and thresholds (vegetation.h)
  *   buildings, building-min-area   buildings (521) from class 6 returns (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
+ *   vector        the user's vector files (vector.h), repeatable; none by default
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"), a LIMIT as a number or "none". ih_params_command() renders the
@@ -53,6 +54,13 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* An IH_PARAM_FILES value: file names, borrowed (the caller keeps them alive). */
+#define IH_PARAM_FILES_MAX 16
+typedef struct ih_param_files {
+  int n;
+  const char *path[IH_PARAM_FILES_MAX];
+} ih_param_files;
 
 typedef struct ih_params {
   double interval;         /* m */
@@ -86,6 +94,7 @@ typedef struct ih_params {
   int boulders;            /* 0 / 1 */
   double boulder_min;      /* m */
   int north_lines;         /* 0 / 1 */
+  ih_param_files vector;   /* the user's vector files (include/isohyp/vector.h) */
 } ih_params;
 
 typedef enum ih_param_type {
@@ -95,7 +104,13 @@ typedef enum ih_param_type {
   IH_PARAM_CHOICE,     /* one of choices[]; the field holds choice_values[k] */
   IH_PARAM_LIMIT       /* a double in [min, max], or the word "none": no limit, stored as
                           INFINITY (JSON: the string "none"; GET /api/options lists it as a
-                          "number" with "none": "none") */
+                          "number" with "none": "none") */,
+  IH_PARAM_FILES       /* file names, repeatable (--vector A --vector B): each
+                          ih_param_set_text adds one, up to IH_PARAM_FILES_MAX; the field is
+                          an ih_param_files; as a number its count; formatted as the names
+                          joined by ", ", or "none". GET /api/options lists it as "files";
+                          the server takes no file names from a request (it reads only the
+                          files it was started with: `isohyp serve --vector FILE`) */
 } ih_param_type;
 
 typedef struct ih_param_desc {

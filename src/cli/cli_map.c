@@ -146,6 +146,8 @@ void cli_param_help(const ih_param_desc *d) {
   ih_param_format_default(d, def, sizeof def);
   if (d->type == IH_PARAM_BOOL)
     snprintf(head, sizeof head, "--%s[=off]", d->name);
+  else if (d->type == IH_PARAM_FILES)
+    snprintf(head, sizeof head, "--%s FILE", d->name);
   else
     snprintf(head, sizeof head, "--%s %s", d->name,
              d->type == IH_PARAM_CHOICE ? "NAME" : d->type == IH_PARAM_INT ? "N" : "X");
@@ -168,7 +170,7 @@ void cli_map_options_help(void) {
 
 int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o, const cli_map_extra *x) {
   ih_error err = {0};
-  const char **ins = malloc((n + 3) * sizeof *ins);
+  const char **ins = malloc((n + 3 + o->n_vector) * sizeof *ins);
   if (!ins) {
     fprintf(stderr, "isohyp: out of memory\n");
     return IH_EXIT_FAILED;
@@ -177,8 +179,9 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
   ins[n] = o->dem.polygon;
   ins[n + 1] = o->symbols;
   ins[n + 2] = x->wmm;
+  for (size_t k = 0; k < o->n_vector; k++) ins[n + 3 + k] = o->vector[k];
   const char *outs[4] = {o->out_omap, o->out_geojson, o->out_dem, o->out_png};
-  int rc = cli_outputs_check(x->demo_dir ? "demo" : "map", ins, n + 3, outs, 4);
+  int rc = cli_outputs_check(x->demo_dir ? "demo" : "map", ins, n + 3 + o->n_vector, outs, 4);
   free(ins);
   if (rc) return rc;
   if (x->date) {
@@ -242,6 +245,11 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     printf("%s: %zu buildings from %zu class 6 returns\n", o->out_omap, s.buildings, s.building_returns);
   if (s.water_returns)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
+  if (o->n_vector)
+    printf("%s: %zu objects from the vector data (%zu features read, %zu not in the mapping "
+           "table, %zu outside the map); they replace %zu lidar buildings and %zu lidar water areas\n",
+           o->out_omap, s.vector_objects, s.vector_read, s.vector_unmapped, s.vector_outside,
+           s.vector_replaced_buildings, s.vector_replaced_water);
   if (o->out_png) printf("%s: preview\n", o->out_png);
   if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);

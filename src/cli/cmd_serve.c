@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "isohyp/vector.h"
 #include "cli/cli_wmm.h"
 #include "server/catalog.h"
 #include "server/server.h"
@@ -33,6 +34,8 @@ static void help(void) {
          "  --wmm FILE    World Magnetic Model coefficients for the maps' magnetic north\n"
          "                (default: as isohyp map finds them, see isohyp magnetic --help)\n"
          "  --declination D  use this declination (degrees east) instead of the model\n"
+         "  --vector FILE roads, paths, buildings, water... of a vector file (OSM, GeoPackage,\n"
+         "                Shapefile) in every map (as isohyp map --vector); repeatable\n"
          "  -h, --help    this help\n");
 }
 
@@ -43,6 +46,7 @@ int cmd_serve(int argc, char **argv) {
                                        {"threads", required_argument, 0, 't'},
                                        {"wmm", required_argument, 0, 'w'},
                                        {"declination", required_argument, 0, 'd'},
+                                       {"vector", required_argument, 0, 'v'},
                                        {"help", no_argument, 0, 'h'},
                                        {0, 0, 0, 0}};
   serve_config cfg = {.host = "127.0.0.1", .port = 8765, .out_dir = "isohyp-out"};
@@ -75,6 +79,14 @@ int cmd_serve(int argc, char **argv) {
         cfg.declination = dv;
         cfg.have_declination = 1;
         break;
+      case 'v': {
+        ih_params tmp; /* the table's check of the name and of the count */
+        ih_error e = {0};
+        tmp.vector = cfg.vector;
+        if (ih_param_set_text(&tmp, "vector", optarg, &e)) return cli_usage_error("serve", "%s", e.message);
+        cfg.vector = tmp.vector;
+        break;
+      }
       case 'h': help(); return IH_EXIT_OK;
       default: return cli_usage_error("serve", "unknown option");
     }
@@ -101,6 +113,11 @@ int cmd_serve(int argc, char **argv) {
   serve_catalog cat;
   catalog_init(&cat);
   ih_error err = {0};
+  if (cfg.vector.n && ih_vec_check(cfg.vector.path, (size_t)cfg.vector.n, &err)) {
+    cli_print_error(&err); /* an unreadable vector file: before the server starts */
+    ih_wmm_free(wmm);
+    return IH_EXIT_FAILED;
+  }
   for (int i = optind; i < argc; i++)
     if (catalog_add_path(&cat, argv[i], &err)) {
       cli_print_error(&err);

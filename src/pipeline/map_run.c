@@ -253,6 +253,79 @@ static ih_status add_buildings(ih_map *map, const ih_bld_set *b, const ih_symbol
   return st;
 }
 
+/* The vector features (vector.h), each with its code; a code the symbol set lacks is left
+ * out. Power lines (510, 511) get a pylon bar at each vertex (Mapper's dash points). */
+static ih_status add_vector(ih_map *map, const ih_vec_set *v, const ih_symbol_set *symbols,
+                            ih_error *err) {
+  ih_map_vertex *buf = NULL;
+  size_t cap = 0;
+  ih_status st = IH_OK;
+  for (size_t k = 0; k < v->count && !st; k++) {
+    const ih_vec_feature *f = &v->items[k];
+    ih_symbol_info si;
+    ih_error e2 = {0};
+    if (ih_symbol_set_find(symbols, f->code, &si, &e2) != IH_OK) continue;
+    unsigned fl = !strcmp(f->code, "510") || !strcmp(f->code, "511") ? IH_MAP_DASH_POINT : 0;
+    const double *xy = f->xy;
+    for (size_t r = 0; r < f->rings && !st; r++) {
+      size_t n = f->ring_n[r];
+      if (n > cap) {
+        ih_map_vertex *nb = realloc(buf, n * sizeof *nb);
+        if (!nb) {
+          st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+          break;
+        }
+        buf = nb;
+        cap = n;
+      }
+      for (size_t q = 0; q < n; q++) buf[q] = (ih_map_vertex){xy[2 * q], xy[2 * q + 1], fl};
+      xy += 2 * n;
+      if (!f->area)
+        st = ih_map_add_line(map, f->code, buf, n, err);
+      else
+        st = r == 0 ? ih_map_add_ring(map, f->code, buf, n, err) : ih_map_add_hole(map, buf, n, err);
+    }
+  }
+  free(buf);
+  return st;
+}
+
+/* The lidar's buildings that overlap a vector building (521) are dropped: the user's
+ * outline replaces them. Returns how many. */
+static size_t drop_overlapped_buildings(ih_bld_set *b, const ih_vec_set *v) {
+  size_t kept = 0, dropped = 0, src = 0, dst = 0;
+  for (size_t k = 0; k < b->count; k++) {
+    size_t n = b->n[k];
+    if (ih_vec_overlaps(v, "521", &n, 1, b->xy + 2 * src)) {
+      dropped++;
+    } else {
+      memmove(b->xy + 2 * dst, b->xy + 2 * src, 2 * n * sizeof *b->xy);
+      b->n[kept++] = n;
+      dst += n;
+    }
+    src += n;
+  }
+  b->count = kept;
+  return dropped;
+}
+
+/* The same for the lidar's water areas (301) under vector water. */
+static size_t drop_overlapped_water(ih_veg_polygons *w, const ih_vec_set *v) {
+  size_t kept = 0, dropped = 0;
+  for (size_t k = 0; k < w->count; k++) {
+    ih_veg_polygon *p = &w->items[k];
+    if (ih_vec_overlaps(v, "301", p->ring_n, p->rings, p->xy)) {
+      dropped++;
+      free(p->xy);
+      free(p->ring_n);
+    } else {
+      w->items[kept++] = *p;
+    }
+  }
+  w->count = kept;
+  return dropped;
+}
+
 /* ---- every object as GeoJSON, or GeoPackage by the .gpkg extension (Bézier segments
  * flattened to 8 chords each) -------------------------------------------------------- */
 
@@ -275,8 +348,8 @@ static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
 }
 
 static ih_status write_geojson(const char *path, const ih_carto_set *cs, const ih_veg_polygons *veg,
-                               const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_relief_set *rs, const char *wkt,
-                               ih_error *err) {
+                               const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_vec_set *vec,
+                               const ih_relief_set *rs, const char *wkt, ih_error *err) {
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
@@ -324,6 +397,22 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon), ring = OGR_G_CreateGeometry(wkbLinearRing);
     for (size_t v = 0; v < bld->n[k]; v++, bxy += 2) OGR_G_AddPoint_2D(ring, bxy[0], bxy[1]);
     OGR_G_AddGeometryDirectly(g, ring);
+    OGR_F_SetGeometryDirectly(feat, g);
+    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    OGR_F_Destroy(feat);
+  }
+  for (size_t k = 0; k < vec->count && !st; k++) { /* then the user's vector features */
+    const ih_vec_feature *f = &vec->items[k];
+    OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
+    OGR_F_SetFieldString(feat, 0, f->code);
+    OGRGeometryH g = OGR_G_CreateGeometry(f->area ? wkbPolygon : wkbLineString);
+    const double *xy = f->xy;
+    for (size_t r = 0; r < f->rings; r++) {
+      OGRGeometryH ring = f->area ? OGR_G_CreateGeometry(wkbLinearRing) : g;
+      for (size_t v = 0; v < f->ring_n[r]; v++, xy += 2) OGR_G_AddPoint_2D(ring, xy[0], xy[1]);
+      if (f->area) OGR_G_AddGeometryDirectly(g, ring);
+    }
     OGR_F_SetGeometryDirectly(feat, g);
     if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
@@ -439,12 +528,15 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
 
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
+  ih_status st;
   memset(s, 0, sizeof *s);
   if (!o->out_omap) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
   if (!(o->method.score.interval > 0))
     return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
   if (o->scale != 15000 && o->scale != 10000)
     return ih_fail(err, IH_ERR_ARG, "scale 1:%u: isohyp's ISOM 2017-2 symbols are for 1:15000 and 1:10000", o->scale);
+  /* the vector files first: one that cannot be read fails the run before any work */
+  if (o->n_vector && (st = ih_vec_check(o->vector, o->n_vector, err))) return st;
   double t0 = ih_now_seconds();
   mosaic m = {0};
   ih_map *map = NULL;
@@ -457,8 +549,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_veg_polygons veg = {0};
   ih_bld_set bld = {0};
   ih_wat_set wat = {0};
+  ih_vec_set vec = {0};
   int have_lines = 0, have_carto = 0;
-  ih_status st;
 
   /* Where each stage ends on the progress bar (per mille: read, grid, method, contours,
    * cartography; writing ends at 1000), in proportion to the time the stages take on the
@@ -543,6 +635,23 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->seconds_water = ih_now_seconds() - tw;
   }
 
+  /* 1e. the user's vector data, clipped to the mosaic, over the lidar's buildings and water */
+  if (o->n_vector) {
+    double tv = ih_now_seconds();
+    const double box[4] = {m.r.x0, m.r.y0 - m.r.ny * m.r.dy, m.r.x0 + m.r.nx * m.r.dx, m.r.y0};
+    if ((st = ih_vec_read(o->vector, o->n_vector, o->dem.crs ? o->dem.crs : s->dem.crs_wkt, box, &vec, err)))
+      goto out;
+    s->vector_objects = vec.count;
+    s->vector_read = vec.read;
+    s->vector_unmapped = vec.unmapped;
+    s->vector_outside = vec.outside;
+    s->vector_replaced_buildings = drop_overlapped_buildings(&bld, &vec);
+    s->buildings = bld.count;
+    s->vector_replaced_water = drop_overlapped_water(&wat.polygons, &vec);
+    s->water_areas = wat.polygons.count;
+    s->seconds_vector = ih_now_seconds() - tv;
+  }
+
   /* 2. the contour method, window by window from the centre, seamless (ih_method_run as a
    * mosaic, thesis §4.1.2; raw and smooth on the whole DEM at once), with the options'
    * lengths in the DEM's units (mu: the one conversion, ih_method_options_in_units) */
@@ -576,6 +685,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   if (wat.mask) /* no contours inside water: its cells (and a margin) blanked */
     for (size_t k = 0; k < method_r.nx * method_r.ny; k++)
       if (wat.mask[k]) method_r.z[k] = NAN;
+  if (vec.count && (st = ih_vec_blank(&vec, "301", &method_r, NULL, err))) goto out; /* nor in vector water */
   const ih_raster *A = &method_r;
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
@@ -697,6 +807,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   if ((st = ih_map_new(&map, err)) || (st = add_vegetation(map, &veg, symbols, err)) ||
       (st = add_water(map, &wat.polygons, symbols, err)) ||
       (st = add_buildings(map, &bld, symbols, err)) ||
+      (st = add_vector(map, &vec, symbols, err)) ||
       (st = add_features(map, &cs, err)))
     goto out;
   double zsum = 0;
@@ -740,7 +851,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
       !(st = ih_omap_write(t_omap, map, &oo, err)) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt, err) : IH_OK) &&
+      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &vec, &rs, s->dem.crs_wkt, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
                    : IH_OK))
@@ -754,6 +865,7 @@ out:
   ih_veg_polygons_free(&veg);
   ih_bld_set_free(&bld);
   ih_wat_set_free(&wat);
+  ih_vec_set_free(&vec);
   if (have_carto) ih_carto_set_free(&cs);
   ih_relief_set_free(&rs);
   if (have_lines) ih_contour_set_free(&cs_lines);

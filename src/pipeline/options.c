@@ -63,6 +63,7 @@
  *   boulders on         ISOM 2017-2 204/205 boulders (relief.h)
  *   boulder-min 1 m     ISOM 2017-2 204: a boulder "should be higher than 1 m"
  *   north-lines on      ISOM 2017-2 601: every map has magnetic north lines, 300 m apart
+ *   vector none         the user's vector files (include/isohyp/vector.h): none unless given
  */
 #include "isohyp/options.h"
 
@@ -185,6 +186,10 @@ static const ih_param_desc table[] = {
      "height above the ground around that makes a boulder", OFF(boulder_min)},
     {"north-lines", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "North lines",
      "magnetic north lines (601) 300 m apart", OFF(north_lines)},
+    {"vector", IH_PARAM_FILES, 0, 0, IH_PARAM_FILES_MAX, "", NULL, NULL, "Vector data",
+     "roads, paths, railways, power lines, fences, streams, buildings and water from a vector "
+     "file (OSM .osm/.pbf, GeoPackage, Shapefile) by data/vector_mapping.tsv, over the lidar's; "
+     "repeatable", OFF(vector)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -213,7 +218,12 @@ static int *fi(ih_params *o, const ih_param_desc *d) {
 }
 _Static_assert(sizeof(ih_method) == sizeof(int), "ih_method is stored as an int");
 
+static ih_param_files *ff(ih_params *o, const ih_param_desc *d) {
+  return (ih_param_files *)(void *)((char *)o + d->offset_);
+}
+
 static void store(ih_params *o, const ih_param_desc *d, double v) {
+  if (d->type == IH_PARAM_FILES) return; /* names come as text only */
   if (is_double(d))
     *fd(o, d) = v;
   else
@@ -227,6 +237,7 @@ void ih_params_default(ih_params *o) {
 
 double ih_param_get_number(const ih_params *o, const ih_param_desc *d) {
   ih_params *m = (ih_params *)o;
+  if (d->type == IH_PARAM_FILES) return ff(m, d)->n;
   return is_double(d) ? *fd(m, d) : (double)*fi(m, d);
 }
 
@@ -260,10 +271,23 @@ static void format_value(const ih_param_desc *d, double v, char *buf, size_t siz
 }
 
 void ih_param_format(const ih_params *o, const ih_param_desc *d, char *buf, size_t size) {
+  if (d->type == IH_PARAM_FILES) {
+    const ih_param_files *f = ff((ih_params *)o, d);
+    size_t len = 0;
+    if (size) buf[0] = '\0';
+    for (int k = 0; k < f->n && len < size; k++)
+      len += (size_t)snprintf(buf + len, size - len, "%s%s", k ? ", " : "", f->path[k]);
+    if (!f->n) snprintf(buf, size, "none");
+    return;
+  }
   format_value(d, ih_param_get_number(o, d), buf, size);
 }
 
 void ih_param_format_default(const ih_param_desc *d, char *buf, size_t size) {
+  if (d->type == IH_PARAM_FILES) {
+    snprintf(buf, size, "none");
+    return;
+  }
   format_value(d, d->def, buf, size);
 }
 
@@ -306,6 +330,8 @@ ih_status ih_param_set_number(ih_params *o, const char *name, double v, ih_error
       if (v != 0 && v != 1)
         return ih_fail(err, IH_ERR_ARG, "option %s: %s wants on or off", d->name, shown);
       break;
+    case IH_PARAM_FILES:
+      return ih_fail(err, IH_ERR_ARG, "option %s wants file names", d->name);
     case IH_PARAM_CHOICE: {
       size_t k = 0;
       while (d->choices[k] && !(isfinite(v) && d->choice_values[k] == v)) k++;
@@ -340,6 +366,18 @@ ih_status ih_param_set_text(ih_params *o, const char *name, const char *text, ih
   if (!text) text = "";
   double v;
   switch (d->type) {
+    case IH_PARAM_FILES: {
+      ih_param_files *f = ff(o, d);
+      if (!*text) return ih_fail(err, IH_ERR_ARG, "option %s wants a file name", d->name);
+      if (!strcmp(text, "none")) { /* the default's text: no files (a file so named: ./none) */
+        f->n = 0;
+        return IH_OK;
+      }
+      if (f->n >= IH_PARAM_FILES_MAX)
+        return ih_fail(err, IH_ERR_ARG, "option %s: at most %d files", d->name, IH_PARAM_FILES_MAX);
+      f->path[f->n++] = text;
+      return IH_OK;
+    }
     case IH_PARAM_BOOL: {
       static const char *const yes[] = {"on", "true", "yes", "1"}, *const no[] = {"off", "false",
                                                                                "no", "0"};
@@ -380,6 +418,7 @@ ih_status ih_param_set_text(ih_params *o, const char *name, const char *text, ih
 ih_status ih_params_check(const ih_params *o, ih_error *err) {
   ih_params tmp = *o;
   for (size_t i = 0; i < NOPT; i++) {
+    if (table[i].type == IH_PARAM_FILES) continue; /* any names; their files are read by the run */
     ih_status s = ih_param_set_number(&tmp, table[i].name, ih_param_get_number(o, &table[i]), err);
     if (s) return s;
   }
@@ -456,6 +495,17 @@ size_t ih_params_command(const ih_params *o, const char *const *inputs, size_t n
       sb_word(&b, v);
       continue;
     }
+    if (d->type == IH_PARAM_FILES) { /* repeatable: --NAME FILE for each */
+      const ih_param_files *f = ff((ih_params *)o, d);
+      for (int k = 0; k < f->n; k++) {
+        sb_str(&b, " --");
+        sb_str(&b, d->name);
+        sb_str(&b, " ");
+        if (f->path[k][0] == '-') sb_str(&b, "./");
+        sb_word(&b, f->path[k]);
+      }
+      continue;
+    }
     if (!all && ih_param_get_number(o, d) == d->def) continue;
     if (d->type == IH_PARAM_BOOL) { /* a flag: --NAME, or --NAME=off */
       sb_str(&b, " --");
@@ -521,5 +571,8 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->bld.min_area = p->building_min_area;
   o->water = p->water;
   o->wat.min_area = p->water_min_area;
+  _Static_assert(IH_PARAM_FILES_MAX == IH_VEC_FILES_MAX, "the table's and the run's file limits");
+  for (int k = 0; k < p->vector.n; k++) o->vector[k] = p->vector.path[k]; /* borrowed names */
+  o->n_vector = (size_t)p->vector.n;
   return ih_veg_options_check(&o->veg, err);
 }

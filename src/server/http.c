@@ -215,9 +215,10 @@ static int get_index(const json_node *n, double limit, size_t *out) {
 }
 
 /* {"interval": 2.5, "method": "raw", "form-lines": false, "scale": "10000", ...} */
-static int parse_options(const json_doc *d, const json_node *obj, ih_params *o, char *msg,
-                         size_t size) {
+static int parse_options(const serve_server *s, const json_doc *d, const json_node *obj, ih_params *o,
+                         char *msg, size_t size) {
   ih_params_default(o);
+  o->vector = s->cfg.vector; /* the vector files the server was started with (--vector) */
   if (!obj) return 0;
   if (obj->type != JSON_OBJECT) {
     snprintf(msg, size, "\"options\" must be an object");
@@ -231,7 +232,10 @@ static int parse_options(const json_doc *d, const json_node *obj, ih_params *o, 
       return -1;
     }
     ih_status st;
-    if (m->type == JSON_NUMBER)
+    if (od->type == IH_PARAM_FILES) /* the server reads only the files it was started with */
+      st = ih_fail(&err, IH_ERR_ARG, "option %s: the server takes no file names; start it with "
+                   "isohyp serve --%s FILE", od->name, od->name);
+    else if (m->type == JSON_NUMBER)
       st = ih_param_set_number(o, od->name, m->num, &err);
     else if (m->type == JSON_TRUE || m->type == JSON_FALSE)
       st = od->type == IH_PARAM_BOOL ? ih_param_set_number(o, od->name, m->type == JSON_TRUE, &err)
@@ -302,7 +306,7 @@ static char *command_line(serve_server *s, const ih_params *o) {
 static enum MHD_Result get_options(struct MHD_Connection *c) {
   json_w w;
   json_w_init(&w);
-  static const char *const types[] = {"number", "integer", "boolean", "choice", "number"};
+  static const char *const types[] = {"number", "integer", "boolean", "choice", "number", "files"};
   json_w_object(&w);
   json_w_key(&w, "options");
   json_w_array(&w);
@@ -318,7 +322,7 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
     json_w_key(&w, "default");
     if (d->type == IH_PARAM_BOOL)
       json_w_bool(&w, d->def != 0);
-    else if (d->type == IH_PARAM_CHOICE || (d->zero_name && d->def == 0)) {
+    else if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_FILES || (d->zero_name && d->def == 0)) {
       ih_param_format_default(d, def, sizeof def);
       json_w_string(&w, def);
     } else
@@ -350,7 +354,7 @@ static enum MHD_Result post_command(serve_server *s, struct MHD_Connection *c, r
   static const char *const keys[] = {"options", NULL};
   ih_params o;
   int bad = only_keys(&d, json_root(&d), keys, msg, sizeof msg) ||
-            parse_options(&d, json_get(&d, json_root(&d), "options"), &o, msg, sizeof msg);
+            parse_options(s, &d, json_get(&d, json_root(&d), "options"), &o, msg, sizeof msg);
   json_doc_free(&d);
   if (bad) return send_error(c, MHD_HTTP_BAD_REQUEST, "%s", msg);
   char *cmd = command_line(s, &o);
@@ -416,12 +420,12 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
       bad = 1;
     }
   }
-  if (!bad) bad = parse_options(&d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
+  if (!bad) bad = parse_options(s, &d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
   if (!bad) {
     const json_node *cmp = json_get(&d, root, "compare");
     if (cmp && cmp->type != JSON_NULL) {
       req->compare = 1;
-      if (parse_options(&d, cmp, &req->cmp, msg, sizeof msg)) {
+      if (parse_options(s, &d, cmp, &req->cmp, msg, sizeof msg)) {
         char m2[sizeof msg];
         snprintf(m2, sizeof m2, "compare: %.1000s", msg);
         snprintf(msg, sizeof msg, "%s", m2);
@@ -602,7 +606,7 @@ static ih_status gen_parse_rest(serve_server *s, const json_doc *d, const json_n
                     "\"outputs\" is {\"png\": bool, \"geojson\": bool, \"dem\": bool}");
   if (get_bool(json_get(d, root, "overwrite"), &req->overwrite))
     return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, "\"overwrite\" is true or false");
-  if (parse_options(d, json_get(d, root, "options"), &req->opt, msg, sizeof msg))
+  if (parse_options(s, d, json_get(d, root, "options"), &req->opt, msg, sizeof msg))
     return gen_fail(g, MHD_HTTP_BAD_REQUEST, err, msg);
   const json_node *a = json_get(d, root, "area");
   if (a) {

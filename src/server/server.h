@@ -46,6 +46,7 @@
 #include <stddef.h>
 
 #include "isohyp/error.h"
+#include "isohyp/options.h"
 #include "isohyp/wmm.h"
 #include "server/catalog.h"
 
@@ -71,6 +72,7 @@ typedef struct serve_config {
   double declination;      /* degrees east */
   char magnetic_note[600]; /* why Generate cannot run ("" when it can) */
   char token[SERVE_TOKEN_HEX + 1];
+  ih_param_files vector;   /* --vector FILE...: every map and command line has them */
 } serve_config;
 
 typedef struct serve_server serve_server;

@@ -72,6 +72,7 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "building-min-area")) v = mo.bld.min_area;
   else if (!strcmp(name, "water")) return snprintf(buf, size, "%s", mo.water ? "on" : "off"), buf;
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
+  else if (!strcmp(name, "vector")) return snprintf(buf, size, "%s", mo.n_vector ? "some" : "none"), buf;
   else return NULL;
   snprintf(buf, size, "%.15g", v);
   return buf;

@@ -35,7 +35,7 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 39);
+  CHECK(ih_param_count() == 40);
   CHECK(o.water == 1 && o.water_min_area == 64);
   CHECK(o.vegetation == 1 && o.veg_cell == 2 && o.veg_under_min == 0.25 && o.veg_under_max == 1.2);
   CHECK(o.veg_low_min == 0.5 && o.veg_low_max == 3 && o.veg_open_cover == 0.25);
@@ -182,6 +182,7 @@ int main(void) {
   for (size_t i = 0; i < ih_param_count(); i++) {
     char key[64];
     const char *name = ih_param_at(i)->name;
+    if (ih_param_at(i)->type == IH_PARAM_FILES) continue; /* no files: nothing to write (below) */
     snprintf(key, sizeof key, "--%s%s", strncmp(name, "knoll-", 6) ? name : "knolls",
              ih_param_at(i)->type == IH_PARAM_BOOL ? "" : " ");
     CHECK_MSG(strstr(buf, key) != NULL, "%s", key);
@@ -190,6 +191,31 @@ int main(void) {
   char small[16];
   CHECK(ih_params_command(&o, in1, 1, NULL, 1, small, sizeof small) == full);
   CHECK(strlen(small) == sizeof small - 1 && strncmp(small, buf, sizeof small - 1) == 0);
+  /* a FILES option (vector): repeatable, formatted as the names, written once per name,
+   * "none" clears it, not a number, at most IH_PARAM_FILES_MAX */
+  {
+    ih_params v;
+    ih_params_default(&v);
+    const ih_param_desc *vd = ih_param_find("vector");
+    CHECK(vd && vd->type == IH_PARAM_FILES && ih_param_get_number(&v, vd) == 0);
+    CHECK(ih_param_set_text(&v, "vector", "a.osm", &err) == IH_OK);
+    CHECK(ih_param_set_text(&v, "vector", "b c.gpkg", &err) == IH_OK);
+    CHECK(ih_param_get_number(&v, vd) == 2 && v.vector.n == 2 && !strcmp(v.vector.path[1], "b c.gpkg"));
+    char t[128], line[512];
+    ih_param_format(&v, vd, t, sizeof t);
+    CHECK_MSG(!strcmp(t, "a.osm, b c.gpkg"), "%s", t);
+    ih_params_command(&v, NULL, 0, NULL, 0, line, sizeof line);
+    CHECK_MSG(strstr(line, " --vector a.osm --vector 'b c.gpkg'") != NULL, "%s", line);
+    CHECK(ih_params_check(&v, &err) == IH_OK);
+    ih_mapmaker_options mv;
+    ih_mapmaker_options_default(&mv);
+    CHECK(ih_params_apply(&v, &mv, &err) == IH_OK && mv.n_vector == 2 && !strcmp(mv.vector[0], "a.osm"));
+    CHECK(ih_param_set_number(&v, "vector", 1, &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_text(&v, "vector", "", &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_text(&v, "vector", "none", &err) == IH_OK && v.vector.n == 0);
+    for (int k = 0; k < IH_PARAM_FILES_MAX; k++) CHECK(ih_param_set_text(&v, "vector", "x.shp", &err) == IH_OK);
+    CHECK(ih_param_set_text(&v, "vector", "x.shp", &err) == IH_ERR_ARG && strstr(err.message, "vector"));
+  }
   /* into a map run's options: the defaults agree with the run's own, values go across */
   ih_mapmaker_options mo, md;
   ih_mapmaker_options_default(&mo);
