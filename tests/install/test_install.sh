@@ -39,6 +39,13 @@ check test -s "$TMP/demo/demo.omap"
 check test -s "$TMP/demo/demo.png"
 if grep -q "declination is set to 0" "$TMP/demo.err"; then fail "demo did not find the installed model"; else pass; fi
 
+# --vector: the mapping table (data/vector_mapping.tsv) is compiled into the binary, so the
+# installed one, run from outside the tree, maps the OSM test file's features on the demo
+cp "$(dirname "$0")/../vector/demo.osm" "$TMP/v.osm"
+if (cd "$TMP" && env -u ISOHYP_WMM "$BIN" map demo/demo.las -o v.omap --vector v.osm >v.out 2>v.err); then pass
+else cat "$TMP/v.out" "$TMP/v.err" >&2; fail "installed isohyp map --vector"; fi
+check grep -qE ': [1-9][0-9]* objects from the vector data' "$TMP/v.out"
+
 # the installed copy is the one read: broken, magnetic fails and says it was the installed one
 echo "not a WMM coefficient file" >"$COF"
 if env -u ISOHYP_WMM "$BIN" "${args[@]}" >/dev/null 2>"$TMP/broken.err"; then
