@@ -13,7 +13,9 @@
  *
  * A file that OGR cannot open is an error naming it (IH_ERR_IO); so is a layer without a
  * CRS (its coordinates cannot be placed). A file that opens but holds nothing the table
- * maps gives no objects and is counted (ih_vec_set.unmapped). */
+ * maps gives no objects and is counted (ih_vec_set.unmapped). A file that stops with a
+ * read error part way is an error too (IH_ERR_FORMAT): no map from part of a file.
+ * The map's area is the extent of the DEM's cells with data (the map run passes it). */
 #ifndef ISOHYP_VECTOR_H
 #define ISOHYP_VECTOR_H
 
@@ -44,6 +46,7 @@ typedef struct ih_vec_set {
   size_t read;     /* features read from the files */
   size_t unmapped; /* of those, taken by no rule (or points) */
   size_t outside;  /* mapped, but wholly outside the map's area */
+  size_t invalid;  /* mapped, but a geometry GEOS cannot clip even once made valid: left out */
 } ih_vec_set;
 
 void ih_vec_set_free(ih_vec_set *s);

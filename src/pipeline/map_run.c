@@ -638,13 +638,27 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   /* 1e. the user's vector data, clipped to the mosaic, over the lidar's buildings and water */
   if (o->n_vector) {
     double tv = ih_now_seconds();
-    const double box[4] = {m.r.x0, m.r.y0 - m.r.ny * m.r.dy, m.r.x0 + m.r.nx * m.r.dx, m.r.y0};
+    /* the map's area: the extent of the DEM's cells with data (the tiles' cells beyond the
+     * survey hold nothing, and nothing is drawn there) */
+    size_t c0 = m.r.nx, c1 = 0, r0 = m.r.ny, r1 = 0;
+    for (size_t r = 0; r < m.r.ny; r++)
+      for (size_t c = 0; c < m.r.nx; c++)
+        if (!isnan(m.r.z[r * m.r.nx + c])) {
+          if (c < c0) c0 = c;
+          if (c > c1) c1 = c;
+          if (r < r0) r0 = r;
+          if (r > r1) r1 = r;
+        }
+    if (c0 > c1) c0 = c1 = r0 = r1 = 0;
+    const double box[4] = {m.r.x0 + c0 * m.r.dx, m.r.y0 - (r1 + 1) * m.r.dy, m.r.x0 + (c1 + 1) * m.r.dx,
+                           m.r.y0 - r0 * m.r.dy};
     if ((st = ih_vec_read(o->vector, o->n_vector, o->dem.crs ? o->dem.crs : s->dem.crs_wkt, box, &vec, err)))
       goto out;
     s->vector_objects = vec.count;
     s->vector_read = vec.read;
     s->vector_unmapped = vec.unmapped;
     s->vector_outside = vec.outside;
+    s->vector_invalid = vec.invalid;
     s->vector_replaced_buildings = drop_overlapped_buildings(&bld, &vec);
     s->buildings = bld.count;
     s->vector_replaced_water = drop_overlapped_water(&wat.polygons, &vec);

@@ -232,9 +232,15 @@ static int parse_options(const serve_server *s, const json_doc *d, const json_no
       return -1;
     }
     ih_status st;
-    if (od->type == IH_PARAM_FILES) /* the server reads only the files it was started with */
+    char same[IH_ERROR_MAX];
+    if (od->type == IH_PARAM_FILES) /* what the server reports, echoed back, changes nothing */
+      ih_param_format(o, od, same, sizeof same);
+    if (od->type == IH_PARAM_FILES && !(m->type == JSON_STRING && !strcmp(m->str, same)))
+      /* the server reads only the files it was started with */
       st = ih_fail(&err, IH_ERR_ARG, "option %s: the server takes no file names; start it with "
                    "isohyp serve --%s FILE", od->name, od->name);
+    else if (od->type == IH_PARAM_FILES)
+      st = IH_OK;
     else if (m->type == JSON_NUMBER)
       st = ih_param_set_number(o, od->name, m->num, &err);
     else if (m->type == JSON_TRUE || m->type == JSON_FALSE)

@@ -188,7 +188,9 @@ static ih_status read_one(const char *path, OGRSpatialReferenceH map_srs, OGRGeo
   OGRLayerH layer = NULL;
   OGRFeatureH f;
   GDALDatasetResetReading(ds);
-  while (!st && (f = GDALDatasetGetNextFeature(ds, &layer, NULL, NULL, NULL))) {
+  for (;;) {
+    CPLErrorReset(); /* what is left after the loop is the reader's own */
+    if (st || !(f = GDALDatasetGetNextFeature(ds, &layer, NULL, NULL, NULL))) break;
     out->read++;
     OGRGeometryH g = OGR_F_GetGeometryRef(f);
     OGRFeatureDefnH defn = OGR_F_GetDefnRef(f);
@@ -252,8 +254,16 @@ static ih_status read_one(const char *path, OGRSpatialReferenceH map_srs, OGRGeo
       OGR_F_Destroy(f);
       break;
     }
-    OGRGeometryH part = OGR_G_Intersects(use, clip) ? OGR_G_Intersection(use, clip) : NULL;
-    if (!part || OGR_G_IsEmpty(part))
+    int hits = OGR_G_Intersects(use, clip);
+    OGRGeometryH part = hits ? OGR_G_Intersection(use, clip) : NULL;
+    if (hits && !part) { /* GEOS refused an invalid polygon (a self-crossing ring): made valid */
+      OGRGeometryH valid = OGR_G_MakeValid(use);
+      part = valid ? OGR_G_Intersection(valid, clip) : NULL;
+      if (valid) OGR_G_DestroyGeometry(valid);
+    }
+    if (hits && !part)
+      out->invalid++;
+    else if (!part || OGR_G_IsEmpty(part))
       out->outside++;
     else
       st = explode(out, cap, r->code, part, as_area, err);

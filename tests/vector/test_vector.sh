@@ -7,20 +7,21 @@
 #     tagged node and the track 14 km away are left out;
 #   - positions: each OSM node inside the map, reprojected independently with PROJ's
 #     cs2cs (EPSG:4326 -> EPSG:3006), is a vertex of its object within 5 mm; the road from
-#     beyond the west edge is cut at the map's edge (the DEM's extent, read by gdalinfo);
+#     beyond the west edge is cut at the map's edge (the extent of the DEM's cells with
+#     data, read with gdal_translate -of XYZ);
 #   - precedence: the lidar building under the OSM building and the lidar lake under the
 #     OSM pond are gone, the other lidar buildings stay as they were; no contour inside
 #     the pond (with the lidar's water off, which would blank the lake itself);
 #   - the same data as a GeoPackage (ogr2ogr, EPSG:4326) and its lines as a Shapefile in
 #     another CRS (ogr2ogr -t_srs EPSG:3857) give the same objects (within 1 cm);
-#   - an unreadable file (not vector data, missing, truncated) fails with exit 1, names
-#     the file and leaves no output;
+#   - an unreadable file (not vector data, missing, truncated, a Shapefile without its
+#     .prj) fails with exit 1, names the file and leaves no output;
 #   - the map opens in OpenOrienteering Mapper without a warning (../shared check_omap.sh).
 . "$(dirname "$0")/../lib.sh"
 need_shared
 HERE=$(cd "$(dirname "$0")" && pwd)
 OSM=$HERE/demo.osm
-for t in cs2cs ogr2ogr gdalinfo /usr/bin/python3; do
+for t in cs2cs ogr2ogr gdalinfo gdal_translate /usr/bin/python3; do
   command -v "$t" >/dev/null 2>&1 || { echo "FAIL: $t is missing (scripts/install-deps.sh)" >&2; exit 1; }
 done
 "$ISOHYP" demo -o "$TMP/demo" --density 4 >/dev/null 2>&1
@@ -69,9 +70,18 @@ ocount = collections.Counter(code_of[o.get('symbol')] for o in root.iter(ns + 'o
 for c in VEC:
     if ocount[c] != count[c]:
         fail(f'{c}: {ocount[c]} objects in the .omap, {count[c]} in the GeoJSON')
-# the map's area: the DEM's extent
+# the map's area: the extent of the DEM's cells with data (GDAL's XYZ: cell centres)
 info = json.loads(subprocess.run(['gdalinfo', '-json', tif_info], capture_output=True, text=True).stdout)
-(x0, y1), (x1, y0) = info['cornerCoordinates']['upperLeft'], info['cornerCoordinates']['lowerRight']
+dx, dy = info['geoTransform'][1], -info['geoTransform'][5]
+xs, ys = [], []
+for line in subprocess.run(['gdal_translate', '-q', '-of', 'XYZ', tif_info, '/vsistdout/'],
+                           capture_output=True, text=True).stdout.split('\n'):
+    p = line.split()
+    if len(p) == 3 and p[2].lower() not in ('nan', '-nan'):
+        xs.append(float(p[0]))
+        ys.append(float(p[1]))
+x0, x1, y0, y1 = min(xs) - dx / 2, max(xs) + dx / 2, min(ys) - dy / 2, max(ys) + dy / 2
+print(f'map area (DEM cells with data): {x0} {y0} {x1} {y1}')
 # the OSM ways and their nodes, reprojected by cs2cs (EPSG:4326 lat lon -> EPSG:3006 N E)
 t = ET.parse(osm).getroot()
 nodes = {n.get('id'): (n.get('lat'), n.get('lon')) for n in t.iter('node')}
@@ -197,6 +207,15 @@ for bad in "$TMP/junk.osm" "$TMP/missing.gpkg" "$TMP/truncated.osm"; do
   check [ ! -e "$TMP/bad.geojson" ]
 done
 check [ -z "$(find "$TMP" -maxdepth 1 -name '*.tmp*' -o -maxdepth 1 -name '.bad*')" ]
+# a Shapefile without its .prj: its coordinates cannot be placed, an error naming it
+mkdir -p "$TMP/noprj"
+cp "$TMP/shp/lines."{shp,shx,dbf} "$TMP/noprj/"
+"$ISOHYP" map "$LAS" -o "$TMP/bad.omap" --vector "$TMP/noprj/lines.shp" >/dev/null 2>"$TMP/bad.err"
+rc=$?
+echo "lines.shp without .prj: exit $rc: $(cat "$TMP/bad.err")"
+check [ $rc -eq 1 ]
+check grep -qF "$TMP/noprj/lines.shp: layer 'lines' has no CRS" "$TMP/bad.err"
+check [ ! -e "$TMP/bad.omap" ]
 
 # OpenOrienteering Mapper opens the map without a warning
 TOOLS=$SHARED/tools/mapper
