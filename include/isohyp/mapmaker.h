@@ -116,7 +116,8 @@ typedef struct ih_mapmaker_summary {
   size_t vector_objects;       /* objects from the vector files (vector.h) */
   size_t vector_read, vector_unmapped, vector_outside, vector_invalid; /* features read, mapped
                                   by no rule, wholly outside the map's area (the DEM's cells
-                                  with data), geometries GEOS could not clip */
+                                  with data), geometries PROJ could not reproject
+                                  or GEOS could not clip */
   size_t vector_replaced_buildings, vector_replaced_water; /* lidar 521 / 301 areas dropped
                                   for the vector ones they overlap */
   double seconds_vector;

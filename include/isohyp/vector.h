@@ -46,7 +46,8 @@ typedef struct ih_vec_set {
   size_t read;     /* features read from the files */
   size_t unmapped; /* of those, taken by no rule (or points) */
   size_t outside;  /* mapped, but wholly outside the map's area */
-  size_t invalid;  /* mapped, but a geometry GEOS cannot clip even once made valid: left out */
+  size_t invalid;  /* mapped, but a geometry PROJ cannot reproject to the map's CRS or GEOS
+                      cannot clip even once made valid: left out */
 } ih_vec_set;
 
 void ih_vec_set_free(ih_vec_set *s);

@@ -251,8 +251,8 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
            o->out_omap, s.vector_objects, s.vector_read, s.vector_unmapped, s.vector_outside,
            s.vector_replaced_buildings, s.vector_replaced_water);
   if (s.vector_invalid)
-    fprintf(stderr, "isohyp: warning: %zu vector features with invalid geometry (GEOS could not clip "
-                    "them, even made valid) were left out\n", s.vector_invalid);
+    fprintf(stderr, "isohyp: warning: %zu vector features were left out: PROJ could not reproject "
+                    "them to the map's CRS or GEOS could not clip them, even made valid\n", s.vector_invalid);
   if (o->out_png) printf("%s: preview\n", o->out_png);
   if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);

@@ -248,11 +248,11 @@ static ih_status read_one(const char *path, OGRSpatialReferenceH map_srs, OGRGeo
     OGRGeometryH use = as_area || !area ? lin : OGR_G_Boundary(lin);
     if (use != lin) OGR_G_DestroyGeometry(lin);
     if (!use || (cts[li].ct && OGR_G_Transform(use, cts[li].ct) != OGRERR_NONE)) {
-      st = ih_fail(err, IH_ERR_CRS, "%s: a feature of layer '%s' cannot be reprojected to the map's CRS", path,
-                   OGR_L_GetName(layer));
+      /* beyond where PROJ can take it to the map's CRS (far from the map): left out, counted */
+      out->invalid++;
       if (use) OGR_G_DestroyGeometry(use);
       OGR_F_Destroy(f);
-      break;
+      continue;
     }
     int hits = OGR_G_Intersects(use, clip);
     OGRGeometryH part = hits ? OGR_G_Intersection(use, clip) : NULL;
