@@ -15,7 +15,8 @@
  *      through the map's reference point);
  *   5. a georeferenced .omap in ISOM 2017-2 symbols (or o->symbols) rotated to magnetic
  *      north (omap.h, georef.h, wmm.h), and on request a GeoJSON (or GeoPackage) of every
- *      object, the DEM as GeoTIFF and a PNG preview.
+ *      object, the DEM as GeoTIFF and a PNG of the whole map (ISOM colours and patterns,
+ *      default 600 dpi; its pixels count against the memory budget before the DEM).
  * ih_mapmaker_stage_at names these stages for a progress value; ih_mapmaker_summary
  * counts what each made and times it.
  *
@@ -66,9 +67,11 @@ typedef struct ih_mapmaker_options {
   const char *out_omap;        /* required */
   const char *out_geojson;     /* optional: every object with its ISOM code */
   const char *out_dem;         /* optional: the DEM as GeoTIFF */
-  const char *out_png;         /* optional: a preview in ISOM colours */
-  double png_dpi;              /* default 300 */
-  int png_hillshade;           /* draw a hillshade under the preview */
+  const char *out_png;         /* optional: the whole map as a picture, ISOM 2017-2 colours
+                                  and patterns (src/pipeline/map_render.c), grid north up */
+  double png_dpi;              /* its dots per inch of paper at the map scale (default 600,
+                                  print quality) */
+  int png_hillshade;           /* a hillshade multiplied over the picture's area colours */
   ih_progress progress;        /* whole run, in per mille */
   int vegetation;              /* the vegetation layer (vegetation.h; default on): lidar
                                   inputs only, its areas under the contours */
@@ -82,9 +85,27 @@ typedef struct ih_mapmaker_options {
                                   power lines, fences, streams, buildings, water), n_vector
                                   of them; they take precedence over the lidar's 521/301 */
   size_t n_vector;
+  int templates;               /* the template GeoTIFFs (default on): MAP.hillshade.tif and
+                                  MAP.slope.tif, for lidar with vegetation also
+                                  MAP.canopy.tif and MAP.vegdensity.tif, beside the map
+                                  (MAP: out_omap without .omap), part of its output set and
+                                  linked as georeferenced templates (map_templates.c) */
+  double basemap;              /* > 0: the base map (thesis fig. 5.10): raw contours of the
+                                  true DEM at this interval (m), as hidden non-printing
+                                  helper lines 101.2; 0 none (default) */
   size_t memory_budget;        /* bytes the run may plan to use (cost.h); 0: half the
                                   physical memory. Checked when the DEM's extent is known,
                                   before any tile is gridded */
+  const char *out_surface;     /* optional: the contour method's result as GeoTIFF */
+  int has_core;                /* a work unit of a plan (cluster.h): the traced contours are
+                                  cut at `core` before they are simplified (closed ones
+                                  smaller than core_whole on both sides kept whole by the
+                                  core holding their centre, ih_contours_cut_box); in the
+                                  GeoJSON/GeoPackage output areas and cliffs are cut at the
+                                  core and points kept when the core holds them. out_omap
+                                  may then be NULL */
+  double core[4];              /* minx, miny, maxx, maxy (CRS units), half-open */
+  double core_whole;
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -102,6 +123,7 @@ typedef struct ih_mapmaker_summary {
   size_t cliffs, impassable_cliffs, north_lines; /* 202 + 201 lines, of them 201; 601 */
   size_t boulders, large_boulders;               /* 204 + 205 points, of them 205 */
   size_t objects;
+  size_t geojson_objects;      /* features written to out_geojson (after the core's cut) */
   size_t veg_polygons;         /* vegetation areas written */
   double veg_area_m2[IH_VEG_CLASSES]; /* ground area of each class (before simplification) */
   char veg_note[512];          /* why there is no vegetation, when there is none */
@@ -121,9 +143,12 @@ typedef struct ih_mapmaker_summary {
   size_t vector_replaced_buildings, vector_replaced_water; /* lidar 521 / 301 areas dropped
                                   for the vector ones they overlap */
   double seconds_vector;
+  size_t basemap_contours;     /* 101.2 helper lines written */
+  size_t templates;            /* template GeoTIFFs written and linked */
   double declination, convergence, grivation; /* degrees, as written */
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_relief, seconds_write;
+  double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
 } ih_mapmaker_summary;

@@ -14,6 +14,10 @@ int cmd_dem(int argc, char **argv);
 int cmd_map(int argc, char **argv);
 int cmd_serve(int argc, char **argv);
 int cmd_score(int argc, char **argv);
+int cmd_plan(int argc, char **argv);
+int cmd_run(int argc, char **argv);
+int cmd_merge(int argc, char **argv);
+int cmd_slurm(int argc, char **argv);
 
 static const ih_command commands[] = {
     {"demo", cmd_demo, "write a synthetic lidar tile of orienteering terrain and describe it"},
@@ -24,7 +28,11 @@ static const ih_command commands[] = {
     {"dem", cmd_dem, "DEM tiles from lidar: Sibson natural-neighbour gridding, seamless (GeoTIFF)"},
     {"contours", cmd_contours, "contour lines of a DEM (GeoJSON, GeoPackage, Shapefile, DXF)"},
     {"serve", cmd_serve, "web app to tune the map parameters on a test tile (local HTTP server)"},
+    {"merge", cmd_merge, "join the finished work units of a plan into one map (.omap, sheets or .gpkg)"},
     {"score", cmd_score, "contour-quality score S (re-interpolation error + energy) against a DEM"},
+    {"plan", cmd_plan, "work units of a region from its files' headers, for a cluster (PLAN.json)"},
+    {"run", cmd_run, "one work unit of a plan into its folder (resumable; Slurm array task)"},
+    {"slurm", cmd_slurm, "Slurm batch scripts of a plan: a job array per wave, then the merge"},
 };
 
 static void usage(FILE *f) {

@@ -1,5 +1,5 @@
 /* src/map/isom.c: isohyp's own ISOM 2017-2 symbol set, ih_symbol_set_isom2017 (omap.h),
- * as OpenOrienteering Mapper XML: 41 symbols in 1:15000 or 1:10000. The cartography
+ * as OpenOrienteering Mapper XML: 42 symbols in 1:15000 or 1:10000. The cartography
  * stage (src/carto, ih_carto_code) emits 101, 101.1, 102, 103, 109, 110 and 111, the
  * relief stage (src/relief) 201, 202, 204, 205 and 601, the vegetation stage
  * (src/vegetation) 401-410, the building stage (src/buildings) 521, the vector stage
@@ -53,6 +53,11 @@
  *   511 major power line: two black lines 0.14, centres 0.4 apart, bars 1.14 x 0.2.
  *   516 fence: black 0.14, ticks 0.5 long at 60 degrees every 2.0 (1.0 from the ends).
  *   Minimum lengths (isolated) as ISOM 2017-2 gives them (two dashes, ...).
+ *   101.2 basemap contour (not an ISOM symbol: the thin contours of the thesis's figure
+ *     5.10 at the base-map interval, for fieldwork; the code is the one OmapMaker's and
+ *     omap-rs's sets give it): brown line 0.07, half a contour's width, marked as Mapper's
+ *     helper symbol (is_helper_symbol: never printed nor exported) and hidden
+ *     (is_hidden: not drawn until the mapper shows it in the symbol pane).
  * (*) figures that could not be re-read when this was written (no copy of the PDF's
  * drawings at hand); the values are those of the printed specification as remembered and
  * agree with Mapper's set. Bezier arcs use the usual kappa = 4/3 tan(pi/8).
@@ -238,6 +243,17 @@ static void point_open(ih_sbuf *b, const gen *g, int rotatable, double radius, i
 
 static void symbol_open(ih_sbuf *b, int type, int id, const char *code, const char *name) {
   ih__sbuf_addf(b, "<symbol type=\"%d\" id=\"%d\" code=\"%s\" name=\"%s\">", type, id, code, name);
+}
+
+/* A non-printing, hidden helper line (Mapper's symbol.cpp: is_helper_symbol, is_hidden;
+ * written only when true, as Mapper writes them). */
+static char *helper_line(const gen *g, int id, const char *code, const char *name, const line_def *d) {
+  ih_sbuf b = {0};
+  ih__sbuf_addf(&b, "<symbol type=\"2\" id=\"%d\" code=\"%s\" name=\"%s\" is_helper_symbol=\"true\" "
+                   "is_hidden=\"true\">", id, code, name);
+  line_symbol(&b, g, d);
+  ih__sbuf_add(&b, "</symbol>");
+  return ih__sbuf_take(&b);
 }
 
 static const double KAPPA = 0.55228474983079339840; /* 4/3 tan(pi/8) */
@@ -496,6 +512,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
   const line_def cliff = {.color = C_BLACK, .width = 0.25, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   const line_def bank = {.color = C_BLACK, .width = 0.18, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   const line_def north = {.color = C_BLACK, .width = 0.10, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
+  const line_def basemap = {.color = C_BROWN, .width = 0.07, .join = JOIN_ROUND, .cap = CAP_ROUND, .show_one = 1};
   const line_def shallow = {.color = C_BLUE, .width = 0.10, .join = JOIN_MITER, .cap = CAP_FLAT, .show_one = 1};
   /* the vector stage's lines (src/vector): watercourses, roads, tracks and paths */
   const line_def stream = {.color = C_BLUE, .width = 0.30, .min_length = 1.0, .join = JOIN_ROUND,
@@ -566,6 +583,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       {"510", "Power line, cableway or skilift", IH_SYMBOL_LINE, 0},
       {"511", "Major power line, minimum width", IH_SYMBOL_LINE, 0},
       {"516", "Fence", IH_SYMBOL_LINE, 0},
+      {"101.2", "Basemap contour", IH_SYMBOL_LINE, 0},
   };
   const int n = (int)(sizeof table / sizeof table[0]);
   for (int id = 0; id < n && !st; id++) {
@@ -613,6 +631,7 @@ ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *
       case 38: x = power_line(&g, id, code, nm, 0); break;
       case 39: x = power_line(&g, id, code, nm, 1); break;
       case 40: x = fence(&g, id); break;
+      case 41: x = helper_line(&g, id, code, nm, &basemap); break;
     }
     st = ih__symbol_set_add_symbol(set, code, nm, table[id].type, id, table[id].rotatable, x, err);
   }
