@@ -85,7 +85,12 @@ static void check_table(void) {
       continue;
     }
     const ih_isom_part *p = &st[k].parts[st[k].nparts - 1];
-    if (si.type == IH_SYMBOL_LINE) /* the first line_width is the line's own */
+    const char *border = strstr(xml, "<border ");
+    if (si.type == IH_SYMBOL_LINE && border) /* a line with borders (502, 511): drawn as its whole width */
+      CHECK_MSG(fabs(attr(xml, "line_width") + 2 * (attr(border, "shift") + attr(border, "width") / 2) -
+                     1000 * st[k].parts[0].width) < 1,
+                "%s overall width", st[k].code);
+    else if (si.type == IH_SYMBOL_LINE) /* the first line_width is the line's own */
       CHECK_MSG(fabs(attr(xml, "line_width") - 1000 * st[k].parts[0].width) < 1, "%s width", st[k].code);
     if (p->kind == IH_PART_STRIPES) {
       CHECK_MSG(fabs(attr(xml, "line_spacing") - 1000 * p->spacing) < 1, "%s spacing", st[k].code);
