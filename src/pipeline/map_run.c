@@ -15,6 +15,7 @@
 #include "base/ih_base.h"
 #include "base/output_set.h"
 #include "isohyp/parallel.h"
+#include "isohyp/cluster.h"
 #include "isohyp/contour.h"
 #include "isohyp/cost.h"
 #include "isohyp/crs.h"
@@ -24,6 +25,7 @@
 #include "isohyp/omap.h"
 #include "isohyp/score.h"
 #include "isohyp/vegetation.h"
+#include "pipeline/map_layers.h"
 #include "pipeline/map_render.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
@@ -33,13 +35,14 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   ih_carto_options_default(&o->carto);
   ih_relief_options_default(&o->relief);
   o->scale = 15000;
-  o->png_dpi = 300;
+  o->png_dpi = 600;
   o->vegetation = 1;
   ih_veg_options_default(&o->veg);
   o->buildings = 1;
   ih_bld_options_default(&o->bld);
   o->water = 1;
   ih_wat_options_default(&o->wat);
+  o->templates = 1;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -59,6 +62,10 @@ typedef struct mosaic {
   double veg_cell_m; /* > 0: the vegetation layer's cell (metres), for the memory check */
   double bld_cell_m; /* > 0: the building grid's cell (metres) */
   int water;         /* the water grid (src/water), on the DEM's cells */
+  const char *png;   /* the picture (src/pipeline/map_render.c), for its size and memory */
+  double png_dpi;
+  unsigned scale;
+  int png_hillshade;
 } mosaic;
 
 /* What a map run holds per DEM cell, besides a bounded working set (src/method/mosaic.c:
@@ -108,6 +115,18 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   if (st) {
     m->over_budget = 1;
     return st;
+  }
+  if (m->png) { /* the picture's pixels, out of what the map leaves of the budget: on the
+                  mosaic's extent, a bound of the picture's (the cells with a height) */
+    int w, h;
+    double u = plan->res_units * plan->unit_to_metre;
+    ih_status pst = ih__mapmaker_png_size(m->png, nx * u, ny * u, m->scale, m->png_dpi, m->png_hillshade,
+                                          need < (double)m->budget ? (size_t)((double)m->budget - need) : 0,
+                                          &w, &h, NULL, err);
+    if (pst) {
+      m->over_budget = 1;
+      return pst;
+    }
   }
   m->min_i = plan->tile_min_i;
   m->max_j = plan->tile_max_j;
@@ -253,6 +272,79 @@ static ih_status add_buildings(ih_map *map, const ih_bld_set *b, const ih_symbol
   return st;
 }
 
+/* The vector features (vector.h), each with its code; a code the symbol set lacks is left
+ * out. Power lines (510, 511) get a pylon bar at each vertex (Mapper's dash points). */
+static ih_status add_vector(ih_map *map, const ih_vec_set *v, const ih_symbol_set *symbols,
+                            ih_error *err) {
+  ih_map_vertex *buf = NULL;
+  size_t cap = 0;
+  ih_status st = IH_OK;
+  for (size_t k = 0; k < v->count && !st; k++) {
+    const ih_vec_feature *f = &v->items[k];
+    ih_symbol_info si;
+    ih_error e2 = {0};
+    if (ih_symbol_set_find(symbols, f->code, &si, &e2) != IH_OK) continue;
+    unsigned fl = !strcmp(f->code, "510") || !strcmp(f->code, "511") ? IH_MAP_DASH_POINT : 0;
+    const double *xy = f->xy;
+    for (size_t r = 0; r < f->rings && !st; r++) {
+      size_t n = f->ring_n[r];
+      if (n > cap) {
+        ih_map_vertex *nb = realloc(buf, n * sizeof *nb);
+        if (!nb) {
+          st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+          break;
+        }
+        buf = nb;
+        cap = n;
+      }
+      for (size_t q = 0; q < n; q++) buf[q] = (ih_map_vertex){xy[2 * q], xy[2 * q + 1], fl};
+      xy += 2 * n;
+      if (!f->area)
+        st = ih_map_add_line(map, f->code, buf, n, err);
+      else
+        st = r == 0 ? ih_map_add_ring(map, f->code, buf, n, err) : ih_map_add_hole(map, buf, n, err);
+    }
+  }
+  free(buf);
+  return st;
+}
+
+/* The lidar's buildings that overlap a vector building (521) are dropped: the user's
+ * outline replaces them. Returns how many. */
+static size_t drop_overlapped_buildings(ih_bld_set *b, const ih_vec_set *v) {
+  size_t kept = 0, dropped = 0, src = 0, dst = 0;
+  for (size_t k = 0; k < b->count; k++) {
+    size_t n = b->n[k];
+    if (ih_vec_overlaps(v, "521", &n, 1, b->xy + 2 * src)) {
+      dropped++;
+    } else {
+      memmove(b->xy + 2 * dst, b->xy + 2 * src, 2 * n * sizeof *b->xy);
+      b->n[kept++] = n;
+      dst += n;
+    }
+    src += n;
+  }
+  b->count = kept;
+  return dropped;
+}
+
+/* The same for the lidar's water areas (301) under vector water. */
+static size_t drop_overlapped_water(ih_veg_polygons *w, const ih_vec_set *v) {
+  size_t kept = 0, dropped = 0;
+  for (size_t k = 0; k < w->count; k++) {
+    ih_veg_polygon *p = &w->items[k];
+    if (ih_vec_overlaps(v, "301", p->ring_n, p->rings, p->xy)) {
+      dropped++;
+      free(p->xy);
+      free(p->ring_n);
+    } else {
+      w->items[kept++] = *p;
+    }
+  }
+  w->count = kept;
+  return dropped;
+}
+
 /* ---- every object as GeoJSON, or GeoPackage by the .gpkg extension (Bézier segments
  * flattened to 8 chords each) -------------------------------------------------------- */
 
@@ -274,9 +366,56 @@ static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
   }
 }
 
+/* With a core (a plan's work unit): areas and cliffs cut at it (OGR's intersection), points
+ * kept where it holds them; contours and their cartography were cut before (map run). */
+static int in_core(const double *core, double x, double y) {
+  return !core || (x >= core[0] && x < core[2] && y >= core[1] && y < core[3]);
+}
+
+static OGRGeometryH core_cut(OGRGeometryH g, OGRGeometryH box) {
+  if (!box) return g;
+  CPLPushErrorHandler(CPLQuietErrorHandler);
+  OGRGeometryH c = OGR_G_Intersection(g, box);
+  if (!c) { /* GEOS refuses an invalid polygon (a ring touching itself): made valid first */
+    OGRGeometryH v = OGR_G_MakeValid(g);
+    if (v) c = OGR_G_Intersection(v, box);
+    if (v) OGR_G_DestroyGeometry(v);
+  }
+  CPLPopErrorHandler();
+  CPLErrorReset();
+  int dim = OGR_G_GetDimension(g);
+  if (c && wkbFlatten(OGR_G_GetGeometryType(c)) == wkbGeometryCollection) {
+    /* an area's cut can touch the box in points or lines: keep the parts of the area's own
+     * dimension (a polygon's polygons, a line's lines), as one multi-geometry */
+    OGRGeometryH m = OGR_G_CreateGeometry(dim == 2 ? wkbMultiPolygon : wkbMultiLineString);
+    for (int k = 0; k < OGR_G_GetGeometryCount(c); k++) {
+      OGRGeometryH part = OGR_G_GetGeometryRef(c, k);
+      if (OGR_G_GetDimension(part) != dim) continue;
+      OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(part));
+      if (t == wkbMultiPolygon || t == wkbMultiLineString)
+        for (int q = 0; q < OGR_G_GetGeometryCount(part); q++) OGR_G_AddGeometry(m, OGR_G_GetGeometryRef(part, q));
+      else
+        OGR_G_AddGeometry(m, part);
+    }
+    OGR_G_DestroyGeometry(c);
+    c = m;
+  }
+  if (c && OGR_G_GetDimension(c) != dim) { /* an area that only touches the core */
+    OGR_G_DestroyGeometry(c);
+    c = NULL;
+  }
+  OGR_G_DestroyGeometry(g);
+  if (c && OGR_G_IsEmpty(c)) {
+    OGR_G_DestroyGeometry(c);
+    c = NULL;
+  }
+  return c;
+}
+
 static ih_status write_geojson(const char *path, const ih_carto_set *cs, const ih_veg_polygons *veg,
-                               const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_relief_set *rs, const char *wkt,
-                               ih_error *err) {
+                               const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_vec_set *vec,
+                               const ih_relief_set *rs, const char *wkt,
+                               const double *core, size_t *written, ih_error *err) {
   GDALAllRegister();
   const char *dot = strrchr(path, '.');
   int gpkg = dot && !strcasecmp(dot, ".gpkg");
@@ -301,6 +440,18 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
   OGR_Fld_Destroy(fc);
   OGR_Fld_Destroy(fl);
   OGR_Fld_Destroy(fa);
+  OGRGeometryH box = NULL;
+  if (core) {
+    OGRGeometryH ring = OGR_G_CreateGeometry(wkbLinearRing);
+    OGR_G_AddPoint_2D(ring, core[0], core[1]);
+    OGR_G_AddPoint_2D(ring, core[2], core[1]);
+    OGR_G_AddPoint_2D(ring, core[2], core[3]);
+    OGR_G_AddPoint_2D(ring, core[0], core[3]);
+    OGR_G_AddPoint_2D(ring, core[0], core[1]);
+    box = OGR_G_CreateGeometry(wkbPolygon);
+    OGR_G_AddGeometryDirectly(box, ring);
+  }
+  *written = 0;
   for (size_t k = 0; k < veg->count + wat->count && !st; k++) { /* the areas first, as in the map */
     const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : &wat->items[k - veg->count];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
@@ -312,9 +463,12 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
       for (size_t v = 0; v < p->ring_n[r]; v++, xy += 2) OGR_G_AddPoint_2D(ring, xy[0], xy[1]);
       OGR_G_AddGeometryDirectly(g, ring);
     }
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   const double *bxy = bld->xy;
@@ -324,9 +478,31 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon), ring = OGR_G_CreateGeometry(wkbLinearRing);
     for (size_t v = 0; v < bld->n[k]; v++, bxy += 2) OGR_G_AddPoint_2D(ring, bxy[0], bxy[1]);
     OGR_G_AddGeometryDirectly(g, ring);
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
+    OGR_F_Destroy(feat);
+  }
+  for (size_t k = 0; k < vec->count && !st; k++) { /* then the user's vector features */
+    const ih_vec_feature *f = &vec->items[k];
+    OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
+    OGR_F_SetFieldString(feat, 0, f->code);
+    OGRGeometryH g = OGR_G_CreateGeometry(f->area ? wkbPolygon : wkbLineString);
+    const double *xy = f->xy;
+    for (size_t r = 0; r < f->rings; r++) {
+      OGRGeometryH ring = f->area ? OGR_G_CreateGeometry(wkbLinearRing) : g;
+      for (size_t v = 0; v < f->ring_n[r]; v++, xy += 2) OGR_G_AddPoint_2D(ring, xy[0], xy[1]);
+      if (f->area) OGR_G_AddGeometryDirectly(g, ring);
+    }
+    if ((g = core_cut(g, box))) { /* a unit's share (a line cut at its core, as the cliffs) */
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < cs->count && !st; k++) {
@@ -352,6 +528,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetGeometryDirectly(feat, g);
     if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    ++*written;
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < rs->count && !st; k++) { /* cliffs (level: their height), north lines */
@@ -361,13 +538,18 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetFieldDouble(feat, 1, l->height);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbLineString);
     for (size_t v = 0; v < l->n; v++) OGR_G_AddPoint_2D(g, l->xy[2 * v], l->xy[2 * v + 1]);
-    OGR_F_SetGeometryDirectly(feat, g);
-    if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
-      st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+    if ((g = core_cut(g, box))) {
+      OGR_F_SetGeometryDirectly(feat, g);
+      if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
+        st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
+      ++*written;
+    }
     OGR_F_Destroy(feat);
   }
   for (size_t k = 0; k < rs->npoints && !st; k++) { /* boulders (level: their height) */
     const ih_relief_point *q = &rs->points[k];
+    if (!in_core(core, q->x, q->y)) continue;
+    ++*written;
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
     OGR_F_SetFieldString(feat, 0, q->code);
     OGR_F_SetFieldDouble(feat, 1, q->height);
@@ -378,6 +560,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
       st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
     OGR_F_Destroy(feat);
   }
+  if (box) OGR_G_DestroyGeometry(box);
   CPLErrorReset();
   GDALClose(ds);
   if (!st && CPLGetLastErrorType() >= CE_Failure)
@@ -401,6 +584,17 @@ static ih_status form_error(void *user, const ih_contour_set *set, const ih_rast
   for (size_t k = 0; k < dem->nx * dem->ny; k++)
     out->z[k] = isnan(dem->z[k]) || isnan(out->z[k]) ? NAN : fabsf(out->z[k] - dem->z[k]);
   return IH_OK;
+}
+
+/* The picture of the whole map (src/pipeline/map_render.c), timed. */
+static ih_status render_png(const char *path, const ih_raster *dem, double u2m, const ih_map *map,
+                            const ih_mapmaker_options *o, double grivation, size_t budget,
+                            double *seconds, ih_error *err) {
+  double t = ih_now_seconds();
+  ih_status st = ih__mapmaker_render_png(path, dem, u2m, map, o->scale, o->png_dpi, grivation,
+                                         o->png_hillshade, budget, err);
+  *seconds = ih_now_seconds() - t;
+  return st;
 }
 
 /* ---- the run ----------------------------------------------------------------------- */
@@ -439,12 +633,15 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
 
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
+  ih_status st;
   memset(s, 0, sizeof *s);
-  if (!o->out_omap) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
+  if (!o->out_omap && !(o->has_core && o->out_geojson)) return ih_fail(err, IH_ERR_ARG, "no output .omap given");
   if (!(o->method.score.interval > 0))
     return ih_fail(err, IH_ERR_ARG, "the contour interval must be > 0");
   if (o->scale != 15000 && o->scale != 10000)
     return ih_fail(err, IH_ERR_ARG, "scale 1:%u: isohyp's ISOM 2017-2 symbols are for 1:15000 and 1:10000", o->scale);
+  /* the vector files first: one that cannot be read fails the run before any work */
+  if (o->n_vector && (st = ih_vec_check(o->vector, o->n_vector, err))) return st;
   double t0 = ih_now_seconds();
   mosaic m = {0};
   ih_map *map = NULL;
@@ -455,10 +652,11 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_raster method_r = {0};
   ih_relief_set rs = {0};
   ih_veg_polygons veg = {0};
+  ih_veg_rasters veg_r = {0}; /* kept for the templates */
   ih_bld_set bld = {0};
   ih_wat_set wat = {0};
+  ih_vec_set vec = {0};
   int have_lines = 0, have_carto = 0;
-  ih_status st;
 
   /* Where each stage ends on the progress bar (per mille: read, grid, method, contours,
    * cartography; writing ends at 1000), in proportion to the time the stages take on the
@@ -472,6 +670,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   m.veg_cell_m = o->vegetation ? o->veg.cell : 0;
   m.bld_cell_m = o->buildings ? o->bld.cell : 0;
   m.water = o->water;
+  m.png = o->out_png;
+  m.png_dpi = o->png_dpi;
+  m.scale = o->scale;
+  m.png_hillshade = o->png_hillshade;
   if (!dopt.memory_limit) dopt.memory_limit = m.budget;
   /* a fine res: tiles wide enough for the overlap and margin (dem.h), which a map user
    * does not choose */
@@ -513,7 +715,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ih_veg_options vo = o->veg;
     vo.threads = o->dem.threads;
     vo.scale = o->scale;
-    st = ih_veg_run(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note, err);
+    st = ih_veg_run_keep(inputs, n_inputs, &m.r, u2m, &vo, &veg, s->veg_note, sizeof s->veg_note,
+                         o->templates ? &veg_r : NULL, err);
     if (st) goto out;
     s->veg_polygons = veg.count;
     memcpy(s->veg_area_m2, veg.area_m2, sizeof s->veg_area_m2);
@@ -541,6 +744,37 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->water_returns = wat.class9;
     s->water_area_m2 = wat.area_m2;
     s->seconds_water = ih_now_seconds() - tw;
+  }
+
+  /* 1e. the user's vector data, clipped to the mosaic, over the lidar's buildings and water */
+  if (o->n_vector) {
+    double tv = ih_now_seconds();
+    /* the map's area: the extent of the DEM's cells with data (the tiles' cells beyond the
+     * survey hold nothing, and nothing is drawn there) */
+    size_t c0 = m.r.nx, c1 = 0, r0 = m.r.ny, r1 = 0;
+    for (size_t r = 0; r < m.r.ny; r++)
+      for (size_t c = 0; c < m.r.nx; c++)
+        if (!isnan(m.r.z[r * m.r.nx + c])) {
+          if (c < c0) c0 = c;
+          if (c > c1) c1 = c;
+          if (r < r0) r0 = r;
+          if (r > r1) r1 = r;
+        }
+    if (c0 > c1) c0 = c1 = r0 = r1 = 0;
+    const double box[4] = {m.r.x0 + c0 * m.r.dx, m.r.y0 - (r1 + 1) * m.r.dy, m.r.x0 + (c1 + 1) * m.r.dx,
+                           m.r.y0 - r0 * m.r.dy};
+    if ((st = ih_vec_read(o->vector, o->n_vector, o->dem.crs ? o->dem.crs : s->dem.crs_wkt, box, &vec, err)))
+      goto out;
+    s->vector_objects = vec.count;
+    s->vector_read = vec.read;
+    s->vector_unmapped = vec.unmapped;
+    s->vector_outside = vec.outside;
+    s->vector_invalid = vec.invalid;
+    s->vector_replaced_buildings = drop_overlapped_buildings(&bld, &vec);
+    s->buildings = bld.count;
+    s->vector_replaced_water = drop_overlapped_water(&wat.polygons, &vec);
+    s->water_areas = wat.polygons.count;
+    s->seconds_vector = ih_now_seconds() - tv;
   }
 
   /* 2. the contour method, window by window from the centre, seamless (ih_method_run as a
@@ -576,10 +810,19 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   if (wat.mask) /* no contours inside water: its cells (and a margin) blanked */
     for (size_t k = 0; k < method_r.nx * method_r.ny; k++)
       if (wat.mask[k]) method_r.z[k] = NAN;
+  if (vec.count && (st = ih_vec_blank(&vec, "301", &method_r, NULL, err))) goto out; /* nor in vector water */
   const ih_raster *A = &method_r;
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
+    goto out;
+  }
+
+  /* bounded work for the base map too (its levels on the true DEM) */
+  if (o->basemap > 0 && (st = ih_cost_check_raster_levels(&m.r, mu.score.base, o->basemap / u2m,
+                                                          u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    ih_error_prefix(err, "--basemap %g: ", o->basemap);
+    s->refused = 1;
     goto out;
   }
 
@@ -593,6 +836,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   st = ih_contours_extract(A, &co, &cs_lines, err);
   if (st) goto out;
   have_lines = 1;
+  /* a plan's unit: cut at the core before simplifying, which keeps the ends */
+  if (o->has_core && (st = ih_contours_cut_box(&cs_lines, o->core, o->core_whole, err))) goto out;
   ih_simplify_stats ss;
   if (mu.score.simplify > 0 && (st = ih_contours_simplify(&cs_lines, mu.score.simplify, &ss, err)))
     goto out;
@@ -625,6 +870,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     ho.interval = co.interval / 2;
     if ((st = ih_contours_extract(A, &ho, &half, err))) goto out;
     have_half = 1;
+    if (o->has_core && (st = ih_contours_cut_box(&half, o->core, o->core_whole, err))) {
+      ih_contour_set_free(&half);
+      goto out;
+    }
     if (mu.score.simplify > 0 && (st = ih_contours_simplify(&half, mu.score.simplify, &ss, err))) {
       ih_contour_set_free(&half);
       goto out;
@@ -697,6 +946,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   if ((st = ih_map_new(&map, err)) || (st = add_vegetation(map, &veg, symbols, err)) ||
       (st = add_water(map, &wat.polygons, symbols, err)) ||
       (st = add_buildings(map, &bld, symbols, err)) ||
+      (st = add_vector(map, &vec, symbols, err)) ||
       (st = add_features(map, &cs, err)))
     goto out;
   double zsum = 0;
@@ -726,23 +976,50 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->seconds_relief += ih_now_seconds() - t6;
   }
   if ((st = add_relief(map, &rs, err))) goto out;
+  /* the base map (thesis fig. 5.10): raw contours of the true DEM under the helper 101.2 */
+  if (o->basemap > 0) {
+    ih_symbol_info si;
+    if ((st = ih_symbol_set_find(symbols, "101.2", &si, err))) {
+      ih_error_prefix(err, "--basemap: the base map's contours need the helper symbol 101.2: ");
+      goto out;
+    }
+    if ((st = ih__map_basemap(&m.r, o->basemap / u2m, mu.score.base, mu.score.simplify, map,
+                              &s->basemap_contours, err)))
+      goto out;
+  }
   s->objects = map->count;
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp from %s%s: %g m contours, method %s.", inputs[0],
            n_inputs > 1 ? " and more" : "", o->method.score.interval, ih_method_name(m_id));
   ih_omap_options oo = {.georef = &g, .symbols = symbols, .notes = notes};
-  /* all outputs or none: each is written to its temporary, then all are renamed */
+  /* all outputs or none: each is written to its temporary, then all are renamed; the
+   * template GeoTIFFs first, so that the map that links them comes last */
   ih__output_set outs;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
-  if (!(st = ih__output_set_add(&outs, o->out_omap, &t_omap, err)) &&
+  ih__map_templates tpl = {0};
+  if (o->templates && o->out_omap) { /* a unit (o->out_omap NULL) has no map to link them to */
+    if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
+                                      &tpl, err))) {
+      ih__output_set_abort(&outs);
+      goto out;
+    }
+    oo.templates = tpl.items;
+    oo.ntemplates = tpl.count;
+    s->templates = tpl.count;
+  }
+  const char *t_surface = NULL;
+  if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
-      !(st = ih_omap_write(t_omap, map, &oo, err)) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &rs, s->dem.crs_wkt, err) : IH_OK) &&
+      !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
+      !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
+      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &vec, &rs, s->dem.crs_wkt,
+                                       o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
-      !(st = t_png ? ih__mapmaker_render_png(t_png, &m.r, &cs, o->scale, o->png_dpi, o->png_hillshade, err)
+      !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
+      !(st = t_png ? render_png(t_png, &m.r, u2m, map, o, g.grivation, m.budget, &s->seconds_png, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);
   else
@@ -752,8 +1029,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   progress(o, 1000);
 out:
   ih_veg_polygons_free(&veg);
+  ih_veg_rasters_free(&veg_r);
   ih_bld_set_free(&bld);
   ih_wat_set_free(&wat);
+  ih_vec_set_free(&vec);
   if (have_carto) ih_carto_set_free(&cs);
   ih_relief_set_free(&rs);
   if (have_lines) ih_contour_set_free(&cs_lines);
