@@ -134,7 +134,25 @@ typedef struct ih_unit_result {
  * stream or NULL. Writes plan_dir/units/NAME/{objects.gpkg, surface.tif, unit.log,
  * unit.json} through units/.NAME.tmp-PID. A done unit (unit.json present) is skipped. */
 ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id,
-                      const ih_mapmaker_options *mo, ih_unit_result *res, ih_error *err);
+                      const ih_mapmaker_options *mo, int freeze, ih_unit_result *res,
+                      ih_error *err);
+
+/* The frozen overlaps of a unit (src/cluster/unit_pin.c says which cells and why), as
+ * ih_mapmaker_options.pin with user an ih_unit_pin_ctx: naive and optimize take, near the
+ * cores of their earlier-wave neighbours, those neighbours' surface.tif values, so they
+ * join across unit edges. ih_unit_run installs it when `freeze` is set (isohyp run does,
+ * unless --no-freeze). Fails when a neighbour of an earlier wave is not done
+ * (IH_ERR_IO) or its surface is not on the unit's grid. */
+typedef struct ih_unit_pin_ctx {
+  const ih_plan *plan;
+  size_t id;
+  const char *plan_dir; /* the plan's folder */
+  double depth;         /* the band kept at weight 1 beyond a neighbour's core, CRS units
+                         * (plus 2 cells): core_whole */
+  double blend_cells;   /* then the smooth step, in cells */
+} ih_unit_pin_ctx;
+ih_status ih_unit_pin(void *user, const struct ih_raster *dem, float *value, float *weight,
+                      ih_error *err);
 
 #ifdef __cplusplus
 }

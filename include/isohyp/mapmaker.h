@@ -101,6 +101,13 @@ typedef struct ih_mapmaker_options {
                                   may then be NULL */
   double core[4];              /* minx, miny, maxx, maxy (CRS units), half-open */
   double core_whole;
+  /* optional (naive, optimize): values the contour method keeps (ih_mosaic_options.pin),
+   * asked for once the DEM's grid is known: pin fills value (NaN) and weight (0), each
+   * dem->nx * dem->ny floats, for a plan's unit from its finished neighbours' surfaces
+   * (src/cluster/unit_pin.c); an error fails the run. NULL: none */
+  ih_status (*pin)(void *user, const struct ih_raster *dem, float *value, float *weight,
+                   ih_error *err);
+  void *pin_user;
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);

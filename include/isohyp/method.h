@@ -160,6 +160,15 @@ typedef struct ih_mosaic_options {
    * non-zero cancels. May be NULL. */
   int (*on_tile)(void *user, const ih_mosaic_tile *tile);
   void *on_tile_user;
+  /* Optional values to keep, on T's grid (T->nx * T->ny floats each; NULL: none), for a
+   * plan's unit whose finished neighbours' surfaces are known (src/cluster/unit_pin.c).
+   * naive and optimize: a cell with pin_weight 1 is pin exactly in every window (and so
+   * in A); one with a weight in (0, 1) is blended towards pin with that weight unless the
+   * window's own freezing holds it with weight 1 (the windows stay seamless among
+   * themselves); weight 0 or a NaN pin leaves the cell to the window. optimize's check
+   * over the area (ih_method_run), when it keeps raw's or smooth's values, pins them the
+   * same way. raw and smooth are local and ignore the pins. */
+  const float *pin, *pin_weight;
 } ih_mosaic_options;
 
 void ih_mosaic_options_default(ih_mosaic_options *o);

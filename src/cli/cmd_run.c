@@ -15,7 +15,8 @@
 #include "isohyp/cluster.h"
 
 static void help(void) {
-  printf("Usage: isohyp run PLAN.json (--unit ID | --wave W [--array-index K]) [--threads N]\n\n"
+  printf("Usage: isohyp run PLAN.json (--unit ID | --wave W [--array-index K]) [--threads N]\n"
+         "                  [--no-freeze]\n\n"
          "Compute one work unit of a plan made by isohyp plan: its DEM, contours (cut at the\n"
          "unit's core box before simplification) and base map layers, with the plan's map\n"
          "options, into PLANDIR/units/NAME/ (objects.gpkg, surface.tif, unit.log, unit.json),\n"
@@ -25,6 +26,9 @@ static void help(void) {
          "  --wave W           the units of wave W (0..3) ...\n"
          "  --array-index K    ... its K-th unit by id (default $SLURM_ARRAY_TASK_ID)\n"
          "  --threads N        threads (default all cores; the plan's --threads if it has one)\n"
+         "  --no-freeze        naive, optimize: do not freeze the overlaps of the finished\n"
+         "                     neighbours of earlier waves (the units then do not join; for\n"
+         "                     comparisons only)\n"
          "  -h, --help         this help\n"
          "Exit status: 0 done or already done, 1 failed, 2 usage (no such unit).\n");
 }
@@ -36,9 +40,11 @@ int cmd_run(int argc, char **argv) {
                                        {"wave", required_argument, 0, 'w'},
                                        {"array-index", required_argument, 0, 'k'},
                                        {"threads", required_argument, 0, 't'},
+                                       {"no-freeze", no_argument, 0, 'f'},
                                        {"help", no_argument, 0, 'h'},
                                        {0, 0, 0, 0}};
   long unit = -1, wave = -1, index = -1, threads = -1;
+  int freeze = 1;
   int c;
   optind = 1;
   while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -56,6 +62,7 @@ int cmd_run(int argc, char **argv) {
         if (cli_parse_int(optarg, &threads) || threads < 0 || threads > 1024) return cli_usage_error("run", "--threads wants a number");
         break;
       case 'h': help(); return IH_EXIT_OK;
+      case 'f': freeze = 0; break;
       default: return cli_usage_error("run", "unknown option");
     }
   }
@@ -124,7 +131,7 @@ int cmd_run(int argc, char **argv) {
   o.wmm = wmm;
   if (threads >= 0) o.dem.threads = (int)threads;
   ih_unit_result res;
-  ih_status st = ih_unit_run(&p, plan_path, id, &o, &res, &err);
+  ih_status st = ih_unit_run(&p, plan_path, id, &o, freeze, &res, &err);
   ih_wmm_free(wmm);
   if (st) {
     cli_print_error(&err);

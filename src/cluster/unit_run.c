@@ -113,7 +113,7 @@ static double cpu_seconds(void) {
 }
 
 ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id, const ih_mapmaker_options *mo,
-                      ih_unit_result *res, ih_error *err) {
+                      int freeze, ih_unit_result *res, ih_error *err) {
   memset(res, 0, sizeof *res);
   if (id >= p->n_units)
     return ih_fail(err, IH_ERR_ARG, "%s: no unit %zu (the plan has %zu, 0..%zu)", plan_path, id, p->n_units,
@@ -178,6 +178,17 @@ ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id, const 
    * depressions and small loops that the cartography decides by their area stay whole */
   o.core_whole = o.core_whole > 0 ? o.core_whole : ih_plan_whole_ring(&o);
   if (o.core_whole > p->overlap) o.core_whole = p->overlap;
+  /* naive, optimize: the overlaps of the finished earlier-wave neighbours frozen
+   * (src/cluster/unit_pin.c) */
+  ih_mosaic_options mzd;
+  ih_mosaic_options_default(&mzd);
+  ih_unit_pin_ctx pin = {.plan = p, .id = id, .plan_dir = dir, .depth = o.core_whole,
+                         .blend_cells = mzd.blend};
+  o.pin = NULL;
+  if (freeze && (o.method.method == IH_METHOD_NAIVE || o.method.method == IH_METHOD_OPTIMIZE)) {
+    o.pin = ih_unit_pin;
+    o.pin_user = &pin;
+  }
 
   double t0 = ih_now_seconds(), c0 = cpu_seconds();
   char *saved = CPLGetConfigOption("OGR_CURRENT_DATE", NULL) ? CPLStrdup(CPLGetConfigOption("OGR_CURRENT_DATE", NULL)) : NULL;

@@ -87,6 +87,12 @@ static ih_status best_over_area(const ih_raster *T, const ih_method_options *o,
     kept = 1;
   }
   free(B);
+  if (!rc && kept && mo->pin && mo->pin_weight) /* the caller's pins hold for these values too */
+    for (size_t c = 0; c < n; c++) {
+      float w = mo->pin_weight[c], v = mo->pin[c];
+      if (!(w > 0) || isnan(v) || isnan(A[c])) continue;
+      A[c] = w >= 1 ? v : w * v + (1 - w) * A[c];
+    }
   if (stats && !rc) stats->area_fallback = kept;
   return rc;
 }

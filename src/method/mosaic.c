@@ -48,6 +48,11 @@
  * depend on which runs first, or on the thread count. (Clipping to the DEM only
  * shrinks the intersections.)
  *
+ * The caller's pins (ih_mosaic_options.pin / pin_weight, a plan's unit's frozen
+ * neighbours, src/cluster/unit_pin.c) join the window's frozen cells: weight 1 always
+ * (every window covering such a cell then holds the pin, so the argument above is
+ * unchanged), a lower weight only where the window's own weight is lower and not 1.
+ *
  * Memory (beyond T and A, the caller's): F (4 bytes a cell); per worker thread a crop
  * of T, frozen values and weights (3 · tile² floats) plus what ih_method_tile()
  * allocates for one tile; per batch of windows in flight (4 · threads at most) their
@@ -173,9 +178,14 @@ static int run_window(void *ctx, size_t item, int worker) {
   rect r[8];
   int nr = frozen_rects(J, w, r);
   float *frozen = NULL, *weight = NULL;
-  if (nr > 0) {
+  const float *pin = J->mo->pin, *pin_w = J->mo->pin_weight;
+  if (!pin || !pin_w) pin = pin_w = NULL;
+  if (nr > 0 || pin) {
     frozen = J->frozen[worker];
     weight = J->weight[worker];
+    for (size_t c = 0; c < n; c++) frozen[c] = NAN, weight[c] = 0;
+  }
+  if (nr > 0) {
     /* the frame (window less core) as 4 strips, and its part in earlier windows */
     size_t cx0 = w->cx0 - w->x0, cx1 = cx0 + w->cnx, cy0 = w->cy0 - w->y0, cy1 = cy0 + w->cny;
     rect strip[4] = {{0, 0, cx0, w->ny}, {cx1, 0, w->nx, w->ny}, {cx0, 0, cx1, cy0},
@@ -220,6 +230,16 @@ static int run_window(void *ctx, size_t item, int worker) {
         }
       }
   }
+  if (pin) /* the caller's values: weight 1 wins (every window then holds pin there, so the
+            * windows agree on it); a blend only where the window's own freezing is not 1 */
+    for (size_t y = 0; y < w->ny; y++)
+      for (size_t x = 0; x < w->nx; x++) {
+        size_t c = y * w->nx + x, g = (w->y0 + y) * T->nx + w->x0 + x;
+        float pw = pin_w[g], pv = pin[g];
+        if (!(pw > 0) || isnan(pv) || (weight[c] >= 1 && pw < 1) || pw < weight[c]) continue;
+        frozen[c] = pv;
+        weight[c] = pw >= 1 ? 1 : pw;
+      }
   ih_raster tile = *T;
   tile.nx = w->nx;
   tile.ny = w->ny;

@@ -674,7 +674,20 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     mzo.threads = o->dem.threads;
     stage_progress p_method = {o, E[1], E[2] - E[1]};
     mzo.progress = (ih_progress){stage_cb, &p_method};
-    st = ih_method_run(&m.r, units, &meo, &mzo, method_r.z, NULL, err);
+    float *pin = NULL, *pin_w = NULL;
+    if (o->pin && (m_id == IH_METHOD_NAIVE || m_id == IH_METHOD_OPTIMIZE)) {
+      size_t nc = m.r.nx * m.r.ny;
+      pin = malloc(nc * sizeof *pin);
+      pin_w = malloc(nc * sizeof *pin_w);
+      if (!pin || !pin_w) st = ih_fail(err, IH_ERR_NOMEM, "out of memory for the pinned cells");
+      for (size_t c = 0; !st && c < nc; c++) pin[c] = NAN, pin_w[c] = 0;
+      if (!st) st = o->pin(o->pin_user, &m.r, pin, pin_w, err);
+      mzo.pin = pin;
+      mzo.pin_weight = pin_w;
+    }
+    if (!st) st = ih_method_run(&m.r, units, &meo, &mzo, method_r.z, NULL, err);
+    free(pin);
+    free(pin_w);
     if (st) {
       if (st != IH_ERR_CANCELLED) ih_error_prefix(err, "%s method: ", ih_method_name(m_id));
       goto out;

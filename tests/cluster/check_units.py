@@ -12,9 +12,18 @@ ogr2ogr (GeoJSON), independently of isohyp's reader:
   3. areas: per ISOM code of the areas (vegetation 4xx, water 301, buildings 521), the units'
      total area (cut at their cores) is within 0.5 % of the whole map's (codes with more
      than 100 m²), and every area feature is a Polygon or MultiPolygon.
+tests/cluster/check_units.py --seams-only PLAN.json: only 1., for methods whose units are not
+the whole map's (naive, optimize: their windows lie elsewhere in each unit), without a whole
+map: an end is then excused as a speck when the same unit has another unmatched end of the
+same level on the same edge within the simplification tolerance (the neighbour's piece
+between the two was shorter than the tolerance and dropped).
 Prints the figures; exits 1 on a failure."""
 import json, math, os, subprocess, sys, tempfile
 
+seams_only = sys.argv[1:2] == ["--seams-only"]
+if seams_only:
+    sys.argv.pop(1)
+    sys.argv.append("")
 plan_path, whole = sys.argv[1], sys.argv[2]
 plan = json.load(open(plan_path))
 pdir = os.path.dirname(os.path.abspath(plan_path))
@@ -95,7 +104,7 @@ for u in units:
         if not closed:
             ends[u["id"]] += [(lev, c[0][0], c[0][1]), (lev, c[-1][0], c[-1][1])]
 whole_level = {}
-whole_feats = features(whole)
+whole_feats = features(whole) if not seams_only else []
 whole_area = {}
 areas(whole_feats, whole_area)
 whole_lines = list(lines(whole_feats))
@@ -138,6 +147,13 @@ for u in units:
         worst = max(worst, best)
         if best <= 1e-3:
             matched += 1
+        elif seams_only and any(l2 == lev and (x2, y2) != (x, y) and math.hypot(x - x2, y - y2) < tol
+                                and ((abs(x - x0) < 1e-6 and abs(x2 - x0) < 1e-6) or (abs(x - x1) < 1e-6 and abs(x2 - x1) < 1e-6)
+                                     or (abs(y - y0) < 1e-6 and abs(y2 - y0) < 1e-6) or (abs(y - y1) < 1e-6 and abs(y2 - y1) < 1e-6))
+                                and min((math.hypot(x2 - a, y2 - b) for v in nb for (l3, a, b) in ends[v["id"]] if l3 == lev),
+                                        default=float("inf")) > 1e-3
+                                for (l2, x2, y2) in ends[u["id"]]):
+            specks += 1  # with its unmatched twin within the tolerance: the neighbour's piece between them was a speck
         elif min((math.hypot(x - a, y - b) for (l2, a, b) in whole_ends if l2 == lev), default=9) < tol:
             specks += 1  # the neighbour's piece was shorter than the simplification tolerance: dropped as a speck
         else:
@@ -145,9 +161,12 @@ for u in units:
             if fail < 10:
                 print("unmatched end: unit %s level %g at (%.3f, %.3f): nearest %.4f m" % (u["name"], lev, x, y, best))
 print("seams: %d line ends on shared core edges, %d joined within 1 mm, %d whose neighbour's piece is a "
-      "speck under the simplification tolerance (%g m) that the whole map also ends within" % (seam_ends, matched, specks, tol))
+      "speck under the simplification tolerance (%g m) %s" % (seam_ends, matched, specks, tol,
+      "(an unmatched twin end within it)" if seams_only else "that the whole map also ends within"))
 if seam_ends == 0:
     print("no line ends on shared edges: the test proves nothing"); fail += 1
+if seams_only:
+    sys.exit(1 if fail else 0)
 tot_u = tot_w = 0
 for lev in sorted(whole_level):
     w, g = whole_level[lev], per_level.get(lev, 0)
