@@ -9,6 +9,8 @@
  *    contours extracted per window from that window's OWN A (its core plus the first
  *    column / row of the next window) meet: every line end on an interior seam has
  *    exactly one partner of the same level from another window within 1 mm;
+ *  - the caller's pins: weight-1 cells come back exactly, the windows still agree, the
+ *    same bits with 1 and 2 threads;
  *  - a tile with weight 1 everywhere comes back as the frozen values (naive, smooth, raw);
  *  - cancelling from the progress callback or from on_tile gives IH_ERR_CANCELLED;
  *  - a failing tile's error names the tile. */
@@ -299,6 +301,45 @@ int main(void) {
   mo.blend = 0;
   CHECK(ih_method_mosaic(&T, &o, &mo, A2, &err) == IH_OK);
   CHECK(!same_bits(A1, A2, n)); /* the blend matters */
+
+  /* the caller's pins (ih_mosaic_options.pin, a plan's unit's frozen neighbours): weight 1
+   * on the west 40 columns with values that are not the method's (T + 0.37), 0.5 on the
+   * next 10: A is the pin exactly on the first, the windows still agree, and the result
+   * is the same with 1 and 2 threads */
+  {
+    float *pin = malloc(n * sizeof *pin), *pw = malloc(n * sizeof *pw);
+    for (size_t y = 0; y < NY; y++)
+      for (size_t x = 0; x < NX; x++) {
+        pin[y * NX + x] = x < 50 ? T.z[y * NX + x] + 0.37f : NAN;
+        pw[y * NX + x] = x < 40 ? 1.0f : x < 50 ? 0.5f : 0.0f;
+      }
+    setup(&o, &mo, IH_METHOD_NAIVE);
+    mo.pin = pin;
+    mo.pin_weight = pw;
+    mo.on_tile = on_tile;
+    mo.on_tile_user = &R;
+    CHECK(ih_method_mosaic(&T, &o, &mo, A1, &err) == IH_OK);
+    size_t exact = 0, nearer = 0, total = 0;
+    for (size_t y = 0; y < NY; y++)
+      for (size_t x = 0; x < 50; x++) {
+        size_t c = y * NX + x;
+        if (x < 40) exact += A1[c] == pin[c];
+        else total++, nearer += fabsf(A1[c] - pin[c]) < 0.37f;
+      }
+    CHECK_MSG(exact == 40 * NY, "%zu of %d pinned cells exact", exact, 40 * NY);
+    CHECK_MSG(nearer > total / 2, "%zu of %zu blended cells nearer the pin than T", nearer, total);
+    CHECK(windows_agree(&R, A1, 0));
+    recs_free(&R);
+    mo.on_tile = NULL;
+    mo.threads = 2;
+    CHECK(ih_method_mosaic(&T, &o, &mo, A2, &err) == IH_OK);
+    CHECK(same_bits(A1, A2, n));
+    mo.pin_weight = NULL; /* a pin without weights is none */
+    CHECK(ih_method_mosaic(&T, &o, &mo, A2, &err) == IH_OK);
+    CHECK(!same_bits(A1, A2, n));
+    free(pin);
+    free(pw);
+  }
 
   /* missing data: a window entirely NaN is skipped, NaN stays NaN, seams still meet */
   ih_raster Th = T;
