@@ -30,6 +30,7 @@
 
 #include "isohyp/buildings.h"
 #include "isohyp/water.h"
+#include "isohyp/vector.h"
 #include "isohyp/carto.h"
 #include "isohyp/dem.h"
 #include "isohyp/error.h"
@@ -80,6 +81,10 @@ typedef struct ih_mapmaker_options {
   int water;                   /* water (301) from class 9 (water.h; default on); no
                                   contours inside it */
   ih_wat_options wat;
+  const char *vector[IH_VEC_FILES_MAX]; /* the user's vector files (vector.h: roads, paths, railways,
+                                  power lines, fences, streams, buildings, water), n_vector
+                                  of them; they take precedence over the lidar's 521/301 */
+  size_t n_vector;
   int templates;               /* the template GeoTIFFs (default on): MAP.hillshade.tif and
                                   MAP.slope.tif, for lidar with vegetation also
                                   MAP.canopy.tif and MAP.vegdensity.tif, beside the map
@@ -137,6 +142,14 @@ typedef struct ih_mapmaker_summary {
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
+  size_t vector_objects;       /* objects from the vector files (vector.h) */
+  size_t vector_read, vector_unmapped, vector_outside, vector_invalid; /* features read, mapped
+                                  by no rule, wholly outside the map's area (the DEM's cells
+                                  with data), geometries PROJ could not reproject
+                                  or GEOS could not clip */
+  size_t vector_replaced_buildings, vector_replaced_water; /* lidar 521 / 301 areas dropped
+                                  for the vector ones they overlap */
+  double seconds_vector;
   size_t basemap_contours;     /* 101.2 helper lines written */
   size_t templates;            /* template GeoTIFFs written and linked */
   double declination, convergence, grivation; /* degrees, as written */

@@ -89,6 +89,24 @@ static const ih_isom_style STYLES[] = {
     {"408", 1, {FILL(IH_INK_GREEN60)}},
     {"409", 1, {{IH_PART_STRIPES, IH_INK_GREEN_UNDER, 0.14, 0, 0, 0.42, 0, 0, 0}}},
     {"410", 1, {FILL(IH_INK_GREEN)}},
+    /* the vector stage's lines (src/vector; ISOM 2017-2 4.3 water, 4.5 man-made features):
+     * 502 and 511 drawn as their overall width in black (no brown 50% / white ink here:
+     * the picture shows the road's and the power line's extent, Mapper the detail), 509
+     * the railway as its 0.55 black outline with the 1.5 / 1.0 dashes */
+    {"304", 1, {LINE(IH_INK_BLUE, 0.30)}},
+    {"305", 1, {LINE(IH_INK_BLUE, 0.18)}},
+    {"306", 1, {{IH_PART_LINE, IH_INK_BLUE, 0.18, 0, 0, 0, 1.25, 0.25, 0}}},
+    {"502", 1, {LINE(IH_INK_BLACK, 0.58)}},
+    {"503", 1, {LINE(IH_INK_BLACK, 0.35)}},
+    {"504", 1, {{IH_PART_LINE, IH_INK_BLACK, 0.35, 0, 0, 0, 3.0, 0.25, 0}}},
+    {"505", 1, {{IH_PART_LINE, IH_INK_BLACK, 0.25, 0, 0, 0, 2.0, 0.25, 0}}},
+    {"506", 1, {{IH_PART_LINE, IH_INK_BLACK, 0.18, 0, 0, 0, 1.0, 0.25, 0}}},
+    {"507", 1, {{IH_PART_LINE, IH_INK_BLACK, 0.18, 0, 0, 0, 1.0, 0.8, 0}}},
+    {"508", 1, {{IH_PART_LINE, IH_INK_BLACK, 0.14, 0, 0, 0, 2.0, 0.25, 0}}},
+    {"509", 1, {{IH_PART_LINE, IH_INK_BLACK, 0.55, 0, 0, 0, 1.5, 1.0, 0}}},
+    {"510", 1, {LINE(IH_INK_BLACK, 0.14)}},
+    {"511", 1, {LINE(IH_INK_BLACK, 0.54)}},
+    {"516", 1, {LINE(IH_INK_BLACK, 0.14)}},
     {"521", 1, {FILL(IH_INK_BLACK)}},
     {"601", 1, {LINE(IH_INK_BLACK, 0.10)}},
 };
