@@ -3,7 +3,7 @@
 # kill -9 at any moment and run again gives the same bytes as an uninterrupted run (issue
 # 14, item 2). One unit of a plan of ../shared lasR_bcts_1 + lasR_bcts_2 (100 m units) is
 # run once uninterrupted (reference); then, in a copy of the plan, the same unit is started
-# and killed with SIGKILL after a random delay (0 .. 1.3 × the reference's wall time), 6
+# and killed with SIGKILL after a delay of 3, 10, 25, 45, 70 and 110 % of the reference's wall time, 6
 # times; after each kill units/NAME is either absent or complete (unit.json there), and a
 # rerun gives objects.gpkg, surface.tif and unit.log byte-identical to the reference
 # (cmp), unit.json equal but for its measurements, no temporaries left. A done unit is
@@ -33,9 +33,14 @@ sys.exit(0 if a == b and a["status"] == "done" else 1)
 PY
 }
 kills=0
-for trial in 1 2 3 4 5 6; do
+trial=0
+# the kill moments: spread over the run (fractions of the reference's wall time), fixed so
+# that the test does not depend on chance; on a loaded machine the later ones may come
+# after the end, the first ones always land mid-run
+for fraction in 0.03 0.1 0.25 0.45 0.7 1.1; do
+  trial=$((trial+1))
   rm -rf run/units
-  delay=$(python3 -c "import random; print(round(random.uniform(0, 1.3 * $wall), 2))")
+  delay=$(python3 -c "print(round($fraction * $wall, 2))")
   "$ISOHYP" run run/PLAN.json --unit $U --threads 2 >/dev/null 2>&1 &
   pid=$!
   sleep "$delay"
