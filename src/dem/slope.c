@@ -10,6 +10,7 @@
 #include <math.h>
 
 #include "isohyp/parallel.h"
+#include "dem/horn.h"
 
 typedef struct slope_ctx {
   const ih_raster *dem;
@@ -27,14 +28,8 @@ static int slope_row(void *vctx, size_t j, int worker) {
   if (j == 0 || j + 1 >= ny) return 0;
   const float *n = r->z + (j - 1) * nx, *m = r->z + j * nx, *s = r->z + (j + 1) * nx;
   for (size_t i = 1; i + 1 < nx; i++) {
-    float a = n[i - 1], b = n[i], cc = n[i + 1], d = m[i - 1], e = m[i], f = m[i + 1],
-          g = s[i - 1], h = s[i], k = s[i + 1];
-    if (ih_raster_missing(r, a) || ih_raster_missing(r, b) || ih_raster_missing(r, cc) ||
-        ih_raster_missing(r, d) || ih_raster_missing(r, e) || ih_raster_missing(r, f) ||
-        ih_raster_missing(r, g) || ih_raster_missing(r, h) || ih_raster_missing(r, k))
-      continue;
-    double p = (((double)cc + 2.0 * f + k) - ((double)a + 2.0 * d + g)) * c->inv8dx;
-    double q = (((double)a + 2.0 * b + cc) - ((double)g + 2.0 * h + k)) * c->inv8dy;
+    double p, q;
+    if (!ih__horn_gradient(r, n, m, s, i, c->inv8dx, c->inv8dy, &p, &q)) continue;
     o[i] = (float)(atan(sqrt(p * p + q * q)) / IH_DEG_TO_RAD);
   }
   return 0;
