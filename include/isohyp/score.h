@@ -20,7 +20,10 @@
  *     bisector of its two segment directions; one segment at an open end), pointing to
  *     the line's RIGHT (uphill, contour.h's convention); magnitude by eq. 3.3: the largest
  *     directional slope (z_k − z_i) (u_ki · ĝ) / |u_ki|² towards the Delaunay neighbours
- *     k, clamped below by min_slope.
+ *     k, clamped below by min_slope. When no neighbour rises along ĝ but one does along
+ *     −ĝ, the neighbours turn the direction round (−ĝ, magnitude the largest slope along
+ *     −ĝ, clamped alike): a line's direction matters only where its neighbours cannot
+ *     tell its higher side, so a line read backwards scores alike (src/score/sites.c).
  *   - Z1 (eq. 2.9) with Sibson's coordinates λ_i, d_i = |q − p_i|: at a site it is the
  *     site's value; on the hull (the border rows and columns) the coordinates are the
  *     linear ones along the hull edge (as CGAL and tin.h define them there).
@@ -53,6 +56,18 @@
  * F ≈ 6e9 and made S ≈ 1e8). (2) and (3) are ih_contours_simplify; ih_score_dem and the
  * scorer apply them, ih_score_contours scores the set given (the caller's: `isohyp score`
  * reads, clips and simplifies a file's lines first). ε = 0: the set as it is.
+ *
+ * Dots (issue 16, item 5): a ring that encloses at most knoll_area (default 160 m², the
+ * map's --knoll-max) is drawn on the map as a dot knoll, an elongated knoll or a
+ * depression symbol, or dropped under --knoll-min (carto.h), not as a contour line: its
+ * bending is not on the map. The score counts such a ring as a point for the energy: its
+ * F is not in Σ F (energy 0), while its vertices stay interpolation sites at its level
+ * (the dot marks the knoll or hollow where the ring is; within 160 m² the ring is at
+ * most 14 m across, 1 mm at 1:15000). Applied after the normal form (a ring cut by the
+ * clip is open pieces and bends), by ih_score_contours, ih_score_dem and the scorer
+ * alike, so that `isohyp score`, the preview and optimize's objective use one
+ * convention; `isohyp score --lines` lists a dot with F = 0. knoll_area = 0: every ring
+ * bends (the convention before).
  *
  * MSE: over the cells where T is valid (N² = their number); I is defined everywhere.
  * All functions are thread-safe on distinct objects; the library never prints.
@@ -87,6 +102,9 @@ typedef struct ih_score_options {
   double lambda;    /* λ, >= 0 (default 0.01) */
   double min_slope; /* s of eq. 3.3 in z per map unit, >= 0; NAN: interval / 50 (default) */
   int exact;        /* 1: natural neighbours per cell with exact predicates (slow) */
+  double knoll_area; /* rings enclosing at most this area (map units², >= 0) carry no
+                      * energy: the map draws them as dots (see "Dots" above; default
+                      * IH_SCORE_KNOLL_AREA, the map's --knoll-max; 0: every ring bends) */
 } ih_score_options;
 
 void ih_score_options_default(ih_score_options *o);
@@ -104,12 +122,24 @@ typedef struct ih_score {
   size_t fallbacks;  /* fast path: cells handed to the exact query (diagnostic) */
 } ih_score;
 
+/* The default knoll_area: the map's default --knoll-max (carto.h, knoll_max_area), m². */
+#define IH_SCORE_KNOLL_AREA 160.0
+
 /* F of one line (see above); 0 for lines with fewer than 3 distinct vertices. */
 double ih_polyline_energy(const ih_polyline *line);
 /* The length of the line (the sum of its segments; a ring's closing segment included). */
 double ih_polyline_length(const ih_polyline *line);
-/* Σ F over the set. */
+/* Σ F over the set (every line, dots included). */
 double ih_contour_set_energy(const ih_contour_set *set);
+/* The area a ring encloses (shoelace, absolute; map units²); 0 for an open line. */
+double ih_polyline_area(const ih_polyline *line);
+/* 1 when the line is a dot of the score (see "Dots" above): a ring enclosing at most
+ * o->knoll_area. */
+int ih_score_is_dot(const ih_polyline *line, const ih_score_options *o);
+/* The line's energy term as the score counts it: 0 for a dot, else F. */
+double ih_score_line_energy(const ih_polyline *line, const ih_score_options *o);
+/* Σ of ih_score_line_energy over the set: the score's energy. */
+double ih_score_set_energy(const ih_contour_set *set, const ih_score_options *o);
 
 /* I(C) on T's grid: out[j*nx + i] (nx*ny floats, caller's) is Z1 at the centre of
  * pixel (i, j) of T. T supplies the grid and the ghost values only. Only the level,

@@ -14,7 +14,8 @@
 
 static void help(void) {
   printf("Usage: isohyp score DEM [CONTOURS] [--interval 5] [--base 0] [--lambda 0.01]\n"
-         "                    [--min-slope S] [--simplify 0.1] [--saddle mean|fixed] [--exact]\n"
+         "                    [--min-slope S] [--simplify 0.1] [--knoll-max 160]\n"
+         "                    [--saddle mean|fixed] [--exact]\n"
          "                    [--json] [--lines] [--error-png FILE.png] [--clip M] [--band 1]\n\n"
          "The contour-quality score S = ||T - I(C)||^2 / N^2 + lambda * sum F(c) of the\n"
          "thesis (eq. 3.1): T the DEM, I(C) Sibson's Z1 re-interpolation of the contours\n"
@@ -33,6 +34,9 @@ static void help(void) {
          "  --simplify EPS   RDP tolerance applied to the contours, also to CONTOURS; lines\n"
          "                   smaller than EPS are then dropped (default 0.1; 0 keeps them\n"
          "                   as they are)\n"
+         "  --knoll-max A    rings enclosing at most A (map units^2) are dots, as the map\n"
+         "                   draws them: they carry no energy (default 160, the map's\n"
+         "                   --knoll-max; 0: every ring bends)\n"
          "  --saddle RULE    marching-squares saddles: mean (default) or fixed\n"
          "  --exact          natural neighbours with exact predicates at every cell (slow;\n"
          "                   the default evaluation gives the same values to rounding)\n"
@@ -58,11 +62,12 @@ static int cmp_weight(const void *a, const void *b) {
   const double *x = a, *y = b;
   return (x[0] < y[0]) - (x[0] > y[0]);
 }
-static int print_line_terms(const ih_contour_set *C, const ih_score *s, int json) {
+static int print_line_terms(const ih_contour_set *C, const ih_score *s,
+                            const ih_score_options *so, int json) {
   size_t n = C->count;
   double *w = malloc((n ? n : 1) * 2 * sizeof *w); /* (F, index) pairs */
   if (!w) return -1;
-  for (size_t i = 0; i < n; i++) w[2 * i] = ih_polyline_energy(&C->lines[i]), w[2 * i + 1] = (double)i;
+  for (size_t i = 0; i < n; i++) w[2 * i] = ih_score_line_energy(&C->lines[i], so), w[2 * i + 1] = (double)i;
   qsort(w, n, 2 * sizeof *w, cmp_weight);
   if (json) printf(",\"by_line\":[");
   else printf("line  level  length  vertices  F  share\n");
@@ -70,10 +75,10 @@ static int print_line_terms(const ih_contour_set *C, const ih_score *s, int json
     const ih_polyline *l = &C->lines[(size_t)w[2 * k + 1]];
     double share = s->energy > 0 ? w[2 * k] / s->energy : 0;
     if (json)
-      printf("%s{\"level\":%.17g,\"length\":%.17g,\"vertices\":%zu,\"closed\":%s,\"F\":%.17g,"
-             "\"share\":%.17g}",
+      printf("%s{\"level\":%.17g,\"length\":%.17g,\"vertices\":%zu,\"closed\":%s,\"dot\":%s,"
+             "\"F\":%.17g,\"share\":%.17g}",
              k ? "," : "", l->level, ih_polyline_length(l), l->n, l->closed ? "true" : "false",
-             w[2 * k], share);
+             ih_score_is_dot(l, so) ? "true" : "false", w[2 * k], share);
     else
       printf("%zu  %g  %.6g  %zu  %.6g  %.4f\n", k + 1, l->level, ih_polyline_length(l), l->n,
              w[2 * k], share);
@@ -89,6 +94,7 @@ int cmd_score(int argc, char **argv) {
                                        {"lambda", required_argument, 0, 'l'},
                                        {"min-slope", required_argument, 0, 'm'},
                                        {"simplify", required_argument, 0, 's'},
+                                       {"knoll-max", required_argument, 0, 'K'},
                                        {"saddle", required_argument, 0, 'S'},
                                        {"exact", no_argument, 0, 'x'},
                                        {"json", no_argument, 0, 'j'},
@@ -125,6 +131,11 @@ int cmd_score(int argc, char **argv) {
         if (cli_parse_double(optarg, &so.min_slope) || !(so.min_slope >= 0) ||
             !isfinite(so.min_slope))
           return cli_usage_error("score", "--min-slope wants a number >= 0");
+        break;
+      case 'K':
+        if (cli_parse_double(optarg, &so.knoll_area) || !(so.knoll_area >= 0) ||
+            !isfinite(so.knoll_area))
+          return cli_usage_error("score", "--knoll-max wants an area >= 0");
         break;
       case 's':
         if (cli_parse_double(optarg, &so.simplify) || !(so.simplify >= 0) || !isfinite(so.simplify))
@@ -215,14 +226,14 @@ int cmd_score(int argc, char **argv) {
     if (cpath) cli_json_string(stdout, cpath);
     else printf("null");
     printf(",\"interval\":%.17g,\"base\":%.17g,\"lambda\":%.17g,\"min_slope\":%.17g,"
-           "\"simplify\":%.17g,\"exact\":%s,\"mse\":%.17g,\"energy\":%.17g,"
+           "\"simplify\":%.17g,\"knoll_max\":%.17g,\"exact\":%s,\"mse\":%.17g,\"energy\":%.17g,"
            "\"lambda_energy\":%.17g,\"S\":%.17g,\"cells\":%zu,\"lines\":%zu,\"sites\":%zu",
-           so.interval, so.base, so.lambda, ms, so.simplify, so.exact ? "true" : "false", s.mse,
+           so.interval, so.base, so.lambda, ms, so.simplify, so.knoll_area, so.exact ? "true" : "false", s.mse,
            s.energy, s.lambda * s.energy, s.S, s.cells, s.lines, s.sites);
     printf(",\"honesty\":{\"vertices\":%zu,\"unchecked\":%zu,\"off_quarter\":%.17g,"
            "\"off_half\":%.17g,\"median\":%.17g,\"max\":%.17g}",
            hn.vertices, hn.unchecked, hn.share_quarter, hn.share_half, hn.median, hn.max);
-    if (per_line && print_line_terms(&C, &s, 1)) goto nomem;
+    if (per_line && print_line_terms(&C, &s, &so, 1)) goto nomem;
     if (cpath)
       printf(",\"read\":{\"features\":%zu,\"level_field\":%zu,\"level_z\":%zu,\"level_dem\":%zu,"
              "\"reversed\":%zu,\"skipped\":%zu}",
@@ -235,8 +246,8 @@ int cmd_score(int argc, char **argv) {
       printf("  read: %zu lines (levels: %zu from a field, %zu from Z, %zu from the DEM), "
              "%zu reversed, %zu skipped\n",
              rs.features, rs.level_field, rs.level_z, rs.level_dem, rs.reversed, rs.skipped);
-    printf("  interval %g, lambda %g, min slope %g, simplify %g%s\n", so.interval, so.lambda, ms,
-           so.simplify, so.exact ? ", exact" : "");
+    printf("  interval %g, lambda %g, min slope %g, simplify %g, dots up to %g%s\n", so.interval,
+           so.lambda, ms, so.simplify, so.knoll_area, so.exact ? ", exact" : "");
     /* the two terms of S side by side: mse and lambda * energy */
     printf("mse     %.9g\nenergy  %.9g\nlambda*energy %.9g\nS       %.9g\n", s.mse, s.energy,
            s.lambda * s.energy, s.S);
@@ -245,7 +256,7 @@ int cmd_score(int argc, char **argv) {
            hn.vertices, 100 * hn.share_quarter, so.interval / 4, 100 * hn.share_half,
            so.interval / 2, hn.median, hn.max, hn.unchecked ? " (some vertices without data)" : "");
     if (png) printf("wrote %s\n", png);
-    if (per_line && print_line_terms(&C, &s, 0)) goto nomem;
+    if (per_line && print_line_terms(&C, &s, &so, 0)) goto nomem;
   }
   goto done;
 nomem:

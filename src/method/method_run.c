@@ -34,6 +34,7 @@ ih_status ih_method_options_in_units(const ih_method_options *o, ih_method_units
   out->score.base *= v;
   if (isfinite(out->smooth.max_diff)) out->smooth.max_diff *= v;
   out->score.simplify *= h;
+  out->score.knoll_area *= h * h;
   out->naive.radius *= h;
   return IH_OK;
 }
@@ -131,6 +132,7 @@ ih_status ih_method_run(const ih_raster *T, ih_method_units u, const ih_method_o
     S.dx *= scale;
     S.dy *= scale;
     in_units.score.simplify *= scale;
+    in_units.score.knoll_area *= scale * scale;
     in_units.naive.radius *= scale;
   }
   if (!mo) return ih_method_tile(&S, &in_units, NULL, NULL, A, stats, err);

@@ -163,7 +163,7 @@ static ih_status energy_repair(opt_ctx *c, ih_error *err) {
   const int pad = 3;
   for (size_t l = 0; l < m; l++) {
     const ih_polyline *p = &cs->lines[l];
-    double F = ih_polyline_energy(p);
+    double F = ih_score_line_energy(p, &c->o->score); /* 0 for a dot (score.h) */
     if (c->o->score.lambda * F < 1e-4 * c->cur.S) continue;
     double xa = INFINITY, xb = -INFINITY, ya = INFINITY, yb = -INFINITY;
     for (size_t v = 0; v < p->n; v++) {

@@ -537,6 +537,7 @@ void ih_params_method_options(const ih_params *p, ih_method_options *mo) {
   mo->method = p->method;
   mo->score.interval = p->interval;
   mo->score.lambda = p->lambda;
+  mo->score.knoll_area = p->knoll_max; /* the map's dots carry no energy (score.h) */
   mo->smooth.iterations = p->iterations;
   mo->naive.steps = p->naive_steps;
   mo->optimize.max_evaluations = p->optimize_evaluations;

@@ -6,7 +6,8 @@
  * Open lines: interior vertices only; rings: every vertex (the repeated closing vertex
  * once). Zero-length segments are dropped first. For a circle of radius r sampled at n
  * equally spaced points, θ = 2π/n, m = L/n = 2r sin(π/n): F = (π/n)² / (r sin(π/n))²,
- * which tends to 1/r² with relative error (π/n)²/3 + O(n^-4) (test_score_energy.c). */
+ * which tends to 1/r² with relative error (π/n)²/3 + O(n^-4) (test_score_energy.c).
+ * The score's energy leaves out the dots (rings of at most knoll_area, score.h "Dots"). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -62,5 +63,30 @@ double ih_polyline_length(const ih_polyline *line) {
 double ih_contour_set_energy(const ih_contour_set *set) {
   double s = 0;
   for (size_t i = 0; set && i < set->count; i++) s += ih_polyline_energy(&set->lines[i]);
+  return s;
+}
+
+double ih_polyline_area(const ih_polyline *line) {
+  if (!line || !line->closed || line->n < 3) return 0;
+  const double *xy = line->xy;
+  double x0 = xy[0], y0 = xy[1], a = 0; /* relative to the first vertex: no cancellation
+                                         * of large map coordinates */
+  for (size_t k = 1; k + 1 < line->n; k++)
+    a += (xy[2 * k] - x0) * (xy[2 * k + 3] - y0) - (xy[2 * k + 2] - x0) * (xy[2 * k + 1] - y0);
+  return 0.5 * fabs(a);
+}
+
+int ih_score_is_dot(const ih_polyline *line, const ih_score_options *o) {
+  return o && o->knoll_area > 0 && line && line->closed && line->n >= 3 &&
+         ih_polyline_area(line) <= o->knoll_area;
+}
+
+double ih_score_line_energy(const ih_polyline *line, const ih_score_options *o) {
+  return ih_score_is_dot(line, o) ? 0 : ih_polyline_energy(line);
+}
+
+double ih_score_set_energy(const ih_contour_set *set, const ih_score_options *o) {
+  double s = 0;
+  for (size_t i = 0; set && i < set->count; i++) s += ih_score_line_energy(&set->lines[i], o);
   return s;
 }

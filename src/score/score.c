@@ -15,6 +15,7 @@ void ih_score_options_default(ih_score_options *o) {
   o->lambda = 0.01;
   o->min_slope = NAN;
   o->exact = 0;
+  o->knoll_area = IH_SCORE_KNOLL_AREA;
 }
 
 double ih_score_min_slope(const ih_score_options *o) {
@@ -77,7 +78,7 @@ ih_status ih_score_contours(const ih_raster *T, const ih_contour_set *C,
     if (!cells) st = ih_fail(err, IH_ERR_EMPTY, "score: the DEM has no valid sample");
     out->cells = cells;
     out->mse = cells ? sum / (double)cells : NAN;
-    out->energy = ih_contour_set_energy(C);
+    out->energy = ih_score_set_energy(C, opt);
     out->lambda = opt->lambda;
     out->lines = C ? C->count : 0;
     out->S = out->mse + opt->lambda * out->energy;

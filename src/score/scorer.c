@@ -147,7 +147,7 @@ static ih_status finish(ih_scorer *s, const uint8_t *mask, ih_score *out, size_t
   memset(r, 0, sizeof *r);
   r->cells = cells;
   r->mse = sum / (double)cells;
-  r->energy = ih_contour_set_energy(&s->L.view);
+  r->energy = ih_score_set_energy(&s->L.view, &s->o);
   r->lambda = s->o.lambda;
   r->S = r->mse + r->lambda * r->energy;
   r->lines = s->L.view.count;

@@ -8,7 +8,14 @@
  * zero-length segments are skipped over). The magnitude is
  *     l_i = max over Delaunay neighbours k of (z_k − z_i) (u_ki · ĝ) / |u_ki|²,
  *     |∇_i| = max(l_i, s),
- * u_ki = p_k − p_i (the ghosts count as neighbours). A vertex with no defined tangent
+ * u_ki = p_k − p_i (the ghosts count as neighbours). When l_i <= 0 (no neighbour rises
+ * along ĝ) but the largest slope along −ĝ, r_i = max (z_k − z_i) (u_ki · −ĝ) / |u_ki|², is
+ * > 0, the neighbours say the line's higher side is its left: the direction is turned
+ * round, ∇_i = −ĝ max(r_i, s). So the line's direction decides only where its
+ * neighbours cannot (both sides rise, or none does): a line read backwards gets the same
+ * gradients wherever they can (issue 16: `isohyp score` orients a file's lines by T, and
+ * on flat ground one line of a set turned the other way by T changed the whole area's
+ * mse from 0.098 to 0.398 through min_slope pointing downhill). A vertex with no defined tangent
  * (all its neighbours on the line coincide with it) gets gradient 0.
  *
  * Ghost points: at the centres of the four corner pixels of T, value T there (the
@@ -65,6 +72,8 @@ ih_status ih__sc_check(const ih_raster *T, const ih_score_options *o, double *mi
     if (!isnan(o->min_slope) && !(o->min_slope >= 0 && isfinite(o->min_slope)))
       return ih_fail(err, IH_ERR_ARG, "score: min_slope must be >= 0");
     if (!isfinite(o->base)) return ih_fail(err, IH_ERR_ARG, "score: the base must be finite");
+    if (!(o->knoll_area >= 0) || !isfinite(o->knoll_area))
+      return ih_fail(err, IH_ERR_ARG, "score: the dots' area (knoll_area) must be >= 0");
   }
   if (min_slope) {
     ih_score_options d;
@@ -375,14 +384,16 @@ ih_status ih__sc_sites_build(const ih_raster *T, const ih_contour_set *C, double
       nbuf = nb2;
       k = ih_tin_site_neighbors(S->tin, s, nbuf, nbcap);
     }
-    double l = -INFINITY;
+    double l = -INFINITY, r = -INFINITY; /* the largest slope along ĝ, along −ĝ */
     for (size_t i = 0; i < k; i++) {
       int32_t o = nbuf[i];
       double ex = (double)S->x[o] - S->x[s], ey = (double)S->y[o] - S->y[s];
       double v = (S->z[o] - S->z[s]) * (ex * ux + ey * uy) / (ex * ex + ey * ey);
       if (v > l) l = v;
+      if (-v > r) r = -v;
     }
-    mag[s] = l > s_units ? l : s_units;
+    if (l <= 0 && r > 0) mag[s] = -(r > s_units ? r : s_units); /* turned round */
+    else mag[s] = l > s_units ? l : s_units;
   }
   for (size_t s = 0; s < ns; s++) S->gx[s] *= mag[s], S->gy[s] *= mag[s];
   free(mag), free(nbuf);

@@ -278,6 +278,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
       so.interval = c->method_units[v].score.interval;
       so.lambda = c->method_units[v].score.lambda;
       so.min_slope = c->method_units[v].score.min_slope;
+      so.knoll_area = c->method_units[v].score.knoll_area;
       so.simplify = c->eps;
       t->st = ih_score_contours(&truth, &tv->set, &so, &tv->score, NULL, &t->err);
       if (t->st == IH_OK)
@@ -508,7 +509,8 @@ static void options_applied(json_w *w, const ih_params *o, int dem_input) {
  * λ·energy. The page's S is the mean over the scored tiles of mse + λ·energy, so a line's
  * share is its F over the sum of the scored tiles' energies. */
 #define IH_TOP_LINES 3
-static void top_lines_json(json_w *w, const tile_out *tiles, size_t nt, int v, double xy_metres) {
+static void top_lines_json(json_w *w, const tile_out *tiles, size_t nt, int v, double xy_metres,
+                           const ih_score_options *sc) {
   struct {
     double F;
     size_t tile, line, feature;
@@ -518,7 +520,7 @@ static void top_lines_json(json_w *w, const tile_out *tiles, size_t nt, int v, d
   for (size_t k = 0; k < nt; k++) {
     const tile_variant *tv = &tiles[k].v[v];
     for (size_t i = 0; tv->scored && i < tv->set.count; i++) {
-      double F = ih_polyline_energy(&tv->set.lines[i]);
+      double F = ih_score_line_energy(&tv->set.lines[i], sc); /* 0: a dot (score.h) */
       total += F;
       size_t at = ntop < IH_TOP_LINES ? ntop++ : IH_TOP_LINES;
       if (at == IH_TOP_LINES) {
@@ -553,7 +555,7 @@ static void top_lines_json(json_w *w, const tile_out *tiles, size_t nt, int v, d
  * λ·energy (the two terms of S side by side), the honesty over all their vertices, each
  * tile's, and the lines that weigh most. */
 static void score_json(json_w *w, const tile_out *tiles, size_t nt, int v, const ih_params *o,
-                       double xy_metres) {
+                       double xy_metres, const ih_score_options *sc) {
   double S = 0, mse = 0, en = 0, ms = 0, hmax = 0;
   size_t n = 0, evals = 0, hv = 0, hq = 0, hh = 0;
   for (size_t k = 0; k < nt; k++) {
@@ -603,7 +605,7 @@ static void score_json(json_w *w, const tile_out *tiles, size_t nt, int v, const
     json_w_object_end(w);
   }
   json_w_array_end(w);
-  top_lines_json(w, tiles, nt, v, xy_metres);
+  top_lines_json(w, tiles, nt, v, xy_metres, sc);
   json_w_object_end(w);
 }
 
@@ -883,7 +885,7 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
     json_w_array_end(w);
     json_w_object_end(w);
     json_w_key(w, "score");
-    score_json(w, tiles, nt, 0, o, p->c.units.xy_metres);
+    score_json(w, tiles, nt, 0, o, p->c.units.xy_metres, &p->c.method_units[0].score);
     json_w_key(w, "compare");
     if (req->compare) {
       size_t cf = 0, cv = 0, ci = 0;
@@ -891,7 +893,7 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
       json_w_kv_str(w, "method", ih_method_name(req->cmp.method));
       json_w_kv_num(w, "interval", req->cmp.interval);
       json_w_key(w, "score");
-      score_json(w, tiles, nt, 1, &req->cmp, p->c.units.xy_metres);
+      score_json(w, tiles, nt, 1, &req->cmp, p->c.units.xy_metres, &p->c.method_units[1].score);
       json_w_key(w, "contours");
       if (st == IH_OK)
         st = collection_json(w, tiles, nt, 1, tr, p->c.method_units[1].score.interval, &cf, &cv, &ci,

@@ -21,12 +21,15 @@
 // bisector of the vertex's two segment directions (one at an open end), to the line's
 // right; magnitude the largest (z_k - z_i)(u_ki . g)/|u_ki|^2 over the vertex's Delaunay
 // neighbours k (from CGAL's triangulation), clamped below by min_slope (default
-// interval / 50 m). Energy F of a line: Σ θ_i² / m_i over its interior vertices (every
+// interval / 50 m); when that largest slope is <= 0 and the largest along the opposite
+// direction is > 0, the direction is turned round and that one taken (clamped alike). Energy F of a line: Σ θ_i² / m_i over its interior vertices (every
 // vertex of a ring; θ the turning angle, m the mean of the two segment lengths), divided
-// by its length. mse over T's valid cells; S = mse + λ Σ F.
+// by its length. mse over T's valid cells; S = mse + λ Σ F, where a ring of the normal
+// form enclosing at most --knoll-max (default 160, score.h's "Dots"; GEOSArea of the
+// polygon it bounds) is a dot: F = 0, its vertices still sites.
 //
 // Usage: score_reference DEM CONTOURS [--interval I] [--lambda L] [--simplify EPS]
-//                        [--min-slope S] [--drop-first] [--lines]
+//                        [--min-slope S] [--knoll-max A] [--drop-first] [--lines]
 // Prints one JSON object: S, mse, energy, lambda_energy, lines, cells, sites; --lines also
 // lists every line (level, vertices, closed, F, extent) on stderr, the heaviest first.
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -285,6 +288,21 @@ static void orient(Line &l, const Dem &T) {
   }
 }
 
+// The area a ring encloses, by GEOS (the polygon the ring bounds); 0 for an open line.
+static double ring_area(const Line &l) {
+  if (!l.closed()) return 0;
+  size_t n = l.xy.size() / 2;
+  GEOSCoordSequence *cs = GEOSCoordSeq_create_r(G, (unsigned)n, 2);
+  for (size_t k = 0; k < n; k++) GEOSCoordSeq_setXY_r(G, cs, (unsigned)k, l.xy[2 * k], l.xy[2 * k + 1]);
+  GEOSGeometry *ring = GEOSGeom_createLinearRing_r(G, cs);
+  if (!ring) return 0;
+  GEOSGeometry *poly = GEOSGeom_createPolygon_r(G, ring, nullptr, 0);
+  double a = 0;
+  if (!poly || !GEOSArea_r(G, poly, &a)) a = 0;
+  if (poly) GEOSGeom_destroy_r(G, poly);
+  return a;
+}
+
 // F = Σ θ² / m / length (score.h), on the line's own coordinates.
 static double energy(const Line &l) {
   std::vector<double> p;  // distinct consecutive vertices
@@ -319,10 +337,10 @@ int main(int argc, char **argv) {
   if (argc < 3) {
     std::fprintf(stderr,
                  "usage: score_reference DEM CONTOURS [--interval I] [--lambda L] [--simplify EPS]"
-                 " [--min-slope S] [--drop-first]\n");
+                 " [--min-slope S] [--knoll-max A] [--drop-first]\n");
     return 2;
   }
-  double interval = 5, lambda = 0.01, eps = 0.1, min_slope = NAN;
+  double interval = 5, lambda = 0.01, eps = 0.1, min_slope = NAN, knoll_max = 160;
   bool drop_first = false, list = false;
   for (int a = 3; a < argc; a++) {
     std::string o = argv[a];
@@ -336,6 +354,7 @@ int main(int argc, char **argv) {
     else if (o == "--lambda") lambda = v;
     else if (o == "--simplify") eps = v;
     else if (o == "--min-slope") min_slope = v;
+    else if (o == "--knoll-max") knoll_max = v;
     else die("unknown option %s", o.c_str());
   }
   if (!(interval > 0)) die("--interval must be > 0");
@@ -487,15 +506,18 @@ int main(int argc, char **argv) {
     const Site &si = sites[v->info()];
     Vector g(0, 0);
     if (!si.ghost && (si.gx != 0 || si.gy != 0)) {
-      double l = -INFINITY;
+      double l = -INFINITY, r = -INFINITY;  // the largest slope along g, along -g
       auto c = dt.incident_vertices(v), done = c;
       do {
         if (dt.is_infinite(c)) continue;
         double ux = c->point().x() - v->point().x(), uy = c->point().y() - v->point().y();
         double zk = sites[c->info()].z;
-        l = std::fmax(l, (zk - si.z) * (ux * si.gx + uy * si.gy) / (ux * ux + uy * uy));
+        double sl = (zk - si.z) * (ux * si.gx + uy * si.gy) / (ux * ux + uy * uy);
+        l = std::fmax(l, sl);
+        r = std::fmax(r, -sl);
       } while (++c != done);
-      double mag = std::fmax(l, s_u);
+      // no neighbour rises along g but one does along -g: the neighbours turn it round
+      double mag = l <= 0 && r > 0 ? -std::fmax(r, s_u) : std::fmax(l, s_u);
       g = Vector(mag * si.gx, mag * si.gy);
     }
     values[v->point()] = si.z;
@@ -529,7 +551,8 @@ int main(int argc, char **argv) {
   double mse = sse / (double)cells, E = 0;
   std::vector<std::pair<double, size_t>> by_f;
   for (size_t k = 0; k < lines.size(); k++) {
-    by_f.push_back({energy(lines[k]), k});
+    bool dot = knoll_max > 0 && lines[k].closed() && ring_area(lines[k]) <= knoll_max;
+    by_f.push_back({dot ? 0.0 : energy(lines[k]), k});
     E += by_f.back().first;
   }
   if (list) {  // the heaviest lines, for a comparison with `isohyp score --lines`

@@ -6,14 +6,16 @@
 #     --method raw --interval 2.5` scored with `isohyp score --interval 2.5` gives S in
 #     single digits (it was 1.4e8, 2.7e8, 2.2e8 while marching squares' 1e-5 m rings were
 #     scored); the unsimplified lines (contours --simplify 0) score the same in normal
-#     form, while with --simplify 0 (no normal form) they carry an energy above 1e6 (so
+#     form, while with --simplify 0 --knoll-max 0 (no normal form, no dots) they carry an energy above 1e6 (so
 #     the windows do hold such rings);
 #   - gdal_contour's lines of a smoothed window (running half a cell past the DEM's
 #     pixel centres, so clipped by the score): their energy clipped to the window is within
 #     a factor 1.5 of their energy unclipped (scored against the window padded by 4 cells);
 #   - `--json --lines`: the shares sum to 1, the F sum to the energy, sorted by F; a ring
 #     of radius 0.08 m planted into those lines (extent 0.16 m, above epsilon) is the top
-#     line; a ring of radius 0.03 m (under epsilon) is dropped, and kept with --simplify 0.
+#     line (with --knoll-max 0); a ring of radius 0.03 m (under epsilon) is dropped, and kept
+#     with --simplify 0; with the default --knoll-max (160 m²) the 0.08 m ring is a dot: listed
+#     with F 0, the energy that of the set without it (score.h "Dots").
 source "$(dirname "$0")/../lib.sh"
 need_shared
 D="$SHARED/data/dem/alsroads_j5gr_dtm_north.tif"
@@ -30,7 +32,8 @@ for off in "100 100" "500 100" "700 600"; do
   answer "raw_$1_$2" "$ISOHYP" score "$W" "$TMP/raw_$1_$2.geojson" --interval 2.5 --json
   "$ISOHYP" contours "$W" -o "$TMP/raw0_$1_$2.geojson" --method raw --interval 2.5 --simplify 0 >/dev/null
   check test $? -eq 0
-  answer "raw0_$1_$2" "$ISOHYP" score "$W" "$TMP/raw0_$1_$2.geojson" --interval 2.5 --json --simplify 0
+  answer "raw0_$1_$2" "$ISOHYP" score "$W" "$TMP/raw0_$1_$2.geojson" --interval 2.5 --json --simplify 0 \
+    --knoll-max 0
   answer "raw0n_$1_$2" "$ISOHYP" score "$W" "$TMP/raw0_$1_$2.geojson" --interval 2.5 --json
   answer "own_$1_$2" "$ISOHYP" score "$W" --interval 2.5 --json
 done
@@ -64,10 +67,15 @@ for name, r in (("ring_big", 0.08), ("ring_small", 0.03)):
     json.dump(e, open("%s/%s.geojson" % (sys.argv[3], name), "w"))
 PY
 answer lines "$ISOHYP" score "$TMP/s.tif" "$TMP/gc.geojson" --interval 2.5 --json --lines
-answer big "$ISOHYP" score "$TMP/s.tif" "$TMP/ring_big.geojson" --interval 2.5 --json --lines
-answer small "$ISOHYP" score "$TMP/s.tif" "$TMP/ring_small.geojson" --interval 2.5 --json --lines
+# (--knoll-max 0: the planted rings bend, which the map would draw as dots; see below)
+answer big "$ISOHYP" score "$TMP/s.tif" "$TMP/ring_big.geojson" --interval 2.5 --json --lines \
+  --knoll-max 0
+answer small "$ISOHYP" score "$TMP/s.tif" "$TMP/ring_small.geojson" --interval 2.5 --json --lines \
+  --knoll-max 0
 answer small0 "$ISOHYP" score "$TMP/s.tif" "$TMP/ring_small.geojson" --interval 2.5 --json --lines \
-  --simplify 0
+  --simplify 0 --knoll-max 0
+# the same ring with the default --knoll-max (160 m²): a dot, no energy (score.h "Dots")
+answer bigdot "$ISOHYP" score "$TMP/s.tif" "$TMP/ring_big.geojson" --interval 2.5 --json --lines
 
 python3 - "$J" <<'PY'
 import json, sys
@@ -107,6 +115,12 @@ need(A["big"]["lines"] == A["lines"]["lines"] + 1, "the ring of radius 0.08 m is
 need(A["small"]["lines"] == A["lines"]["lines"], "the ring of radius 0.03 m is dropped")
 need(A["small0"]["lines"] == A["lines"]["lines"] + 1 and A["small0"]["by_line"][0]["level"] == 1234.5,
      "with --simplify 0 the ring of radius 0.03 m is kept and on top")
+d = A["bigdot"]
+ring = [x for x in d["by_line"] if x["level"] == 1234.5]
+need(d["lines"] == A["big"]["lines"] and len(ring) == 1 and ring[0]["dot"] and ring[0]["F"] == 0,
+     "with the default --knoll-max the ring of radius 0.08 m is a dot with F 0: %r" % ring)
+need(abs(d["energy"] - A["lines"]["energy"]) <= 1e-9 * A["lines"]["energy"],
+     "a dot adds no energy: %.10g vs %.10g" % (d["energy"], A["lines"]["energy"]))
 sys.exit(1 if bad else 0)
 PY
 check test $? -eq 0

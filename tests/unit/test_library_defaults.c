@@ -136,6 +136,7 @@ static void print_defaults(void) {
   printf("score\t--base\t%.15g\n", so.base);
   printf("score\t--lambda\t%.15g\n", so.lambda);
   printf("score\t--simplify\t%.15g\n", so.simplify);
+  printf("score\t--knoll-max\t%.15g\n", so.knoll_area);
   /* NaN: interval / IH_SCORE_FLAT_SPACING, which the help says as "interval / 50 m" */
   if (isnan(so.min_slope)) printf("score\t--min-slope\tinterval\n");
   else printf("score\t--min-slope\t%.15g\n", so.min_slope);

@@ -5,6 +5,10 @@
  *   - straight lines (irregular spacing, any direction): 0;
  *   - one corner of an open line (the ends carry no term): θ² / m / L;
  *   - a square ring, with and without repeated vertices: 4 (π/2)² / s / (4 s);
+ *   - dots (score.h): the area of a regular n-gon of circumradius r, (n/2) r² sin(2π/n),
+ *     and of a rectangle; a ring of at most knoll_area carries no energy in the score's
+ *     sum (ih_score_set_energy, and ih_score_contours's energy against its lines' F),
+ *     a larger ring, an open line and knoll_area 0 their full F;
  *   - a sine wave y = A sin(kx): F against ∫κ² ds / ∫ds by adaptive Simpson quadrature of
  *     the analytic curvature (200000 intervals): relative error below 2% at 40 points
  *     per wavelength, below 0.2% at 160, and shrinking by a factor 3.5-4.5 each time the
@@ -134,6 +138,64 @@ int main(void) {
     ih_contour_set set = {2, L, 5, 0, NULL};
     CHECK_NEAR(ih_contour_set_energy(&set), ih_polyline_energy(&L[0]) + ih_polyline_energy(&L[1]),
                1e-15);
+  }
+
+  /* dots: rings of at most knoll_area are points for the energy */
+  {
+    const size_t n = 64;
+    double small[2 * 65], big[2 * 65], open[2 * 64];
+    /* far from the origin, as map coordinates are */
+    const double cx = 405000, cy = 3276000, rs = 7, rb = 7.2;
+    for (size_t k = 0; k <= n; k++) {
+      double a = 2 * IH_PI * (double)(k % n) / (double)n;
+      small[2 * k] = cx + rs * cos(a), small[2 * k + 1] = cy + rs * sin(a);
+      big[2 * k] = cx + 50 + rb * cos(a), big[2 * k + 1] = cy + rb * sin(a);
+      if (k < n) open[2 * k] = cx + 100 + rs * cos(a), open[2 * k + 1] = cy + rs * sin(a);
+    }
+    ih_polyline L[3] = {{10, 1, n + 1, small}, {10, 1, n + 1, big}, {10, 0, n, open}};
+    double as = 0.5 * (double)n * rs * rs * sin(2 * IH_PI / (double)n);
+    double ab = 0.5 * (double)n * rb * rb * sin(2 * IH_PI / (double)n);
+    printf("dots: areas %.9g (closed form %.9g), %.9g (%.9g)\n", ih_polyline_area(&L[0]), as,
+           ih_polyline_area(&L[1]), ab);
+    CHECK_NEAR(ih_polyline_area(&L[0]), as, 1e-9 * as);
+    CHECK_NEAR(ih_polyline_area(&L[1]), ab, 1e-9 * ab);
+    CHECK(ih_polyline_area(&L[2]) == 0);
+    double rect[10] = {0, 0, 0, 3, 5, 3, 5, 0, 0, 0}; /* clockwise: the area is absolute */
+    ih_polyline R = {0, 1, 5, rect};
+    CHECK_NEAR(ih_polyline_area(&R), 15, 1e-12);
+    /* 153.6 m² <= 160 < 162.5 m² */
+    CHECK(as < IH_SCORE_KNOLL_AREA && ab > IH_SCORE_KNOLL_AREA);
+    ih_score_options o;
+    ih_score_options_default(&o);
+    CHECK(o.knoll_area == IH_SCORE_KNOLL_AREA);
+    CHECK(ih_score_is_dot(&L[0], &o) && !ih_score_is_dot(&L[1], &o) && !ih_score_is_dot(&L[2], &o));
+    double F0 = ih_polyline_energy(&L[0]), F1 = ih_polyline_energy(&L[1]),
+           F2 = ih_polyline_energy(&L[2]);
+    CHECK(F0 > 0.9 / (rs * rs) && F1 > 0.9 / (rb * rb) && F2 > 0);
+    CHECK(ih_score_line_energy(&L[0], &o) == 0);
+    CHECK(ih_score_line_energy(&L[1], &o) == F1);
+    ih_contour_set set = {3, L, 5, 0, NULL};
+    CHECK_NEAR(ih_score_set_energy(&set, &o), F1 + F2, 1e-15);
+    o.knoll_area = 0; /* every ring bends */
+    CHECK_NEAR(ih_score_set_energy(&set, &o), F0 + F1 + F2, 1e-15);
+    o.knoll_area = 1000; /* both rings are dots */
+    CHECK_NEAR(ih_score_set_energy(&set, &o), F2, 1e-15);
+
+    /* the score's energy is the same sum: on a 300 x 100 m DEM of 1 m around the lines */
+    ih_raster T;
+    ih_error err;
+    CHECK(ih_raster_alloc(&T, 300, 100, cx - 50, cy + 50, 1, 1, NULL, &err) == IH_OK);
+    for (size_t c = 0; c < 300 * 100; c++) T.z[c] = 10;
+    ih_score sc;
+    ih_score_options_default(&o);
+    CHECK(ih_score_contours(&T, &set, &o, &sc, NULL, &err) == IH_OK);
+    CHECK_NEAR(sc.energy, F1 + F2, 1e-12);
+    o.knoll_area = 0;
+    CHECK(ih_score_contours(&T, &set, &o, &sc, NULL, &err) == IH_OK);
+    CHECK_NEAR(sc.energy, F0 + F1 + F2, 1e-12);
+    o.knoll_area = -1;
+    CHECK(ih_score_contours(&T, &set, &o, &sc, NULL, &err) == IH_ERR_ARG);
+    ih_raster_free(&T);
   }
   return check_summary();
 }
