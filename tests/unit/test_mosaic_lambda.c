@@ -72,6 +72,9 @@ static void setup(ih_method_options *o, ih_mosaic_options *mo, int area_lambda) 
   ih_method_options_default(o);
   o->method = IH_METHOD_OPTIMIZE;
   o->score.interval = 1.0;
+  /* every ring bends (no dots, score.h): a dot over the area that a window's edge cuts
+   * bends in that window, which the energies' sum below does not bound */
+  o->score.knoll_area = 0;
   o->smooth.iterations = 3;
   o->optimize.max_evaluations = 30;
   ih_mosaic_options_default(mo);
