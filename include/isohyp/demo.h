@@ -119,6 +119,9 @@ typedef struct ih_demo_points_options {
   double density;       /* points per m² over the whole extent, all returns (default 10;
                            0.01..100) */
   double ground_noise;  /* sigma of the ground returns' vertical noise, m (default 0.03) */
+  int lake_no_returns;  /* 1: the lake gives no return at all (a dark or calm water surface
+                           the laser does not come back from; issue 13's "lake with no
+                           returns"); 0 (default): 60 % of its pulses give a class 9 return */
   ih_progress progress; /* rows done / rows; may be {0} */
 } ih_demo_points_options;
 

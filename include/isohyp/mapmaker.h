@@ -30,6 +30,7 @@
 
 #include "isohyp/buildings.h"
 #include "isohyp/water.h"
+#include "isohyp/intensity.h"
 #include "isohyp/vector.h"
 #include "isohyp/carto.h"
 #include "isohyp/dem.h"
@@ -81,6 +82,9 @@ typedef struct ih_mapmaker_options {
   int water;                   /* water (301) from class 9 (water.h; default on); no
                                   contours inside it */
   ih_wat_options wat;
+  int intensity;               /* the intensity filter (intensity.h; default off) */
+  ih_int_options inten;
+  char intensity_symbol[8];    /* its area symbol's code (default "301") */
   const char *vector[IH_VEC_FILES_MAX]; /* the user's vector files (vector.h: roads, paths, railways,
                                   power lines, fences, streams, buildings, water), n_vector
                                   of them; they take precedence over the lidar's 521/301 */
@@ -142,6 +146,13 @@ typedef struct ih_mapmaker_summary {
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
+  size_t lakes;                /* of them, lakes without returns (water.h) */
+  double lake_confidence_min;  /* the least sure of them (0 without) */
+  double lake_spread_max;      /* the largest rim spread of them, m */
+  size_t gaps_not_level;       /* enclosed no-return areas left out as not level */
+  size_t intensity_areas;      /* the intensity filter's areas written */
+  size_t intensity_singles, intensity_picked; /* single ground returns seen / in range */
+  double seconds_intensity;
   size_t vector_objects;       /* objects from the vector files (vector.h) */
   size_t vector_read, vector_unmapped, vector_outside, vector_invalid; /* features read, mapped
                                   by no rule, wholly outside the map's area (the DEM's cells

@@ -29,6 +29,8 @@
  *   vegetation, veg-*   the vegetation layer and its bands and thresholds (vegetation.h)
  *   buildings, building-min-area   buildings (521) from class 6 returns (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
+ *   water-lakes, water-lake-spread   lakes without returns (water.h)
+ *   intensity, intensity-min/-max/-symbol   the intensity filter (intensity.h)
  *   vector        the user's vector files (vector.h), repeatable; none by default
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
@@ -87,6 +89,11 @@ typedef struct ih_params {
   double building_min_area; /* m² */
   int water;
   double water_min_area;    /* m² */
+  int water_lakes;          /* 0 / 1: lakes without returns (water.h, src/water/wat_gaps.c) */
+  double water_lake_spread; /* m */
+  int intensity;            /* 0 / 1: the intensity filter (include/isohyp/intensity.h) */
+  double intensity_min, intensity_max; /* the file's intensity units */
+  int intensity_symbol;     /* 301, 302, 401 or 403 */
   int cliffs;              /* 0 / 1 */
   double cliff_small;      /* m */
   double cliff_large;      /* m */

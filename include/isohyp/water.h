@@ -8,7 +8,14 @@
  * the contours are traced: no contour is drawn inside water.
  * min_area default 64 m²: ISOM 2017-2's smallest water area, 0.55 mm x 0.55 mm at
  * 1:15000 (8 m x 8 m; the full-colour minimum of 302; 1:10000 maps are enlarged, so the
- * ground figure holds). Lakes without returns (no class 9) are not detected yet. */
+ * ground figure holds).
+ * Lakes without returns (issue 13: "flat areas without returns where a lake is
+ * plausible", src/water/wat_gaps.c): areas of the survey with no return at all (class 9
+ * aside) that are enclosed by returns (not open to the edge of the data), of at least
+ * min_area, whose rim of ground and water returns is level (its heights' 10th to 90th
+ * percentile within lake_level_spread) are water too, with a confidence each
+ * (ih_wat_lake). A gap that is not level (a data gap on a slope, between flight lines)
+ * is left alone. */
 #ifndef ISOHYP_WATER_H
 #define ISOHYP_WATER_H
 
@@ -27,7 +34,24 @@ typedef struct ih_wat_options {
   double min_area; /* m², smaller water areas (and islands) are merged away (default 64) */
   double simplify; /* outline simplification tolerance, m (default 1) */
   int threads;     /* LAZ decoding */
+  int lakes;       /* 1 (default): also lakes without returns (wat_gaps.c) */
+  double lake_level_spread; /* m, the most a lake's rim heights may spread (10th to 90th
+                               percentile; default 0.3) */
 } ih_wat_options;
+
+/* One lake found where the survey has no returns (wat_gaps.c). */
+typedef struct ih_wat_lake {
+  double x, y;          /* a cell of it, CRS units */
+  double area_m2;       /* its no-return area */
+  double level;         /* the median height of its rim (the water level), DEM units */
+  double rim_spread_m;  /* 10th to 90th percentile of the rim heights */
+  double rim_intensity; /* median intensity of the rim's single ground returns over that
+                           of the whole survey's (< 1: darker shore, wet ground); 0 when
+                           the rim has none */
+  double confidence;    /* 0..1: 0.5 for an enclosed level gap, up to 0.3 more the more
+                           level it is, 0.2 more when the shore is dark (rim_intensity
+                           < 0.8); a heuristic, not a calibrated probability */
+} ih_wat_lake;
 
 void ih_wat_options_default(ih_wat_options *o);
 
@@ -36,6 +60,9 @@ typedef struct ih_wat_set {
   uint8_t *mask;            /* dem nx x ny: 1 under water or within `simplify` of it */
   size_t class9;            /* class 9 returns seen */
   double area_m2;           /* the water's area before simplification */
+  size_t lakes;             /* lakes without returns found (wat_gaps.c) */
+  ih_wat_lake *lake;
+  size_t gaps_not_level;    /* enclosed no-return areas left out as not level */
 } ih_wat_set;
 
 ih_status ih_wat_run(const char *const *inputs, size_t n_inputs, const ih_raster *dem,

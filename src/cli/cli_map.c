@@ -247,8 +247,15 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
   if (s.veg_note[0]) printf("isohyp: %s\n", s.veg_note);
   if (s.building_returns)
     printf("%s: %zu buildings from %zu class 6 returns\n", o->out_omap, s.buildings, s.building_returns);
-  if (s.water_returns)
+  if (s.water_returns || s.lakes)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
+  if (s.lakes || s.gaps_not_level)
+    printf("%s: %zu lakes without returns (least confidence %.2f, rim spread up to %.2f m); %zu enclosed gaps "
+           "without returns not level, left out\n", o->out_omap, s.lakes, s.lake_confidence_min, s.lake_spread_max,
+           s.gaps_not_level);
+  if (s.intensity_singles)
+    printf("%s: intensity filter: %zu areas (%s) from %zu of %zu single ground returns in range\n", o->out_omap,
+           s.intensity_areas, o->intensity_symbol, s.intensity_picked, s.intensity_singles);
   if (o->n_vector)
     printf("%s: %zu objects from the vector data (%zu features read, %zu not in the mapping "
            "table, %zu outside the map); they replace %zu lidar buildings and %zu lidar water areas\n",

@@ -12,7 +12,8 @@
  * echo with the planting's probability and heights, and the ground if energy is left; echoes closer than
  * 1.2 m (0.8 m to the ground) merge into the upper one, as a real receiver's pulse
  * width does. Intensity: reflectance (foliage 0.45, ground 0.38 ± 15 %, the wet stream
- * bed 0.18, water 0.08) times the pulse energy share of the return.
+ * bed 0.18, water 0.08) times the pulse energy share of the return. With lake_no_returns
+ * the lake gives none (issue 13's lake without returns).
  * GPS time: north–south flight lines 180 m apart flown at 60 m/s, alternating.
  * Written here, not taken from a lidar simulator (HELIOS++ and the like are large C++
  * programs needing scene files): the demo needs only plausible points with a truth.
@@ -40,6 +41,7 @@ typedef struct gen {
   long slot_j[TREE_SLOTS];
   tree *slots; /* TREE_SLOTS × ncols */
   double noise;
+  int lake_no_returns;
   double t0;
 } gen;
 
@@ -124,7 +126,7 @@ static int pulse(gen *g, double u, double v, ih_rng *r, ret *out, double *zgroun
     return n;
   }
   if (ih__demo_water_local(t, u, v, zg)) {
-    if (ih_rng_uniform(r) < 0.6)
+    if (!g->lake_no_returns && ih_rng_uniform(r) < 0.6)
       add_ret(out, &n, t->l_level + 0.02 * ih_rng_normal(r), 9, 0.08, 1.0);
     return n;
   }
@@ -234,6 +236,7 @@ ih_status ih_demo_generate(const ih_demo_terrain *t, const ih_demo_points_option
   gen g = {0};
   g.t = t;
   g.noise = o.ground_noise;
+  g.lake_no_returns = o.lake_no_returns;
   g.t0 = 401000000.0 + (double)(t->o.seed % 100000) * 7.0;
   g.i0 = (long)floor(-TREE_REACH / TREE_CELL) - 1;
   g.ncols = (size_t)((long)floor((W + TREE_REACH) / TREE_CELL) + 1 - g.i0 + 1);

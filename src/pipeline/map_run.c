@@ -42,6 +42,8 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   ih_bld_options_default(&o->bld);
   o->water = 1;
   ih_wat_options_default(&o->wat);
+  ih_int_options_default(&o->inten);
+  snprintf(o->intensity_symbol, sizeof o->intensity_symbol, "301");
   o->templates = 1;
 }
 
@@ -61,7 +63,7 @@ typedef struct mosaic {
   ih_method method;
   double veg_cell_m; /* > 0: the vegetation layer's cell (metres), for the memory check */
   double bld_cell_m; /* > 0: the building grid's cell (metres) */
-  int water;         /* the water grid (src/water), on the DEM's cells */
+  int water;         /* the water grid (src/water), on the DEM's cells; 2 with the lakes */
   const char *png;   /* the picture (src/pipeline/map_render.c), for its size and memory */
   double png_dpi;
   unsigned scale;
@@ -80,6 +82,9 @@ typedef struct mosaic {
 /* The building grid (src/buildings) per cell of its own: the grid and its closing copy;
  * the water grid (src/water) the same per DEM cell. */
 #define BLD_BYTES_PER_CELL 2.0
+/* the lakes without returns (src/water/wat_gaps.c): their counts, heights, labels and
+ * stack, at most 20 bytes a DEM cell */
+#define WAT_LAKE_BYTES_PER_CELL 20.0
 
 static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *err) {
   mosaic *m = user;
@@ -107,7 +112,7 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
     double r = plan->res_units * plan->unit_to_metre / m->bld_cell_m;
     need += (double)nx * (double)ny * r * r * BLD_BYTES_PER_CELL;
   }
-  if (m->water) need += (double)nx * (double)ny * BLD_BYTES_PER_CELL;
+  if (m->water) need += (double)nx * (double)ny * (BLD_BYTES_PER_CELL + (m->water > 1 ? WAT_LAKE_BYTES_PER_CELL : 0));
   char detail[160];
   snprintf(detail, sizeof detail, "%zu x %zu cells of %g m, %.0f bytes a cell", nx, ny,
            plan->res_units * plan->unit_to_metre, MAP_BYTES_PER_CELL);
@@ -249,6 +254,21 @@ static ih_status add_water(ih_map *map, const ih_veg_polygons *wp, const ih_symb
   size_t cap = 0;
   ih_status st = IH_OK;
   for (size_t k = 0; k < wp->count && !st; k++) st = add_polygon(map, "301", &wp->items[k], &buf, &cap, err);
+  free(buf);
+  return st;
+}
+
+/* The intensity filter's areas (include/isohyp/intensity.h) as `code`; left out when the
+ * symbol set has no such symbol. */
+static ih_status add_intensity(ih_map *map, const ih_veg_polygons *ip, const char *code,
+                               const ih_symbol_set *symbols, ih_error *err) {
+  ih_symbol_info si;
+  ih_error e2 = {0};
+  if (!ip->count || ih_symbol_set_find(symbols, code, &si, &e2) != IH_OK) return IH_OK;
+  ih_map_vertex *buf = NULL;
+  size_t cap = 0;
+  ih_status st = IH_OK;
+  for (size_t k = 0; k < ip->count && !st; k++) st = add_polygon(map, code, &ip->items[k], &buf, &cap, err);
   free(buf);
   return st;
 }
@@ -413,7 +433,8 @@ static OGRGeometryH core_cut(OGRGeometryH g, OGRGeometryH box) {
 }
 
 static ih_status write_geojson(const char *path, const ih_carto_set *cs, const ih_veg_polygons *veg,
-                               const ih_veg_polygons *wat, const ih_bld_set *bld, const ih_vec_set *vec,
+                               const ih_veg_polygons *wat, const ih_veg_polygons *ins, const char *ins_code,
+                               const ih_bld_set *bld, const ih_vec_set *vec,
                                const ih_relief_set *rs, const char *wkt,
                                const double *core, size_t *written, ih_error *err) {
   GDALAllRegister();
@@ -452,10 +473,11 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_G_AddGeometryDirectly(box, ring);
   }
   *written = 0;
-  for (size_t k = 0; k < veg->count + wat->count && !st; k++) { /* the areas first, as in the map */
-    const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : &wat->items[k - veg->count];
+  for (size_t k = 0; k < veg->count + wat->count + ins->count && !st; k++) { /* the areas first, as in the map */
+    size_t kw = k - veg->count, ki = kw - wat->count;
+    const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : kw < wat->count ? &wat->items[kw] : &ins->items[ki];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
-    OGR_F_SetFieldString(feat, 0, k < veg->count ? ih_veg_code(p->cls) : "301");
+    OGR_F_SetFieldString(feat, 0, k < veg->count ? ih_veg_code(p->cls) : kw < wat->count ? "301" : ins_code);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon);
     const double *xy = p->xy;
     for (size_t r = 0; r < p->rings; r++) {
@@ -655,6 +677,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_veg_rasters veg_r = {0}; /* kept for the templates */
   ih_bld_set bld = {0};
   ih_wat_set wat = {0};
+  ih_veg_polygons ins = {0}; /* the intensity filter's areas */
   ih_vec_set vec = {0};
   int have_lines = 0, have_carto = 0;
 
@@ -669,7 +692,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   m.method = o->method.method;
   m.veg_cell_m = o->vegetation ? o->veg.cell : 0;
   m.bld_cell_m = o->buildings ? o->bld.cell : 0;
-  m.water = o->water;
+  m.water = o->water ? (o->wat.lakes ? 2 : 1) : 0;
   m.png = o->out_png;
   m.png_dpi = o->png_dpi;
   m.scale = o->scale;
@@ -743,7 +766,23 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->water_areas = wat.polygons.count;
     s->water_returns = wat.class9;
     s->water_area_m2 = wat.area_m2;
+    s->lakes = wat.lakes;
+    s->gaps_not_level = wat.gaps_not_level;
+    for (size_t k = 0; k < wat.lakes; k++) {
+      if (!k || wat.lake[k].confidence < s->lake_confidence_min) s->lake_confidence_min = wat.lake[k].confidence;
+      if (wat.lake[k].rim_spread_m > s->lake_spread_max) s->lake_spread_max = wat.lake[k].rim_spread_m;
+    }
     s->seconds_water = ih_now_seconds() - tw;
+  }
+  /* 1d'. the intensity filter (thesis fig. 5.10), on its own cells */
+  if (o->intensity && !s->dem.has_data_box) {
+    double ti = ih_now_seconds();
+    ih_int_options io = o->inten;
+    io.threads = o->dem.threads;
+    if ((st = ih_int_run(inputs, n_inputs, &m.r, u2m, &io, &ins, &s->intensity_singles, &s->intensity_picked, err)))
+      goto out;
+    s->intensity_areas = ins.count;
+    s->seconds_intensity = ih_now_seconds() - ti;
   }
 
   /* 1e. the user's vector data, clipped to the mosaic, over the lidar's buildings and water */
@@ -958,6 +997,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   if (st) goto out;
   if ((st = ih_map_new(&map, err)) || (st = add_vegetation(map, &veg, symbols, err)) ||
       (st = add_water(map, &wat.polygons, symbols, err)) ||
+      (st = add_intensity(map, &ins, o->intensity_symbol, symbols, err)) ||
       (st = add_buildings(map, &bld, symbols, err)) ||
       (st = add_vector(map, &vec, symbols, err)) ||
       (st = add_features(map, &cs, err)))
@@ -1028,7 +1068,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
       !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
       !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &vec, &rs, s->dem.crs_wkt,
+      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &ins, o->intensity_symbol, &bld, &vec, &rs, s->dem.crs_wkt,
                                        o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
@@ -1045,6 +1085,7 @@ out:
   ih_veg_rasters_free(&veg_r);
   ih_bld_set_free(&bld);
   ih_wat_set_free(&wat);
+  ih_veg_polygons_free(&ins);
   ih_vec_set_free(&vec);
   if (have_carto) ih_carto_set_free(&cs);
   ih_relief_set_free(&rs);

@@ -54,6 +54,18 @@
  *   The vegetation ranges do not overlap where the stage needs an order (the bands'
  *   lower limits below their upper ones, the green and undergrowth levels rising), so
  *   every value in range works with every other one's.
+ *   water-lakes on      lakes without returns (src/water/wat_gaps.c): enclosed, level,
+ *                       no return at all; a gap that is not level stays a gap
+ *   water-lake-spread 0.3 m   the rim of a lake is its shore, at the water's level
+ *                       within a few decimetres over a band of about the point spacing;
+ *                       the shared files' data gaps spread metres (water.h)
+ *   intensity off       the thesis's intensity filter (fig. 5.10, include/isohyp/
+ *                       intensity.h): off, since intensity is in each sensor's own
+ *                       units and no range fits every survey
+ *   intensity-min 0, intensity-max 6000   the darkest tenth of a 16-bit scale: wet
+ *                       ground and water reflect little in near-infrared
+ *   intensity-symbol 301  the thesis maps it to water; OmapMaker's 214 bare rock is not
+ *                       in isohyp's symbol set, so the choices are its area symbols
  *   cliffs on           a base map shows its cliffs (ISOM 2017-2 201/202; relief.h)
  *   cliff-small 1.15 m  Karttapullautin's cliff2, the drop over 3 m (beyond what the
  *                       slope around explains) that makes a 202 cliff: above ISOM
@@ -90,6 +102,8 @@ static const char *const method_names[] = {"raw", "smooth", "naive", "optimize",
 static const int method_values[] = {IH_METHOD_RAW, IH_METHOD_SMOOTH, IH_METHOD_NAIVE,
                                     IH_METHOD_OPTIMIZE};
 static const char *const scale_names[] = {"15000", "10000", NULL};
+static const char *const isym_names[] = {"301", "302", "401", "403", NULL};
+static const int isym_values[] = {301, 302, 401, 403};
 static const int scale_values[] = {15000, 10000};
 
 #define OFF(f) offsetof(ih_params, f), NULL
@@ -179,6 +193,19 @@ static const ih_param_desc table[] = {
      "water (ISOM 301) from the returns classified 9; no contours inside it", OFF(water)},
     {"water-min-area", IH_PARAM_NUMBER, 64, 0, 100000, "m²", NULL, NULL, "Water minimum area",
      "smaller water areas and islands are merged away", OFF(water_min_area)},
+    {"water-lakes", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Lakes without returns",
+     "water also where an area enclosed by returns has none and its rim is level", OFF(water_lakes)},
+    {"water-lake-spread", IH_PARAM_NUMBER, 0.3, 0.02, 5, "m", NULL, NULL, "Lake rim spread",
+     "the most a lake's rim heights may spread (10th to 90th percentile)", OFF(water_lake_spread)},
+    {"intensity", IH_PARAM_BOOL, 0, 0, 1, "", NULL, NULL, "Intensity filter",
+     "single ground returns with intensity in [intensity-min, intensity-max] as an area symbol",
+     OFF(intensity)},
+    {"intensity-min", IH_PARAM_NUMBER, 0, 0, 65535, "", NULL, NULL, "Intensity from",
+     "lowest intensity picked (the file's own units)", OFF(intensity_min)},
+    {"intensity-max", IH_PARAM_NUMBER, 6000, 0, 65535, "", NULL, NULL, "Intensity to",
+     "highest intensity picked", OFF(intensity_max)},
+    {"intensity-symbol", IH_PARAM_CHOICE, 301, 0, 0, "", isym_names, isym_values, "Intensity symbol",
+     "the area symbol of the picked areas", OFF(intensity_symbol)},
     {"cliffs", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Cliffs",
      "cliff lines (201 impassable, 202) where the ground drops over a short distance", OFF(cliffs)},
     {"cliff-small", IH_PARAM_NUMBER, 1.15, 0.1, 100, "m", NULL, NULL, "Cliff height",
@@ -583,6 +610,14 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->bld.min_area = p->building_min_area;
   o->water = p->water;
   o->wat.min_area = p->water_min_area;
+  o->wat.lakes = p->water_lakes;
+  o->wat.lake_level_spread = p->water_lake_spread;
+  o->intensity = p->intensity;
+  o->inten.lo = p->intensity_min;
+  o->inten.hi = p->intensity_max;
+  if (o->inten.hi < o->inten.lo)
+    return ih_fail(err, IH_ERR_ARG, "intensity-max %g is below intensity-min %g", p->intensity_max, p->intensity_min);
+  snprintf(o->intensity_symbol, sizeof o->intensity_symbol, "%d", p->intensity_symbol);
   _Static_assert(IH_PARAM_FILES_MAX == IH_VEC_FILES_MAX, "the table's and the run's file limits");
   for (int k = 0; k < p->vector.n; k++) o->vector[k] = p->vector.path[k]; /* borrowed names */
   o->n_vector = (size_t)p->vector.n;

@@ -2,13 +2,15 @@
  * returns on the DEM's grid, closed, sieved to ISOM 2017-2's minimum area and traced as
  * polygons with holes by the vegetation stage's own steps (ih_veg_sieve, ih_veg_polygonize:
  * GDALPolygonize, GEOS simplification, Chaikin), with land as a second class so that
- * islands are holes. */
+ * islands are holes. The lakes without returns (wat_gaps.c) are marked first, on the same
+ * grid, and go through the same steps. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "isohyp/las.h"
 #include "isohyp/water.h"
+#include "water/wat_internal.h"
 
 enum { WATER = 1, LAND = 2 };
 
@@ -16,12 +18,15 @@ void ih_wat_options_default(ih_wat_options *o) {
   memset(o, 0, sizeof *o);
   o->min_area = 64;
   o->simplify = 1;
+  o->lakes = 1;
+  o->lake_level_spread = 0.3;
 }
 
 void ih_wat_set_free(ih_wat_set *s) {
   if (!s) return;
   ih_veg_polygons_free(&s->polygons);
   free(s->mask);
+  free(s->lake);
   memset(s, 0, sizeof *s);
 }
 
@@ -41,13 +46,20 @@ ih_status ih_wat_run(const char *const *inputs, size_t n_inputs, const ih_raster
     return ih_fail(err, IH_ERR_NOMEM, "water: out of memory for %zu cells", n);
   }
   ih_status st = IH_OK;
+  if (o->lakes && (st = ih__wat_gap_lakes(inputs, n_inputs, dem, u2m, o, g, out, err))) {
+    free(g);
+    free(t);
+    ih_wat_set_free(out);
+    return st;
+  }
   for (size_t f = 0; f < n_inputs && !st; f++)
     if ((st = ih_las_class_grid(inputs[f], o->threads, 9, g, nx, ny, dem->x0, dem->y0, cell,
                                 &out->class9, err)))
       ih_error_prefix(err, "water: ");
-  if (st || !out->class9) {
+  if (st || (!out->class9 && !out->lakes)) {
     free(g);
     free(t);
+    if (st) ih_wat_set_free(out);
     return st;
   }
   for (int k = 0; k < 2; k++) ih_grid_morph3(g, t, nx, ny, 1), memcpy(g, t, n);

@@ -72,6 +72,12 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "building-min-area")) v = mo.bld.min_area;
   else if (!strcmp(name, "water")) return snprintf(buf, size, "%s", mo.water ? "on" : "off"), buf;
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
+  else if (!strcmp(name, "water-lakes")) return snprintf(buf, size, "%s", mo.wat.lakes ? "on" : "off"), buf;
+  else if (!strcmp(name, "water-lake-spread")) v = mo.wat.lake_level_spread;
+  else if (!strcmp(name, "intensity")) return snprintf(buf, size, "%s", mo.intensity ? "on" : "off"), buf;
+  else if (!strcmp(name, "intensity-min")) v = mo.inten.lo;
+  else if (!strcmp(name, "intensity-max")) v = mo.inten.hi;
+  else if (!strcmp(name, "intensity-symbol")) return snprintf(buf, size, "%s", mo.intensity_symbol), buf;
   else if (!strcmp(name, "templates")) return snprintf(buf, size, "%s", mo.templates ? "on" : "off"), buf;
   else if (!strcmp(name, "basemap")) v = mo.basemap;
   else if (!strcmp(name, "vector")) return snprintf(buf, size, "%s", mo.n_vector ? "some" : "none"), buf;
