@@ -3,22 +3,25 @@
  * cloud. So is a data gap (between flight lines, past the survey's edge, a dropout on a
  * slope). A hole is taken for a lake when
  *   1. it has no return at all, class 9 (water) aside: the cells of the DEM's grid with
- *      no return, opened (eroded, then grown back within the empty cells) by half the
- *      spacing b = 2.5 / sqrt(density) of the survey's returns, so that the chance gaps
- *      between returns (a cell of 0.5 m at 10 points/m² holds none one time in 12) do not
- *      count: under Poisson sampling a disc of radius b/2 is empty by chance with
- *      probability exp(-pi 1.25²) = 0.7 %, and the area must hold dozens of such discs;
+ *      no return, opened (eroded, then grown back within the empty cells) by
+ *      b = 2.5 / sqrt(density) of the survey's returns (2.5 mean spacings), so that the
+ *      chance gaps between returns (a cell of 0.5 m at 10 points/m² holds none one time
+ *      in 12) do not count: under Poisson sampling a disc of radius b is empty by chance
+ *      with probability exp(-pi 2.5²) = 3e-9. Half that radius let a thinned national
+ *      tile (ign_lidarhd_tile_thinned.laz) through with 85 small level "lakes";
  *   2. it is enclosed by returns: no cell of it on the grid's border (the DEM's grid
  *      reaches past the survey, so a gap open to the survey's outside, or a gap between
  *      two strips that runs out of the data, touches the border);
  *   3. it is at least min_area (ISOM 2017-2's smallest water area, water.h);
- *   4. its rim is level, as a water surface's shore is: the lowest ground or water
- *      return of each cell within b of the hole (the returns nearest the water line),
- *      their 10th to 90th percentile within lake_level_spread (default 0.3 m: a shore
- *      band of about b is at most a few decimetres above the water on a shore of up to
- *      about 1:3; the planted lake of the demo and lastools_lake.laz's lake spread less
- *      than 0.15 m, the data gaps of the shared hilly tiles metres). At least 12 rim
- *      cells must have such a return, else the hole is not judged.
+ *   4. its rim is level, as a water surface's shore is: for every cell within b of the
+ *      hole that has a ground or water return, the lowest such return within b of that
+ *      cell (on a shore, the water line's height; on a slope, still the slope's), and
+ *      their 10th to 90th percentile within lake_level_spread (default 0.3 m). Measured:
+ *      the demo's planted lake 0.08 m, lastools_lake.laz's lake 0.11 m; the six enclosed
+ *      gaps of ign_lidarhd_tile_thinned.laz 1.1 to 3.5 m (a 30 m hole cut into the slope
+ *      of lidaRtRee_chablais_steep.laz is not level either: tests/water/
+ *      test_water_gaps.sh). At least
+ *      12 rim cells must have such a return, else the hole is not judged.
  * The shore's intensity (issue 13: "weak intensity at the shore") only raises the
  * confidence: wet ground is darker in near-infrared, but a dry sandy shore is not, and
  * the demo's shore is not. The confidence (ih_wat_lake) is a stated heuristic.
