@@ -91,6 +91,7 @@ typedef struct ih_params {
   double water_min_area;    /* m² */
   int water_lakes;          /* 0 / 1: lakes without returns (water.h, src/water/wat_gaps.c) */
   double water_lake_spread; /* m */
+  double water_lake_min_area; /* m² */
   int intensity;            /* 0 / 1: the intensity filter (include/isohyp/intensity.h) */
   double intensity_min, intensity_max; /* the file's intensity units */
   int intensity_symbol;     /* 301, 302, 401 or 403 */

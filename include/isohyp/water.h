@@ -37,6 +37,7 @@ typedef struct ih_wat_options {
   int lakes;       /* 1 (default): also lakes without returns (wat_gaps.c) */
   double lake_level_spread; /* m, the most a lake's rim heights may spread (10th to 90th
                                percentile; default 0.3) */
+  double lake_min_area;     /* m², the least area of a lake without returns (default 250) */
 } ih_wat_options;
 
 /* One lake found where the survey has no returns (wat_gaps.c). */

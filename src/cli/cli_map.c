@@ -23,7 +23,7 @@ enum {
   O_DENSITY, O_MEMORY, O_PARAM /* + the table's index */
 };
 
-#define MAX_OPTS 64
+#define MAX_OPTS 128 /* the fixed options and the whole options table (checked below) */
 
 int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options *o, cli_map_extra *x,
                      void (*help)(void), int demo) {
@@ -50,6 +50,11 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
                                    0, O_PARAM + (int)i};
   }
   opts[nopt] = (struct option){0, 0, 0, 0};
+  if (nopt != sizeof fixed / sizeof *fixed + ih_param_count()) { /* never silently drop a table option */
+    fprintf(stderr, "isohyp %s: internal error: %zu options do not fit MAX_OPTS %d\n", cmd,
+            sizeof fixed / sizeof *fixed + ih_param_count(), MAX_OPTS);
+    return 2;
+  }
   ih_params p;
   ih_params_default(&p);
   ih_error err = {0};

@@ -59,6 +59,8 @@
  *   water-lake-spread 0.3 m   the rim of a lake is its shore, at the water's level
  *                       within a few decimetres over a band of about the point spacing;
  *                       the shared files' data gaps spread metres (water.h)
+ *   water-lake-min-area 250 m²   a level hole smaller than about 16 m across is more
+ *                       often a dark roof, a car or a dropout than a pond
  *   intensity off       the thesis's intensity filter (fig. 5.10, include/isohyp/
  *                       intensity.h): off, since intensity is in each sensor's own
  *                       units and no range fits every survey
@@ -197,6 +199,8 @@ static const ih_param_desc table[] = {
      "water also where an area enclosed by returns has none and its rim is level", OFF(water_lakes)},
     {"water-lake-spread", IH_PARAM_NUMBER, 0.3, 0.02, 5, "m", NULL, NULL, "Lake rim spread",
      "the most a lake's rim heights may spread (10th to 90th percentile)", OFF(water_lake_spread)},
+    {"water-lake-min-area", IH_PARAM_NUMBER, 250, 0, 1000000, "m²", NULL, NULL, "Lake minimum area",
+     "smaller areas without returns are not taken for lakes", OFF(water_lake_min_area)},
     {"intensity", IH_PARAM_BOOL, 0, 0, 1, "", NULL, NULL, "Intensity filter",
      "single ground returns with intensity in [intensity-min, intensity-max] as an area symbol",
      OFF(intensity)},
@@ -612,6 +616,7 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->wat.min_area = p->water_min_area;
   o->wat.lakes = p->water_lakes;
   o->wat.lake_level_spread = p->water_lake_spread;
+  o->wat.lake_min_area = p->water_lake_min_area;
   o->intensity = p->intensity;
   o->inten.lo = p->intensity_min;
   o->inten.hi = p->intensity_max;

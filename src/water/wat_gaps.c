@@ -12,7 +12,10 @@
  *   2. it is enclosed by returns: no cell of it on the grid's border (the DEM's grid
  *      reaches past the survey, so a gap open to the survey's outside, or a gap between
  *      two strips that runs out of the data, touches the border);
- *   3. it is at least min_area (ISOM 2017-2's smallest water area, water.h);
+ *   3. it is at least lake_min_area (default 250 m², about 16 m across), not only
+ *      ISOM 2017-2's smallest water area (min_area, 64 m²): smaller holes with a level
+ *      rim are more often a dark roof, a car or a dropout than a pond (the forest tiles
+ *      lasR_bcts_1/2.laz hold one of 74 m²);
  *   4. its rim is level, as a water surface's shore is: for every cell within b of the
  *      hole that has a ground or water return, the lowest such return within b of that
  *      cell (on a shore, the water line's height; on a slope, still the slope's), and
@@ -172,7 +175,7 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
     st = ih_fail(err, IH_ERR_NOMEM, "water: out of memory for the no-return areas of %zu cells", n);
     goto out;
   }
-  double min_cells = o->min_area / (u2m * u2m) / (cell * cell);
+  double min_cells = (o->lake_min_area > o->min_area ? o->lake_min_area : o->min_area) / (u2m * u2m) / (cell * cell);
   int w = (int)ceil(b / cell);
   if (w < 1) w = 1;
   double gmed = hist_median(p.hist);

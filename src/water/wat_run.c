@@ -20,6 +20,7 @@ void ih_wat_options_default(ih_wat_options *o) {
   o->simplify = 1;
   o->lakes = 1;
   o->lake_level_spread = 0.3;
+  o->lake_min_area = 250;
 }
 
 void ih_wat_set_free(ih_wat_set *s) {

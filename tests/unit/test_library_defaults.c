@@ -74,6 +74,7 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
   else if (!strcmp(name, "water-lakes")) return snprintf(buf, size, "%s", mo.wat.lakes ? "on" : "off"), buf;
   else if (!strcmp(name, "water-lake-spread")) v = mo.wat.lake_level_spread;
+  else if (!strcmp(name, "water-lake-min-area")) v = mo.wat.lake_min_area;
   else if (!strcmp(name, "intensity")) return snprintf(buf, size, "%s", mo.intensity ? "on" : "off"), buf;
   else if (!strcmp(name, "intensity-min")) v = mo.inten.lo;
   else if (!strcmp(name, "intensity-max")) v = mo.inten.hi;

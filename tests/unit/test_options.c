@@ -35,9 +35,9 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 47);
+  CHECK(ih_param_count() == 48);
   CHECK(o.water == 1 && o.water_min_area == 64);
-  CHECK(o.water_lakes == 1 && o.water_lake_spread == 0.3);
+  CHECK(o.water_lakes == 1 && o.water_lake_spread == 0.3 && o.water_lake_min_area == 250);
   CHECK(o.intensity == 0 && o.intensity_min == 0 && o.intensity_max == 6000 && o.intensity_symbol == 301);
   CHECK(o.vegetation == 1 && o.veg_cell == 2 && o.veg_under_min == 0.25 && o.veg_under_max == 1.2);
   CHECK(o.veg_low_min == 0.5 && o.veg_low_max == 3 && o.veg_open_cover == 0.25);
