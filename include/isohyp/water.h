@@ -12,7 +12,7 @@
  * Lakes without returns (issue 13: "flat areas without returns where a lake is
  * plausible", src/water/wat_gaps.c): areas of the survey with no return at all (class 9
  * aside) that are enclosed by returns (not open to the edge of the data), of at least
- * min_area, whose rim of ground and water returns is level (the 10th to 90th percentile
+ * lake_min_area (default 250 m²), whose rim of ground and water returns is level (the 10th to 90th percentile
  * of its lowest heights near the shore within lake_level_spread) are water too, with a confidence each
  * (ih_wat_lake). A gap that is not level (a data gap on a slope, between flight lines)
  * is left alone. */
