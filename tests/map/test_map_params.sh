@@ -15,6 +15,8 @@ while read -r name min max def; do
   other=()  # the two knoll areas are also checked against each other: widen the other one
   [ "$name" = knoll-min ] && other=(--knoll-max "$max")
   [ "$name" = knoll-max ] && other=(--knoll-min "$min")
+  [ "$name" = intensity-min ] && other=(--intensity-max "$max") # (intensity-max >= intensity-min too)
+  [ "$name" = intensity-max ] && other=(--intensity-min "$min")
   [ "$(run "--$name" "$def")" = 1 ] && pass || fail "--$name $def (its default) refused: $(cat "$TMP/err")"
   for v in "$min" "$max"; do
     [ "$(run "${other[@]}" "--$name" "$v")" = 1 ] && pass || fail "--$name $v (in range) refused: $(cat "$TMP/err")"
