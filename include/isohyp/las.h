@@ -110,6 +110,10 @@ enum {
 typedef struct ih_las_open_options {
   int threads;        /* LAZ decoding threads; <= 0: all cores */
   unsigned skip;      /* IH_SKIP_* bits; 0 decodes everything */
+  /* 1: hand out only the points with bbox[0] <= x <= bbox[2] and bbox[1] <= y <= bbox[3]
+   * (x, y as ih_las_point_decode computes them), as ih_las_restrict does */
+  int has_bbox;
+  double bbox[4];     /* xmin, ymin, xmax, ymax in the file's CRS */
 } ih_las_open_options;
 
 /* Open and parse the header and all (E)VLRs. opts may be NULL. */
@@ -137,6 +141,15 @@ ih_status ih_las_read_records(ih_las_reader *r, uint8_t *buf, size_t max_records
 typedef void (*ih_las_point_fn)(void *user, const ih_point *p);
 ih_status ih_las_each_point(const char *path, const ih_las_open_options *opts,
                             ih_las_point_fn fn, void *user, ih_error *err);
+
+/* From now on hand out only the points with box[0] <= x <= box[2] and box[1] <= y <=
+ * box[3] (box NULL: all again), in file order, and start again from the first point:
+ * exactly the records a caller would keep testing each decoded point itself. The points
+ * outside are dropped right after they are read or decoded, before they are copied out.
+ * Plain LAS: every record is still read (the file has no spatial order). LAZ: a chunk is
+ * decoded and filtered. COPC: only the chunks of the hierarchy nodes whose cube touches
+ * the box are decoded (ih_copc_query), the others are never read. */
+ih_status ih_las_restrict(ih_las_reader *r, const double *box, ih_error *err);
 
 /* Start reading again from the first point. */
 ih_status ih_las_rewind(ih_las_reader *r, ih_error *err);

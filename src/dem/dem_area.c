@@ -142,6 +142,15 @@ int ih__dem_area_touches(const ih_dem_area *a, double x0, double y0, double x1, 
   return hit;
 }
 
+void ih__dem_area_envelope(const ih_dem_area *a, double box[4]) {
+  OGREnvelope e;
+  OGR_G_GetEnvelope(a->geom, &e);
+  box[0] = e.MinX;
+  box[1] = e.MinY;
+  box[2] = e.MaxX;
+  box[3] = e.MaxY;
+}
+
 void ih__dem_area_free(ih_dem_area *a) {
   if (!a) return;
   OGR_G_DestroyGeometry(a->geom);

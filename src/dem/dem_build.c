@@ -423,6 +423,27 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
                         .memory_budget = o->memory_budget, .temp_dir = o->temp_dir};
   st = ih__bins_new(&bo, &bins, err);
   if (st) goto out;
+  /* an area: read only the points that the tiles touching it gather (the box of those
+   * tiles, as the selection below computes them, widened by the bins' overlap and a cell),
+   * so a unit of a region's plan does not bin the whole of a large file */
+  ih_dem_area *area = NULL;
+  st = ih__dem_area_open(o, &area, err);
+  if (st) goto out;
+  if (area) {
+    double e[4], T = s->tile_size_units, w = bo.overlap + s->res_units, box[4];
+    ih__dem_area_envelope(area, e);
+    ih__dem_area_free(area);
+    area = NULL;
+    for (int a = 0; a < 2; a++) {
+      double i0 = floor(e[a] / T) - 1, i1 = floor(e[a + 2] / T) + 1;
+      while (i0 * T + T < e[a]) i0++;  /* the first tile whose [x0, x0 + T] reaches the box */
+      while (i1 * T > e[a + 2]) i1--;  /* the last */
+      box[a] = i0 * T - w;
+      box[a + 2] = i1 * T + T + w;
+    }
+    for (size_t k = 0; k < n_inputs && !st; k++) st = ih_las_restrict(readers[k], box, err);
+    if (st) goto out;
+  }
   uint64_t done = 0;
   for (size_t k = 0; k < n_inputs && !st; k++) {
     st = read_points(readers[k], o, bins, &done, total, s, err);
@@ -439,7 +460,6 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
   st = ih__bins_keys(bins, &keys, &n_keys, err);
   if (st) goto out;
   /* keep the units whose tile core touches the area polygon */
-  ih_dem_area *area = NULL;
   st = ih__dem_area_open(o, &area, err);
   if (st) goto out;
   if (area) {

@@ -14,6 +14,8 @@ ih_status ih__dem_area_open(const ih_dem_options *o, ih_dem_area **out, ih_error
 const char *ih__dem_area_label(const ih_dem_options *o);
 /* Does the rectangle [x0,x1] × [y0,y1] touch the area? */
 int ih__dem_area_touches(const ih_dem_area *a, double x0, double y0, double x1, double y1);
+/* Its bounding box: xmin, ymin, xmax, ymax. */
+void ih__dem_area_envelope(const ih_dem_area *a, double box[4]);
 void ih__dem_area_free(ih_dem_area *a);
 
 /* The raster-input path of ih_dem_build (dem_rasters.c). */

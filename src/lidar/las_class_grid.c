@@ -1,7 +1,9 @@
 /* src/lidar/las_class_grid.c: the returns of one ASPRS class (LAS 1.4 R15 table 17) marked
  * in a 0/1 grid (ih_las_class_grid), streamed through ih_las_each_point, and the 3 x 3
  * dilation / erosion that closes such a grid (ih_grid_morph3).
- * Shared by the buildings (class 6, src/buildings) and water (class 9, src/water) stages. */
+ * Shared by the buildings (class 6, src/buildings) and water (class 9, src/water) stages.
+ * The reader is restricted to the grid's box (ih_las_restrict), so only the points it can
+ * hold are handed out. */
 #include <stdlib.h>
 
 #include "isohyp/las.h"
@@ -30,6 +32,12 @@ ih_status ih_las_class_grid(const char *path, int threads, int cls, uint8_t *g, 
                             .skip = IH_SKIP_SCAN_ANGLE | IH_SKIP_USER_DATA | IH_SKIP_POINT_SOURCE |
                                     IH_SKIP_GPS_TIME | IH_SKIP_RGB | IH_SKIP_NIR |
                                     IH_SKIP_EXTRA_BYTES | IH_SKIP_WAVEPACKET | IH_SKIP_INTENSITY};
+  /* only the points that mark can place (the grid, widened by a cell) */
+  lo.has_bbox = 1;
+  lo.bbox[0] = x0 - cell;
+  lo.bbox[1] = y0 - ((double)ny + 1) * cell;
+  lo.bbox[2] = x0 + ((double)nx + 1) * cell;
+  lo.bbox[3] = y0 + cell;
   class_grid c = {cls, g, nx, ny, x0, y0, cell, seen};
   return ih_las_each_point(path, &lo, mark, &c, err);
 }

@@ -35,5 +35,7 @@ const uint8_t *ih__las_reader_image(const ih_las_reader *r, uint64_t *size);
  * hold (threads × its slice budget), and what the window has allocated now. */
 size_t ih__las_reader_window_limit(const ih_las_reader *r);
 size_t ih__las_reader_window_capacity(const ih_las_reader *r);
+/* For the tests of ih_las_restrict: the COPC chunks its box left unread. */
+size_t ih__las_reader_chunks_skipped(const ih_las_reader *r);
 
 #endif

@@ -24,7 +24,13 @@
  * file. With real files (50 000-point chunks of 20–70-byte records, 1–3.5 MB) the
  * budget is not what limits the window, the 2 × threads count is. Decoders for threads
  * other than the first are created when a thread first needs one. Errors of a window
- * name its first corrupt chunk in file order, whichever thread found it. */
+ * name its first corrupt chunk in file order, whichever thread found it.
+ *
+ * A box (ih_las_restrict): the records outside it are dropped where they are read (plain
+ * LAS) or decoded (a window of LAZ chunks, compacted in place), before they are copied
+ * out, so the caller sees exactly the records it would keep itself, in file order. COPC
+ * files: the chunks of the hierarchy nodes whose cube does not touch the box (COPC 1.0,
+ * ih_copc_query) are marked skipped and never read nor decoded. */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
@@ -38,6 +44,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "isohyp/copc.h"
 #include "isohyp/parallel.h"
 #include "lidar/las_internal.h"
 #include "lidar/laz/laz.h"
@@ -71,6 +78,11 @@ struct ih_las_reader {
   uint8_t *packed;           /* the compressed bytes of the window's chunks (fd >= 0) */
   size_t packed_cap;
   uint64_t packed_at;        /* file offset of packed[0] */
+  /* the box of ih_las_restrict */
+  int has_box;
+  double box[4];
+  uint8_t *chunk_skip;       /* per chunk, 1: no point of it lies in the box (COPC); NULL: none */
+  size_t chunks_skipped;
 };
 
 const ih_las_header *ih_las_get_header(const ih_las_reader *r) { return &r->h; }
@@ -136,6 +148,7 @@ void ih_las_close(ih_las_reader *r) {
     free(r->decoders);
   }
   free(r->chunks);
+  free(r->chunk_skip);
   free(r->window);
   free(r->packed);
   ih__las_header_free(&r->h);
@@ -277,6 +290,7 @@ ih_status ih_las_open(const char *path, const ih_las_open_options *opts, ih_las_
   r->image = m;
   r->map = m;
   ih_status st = open_mapped(r, err);
+  if (!st && opts && opts->has_bbox) st = ih_las_restrict(r, opts->bbox, err);
   if (st) {
     ih_las_close(r);
     return st;
@@ -298,6 +312,7 @@ ih_status ih_las_open_memory(const uint8_t *data, size_t size, const char *name,
     return ih_fail(err, IH_ERR_FORMAT, "%s: empty file", name);
   }
   ih_status st = open_mapped(r, err);
+  if (!st && opts && opts->has_bbox) st = ih_las_restrict(r, opts->bbox, err);
   if (st) {
     ih_las_close(r);
     return st;
@@ -314,6 +329,90 @@ ih_status ih_las_rewind(ih_las_reader *r, ih_error *err) {
   r->big_left = 0;
   r->window_records = r->window_pos = 0;
   return IH_OK;
+}
+
+/* Keep, in place and in order, the n records of rec[] whose decoded x, y lie in the box
+ * (ih_las_point_decode's own arithmetic: the same test a caller would make). */
+static size_t keep_in_box(const ih_las_reader *r, uint8_t *rec, size_t n) {
+  size_t rl = r->h.record_length, k = 0;
+  const double *b = r->box;
+  for (size_t i = 0; i < n; i++) {
+    ih_point p;
+    ih_las_point_decode(&r->h, rec + i * rl, &p);
+    if (!(p.x >= b[0] && p.x <= b[2] && p.y >= b[1] && p.y <= b[3])) continue;
+    if (k != i) memmove(rec + k * rl, rec + i * rl, rl);
+    k++;
+  }
+  return k;
+}
+
+static int u64_cmp(const void *a, const void *b) {
+  uint64_t p = *(const uint64_t *)a, q = *(const uint64_t *)b;
+  return p < q ? -1 : p > q;
+}
+
+/* COPC: mark the chunks of the nodes whose cube does not touch the box. A chunk that is
+ * no node's is kept (decoded and filtered); a hierarchy that cannot be read marks
+ * nothing (the records are still filtered: the hierarchy is only a shortcut). */
+static ih_status mark_copc_chunks(ih_las_reader *r) {
+  ih_copc *c = NULL;
+  ih_error e;
+  if (ih_copc_open(r, &c, &e)) return IH_OK;
+  size_t *hit = NULL, n_hit = 0, n_nodes = ih_copc_node_count(c);
+  const ih_copc_node *nodes = ih_copc_nodes(c);
+  uint64_t *all = malloc((n_nodes ? n_nodes : 1) * sizeof *all);
+  uint64_t *in = NULL;
+  ih_status st = IH_OK;
+  if (!all || ih_copc_query(c, r->box, -1, &hit, &n_hit, &e) ||
+      !(in = malloc((n_hit ? n_hit : 1) * sizeof *in)) ||
+      !(r->chunk_skip = calloc(r->n_chunks ? r->n_chunks : 1, 1))) {
+    st = ih_fail(&e, IH_ERR_NOMEM, "%s: out of memory", r->path);
+    goto out;
+  }
+  size_t n_all = 0;
+  for (size_t i = 0; i < n_nodes; i++)
+    if (nodes[i].points) all[n_all++] = nodes[i].offset;
+  for (size_t i = 0; i < n_hit; i++) in[i] = nodes[hit[i]].offset;
+  qsort(all, n_all, sizeof *all, u64_cmp);
+  qsort(in, n_hit, sizeof *in, u64_cmp);
+  for (size_t k = 0; k < r->n_chunks; k++) {
+    uint64_t off = r->chunks[k].offset;
+    if (r->chunks[k].points && bsearch(&off, all, n_all, sizeof off, u64_cmp) &&
+        !bsearch(&off, in, n_hit, sizeof off, u64_cmp)) {
+      r->chunk_skip[k] = 1;
+      r->chunks_skipped++;
+    }
+  }
+out:
+  free(all);
+  free(in);
+  free(hit);
+  ih_copc_free(c);
+  return st;
+}
+
+ih_status ih_las_restrict(ih_las_reader *r, const double *box, ih_error *err) {
+  free(r->chunk_skip);
+  r->chunk_skip = NULL;
+  r->chunks_skipped = 0;
+  r->has_box = box != NULL;
+  if (box) {
+    if (!(box[0] <= box[2] && box[1] <= box[3]))
+      return ih_fail(err, IH_ERR_ARG, "%s: the box %g %g %g %g is not xmin, ymin, xmax, ymax", r->path,
+                     box[0], box[1], box[2], box[3]);
+    memcpy(r->box, box, sizeof r->box);
+    if (r->laz && ih_copc_detect(&r->h)) {
+      ih_status st = mark_copc_chunks(r);
+      if (st) return ih_fail(err, st, "%s: out of memory", r->path);
+    }
+  }
+  return ih_las_rewind(r, err);
+}
+
+size_t ih__las_reader_chunks_skipped(const ih_las_reader *r) { return r->chunks_skipped; }
+
+static int chunk_skipped(const ih_las_reader *r, size_t k) {
+  return r->chunks[k].points == 0 || (r->chunk_skip && r->chunk_skip[k]);
 }
 
 /* The compressed bytes [offset, offset + bytes) of a run of chunks: read into the reused
@@ -396,10 +495,10 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
     if (st) return ih_error_prefix(err, "%s: chunk %zu: ", r->path, r->next_chunk - 1);
     r->big_left -= n;
     if (r->big_left == 0) r->in_big_chunk = 0;
-    r->window_records = n;
+    r->window_records = r->has_box ? keep_in_box(r, r->window, n) : n;
     return IH_OK;
   }
-  while (r->next_chunk < r->n_chunks && r->chunks[r->next_chunk].points == 0) r->next_chunk++;
+  while (r->next_chunk < r->n_chunks && chunk_skipped(r, r->next_chunk)) r->next_chunk++;
   if (r->next_chunk >= r->n_chunks) return IH_OK;
   const ih_laz_chunk *c = &r->chunks[r->next_chunk];
   if (c->points > slice) {
@@ -423,6 +522,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   while (n < max_chunks && r->next_chunk + n < r->n_chunks) {
     const ih_laz_chunk *k = &r->chunks[r->next_chunk + n];
     if (k->points > slice || (n > 0 && total + k->points > budget)) break;
+    if (r->chunk_skip && r->chunk_skip[r->next_chunk + n]) break; /* not read: ends the run */
     offsets[n] = (size_t)total;
     total += k->points;
     n++;
@@ -457,7 +557,7 @@ static ih_status fill_window(ih_las_reader *r, ih_error *err) {
   free(errs);
   free(err_chunk);
   r->next_chunk += n;
-  r->window_records = (size_t)total;
+  r->window_records = r->has_box ? keep_in_box(r, r->window, (size_t)total) : (size_t)total;
   return IH_OK;
 }
 
@@ -465,24 +565,30 @@ ih_status ih_las_read_records(ih_las_reader *r, uint8_t *buf, size_t max_records
                               ih_error *err) {
   *got = 0;
   size_t rl = r->h.record_length;
-  if (!r->laz) {
-    uint64_t left = r->h.point_count - r->next_point;
-    size_t n = left < max_records ? (size_t)left : max_records;
-    uint64_t off = r->h.offset_to_point_data + r->next_point * rl;
-    if (r->fd >= 0) {
-      ih_status st = read_at(r, buf, off, n * rl, err);
-      if (st) return st;
-    } else {
-      memcpy(buf, r->map + off, n * rl);
+  if (!r->laz) { /* next_point: the records read, handed out or dropped by the box */
+    while (*got < max_records && r->next_point < r->h.point_count) {
+      uint64_t left = r->h.point_count - r->next_point;
+      size_t n = left < max_records - *got ? (size_t)left : max_records - *got;
+      uint64_t off = r->h.offset_to_point_data + r->next_point * rl;
+      uint8_t *dst = buf + *got * rl;
+      if (r->fd >= 0) {
+        ih_status st = read_at(r, dst, off, n * rl, err);
+        if (st) return st;
+      } else {
+        memcpy(dst, r->map + off, n * rl);
+      }
+      r->next_point += n;
+      *got += r->has_box ? keep_in_box(r, dst, n) : n;
     }
-    r->next_point += n;
-    *got = n;
     return IH_OK;
   }
   while (*got < max_records) {
     if (r->window_pos == r->window_records) {
-      if (r->next_point >= r->h.point_count) break;
-      ih_status st = fill_window(r, err);
+      if (!r->has_box && r->next_point >= r->h.point_count) break;
+      ih_status st;
+      do /* a window the box leaves empty: the next, until the chunks are done */
+        st = fill_window(r, err);
+      while (!st && r->window_records == 0 && (r->in_big_chunk || r->next_chunk < r->n_chunks));
       if (st) return st;
       if (r->window_records == 0) break;
     }

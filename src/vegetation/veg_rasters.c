@@ -113,6 +113,12 @@ static ih_status read_file(const char *path, const ih_raster *dem, double u2m,
   veg_pass v = {.dem = dem, .r = r, .u2m = u2m, .g = o->ground_max / u2m,
                 .ul = o->under_lo / u2m, .uh = o->under_hi / u2m, .ll = o->low_lo / u2m,
                 .lh = o->low_hi / u2m, .cm = o->canopy_min / u2m, .inv = 1.0 / r->cell};
+  /* only the points that count_point can place (its raster, widened by a cell) */
+  lo.has_bbox = 1;
+  lo.bbox[0] = r->x0 - r->cell;
+  lo.bbox[1] = r->y0 - ((double)r->ny + 1) * r->cell;
+  lo.bbox[2] = r->x0 + ((double)r->nx + 1) * r->cell;
+  lo.bbox[3] = r->y0 + r->cell;
   ih_status st = ih_las_each_point(path, &lo, count_point, &v, err);
   return st ? ih_error_prefix(err, "vegetation: ") : IH_OK;
 }
