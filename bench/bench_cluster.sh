@@ -2,7 +2,8 @@
 # bench/bench_cluster.sh [--scratch DIR] [--isohyp BIN] [--unit M] [--sizes "0.05 0.25 1"]
 #                        [--densities "5 15"] [--methods "smooth optimize"] [--no-shared]
 # Cost per km² of a region run through work units (issue 14, "Figures"): for each survey,
-# `isohyp plan --unit M --method X` (the map's defaults otherwise: every base map layer),
+# `isohyp plan --unit M --method X` (M default 1000 m, as isohyp plan's; the map's defaults
+# otherwise: every base map layer),
 # the units run wave by wave with `xargs -P 2 isohyp run --threads 1` (as docs/cluster.md
 # shows for one machine without Slurm), then `isohyp merge -o map.omap`. Surveys: the
 # shared lasR_bcts_1.laz and `isohyp demo` tiles of the given sizes (km², square) and
@@ -14,7 +15,7 @@
 # flat and below 1 GiB.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-scratch= bin=$here/../build/isohyp unit=250 sizes="0.05 0.25" dens="5 15" methods="smooth optimize" shared=1
+scratch= bin=$here/../build/isohyp unit=1000 sizes="0.05 0.25" dens="5 15" methods="smooth optimize" shared=1
 while [ $# -gt 0 ]; do
   case $1 in
     --scratch) scratch=$2; shift 2 ;;
