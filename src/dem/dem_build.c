@@ -427,9 +427,11 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
    * tiles, as the selection below computes them, widened by the bins' overlap and a cell),
    * so a unit of a region's plan does not bin the whole of a large file */
   ih_dem_area *area = NULL;
+  int restricted = 0;
   st = ih__dem_area_open(o, &area, err);
   if (st) goto out;
   if (area) {
+    restricted = 1;
     double e[4], T = s->tile_size_units, w = bo.overlap + s->res_units, box[4];
     ih__dem_area_envelope(area, e);
     ih__dem_area_free(area);
@@ -452,6 +454,12 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
   }
   if (st) goto out;
   s->spilled_bytes = ih__bins_spilled_bytes(bins);
+  if (s->points_read == 0 && restricted) {
+    st = ih_fail(err, IH_ERR_EMPTY, "%s: the area polygon does not touch the data (no points of the chosen "
+                 "classes, default 2 ground, 9 water, within it: is the file classified? --classes)",
+                 ih__dem_area_label(o));
+    goto out;
+  }
   if (s->points_read == 0) {
     st = ih_fail(err, IH_ERR_EMPTY, "%s%s: no points of the chosen classes (default 2 ground, 9 water): "
                  "is the file classified? (--classes)", inputs[0], n_inputs > 1 ? " and the other inputs" : "");
