@@ -52,8 +52,8 @@ import json, sys
 p = json.load(open(sys.argv[1]))
 print([u['id'] for u in p['units'] if u['core'][:2] == [500200, 6400200]][0])" "$1"; }
 rss() { # PLAN: runs the unit, prints /usr/bin/time's maximum resident set size (KiB)
-  /usr/bin/time -v -o "$1.time" "$ISOHYP" run "$1" --unit "$(unit_of "$1")" --threads 1 >/dev/null 2>&1 ||
-    { fail "isohyp run $1"; echo 0; return; }
+  /usr/bin/time -v -o "$1.time" "$ISOHYP" run "$1" --unit "$(unit_of "$1")" --threads 1 >"$1.log" 2>&1 ||
+    { cat "$1.log" >&2; fail "isohyp run $1"; echo 0; return; }
   awk -F': ' '/Maximum resident set size/ {print $2}' "$1.time"
 }
 a=$(rss small/PLAN.json)
