@@ -119,6 +119,9 @@ typedef struct ih_demo_points_options {
   double density;       /* points per m² over the whole extent, all returns (default 10;
                            0.01..100) */
   double ground_noise;  /* sigma of the ground returns' vertical noise, m (default 0.03) */
+  int unclassified_roofs; /* 1: the planted buildings' roof returns are class 1
+                             (unclassified) instead of 6, as in a survey without a building
+                             class (default 0); the points are the same otherwise */
   ih_progress progress; /* rows done / rows; may be {0} */
 } ih_demo_points_options;
 

@@ -137,6 +137,9 @@ typedef struct ih_mapmaker_summary {
   double seconds_veg;
   size_t buildings;            /* 521 areas written */
   size_t building_returns;     /* class 6 returns seen */
+  ih_bld_source building_source; /* where the buildings came from: class 6 or, with no
+                                    class 6 in the inputs, roofs (buildings.h) */
+  size_t roof_returns;         /* IH_BLD_ROOFS: single returns on the roofs found */
   double seconds_buildings;
   size_t water_areas;          /* 301 areas written */
   size_t water_returns;        /* class 9 returns seen */

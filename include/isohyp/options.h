@@ -27,7 +27,8 @@
  *                 contour lies where the ground is further than that from its level;
  *                 0.25 (a quarter interval) by default, "none" for no bound
  *   vegetation, veg-*   the vegetation layer and its bands and thresholds (vegetation.h)
- *   buildings, building-min-area   buildings (521) from class 6 returns (buildings.h)
+ *   buildings, building-*   buildings (521) from class 6 returns, or from flat roofs of
+ *                 single returns where no input has class 6 (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
  *   vector        the user's vector files (vector.h), repeatable; none by default
  *
@@ -85,6 +86,9 @@ typedef struct ih_params {
   double veg_green_1, veg_green_2, veg_green_3, veg_under_1, veg_under_2;
   int buildings;           /* 0 / 1: buildings from class 6 (include/isohyp/buildings.h) */
   double building_min_area; /* m² */
+  int building_source;     /* ih_bld_source: auto, class6, roofs */
+  double building_roof_height, building_roof_rms; /* m */
+  double building_roof_single;
   int water;
   double water_min_area;    /* m² */
   int cliffs;              /* 0 / 1 */

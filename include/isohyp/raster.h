@@ -61,6 +61,11 @@ ih_status ih_raster_read(const char *path, int band, ih_raster *out, ih_error *e
  * and renamed over `path` only when complete. */
 ih_status ih_raster_write_geotiff(const char *path, const ih_raster *r, ih_error *err);
 
+/* r at (x, y) in its CRS: bilinear between the four cell centres around the point, the
+ * nearest defined centre where some of them are missing; NaN outside r or with none of
+ * the four defined (src/dem/raster_sample.c). */
+double ih_raster_bilinear(const ih_raster *r, double x, double y);
+
 /* Free what r owns and zero it; NULL and already-freed rasters are fine. */
 void ih_raster_free(ih_raster *r);
 

@@ -1,6 +1,7 @@
 /* src/buildings/bld_run.c: the building stage (ih_bld_run, include/isohyp/buildings.h):
- * class 6 returns into a grid over the DEM (ih_las_class_grid, src/lidar/las_class_grid.c),
- * a 3 x 3 closing, GDALPolygonize, and each outline
+ * one pass over the points marks the class 6 returns in a grid over the DEM and gathers
+ * the roof detection's moments (bld_roofs.c); where no input has a class 6 return, the
+ * roofs are the grid. Then a 3 x 3 closing, GDALPolygonize, and each outline
  * simplified (OGR_G_SimplifyPreserveTopology, GEOS) and squared (bld_square.c). */
 #include <math.h>
 #include <stdlib.h>
@@ -10,6 +11,7 @@
 #include <gdal_alg.h>
 #include <ogr_api.h>
 
+#include "bld_internal.h"
 #include "isohyp/buildings.h"
 #include "isohyp/las.h"
 
@@ -18,6 +20,28 @@ void ih_bld_options_default(ih_bld_options *o) {
   o->cell = 1;
   o->min_area = 56.25;
   o->simplify = 1;
+  o->roof_height = 2;
+  o->roof_rms = 0.15;
+  o->roof_single = 0.85;
+}
+
+/* The pass over one file's points: class 6 into the grid, every return to the roofs. */
+typedef struct bld_pass {
+  uint8_t *g;
+  size_t nx, ny;
+  double x0, y0, cell;
+  size_t class6;
+  ih__bld_roofs *roofs;
+} bld_pass;
+
+static void each_point(void *user, const ih_point *p) {
+  bld_pass *b = user;
+  ih__bld_roofs_add(b->roofs, p);
+  if (p->classification != 6 || (p->flags & 4u)) return;
+  double fx = (p->x - b->x0) / b->cell, fy = (b->y0 - p->y) / b->cell;
+  if (!(fx >= 0 && fy >= 0 && fx < (double)b->nx && fy < (double)b->ny)) return;
+  b->g[(size_t)fy * b->nx + (size_t)fx] = 1;
+  b->class6++;
 }
 
 void ih_bld_set_free(ih_bld_set *s) {
@@ -25,6 +49,24 @@ void ih_bld_set_free(ih_bld_set *s) {
   free(s->n);
   free(s->xy);
   memset(s, 0, sizeof *s);
+}
+
+/* Whether a squared outline (xy: n vertices, closed) is thin and long: under `width` wide
+ * and over 5 times as long, measured along its longest edge and across it (buildings.h:
+ * a bridge or a wall, not a roof). */
+static int thin_and_long(const double *xy, size_t n, double width) {
+  double ux = 1, uy = 0, best = -1;
+  for (size_t k = 0; k + 1 < n; k++) {
+    double dx = xy[2 * k + 2] - xy[2 * k], dy = xy[2 * k + 3] - xy[2 * k + 1], l = hypot(dx, dy);
+    if (l > best) best = l, ux = dx / l, uy = dy / l;
+  }
+  double a0 = INFINITY, a1 = -INFINITY, b0 = INFINITY, b1 = -INFINITY;
+  for (size_t k = 0; k < n; k++) {
+    double a = xy[2 * k] * ux + xy[2 * k + 1] * uy, b = -xy[2 * k] * uy + xy[2 * k + 1] * ux;
+    a0 = fmin(a0, a), a1 = fmax(a1, a), b0 = fmin(b0, b), b1 = fmax(b1, b);
+  }
+  double L = fmax(a1 - a0, b1 - b0), W = fmin(a1 - a0, b1 - b0);
+  return W < width && L > 5 * W;
 }
 
 /* Whether an outline reaches the edge of the survey (a DEM cell without data, or the DEM's
@@ -75,18 +117,36 @@ ih_status ih_bld_run(const char *const *inputs, size_t n_inputs, const ih_raster
   double cell = o->cell / u2m;
   size_t nx = (size_t)ceil(dem->nx * dem->dx / cell - 1e-9), ny = (size_t)ceil(dem->ny * dem->dy / cell - 1e-9);
   if (!nx || !ny) return IH_OK;
+  if (!(o->roof_height > 0 && o->roof_rms > 0 && o->roof_single >= 0 && o->roof_single <= 1))
+    return ih_fail(err, IH_ERR_ARG, "buildings: roof height %g m, RMS %g m and single share %g: "
+                   "the first two must be > 0, the share within 0..1", o->roof_height, o->roof_rms,
+                   o->roof_single);
   uint8_t *g = calloc(nx * ny, 1), *t = malloc(nx * ny);
-  if (!g || !t) {
+  ih__bld_roofs *roofs = g && t ? ih__bld_roofs_new(dem, nx, ny, dem->x0, dem->y0, cell, u2m, o) : NULL;
+  if (!roofs) {
     free(g);
     free(t);
     return ih_fail(err, IH_ERR_NOMEM, "buildings: out of memory for %zu cells", nx * ny);
   }
   ih_status st = IH_OK;
+  ih_las_open_options lo = {.threads = o->threads,
+                            .skip = IH_SKIP_SCAN_ANGLE | IH_SKIP_USER_DATA | IH_SKIP_POINT_SOURCE |
+                                    IH_SKIP_GPS_TIME | IH_SKIP_RGB | IH_SKIP_NIR |
+                                    IH_SKIP_EXTRA_BYTES | IH_SKIP_WAVEPACKET | IH_SKIP_INTENSITY};
+  bld_pass pass = {g, nx, ny, dem->x0, dem->y0, cell, 0, roofs};
   for (size_t f = 0; f < n_inputs && !st; f++)
-    if ((st = ih_las_class_grid(inputs[f], o->threads, 6, g, nx, ny, dem->x0, dem->y0, cell,
-                                &out->class6, err)))
+    if ((st = ih_las_each_point(inputs[f], &lo, each_point, &pass, err)))
       ih_error_prefix(err, "buildings: ");
-  if (st || !out->class6) {
+  out->class6 = pass.class6;
+  if (!st && (o->source == IH_BLD_CLASS6 || (o->source == IH_BLD_AUTO && out->class6)))
+    out->source = IH_BLD_CLASS6;
+  else if (!st) {
+    memset(g, 0, nx * ny); /* IH_BLD_ROOFS asked for: the class 6 marks go */
+    out->source = IH_BLD_ROOFS;
+    out->roof_returns = ih__bld_roofs_mark(roofs, g);
+  }
+  ih__bld_roofs_free(roofs);
+  if (st) {
     free(g);
     free(t);
     return st;
@@ -124,7 +184,10 @@ ih_status ih_bld_run(const char *const *inputs, size_t n_inputs, const ih_raster
       if (ring) { /* the outline alone, its area with any courtyard */
         OGRGeometryH outline = OGR_G_CreateGeometry(wkbPolygon);
         OGR_G_AddGeometry(outline, ring);
-        int edge = at_edge(ring, dem, cell);
+        /* the edge's exemption is class 6's only: a patch of flat returns at the edge is
+         * as likely a piece of a crown as a cut roof (bld_roofs.c finds such patches a few
+         * m² large in forest), so a roof must have the minimum size within the data */
+        int edge = out->source == IH_BLD_CLASS6 && at_edge(ring, dem, cell);
         if (edge || OGR_G_Area(outline) >= min_area) {
           OGRGeometryH sg = OGR_G_SimplifyPreserveTopology(outline, tol);
           OGRGeometryH sr = sg && OGR_G_GetGeometryCount(sg) > 0 ? OGR_G_GetGeometryRef(sg, 0) : NULL;
@@ -137,7 +200,9 @@ ih_status ih_bld_run(const char *const *inputs, size_t n_inputs, const ih_raster
             /* the squared outline must still be a building of the minimum size */
             double a = 0;
             for (size_t k = 0; k + 1 < m; k++) a += sq[2 * k] * sq[2 * k + 3] - sq[2 * k + 2] * sq[2 * k + 1];
-            if (m && (edge || fabs(a) / 2 >= min_area)) st = append(out, sq, m, &cap_n, &cap_xy, &len_xy, err);
+            int thin = out->source == IH_BLD_ROOFS && m && thin_and_long(sq, m, 5 / u2m);
+            if (m && !thin && (edge || fabs(a) / 2 >= min_area))
+              st = append(out, sq, m, &cap_n, &cap_xy, &len_xy, err);
             free(sq);
             free(xy);
           }

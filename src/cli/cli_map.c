@@ -245,8 +245,11 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     printf(")\n");
   }
   if (s.veg_note[0]) printf("isohyp: %s\n", s.veg_note);
-  if (s.building_returns)
+  if (s.building_source == IH_BLD_CLASS6)
     printf("%s: %zu buildings from %zu class 6 returns\n", o->out_omap, s.buildings, s.building_returns);
+  else if (s.building_source == IH_BLD_ROOFS)
+    printf("%s: %zu buildings from flat roofs (%zu single returns; %s)\n", o->out_omap, s.buildings,
+           s.roof_returns, s.building_returns ? "asked for: the class 6 returns are not used" : "the input has no class 6");
   if (s.water_returns)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
   if (o->n_vector)

@@ -41,6 +41,7 @@ typedef struct gen {
   tree *slots; /* TREE_SLOTS × ncols */
   double noise;
   double t0;
+  int roof_class; /* 6, or 1 with unclassified_roofs */
 } gen;
 
 typedef struct ret {
@@ -120,7 +121,7 @@ static int pulse(gen *g, double u, double v, ih_rng *r, ret *out, double *zgroun
   int n = 0;
   double roof;
   if (ih__demo_roof_at(t, u, v, &roof)) { /* a planted building (plant_buildings.c) */
-    add_ret(out, &n, roof + 0.03 * ih_rng_normal(r), 6, 0.3, 1.0);
+    add_ret(out, &n, roof + 0.03 * ih_rng_normal(r), g->roof_class, 0.3, 1.0);
     return n;
   }
   if (ih__demo_water_local(t, u, v, zg)) {
@@ -234,6 +235,7 @@ ih_status ih_demo_generate(const ih_demo_terrain *t, const ih_demo_points_option
   gen g = {0};
   g.t = t;
   g.noise = o.ground_noise;
+  g.roof_class = o.unclassified_roofs ? 1 : 6;
   g.t0 = 401000000.0 + (double)(t->o.seed % 100000) * 7.0;
   g.i0 = (long)floor(-TREE_REACH / TREE_CELL) - 1;
   g.ncols = (size_t)((long)floor((W + TREE_REACH) / TREE_CELL) + 1 - g.i0 + 1);

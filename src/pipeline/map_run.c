@@ -80,6 +80,8 @@ typedef struct mosaic {
 /* The building grid (src/buildings) per cell of its own: the grid and its closing copy;
  * the water grid (src/water) the same per DEM cell. */
 #define BLD_BYTES_PER_CELL 2.0
+/* The roof detection's moments (src/buildings/bld_roofs.c) per cell of the building grid. */
+#define ROOF_BYTES_PER_CELL 44.0
 
 static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *err) {
   mosaic *m = user;
@@ -105,7 +107,7 @@ static ih_status mosaic_begin(void *user, const ih_dem_summary *plan, ih_error *
   }
   if (m->bld_cell_m > 0) {
     double r = plan->res_units * plan->unit_to_metre / m->bld_cell_m;
-    need += (double)nx * (double)ny * r * r * BLD_BYTES_PER_CELL;
+    need += (double)nx * (double)ny * r * r * (BLD_BYTES_PER_CELL + ROOF_BYTES_PER_CELL);
   }
   if (m->water) need += (double)nx * (double)ny * BLD_BYTES_PER_CELL;
   char detail[160];
@@ -732,6 +734,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     if ((st = ih_bld_run(inputs, n_inputs, &m.r, u2m, &bo, &bld, err))) goto out;
     s->buildings = bld.count;
     s->building_returns = bld.class6;
+    s->building_source = bld.source;
+    s->roof_returns = bld.roof_returns;
     s->seconds_buildings = ih_now_seconds() - tb;
   }
   /* 1d. water from class 9, on the DEM's grid */

@@ -45,7 +45,19 @@
  *                       (isohyp's choice, checked on the demo's planted stands, not on
  *                       field-checked real maps)
  *   veg-under-1/2 0.15, 0.4   undergrowth share for 407, 409 (the same reasoning)
- *   buildings on        521 from class 6 returns (include/isohyp/buildings.h)
+ *   buildings on        521 from class 6 returns, or from roofs where no input has
+ *                       class 6 (include/isohyp/buildings.h, src/buildings/bld_roofs.c)
+ *   building-source auto   class 6 where the producer classified buildings (their
+ *                       judgement, with walls and edges), roofs only where there is none
+ *   building-roof-height 2 m   the issue's "more than 2 m above ground": above cars,
+ *                       fences and hedges' noise, below a one-storey shed's eaves
+ *   building-roof-rms 0.15 m   a roof face is a plane to the survey's noise: ASPRS
+ *                       (2014) QL1-QL2 lidar has 10 cm RMSE on hard surfaces, and its
+ *                       relative precision on one roof is better; a tree crown's top
+ *                       departs from any plane over 3 m by decimetres to metres
+ *   building-roof-single 0.85   a roof stops the pulse (one return; the few split ones
+ *                       at its eaves and walls), a crown splits it: of the returns
+ *                       above the roof height in a 3 m window, this share single
  *   building-min-area 56.25 m²   ISOM 2017-2's minimum for 521: 0.5 mm x 0.5 mm at
  *                       1:15000 (7.5 m x 7.5 m)
  *   water on            301 from class 9 returns, no contours inside it (water.h)
@@ -91,6 +103,8 @@ static const int method_values[] = {IH_METHOD_RAW, IH_METHOD_SMOOTH, IH_METHOD_N
                                     IH_METHOD_OPTIMIZE};
 static const char *const scale_names[] = {"15000", "10000", NULL};
 static const int scale_values[] = {15000, 10000};
+static const char *const bld_source_names[] = {"auto", "class6", "roofs", NULL};
+static const int bld_source_values[] = {IH_BLD_AUTO, IH_BLD_CLASS6, IH_BLD_ROOFS};
 
 #define OFF(f) offsetof(ih_params, f), NULL
 /* an option whose 0 is the word z (ih_param_desc.zero_name) */
@@ -175,6 +189,18 @@ static const ih_param_desc table[] = {
      "buildings (ISOM 521) from the returns classified 6, squared", OFF(buildings)},
     {"building-min-area", IH_PARAM_NUMBER, 56.25, 0, 10000, "m²", NULL, NULL, "Building minimum area",
      "smaller buildings are left out", OFF(building_min_area)},
+    {"building-source", IH_PARAM_CHOICE, IH_BLD_AUTO, 0, 0, "", bld_source_names, bld_source_values,
+     "Buildings from", "auto: class 6 where any input has it, else flat roofs; class6 or roofs only",
+     OFF(building_source)},
+    {"building-roof-height", IH_PARAM_NUMBER, 2, 0.5, 50, "m", NULL, NULL, "Roof height",
+     "without class 6: roofs are single returns at least this high above the ground",
+     OFF(building_roof_height)},
+    {"building-roof-rms", IH_PARAM_NUMBER, 0.15, 0.01, 2, "m", NULL, NULL, "Roof flatness",
+     "without class 6: a roof's returns lie on a plane within this RMS over 3 x 3 m",
+     OFF(building_roof_rms)},
+    {"building-roof-single", IH_PARAM_NUMBER, 0.85, 0, 1, "", NULL, NULL, "Roof single returns",
+     "without class 6: the share of single returns among those above the roof height",
+     OFF(building_roof_single)},
     {"water", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Water",
      "water (ISOM 301) from the returns classified 9; no contours inside it", OFF(water)},
     {"water-min-area", IH_PARAM_NUMBER, 64, 0, 100000, "m²", NULL, NULL, "Water minimum area",
@@ -581,6 +607,10 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->veg.scale = (unsigned)p->scale;
   o->buildings = p->buildings;
   o->bld.min_area = p->building_min_area;
+  o->bld.source = (ih_bld_source)p->building_source;
+  o->bld.roof_height = p->building_roof_height;
+  o->bld.roof_rms = p->building_roof_rms;
+  o->bld.roof_single = p->building_roof_single;
   o->water = p->water;
   o->wat.min_area = p->water_min_area;
   _Static_assert(IH_PARAM_FILES_MAX == IH_VEC_FILES_MAX, "the table's and the run's file limits");

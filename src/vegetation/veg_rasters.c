@@ -5,7 +5,8 @@
  * so the points are never held;
  * memory is the rasters (a fixed number of counters a cell) beside the DEM. The height
  * above ground is the point's z minus the DEM interpolated bilinearly between the four
- * cell centres around it (nearest defined centre where one of them is missing). */
+ * cell centres around it (nearest defined centre where one of them is missing;
+ * ih_raster_bilinear, src/dem/raster_sample.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,28 +38,6 @@ static ih_status alloc_rasters(ih_veg_rasters *r, ih_error *err) {
   return IH_OK;
 }
 
-/* The DEM at (x, y): bilinear between cell centres; NaN outside or with no defined
- * neighbour. */
-static double dem_at(const ih_raster *d, double x, double y) {
-  double fx = (x - d->x0) / d->dx - 0.5, fy = (d->y0 - y) / d->dy - 0.5;
-  if (!(fx > -0.5 && fy > -0.5 && fx < (double)d->nx - 0.5 && fy < (double)d->ny - 0.5)) return NAN;
-  long i0 = (long)floor(fx), j0 = (long)floor(fy);
-  double tx = fx - (double)i0, ty = fy - (double)j0;
-  double w[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
-  double sum = 0, ws = 0, best = NAN, bw = -1;
-  for (int k = 0; k < 4; k++) {
-    long i = i0 + (k & 1), j = j0 + (k >> 1);
-    if (i < 0 || j < 0 || i >= (long)d->nx || j >= (long)d->ny) continue;
-    float z = d->z[(size_t)j * d->nx + (size_t)i];
-    if (ih_raster_missing(d, z)) continue;
-    sum += w[k] * z;
-    ws += w[k];
-    if (w[k] > bw) bw = w[k], best = z;
-  }
-  if (ws >= 0.999) return sum / ws;
-  return best; /* at a gap's edge: the nearest defined centre */
-}
-
 /* One return counted into the rasters (read_file's ih_las_each_point callback). */
 typedef struct veg_pass {
   const ih_raster *dem;
@@ -81,7 +60,7 @@ static void count_point(void *user, const ih_point *p) {
     r->n_water[k]++;
     return;
   }
-  double zg = dem_at(dem, p->x, p->y);
+  double zg = ih_raster_bilinear(dem, p->x, p->y);
   if (isnan(zg)) return;
   double hag = p->z - zg;
   r->n_all[k]++;

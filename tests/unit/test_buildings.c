@@ -7,7 +7,11 @@
  *   2. The demo's planted buildings (src/demo/plant_buildings.c: three rectangles, class 6
  *      roofs) through the whole map run (ih_mapmaker_run): its GeoJSON holds exactly
  *      three 521 areas, each with IoU >= 0.8 against its planted footprint (intersection
- *      and union by GEOS through OGR), every corner within 3° of a right angle. */
+ *      and union by GEOS through OGR), every corner within 3° of a right angle.
+ *   3. The same demo with its roofs unclassified (ih_demo_points_options.unclassified_roofs:
+ *      class 1, no class 6 anywhere): the run says it took the roofs (IH_BLD_ROOFS), and
+ *      the same three areas with IoU >= 0.8 and nothing else, so none of the demo's
+ *      hundreds of tree crowns (conical and ellipsoidal, 8-25 m) became a building. */
 #define _DEFAULT_SOURCE
 #include <gdal.h>
 #include <math.h>
@@ -86,7 +90,7 @@ static void test_square(void) {
   }
 }
 
-static void test_demo(void) {
+static void test_demo(int unclassified) {
   char dir[] = "/tmp/ih_bld_XXXXXX";
   CHECK(mkdtemp(dir) != NULL);
   ih_error err = {0};
@@ -98,7 +102,10 @@ static void test_demo(void) {
   snprintf(las, sizeof las, "%s/demo.las", dir);
   snprintf(omap, sizeof omap, "%s/demo.omap", dir);
   snprintf(gj, sizeof gj, "%s/demo.geojson", dir);
-  CHECK(ih_demo_write_las(t, las, NULL, NULL, NULL, &err) == IH_OK);
+  ih_demo_points_options po;
+  ih_demo_points_options_default(&po);
+  po.unclassified_roofs = unclassified;
+  CHECK(ih_demo_write_las(t, las, &po, NULL, NULL, &err) == IH_OK);
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
   mo.out_omap = omap;
@@ -107,7 +114,9 @@ static void test_demo(void) {
   ih_mapmaker_summary s;
   const char *in[] = {las};
   CHECK_MSG(ih_mapmaker_run(in, 1, &mo, &s, &err) == IH_OK, "%s", err.message);
-  CHECK(s.buildings == 3);
+  CHECK_MSG(s.buildings == 3, "%s roofs: %zu buildings", unclassified ? "unclassified" : "class 6", s.buildings);
+  CHECK(s.building_source == (unclassified ? IH_BLD_ROOFS : IH_BLD_CLASS6));
+  CHECK(unclassified ? s.building_returns == 0 && s.roof_returns > 0 : s.building_returns > 0);
   ih_mapmaker_summary_free(&s);
   double corners[3 * 8];
   size_t nb = ih_demo_buildings(t, corners);
@@ -142,7 +151,7 @@ static void test_demo(void) {
       OGR_F_Destroy(f);
     }
     for (size_t b = 0; b < nb; b++) {
-      printf("building %zu: IoU %.3f\n", b + 1, best[b]);
+      printf("%s roofs: building %zu: IoU %.3f\n", unclassified ? "unclassified" : "class 6", b + 1, best[b]);
       CHECK_MSG(best[b] >= 0.8, "building %zu: IoU %.3f", b + 1, best[b]);
     }
     GDALClose(v);
@@ -156,6 +165,7 @@ static void test_demo(void) {
 
 int main(void) {
   test_square();
-  test_demo();
+  test_demo(0);
+  test_demo(1);
   return check_summary();
 }

@@ -70,6 +70,11 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "veg-under-2")) v = mo.veg.under_2;
   else if (!strcmp(name, "buildings")) return snprintf(buf, size, "%s", mo.buildings ? "on" : "off"), buf;
   else if (!strcmp(name, "building-min-area")) v = mo.bld.min_area;
+  else if (!strcmp(name, "building-source"))
+    return snprintf(buf, size, "%s", mo.bld.source == IH_BLD_CLASS6 ? "class6" : mo.bld.source == IH_BLD_ROOFS ? "roofs" : "auto"), buf;
+  else if (!strcmp(name, "building-roof-height")) v = mo.bld.roof_height;
+  else if (!strcmp(name, "building-roof-rms")) v = mo.bld.roof_rms;
+  else if (!strcmp(name, "building-roof-single")) v = mo.bld.roof_single;
   else if (!strcmp(name, "water")) return snprintf(buf, size, "%s", mo.water ? "on" : "off"), buf;
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
   else if (!strcmp(name, "templates")) return snprintf(buf, size, "%s", mo.templates ? "on" : "off"), buf;
