@@ -23,7 +23,7 @@ enum {
   O_DENSITY, O_MEMORY, O_PARAM /* + the table's index */
 };
 
-#define MAX_OPTS 64
+#define MAX_OPTS 128 /* the fixed ones and the table's (64 dropped the table's last ones silently) */
 
 int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options *o, cli_map_extra *x,
                      void (*help)(void), int demo) {
