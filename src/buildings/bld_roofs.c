@@ -4,7 +4,9 @@
  *
  * A return is a roof candidate when it is a single return (return 1 of 1: the pulse met
  * one hard surface) at least roof_height above the DEM (ih_raster_bilinear), and not
- * classified ground (2), low/medium/high vegetation (3/4/5), noise (7, 18) or water (9);
+ * classified ground (2), low/medium/high vegetation (3/4/5), noise (7, 18) or water (9)
+ * (class 6 counts as unclassified: --building-source roofs on a classified file compares
+ * the roofs with the producer's buildings);
  * every return that high counts towards the share of single returns. Each grid cell keeps
  * the moments of its candidates (count, sums of x, y, h and their products, about the
  * cell's centre and its first candidate's height: floats stay exact enough).

@@ -36,7 +36,7 @@ typedef struct bld_pass {
 
 static void each_point(void *user, const ih_point *p) {
   bld_pass *b = user;
-  ih__bld_roofs_add(b->roofs, p);
+  if (b->roofs) ih__bld_roofs_add(b->roofs, p);
   if (p->classification != 6 || (p->flags & 4u)) return;
   double fx = (p->x - b->x0) / b->cell, fy = (b->y0 - p->y) / b->cell;
   if (!(fx >= 0 && fy >= 0 && fx < (double)b->nx && fy < (double)b->ny)) return;
@@ -122,8 +122,10 @@ ih_status ih_bld_run(const char *const *inputs, size_t n_inputs, const ih_raster
                    "the first two must be > 0, the share within 0..1", o->roof_height, o->roof_rms,
                    o->roof_single);
   uint8_t *g = calloc(nx * ny, 1), *t = malloc(nx * ny);
-  ih__bld_roofs *roofs = g && t ? ih__bld_roofs_new(dem, nx, ny, dem->x0, dem->y0, cell, u2m, o) : NULL;
-  if (!roofs) {
+  /* the roofs' moments unless class 6 alone is asked for */
+  int want_roofs = o->source != IH_BLD_CLASS6;
+  ih__bld_roofs *roofs = g && t && want_roofs ? ih__bld_roofs_new(dem, nx, ny, dem->x0, dem->y0, cell, u2m, o) : NULL;
+  if (!g || !t || (want_roofs && !roofs)) {
     free(g);
     free(t);
     return ih_fail(err, IH_ERR_NOMEM, "buildings: out of memory for %zu cells", nx * ny);

@@ -35,8 +35,14 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 41);
+  CHECK(ih_param_count() == 45);
   CHECK(o.water == 1 && o.water_min_area == 64);
+  CHECK(o.buildings == 1 && o.building_min_area == 56.25 && o.building_source == IH_BLD_AUTO);
+  CHECK(o.building_roof_height == 2 && o.building_roof_rms == 0.15 && o.building_roof_single == 0.85);
+  CHECK(ih_param_set_text(&o, "building-source", "roofs", &err) == IH_OK && o.building_source == IH_BLD_ROOFS);
+  CHECK(ih_param_set_text(&o, "building-source", "lidar", &err) != IH_OK);
+  CHECK(ih_param_set_text(&o, "building-roof-single", "1.5", &err) != IH_OK);
+  ih_params_default(&o);
   CHECK(o.vegetation == 1 && o.veg_cell == 2 && o.veg_under_min == 0.25 && o.veg_under_max == 1.2);
   CHECK(o.veg_low_min == 0.5 && o.veg_low_max == 3 && o.veg_open_cover == 0.25);
   CHECK(o.interval == 5 && o.method == IH_METHOD_SMOOTH && o.iterations == 3);
