@@ -592,7 +592,7 @@
     try {
       const [, opts, area, st] = await Promise.all([loadFiles(), api('/api/options'), api('/api/area'), api('/api/status')]);
       // file options (vector) are the server's own: isohyp serve --vector FILE, not a form field
-      state.options = opts.options.filter((o) => o.type !== 'files');
+      state.options = opts.options.filter((o) => o.type !== 'files' && o.type !== 'names');
       renderParams();
       lastOptions = JSON.stringify(currentOptions());
       await updateCommand();

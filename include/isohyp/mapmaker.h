@@ -113,6 +113,12 @@ typedef struct ih_mapmaker_options {
   ih_status (*pin)(void *user, const struct ih_raster *dem, float *value, float *weight,
                    ih_error *err);
   void *pin_user;
+  unsigned layers;             /* bit set of the layers to make (omap.h IH_MAP_LAYER_*;
+                                  default IH_MAP_LAYERS_ALL, 0 reads as all) */
+  int refresh;                 /* when out_omap exists: regenerate only `layers` in it and
+                                  keep all its other objects, its symbols, templates and
+                                  view (src/pipeline/map_refresh.c); its georeferencing
+                                  must be this run's. --png and --geojson are refused then */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -156,6 +162,8 @@ typedef struct ih_mapmaker_summary {
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_relief, seconds_write;
   double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
+  int refreshed;               /* out_omap existed and was refreshed (options.refresh) */
+  size_t refresh_kept, refresh_removed; /* its objects kept, and removed for the new ones */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
 } ih_mapmaker_summary;

@@ -144,6 +144,31 @@ ih_symbol_info ih_symbol_set_symbol(const ih_symbol_set *set, size_t i);
 ih_status ih_symbol_set_find(const ih_symbol_set *set, const char *code, ih_symbol_info *out,
                              ih_error *err);
 
+/* ---- layers ---- */
+
+/* The layers of an isohyp map, as `isohyp map --layers` names them (the options table's
+ * "layers"): each ISOM code belongs to at most one (src/map/isom_layers.c, the one
+ * table); a code of none (a symbol only drawn by hand) is never regenerated. */
+enum {
+  IH_MAP_LAYER_CONTOURS = 0, /* 101 101.1 102 103 103.1 109 110 111 */
+  IH_MAP_LAYER_VEGETATION,   /* 401-410 */
+  IH_MAP_LAYER_WATER,        /* 301 (the lidar's and the vector data's) */
+  IH_MAP_LAYER_CLIFFS,       /* 201 202 */
+  IH_MAP_LAYER_BUILDINGS,    /* 521 (the lidar's and the vector data's) */
+  IH_MAP_LAYER_BOULDERS,     /* 204 205 */
+  IH_MAP_LAYER_VECTOR,       /* 304-306 502-511 516: the vector data's lines */
+  IH_MAP_LAYER_NORTH,        /* 601 */
+  IH_MAP_LAYER_BASEMAP,      /* 101.2 */
+  IH_MAP_LAYER_COUNT
+};
+#define IH_MAP_LAYERS_ALL ((1u << IH_MAP_LAYER_COUNT) - 1u)
+/* "contours", "vegetation", ..., in the order of the enum, NULL-terminated. */
+extern const char *const ih_map_layer_names[IH_MAP_LAYER_COUNT + 1];
+/* The layer of a symbol code, or -1 when no isohyp stage writes it. */
+int ih_map_layer_of(const char *code);
+/* The name of a layer; NULL outside 0..IH_MAP_LAYER_COUNT-1. */
+const char *ih_map_layer_name(int layer);
+
 /* ---- writing ---- */
 
 /* A georeferenced raster template (Mapper's <template type="GdalTemplate" georef="true">):

@@ -30,6 +30,10 @@
  *   buildings, building-min-area   buildings (521) from class 6 returns (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
  *   vector        the user's vector files (vector.h), repeatable; none by default
+ *   layers        the map's layers a run makes (omap.h: contours, vegetation, water,
+ *                 cliffs, buildings, boulders, vector, north, basemap), "all" by default;
+ *                 given, on an existing map, only those are regenerated and the rest of
+ *                 the map is kept (src/pipeline/map_refresh.c)
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"), a LIMIT as a number or "none". ih_params_command() renders the
@@ -96,6 +100,8 @@ typedef struct ih_params {
   int north_lines;         /* 0 / 1 */
   int templates;           /* 0 / 1: the hillshade, slope, canopy and density GeoTIFFs as Mapper templates */
   ih_param_files vector;   /* the user's vector files (include/isohyp/vector.h) */
+  int layers;              /* bit set of the map's layers (omap.h IH_MAP_LAYER_*): the ones a
+                              run makes; on an existing map only these are regenerated */
 } ih_params;
 
 typedef enum ih_param_type {
@@ -111,7 +117,11 @@ typedef enum ih_param_type {
                           an ih_param_files; as a number its count; formatted as the names
                           joined by ", ", or "none". GET /api/options lists it as "files";
                           the server takes no file names from a request (it reads only the
-                          files it was started with: `isohyp serve --vector FILE`) */
+                          files it was started with: `isohyp serve --vector FILE`) */,
+  IH_PARAM_NAMES       /* a set of the names choices[] (the map's layers): an int bit set,
+                          bit k for choices[k]; max is every bit, the default; as text the
+                          names joined by "," or "all" for every one. GET /api/options
+                          lists it as "names" with its choices */
 } ih_param_type;
 
 typedef struct ih_param_desc {

@@ -9,6 +9,7 @@
 #include "cli/cli_map.h"
 #include "cli/cli_wmm.h"
 #include "isohyp/cost.h"
+#include "isohyp/omap.h"
 #include "isohyp/options.h"
 
 /* The tunable parameters (interval, method, iterations, naive-steps, optimize-*, basemap,
@@ -23,7 +24,7 @@ enum {
   O_DENSITY, O_MEMORY, O_PARAM /* + the table's index */
 };
 
-#define MAX_OPTS 64
+#define MAX_OPTS 128
 
 int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options *o, cli_map_extra *x,
                      void (*help)(void), int demo) {
@@ -53,7 +54,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
   ih_params p;
   ih_params_default(&p);
   ih_error err = {0};
-  int res_given = 0;
+  int res_given = 0, layers_given = 0;
   int c;
   long lv;
   double dv, v2[2];
@@ -65,6 +66,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
       if (ih_param_set_text(&p, d->name, v, &err))
         return cli_usage_error(cmd, "--%s: %s", d->name, err.message);
       if (!strcmp(d->name, "res")) res_given = 1;
+      if (!strcmp(d->name, "layers")) layers_given = 1;
       continue;
     }
     if (c >= O_BASE && c < O_PARAM && optarg && x->n_given < 32)
@@ -142,6 +144,7 @@ int cli_map_parse_ex(int argc, char **argv, const char *cmd, ih_mapmaker_options
   if (ih_params_apply(&p, o, &err)) return cli_usage_error(cmd, "%s", err.message);
   /* an explicit --res X also resamples a DEM input (--res auto keeps its cells) */
   if (res_given && p.res != IH_DEM_RES_AUTO) o->dem.resample = 1;
+  if (layers_given) o->refresh = 1; /* --layers all too: the map's hand-drawn objects kept */
   x->basemap = p.basemap;
   x->params = p;
   x->first_input = optind;
@@ -155,13 +158,15 @@ void cli_param_help(const ih_param_desc *d) {
     snprintf(head, sizeof head, "--%s[=off]", d->name);
   else if (d->type == IH_PARAM_FILES)
     snprintf(head, sizeof head, "--%s FILE", d->name);
+  else if (d->type == IH_PARAM_NAMES)
+    snprintf(head, sizeof head, "--%s LIST", d->name);
   else
     snprintf(head, sizeof head, "--%s %s", d->name,
              d->type == IH_PARAM_CHOICE ? "NAME" : d->type == IH_PARAM_INT ? "N" : "X");
   if (d->type == IH_PARAM_NUMBER || d->type == IH_PARAM_INT || d->type == IH_PARAM_LIMIT)
     snprintf(range, sizeof range, "%.15g..%.15g%s%s%s, ", d->min, d->max, *d->unit ? " " : "",
              d->unit, d->type == IH_PARAM_LIMIT ? " or none" : "");
-  else if (d->type == IH_PARAM_CHOICE) {
+  else if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_NAMES) {
     size_t len = 0;
     for (size_t k = 0; d->choices[k] && len < sizeof range; k++)
       len += (size_t)snprintf(range + len, sizeof range - len, "%s%s", k ? "|" : "",
@@ -233,6 +238,13 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
          "%zu slope lines, %zu form lines; declination %.2f°, convergence %.2f°, grivation %.2f°\n",
          o->out_omap, o->scale, s.epsg, s.contours, s.index_contours, s.knolls, s.elongated_knolls,
          s.depressions, s.slope_lines, s.form_lines, s.declination, s.convergence, s.grivation);
+  if (s.refreshed) {
+    printf("%s: refreshed: kept %zu objects, replaced %zu of the layers", o->out_omap, s.refresh_kept,
+           s.refresh_removed);
+    for (int k = 0; k < IH_MAP_LAYER_COUNT; k++)
+      if (o->layers & (1u << k)) printf(" %s", ih_map_layer_name(k));
+    printf(" by %zu new ones; its georeferencing, symbols and templates as they were\n", s.objects);
+  }
   printf("%s: %zu cliffs (%zu impassable), %zu boulders (%zu large), %zu magnetic north lines\n",
          o->out_omap, s.cliffs, s.impassable_cliffs, s.boulders, s.large_boulders, s.north_lines);
   if (s.dem.density_measured)

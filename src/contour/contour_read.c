@@ -39,6 +39,7 @@
 #include <libxml/tree.h>
 
 #include "contour/contour_internal.h"
+#include "map/omap_read.h"
 #include "isohyp/contour.h"
 #include "isohyp/georef.h"
 
@@ -334,78 +335,6 @@ static int do_geom(reader *R, OGRGeometryH g, int have_field, double lv) {
  * of the transform src/geo/georef.c writes), Bézier segments flattened to 8 chords.
  * Levels come from the DEM (the file has none), directions are checked against it. */
 
-/* The text of attribute `name` of n into buf (at most size - 1 bytes), from its text
- * children only: an entity reference in the value adds nothing (entities are never
- * expanded, see read_omap). 0 when n has no such attribute. */
-static int attr_text(xmlNodePtr n, const char *name, char *buf, size_t size) {
-  xmlAttrPtr a = xmlHasProp(n, (const xmlChar *)name);
-  size_t len = 0;
-  buf[0] = '\0';
-  if (!a || a->type != XML_ATTRIBUTE_NODE) return 0;
-  for (xmlNodePtr t = a->children; t; t = t->next) {
-    if (t->type != XML_TEXT_NODE || !t->content) continue;
-    size_t k = strlen((const char *)t->content);
-    if (k > size - 1 - len) k = size - 1 - len;
-    memcpy(buf + len, t->content, k);
-    len += k;
-  }
-  buf[len] = '\0';
-  return 1;
-}
-
-static double attr_d(xmlNodePtr n, const char *name, double fallback) {
-  char v[128];
-  return attr_text(n, name, v, sizeof v) ? strtod(v, NULL) : fallback;
-}
-
-/* An integer attribute; `fallback` when missing, not a number or outside [lo, hi]. */
-static long attr_l(xmlNodePtr n, const char *name, long lo, long hi, long fallback) {
-  double d = attr_d(n, name, NAN);
-  return d >= (double)lo && d <= (double)hi ? (long)d : fallback;
-}
-
-/* The first element called `name` among `first`, its following siblings and their
- * element descendants, depth first (document order). Iterative, so the depth of the
- * document costs no stack, and it goes down into elements only: never into an entity
- * reference's content. */
-static xmlNodePtr find_node(xmlNodePtr first, const char *name) {
-  if (!first) return NULL;
-  xmlNodePtr top = first->parent, n = first;
-  while (n) {
-    if (n->type == XML_ELEMENT_NODE) {
-      if (!strcmp((const char *)n->name, name)) return n;
-      if (n->children) {
-        n = n->children;
-        continue;
-      }
-    }
-    while (!n->next) {
-      n = n->parent;
-      if (!n || n == top) return NULL;
-    }
-    n = n->next;
-  }
-  return NULL;
-}
-
-/* The text and CDATA children of n, joined (malloc'd; NULL when out of memory). */
-static char *element_text(xmlNodePtr n) {
-  size_t len = 0;
-  for (xmlNodePtr t = n->children; t; t = t->next)
-    if ((t->type == XML_TEXT_NODE || t->type == XML_CDATA_SECTION_NODE) && t->content)
-      len += strlen((const char *)t->content);
-  char *s = malloc(len + 1), *p = s;
-  if (!s) return NULL;
-  for (xmlNodePtr t = n->children; t; t = t->next)
-    if ((t->type == XML_TEXT_NODE || t->type == XML_CDATA_SECTION_NODE) && t->content) {
-      size_t k = strlen((const char *)t->content);
-      memcpy(p, t->content, k);
-      p += k;
-    }
-  *p = '\0';
-  return s;
-}
-
 static int omap_object(reader *R, const ih_georef *g, const char *text) {
   /* "x y flags;x y;..." */
   size_t cap = 64, n = 0;
@@ -467,71 +396,40 @@ static int omap_object(reader *R, const ih_georef *g, const char *text) {
   return rc;
 }
 
-/* The file is untrusted XML: parsed without network access (XML_PARSE_NONET), without
- * loading an external DTD or substituting entities (no XML_PARSE_DTDLOAD, no
- * XML_PARSE_NOENT: an entity reference stays a node, which nothing here reads), within
- * libxml2's default limits (no XML_PARSE_HUGE: depth, text and entity amplification), and
- * without libxml2 printing anything. data: the file's bytes, or NULL to read `path`. */
-static void silent(void *ctx, const char *fmt, ...) {
-  (void)ctx;
-  (void)fmt;
-}
-
+/* The file is untrusted XML: parsed by ih__omap_parse (src/map/omap_read.c: no network,
+ * no external DTD, no entity substitution, libxml2's default limits, nothing printed). */
 static ih_status read_omap(reader *R, const char *path, const char *data, size_t size,
                            ih_error *err) {
-  const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING;
-  if (data && size > INT_MAX)
-    return ih_fail(err, IH_ERR_FORMAT, "%s: too large for an .omap file (%zu bytes)", path, size);
-  /* encoding and I/O errors go to the generic handler whatever the options: silenced for
-   * this parse (the handler is per thread) */
-  xmlGenericErrorFunc saved = xmlGenericError;
-  void *saved_ctx = xmlGenericErrorContext;
-  xmlSetGenericErrorFunc(NULL, silent);
-  xmlResetLastError();
-  xmlDocPtr doc = data ? xmlReadMemory(data, (int)size, path, NULL, options)
-                       : xmlReadFile(path, NULL, options);
-  xmlSetGenericErrorFunc(saved_ctx, saved);
-  if (!doc) {
-    const xmlError *e = xmlGetLastError();
-    size_t k = e && e->message ? strlen(e->message) : 0;
-    while (k > 0 && e->message[k - 1] == '\n') k--;
-    return ih_fail(err, IH_ERR_FORMAT, "%s: not a readable .omap (XML) file%s%.*s", path,
-                   k ? ": " : "", (int)(k > 200 ? 200 : k), k ? e->message : "");
-  }
+  xmlDocPtr doc;
+  ih_status pst = ih__omap_parse(path, data, size, &doc, err);
+  if (pst) return pst;
   xmlNodePtr root = xmlDocGetRootElement(doc);
-  xmlNodePtr geo = find_node(root, "georeferencing"), ref = geo ? find_node(geo->children, "ref_point") : NULL;
-  if (!geo || !ref) {
-    xmlFreeDoc(doc);
-    return ih_fail(err, IH_ERR_FORMAT, "%s: the map has no projected georeferencing", path);
-  }
   ih_georef g;
-  memset(&g, 0, sizeof g);
-  g.scale = (unsigned)attr_l(geo, "scale", 1, 100000000, 15000);
-  g.combined_scale_factor = attr_d(geo, "grid_scale_factor", 1.0);
-  g.grivation = attr_d(geo, "grivation", 0.0);
-  g.ref_x = attr_d(ref, "x", 0);
-  g.ref_y = attr_d(ref, "y", 0);
+  if ((pst = ih__omap_georef(doc, path, &g, err))) {
+    xmlFreeDoc(doc);
+    return pst;
+  }
   /* the ids of the contour symbols */
   int ids[64], nids = 0;
-  xmlNodePtr syms = find_node(root, "symbols");
+  xmlNodePtr syms = ih__xml_find(root, "symbols");
   for (xmlNodePtr sy = syms ? syms->children : NULL; sy; sy = sy->next) {
     if (sy->type != XML_ELEMENT_NODE || strcmp((const char *)sy->name, "symbol")) continue;
     char code[16];
-    if (attr_text(sy, "code", code, sizeof code) &&
+    if (ih__xml_attr_text(sy, "code", code, sizeof code) &&
         (!strcmp(code, "101") || !strcmp(code, "102") || !strcmp(code, "103")) && nids < 64)
-      ids[nids++] = (int)attr_l(sy, "id", 0, INT_MAX, -1);
+      ids[nids++] = (int)ih__xml_attr_l(sy, "id", 0, INT_MAX, -1);
   }
   int rc = 0;
-  for (xmlNodePtr part = find_node(root, "parts"); part && !rc; part = NULL)
+  for (xmlNodePtr part = ih__xml_find(root, "parts"); part && !rc; part = NULL)
     for (xmlNodePtr pa = part->children; pa && !rc; pa = pa->next) {
-      xmlNodePtr objs = pa->type == XML_ELEMENT_NODE ? find_node(pa->children, "objects") : NULL;
+      xmlNodePtr objs = pa->type == XML_ELEMENT_NODE ? ih__xml_find(pa->children, "objects") : NULL;
       for (xmlNodePtr ob = objs ? objs->children : NULL; ob && !rc; ob = ob->next) {
         if (ob->type != XML_ELEMENT_NODE || strcmp((const char *)ob->name, "object")) continue;
-        int sid = (int)attr_l(ob, "symbol", 0, INT_MAX, -1), keep = 0;
+        int sid = (int)ih__xml_attr_l(ob, "symbol", 0, INT_MAX, -1), keep = 0;
         for (int k = 0; k < nids; k++) keep |= ids[k] == sid;
-        xmlNodePtr coords = keep ? find_node(ob->children, "coords") : NULL;
+        xmlNodePtr coords = keep ? ih__xml_find(ob->children, "coords") : NULL;
         if (!coords) continue;
-        char *text = element_text(coords);
+        char *text = ih__xml_text(coords);
         rc = text ? omap_object(R, &g, text) : -1;
         free(text);
       }

@@ -26,6 +26,7 @@
 #include "isohyp/score.h"
 #include "isohyp/vegetation.h"
 #include "pipeline/map_layers.h"
+#include "pipeline/map_refresh.h"
 #include "pipeline/map_render.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
@@ -43,6 +44,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   o->water = 1;
   ih_wat_options_default(&o->wat);
   o->templates = 1;
+  o->layers = IH_MAP_LAYERS_ALL;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -275,7 +277,7 @@ static ih_status add_buildings(ih_map *map, const ih_bld_set *b, const ih_symbol
 /* The vector features (vector.h), each with its code; a code the symbol set lacks is left
  * out. Power lines (510, 511) get a pylon bar at each vertex (Mapper's dash points). */
 static ih_status add_vector(ih_map *map, const ih_vec_set *v, const ih_symbol_set *symbols,
-                            ih_error *err) {
+                            unsigned layers, ih_error *err) {
   ih_map_vertex *buf = NULL;
   size_t cap = 0;
   ih_status st = IH_OK;
@@ -284,6 +286,8 @@ static ih_status add_vector(ih_map *map, const ih_vec_set *v, const ih_symbol_se
     ih_symbol_info si;
     ih_error e2 = {0};
     if (ih_symbol_set_find(symbols, f->code, &si, &e2) != IH_OK) continue;
+    int layer = ih_map_layer_of(f->code); /* --layers: only the named ones' (map_refresh.c) */
+    if (layer >= 0 && !(layers & (1u << layer))) continue;
     unsigned fl = !strcmp(f->code, "510") || !strcmp(f->code, "511") ? IH_MAP_DASH_POINT : 0;
     const double *xy = f->xy;
     for (size_t r = 0; r < f->rings && !st; r++) {
@@ -597,6 +601,19 @@ static ih_status render_png(const char *path, const ih_raster *dem, double u2m, 
   return st;
 }
 
+/* --layers on an existing map: the new layers into it (map_refresh.c), counted. */
+static ih_status refresh_merge(ih__map_refresh *ref, const char *t_omap, unsigned layers,
+                               ih_mapmaker_summary *s, ih_error *err) {
+  ih__map_refresh_stats rs;
+  ih_status st = ih__map_refresh_merge(ref, t_omap, layers, t_omap, &rs, err);
+  if (st) return st;
+  s->refreshed = 1;
+  s->refresh_kept = rs.kept;
+  s->refresh_removed = rs.removed;
+  s->objects = rs.added;
+  return IH_OK;
+}
+
 /* ---- the run ----------------------------------------------------------------------- */
 
 static int progress(const ih_mapmaker_options *o, uint64_t permille) {
@@ -657,6 +674,21 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_wat_set wat = {0};
   ih_vec_set vec = {0};
   int have_lines = 0, have_carto = 0;
+  /* --layers (map_refresh.c): which layers this run makes, and whether it refreshes an
+   * existing map; the stages a named layer needs run, the others not */
+  const unsigned L = o->layers ? o->layers & IH_MAP_LAYERS_ALL : IH_MAP_LAYERS_ALL;
+#define LAYER(k) ((L >> IH_MAP_LAYER_##k) & 1u)
+  ih__map_refresh ref = {0};
+  const int refresh = o->refresh && o->out_omap && access(o->out_omap, F_OK) == 0;
+  if (L != IH_MAP_LAYERS_ALL && (o->out_png || o->out_geojson)) {
+    s->refused = 1;
+    return ih_fail(err, IH_ERR_ARG, "--layers: the picture (--png) and the GeoJSON (--geojson) show the "
+                   "whole map: make them with a run of every layer");
+  }
+  if (refresh && (st = ih__map_refresh_open(o->out_omap, &ref, err))) return st;
+  const int do_veg = o->vegetation && LAYER(VEGETATION), do_bld = o->buildings && LAYER(BUILDINGS);
+  const int do_wat = o->water && (LAYER(WATER) || LAYER(CONTOURS)); /* no contours in water */
+  const int do_method = LAYER(CONTOURS) || LAYER(BOULDERS) || o->out_surface; /* boulders: clear of knolls */
 
   /* Where each stage ends on the progress bar (per mille: read, grid, method, contours,
    * cartography; writing ends at 1000), in proportion to the time the stages take on the
@@ -667,9 +699,9 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih_dem_options dopt = o->dem;
   m.budget = o->memory_budget ? o->memory_budget : ih_cost_memory_budget(0);
   m.method = o->method.method;
-  m.veg_cell_m = o->vegetation ? o->veg.cell : 0;
-  m.bld_cell_m = o->buildings ? o->bld.cell : 0;
-  m.water = o->water;
+  m.veg_cell_m = do_veg ? o->veg.cell : 0;
+  m.bld_cell_m = do_bld ? o->bld.cell : 0;
+  m.water = do_wat;
   m.png = o->out_png;
   m.png_dpi = o->png_dpi;
   m.scale = o->scale;
@@ -710,7 +742,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 
   /* 1b. vegetation and open land from the same points (lidar inputs: the rasters that
    * ih_dem_build reads know their data box, point clouds do not) */
-  if (o->vegetation && !s->dem.has_data_box) {
+  if (do_veg && !s->dem.has_data_box) {
     double tv = ih_now_seconds();
     ih_veg_options vo = o->veg;
     vo.threads = o->dem.threads;
@@ -721,11 +753,11 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->veg_polygons = veg.count;
     memcpy(s->veg_area_m2, veg.area_m2, sizeof s->veg_area_m2);
     s->seconds_veg = ih_now_seconds() - tv;
-  } else if (o->vegetation) {
+  } else if (do_veg) {
     snprintf(s->veg_note, sizeof s->veg_note, "%s: a DEM has no vegetation: the map has none", inputs[0]);
   }
   /* 1c. buildings from class 6 */
-  if (o->buildings && !s->dem.has_data_box) {
+  if (do_bld && !s->dem.has_data_box) {
     double tb = ih_now_seconds();
     ih_bld_options bo = o->bld;
     bo.threads = o->dem.threads;
@@ -735,7 +767,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->seconds_buildings = ih_now_seconds() - tb;
   }
   /* 1d. water from class 9, on the DEM's grid */
-  if (o->water && !s->dem.has_data_box) {
+  if (do_wat && !s->dem.has_data_box) {
     double tw = ih_now_seconds();
     ih_wat_options wo = o->wat;
     wo.threads = o->dem.threads;
@@ -747,7 +779,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   }
 
   /* 1e. the user's vector data, clipped to the mosaic, over the lidar's buildings and water */
-  if (o->n_vector) {
+  if (o->n_vector && (LAYER(VECTOR) || LAYER(BUILDINGS) || LAYER(WATER) || LAYER(CONTOURS))) {
     double tv = ih_now_seconds();
     /* the map's area: the extent of the DEM's cells with data (the tiles' cells beyond the
      * survey hold nothing, and nothing is drawn there) */
@@ -791,6 +823,15 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->refused = 1;
     goto out;
   }
+  /* bounded work for the base map too (its levels on the true DEM) */
+  if (o->basemap > 0 && (st = ih_cost_check_raster_levels(&m.r, mu.score.base, o->basemap / u2m,
+                                                          u2m == 1 ? "m" : s->dem.unit_name, err))) {
+    ih_error_prefix(err, "--basemap %g: ", o->basemap);
+    s->refused = 1;
+    goto out;
+  }
+
+  if (!do_method) goto relief; /* --layers without contours or boulders */
   st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
   if (st) goto out;
   {
@@ -828,14 +869,6 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
     st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
-    goto out;
-  }
-
-  /* bounded work for the base map too (its levels on the true DEM) */
-  if (o->basemap > 0 && (st = ih_cost_check_raster_levels(&m.r, mu.score.base, o->basemap / u2m,
-                                                          u2m == 1 ? "m" : s->dem.unit_name, err))) {
-    ih_error_prefix(err, "--basemap %g: ", o->basemap);
-    s->refused = 1;
     goto out;
   }
 
@@ -909,9 +942,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     goto out;
   }
 
+relief:;
   /* 4b. cliffs and boulders on the true DEM, in its units */
   double t5 = ih_now_seconds();
-  if (o->relief.cliffs) {
+  if (o->relief.cliffs && LAYER(CLIFFS)) {
     ih_relief_options ro = o->relief;
     ro.cliff_small /= u2m;
     ro.cliff_large /= u2m;
@@ -923,7 +957,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       s->impassable_cliffs += !strcmp(rs.lines[k].code, "201");
     }
   }
-  if (o->relief.boulders) { /* clear of the knoll dots the cartography made */
+  if (o->relief.boulders && LAYER(BOULDERS)) { /* clear of the knoll dots the cartography made */
     ih_relief_options ro = o->relief;
     ro.boulder_min /= u2m;
     ro.boulder_large /= u2m;
@@ -957,10 +991,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                   : ih_symbol_set_isom2017(o->scale, &symbols, err);
   if (st) goto out;
   if ((st = ih_map_new(&map, err)) || (st = add_vegetation(map, &veg, symbols, err)) ||
-      (st = add_water(map, &wat.polygons, symbols, err)) ||
+      (LAYER(WATER) && (st = add_water(map, &wat.polygons, symbols, err))) ||
       (st = add_buildings(map, &bld, symbols, err)) ||
-      (st = add_vector(map, &vec, symbols, err)) ||
-      (st = add_features(map, &cs, err)))
+      (st = add_vector(map, &vec, symbols, L, err)) ||
+      (LAYER(CONTOURS) && (st = add_features(map, &cs, err))))
     goto out;
   double zsum = 0;
   size_t zn = 0;
@@ -976,10 +1010,11 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                          .wmm = o->wmm, .declination_deg = o->declination};
   ih_georef g;
   if ((st = ih_georef_compute(&gp, &g, err))) goto out;
+  if (refresh && (st = ih__map_refresh_georef(&ref, &g, err))) goto out; /* the map's own rotation */
   s->declination = g.declination;
   s->convergence = g.convergence;
   s->grivation = g.grivation;
-  if (o->relief.north_lines) {
+  if (o->relief.north_lines && LAYER(NORTH)) {
     double t6 = ih_now_seconds();
     size_t before = rs.count;
     if ((st = ih_relief_north_lines(&m.r, g.ref_x, g.ref_y, g.grivation,
@@ -990,7 +1025,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   }
   if ((st = add_relief(map, &rs, err))) goto out;
   /* the base map (thesis fig. 5.10): raw contours of the true DEM under the helper 101.2 */
-  if (o->basemap > 0) {
+  if (o->basemap > 0 && LAYER(BASEMAP)) {
     ih_symbol_info si;
     if ((st = ih_symbol_set_find(symbols, "101.2", &si, err))) {
       ih_error_prefix(err, "--basemap: the base map's contours need the helper symbol 101.2: ");
@@ -1011,7 +1046,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
   ih__map_templates tpl = {0};
-  if (o->templates && o->out_omap) { /* a unit (o->out_omap NULL) has no map to link them to */
+  /* a unit (o->out_omap NULL) has no map to link them to; a refreshed map keeps its own */
+  if (o->templates && o->out_omap && !refresh) {
     if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
                                       &tpl, err))) {
       ih__output_set_abort(&outs);
@@ -1028,6 +1064,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
       !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
       !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
+      !(st = refresh ? refresh_merge(&ref, t_omap, L, s, err) : IH_OK) &&
       !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &vec, &rs, s->dem.crs_wkt,
                                        o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
@@ -1041,6 +1078,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   s->seconds_write = ih_now_seconds() - t4;
   progress(o, 1000);
 out:
+#undef LAYER
+  ih__map_refresh_close(&ref);
   ih_veg_polygons_free(&veg);
   ih_veg_rasters_free(&veg_r);
   ih_bld_set_free(&bld);

@@ -71,11 +71,15 @@
  *                       lines (src/pipeline/map_basemap.c); off unless asked for, as the
  *                       thesis's figure 5.10 is an option of its application
  *   vector none         the user's vector files (include/isohyp/vector.h): none unless given
+ *   layers all          a map has every layer; a list regenerates only those of an
+ *                       existing map (src/pipeline/map_refresh.c), which is the mapper's
+ *                       way to refresh one layer after editing the map in Mapper
  */
 #include "isohyp/options.h"
 
 #include "isohyp/dem.h"
 #include "isohyp/mapmaker.h"
+#include "isohyp/omap.h"
 
 #include <errno.h>
 #include <math.h>
@@ -200,6 +204,9 @@ static const ih_param_desc table[] = {
      "roads, paths, railways, power lines, fences, streams, buildings and water from a vector "
      "file (OSM .osm/.pbf, GeoPackage, Shapefile) by data/vector_mapping.tsv, over the lidar's; "
      "repeatable", OFF(vector)},
+    {"layers", IH_PARAM_NAMES, IH_MAP_LAYERS_ALL, 1, IH_MAP_LAYERS_ALL, "", ih_map_layer_names, NULL,
+     "Layers", "the map's layers to make, comma-separated; on an existing map only these are "
+     "regenerated and every other object (hand-drawn ones too) is kept", OFF(layers)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -266,6 +273,17 @@ static void format_value(const ih_param_desc *d, double v, char *buf, size_t siz
       snprintf(buf, size, "?");
       return;
     case IH_PARAM_INT: snprintf(buf, size, "%d", (int)v); return;
+    case IH_PARAM_NAMES: {
+      if ((int)v == (int)d->max) {
+        snprintf(buf, size, "all");
+        return;
+      }
+      size_t len = 0;
+      if (size) buf[0] = '\0';
+      for (size_t k = 0; d->choices[k] && len < size; k++)
+        if ((int)v & (1 << k)) len += (size_t)snprintf(buf + len, size - len, "%s%s", len ? "," : "", d->choices[k]);
+      return;
+    }
     case IH_PARAM_LIMIT:
       if (isinf(v) && v > 0) {
         snprintf(buf, size, "none");
@@ -342,6 +360,13 @@ ih_status ih_param_set_number(ih_params *o, const char *name, double v, ih_error
       break;
     case IH_PARAM_FILES:
       return ih_fail(err, IH_ERR_ARG, "option %s wants file names", d->name);
+    case IH_PARAM_NAMES:
+      if (!isfinite(v) || v != floor(v) || v < d->min || v > d->max) {
+        char list[160];
+        choice_list(d, list, sizeof list);
+        return ih_fail(err, IH_ERR_ARG, "option %s: %s wants a list of %s, or all", d->name, shown, list);
+      }
+      break;
     case IH_PARAM_CHOICE: {
       size_t k = 0;
       while (d->choices[k] && !(isfinite(v) && d->choice_values[k] == v)) k++;
@@ -396,6 +421,25 @@ ih_status ih_param_set_text(ih_params *o, const char *name, const char *text, ih
         if (!strcasecmp(text, no[k])) return ih_param_set_number(o, name, 0, err);
       }
       return ih_fail(err, IH_ERR_ARG, "option %s: '%.40s' wants on or off", d->name, text);
+    }
+    case IH_PARAM_NAMES: {
+      if (!strcmp(text, "all")) return ih_param_set_number(o, name, d->max, err);
+      int set = 0;
+      for (const char *p = text;;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p), k = 0;
+        while (d->choices[k] && !(strlen(d->choices[k]) == len && !strncmp(p, d->choices[k], len))) k++;
+        if (!d->choices[k]) {
+          char list[160];
+          choice_list(d, list, sizeof list);
+          return ih_fail(err, IH_ERR_ARG, "option %s: '%.*s' is not one of %s (a comma-separated list, or all)",
+                         d->name, (int)(len > 40 ? 40 : len), p, list);
+        }
+        set |= 1 << k;
+        if (!e) break;
+        p = e + 1;
+      }
+      return ih_param_set_number(o, name, set, err);
     }
     case IH_PARAM_CHOICE:
       for (size_t k = 0; d->choices[k]; k++)
@@ -586,5 +630,7 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   _Static_assert(IH_PARAM_FILES_MAX == IH_VEC_FILES_MAX, "the table's and the run's file limits");
   for (int k = 0; k < p->vector.n; k++) o->vector[k] = p->vector.path[k]; /* borrowed names */
   o->n_vector = (size_t)p->vector.n;
+  o->layers = (unsigned)p->layers;
+  o->refresh = p->layers != IH_MAP_LAYERS_ALL; /* the CLI also when --layers all is given */
   return ih_veg_options_check(&o->veg, err);
 }

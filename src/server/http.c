@@ -312,7 +312,7 @@ static char *command_line(serve_server *s, const ih_params *o) {
 static enum MHD_Result get_options(struct MHD_Connection *c) {
   json_w w;
   json_w_init(&w);
-  static const char *const types[] = {"number", "integer", "boolean", "choice", "number", "files"};
+  static const char *const types[] = {"number", "integer", "boolean", "choice", "number", "files", "names"};
   json_w_object(&w);
   json_w_key(&w, "options");
   json_w_array(&w);
@@ -328,7 +328,7 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
     json_w_key(&w, "default");
     if (d->type == IH_PARAM_BOOL)
       json_w_bool(&w, d->def != 0);
-    else if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_FILES || (d->zero_name && d->def == 0)) {
+    else if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_FILES || d->type == IH_PARAM_NAMES || (d->zero_name && d->def == 0)) {
       ih_param_format_default(d, def, sizeof def);
       json_w_string(&w, def);
     } else
@@ -340,7 +340,7 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
       if (d->zero_name) json_w_kv_str(&w, "auto", d->zero_name);
     }
     if (d->type == IH_PARAM_LIMIT) json_w_kv_str(&w, "none", "none"); /* the word for no limit */
-    if (d->type == IH_PARAM_CHOICE) {
+    if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_NAMES) {
       json_w_key(&w, "choices");
       json_w_array(&w);
       for (size_t k = 0; d->choices[k]; k++) json_w_string(&w, d->choices[k]);

@@ -18,6 +18,7 @@
 #include "isohyp/dem.h"
 #include "isohyp/mapmaker.h"
 #include "isohyp/method.h"
+#include "isohyp/omap.h"
 #include "isohyp/options.h"
 #include "isohyp/score.h"
 
@@ -74,6 +75,7 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
   else if (!strcmp(name, "templates")) return snprintf(buf, size, "%s", mo.templates ? "on" : "off"), buf;
   else if (!strcmp(name, "basemap")) v = mo.basemap;
+  else if (!strcmp(name, "layers")) return snprintf(buf, size, "%s", mo.layers == IH_MAP_LAYERS_ALL ? "all" : "some"), buf;
   else if (!strcmp(name, "vector")) return snprintf(buf, size, "%s", mo.n_vector ? "some" : "none"), buf;
   else return NULL;
   snprintf(buf, size, "%.15g", v);

@@ -10,6 +10,7 @@
 #include "check.h"
 #include "isohyp/mapmaker.h"
 #include "isohyp/dem.h"
+#include "isohyp/omap.h"
 #include "isohyp/options.h"
 
 /* Run `printf '%s\n' WORDS` in sh and compare the lines with want[]. */
@@ -35,7 +36,7 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 41);
+  CHECK(ih_param_count() == 42);
   CHECK(o.water == 1 && o.water_min_area == 64);
   CHECK(o.vegetation == 1 && o.veg_cell == 2 && o.veg_under_min == 0.25 && o.veg_under_max == 1.2);
   CHECK(o.veg_low_min == 0.5 && o.veg_low_max == 3 && o.veg_open_cover == 0.25);
@@ -215,6 +216,52 @@ int main(void) {
     CHECK(ih_param_set_text(&v, "vector", "none", &err) == IH_OK && v.vector.n == 0);
     for (int k = 0; k < IH_PARAM_FILES_MAX; k++) CHECK(ih_param_set_text(&v, "vector", "x.shp", &err) == IH_OK);
     CHECK(ih_param_set_text(&v, "vector", "x.shp", &err) == IH_ERR_ARG && strstr(err.message, "vector"));
+  }
+  /* a NAMES option (layers): a comma list of the map's layers (omap.h), "all" the default;
+   * an unknown name, an empty one, a bit outside the set refused; into the run as the bit
+   * set, with refresh on for any list but all */
+  {
+    ih_params v;
+    ih_params_default(&v);
+    const ih_param_desc *ld = ih_param_find("layers");
+    CHECK(ld && ld->type == IH_PARAM_NAMES && v.layers == (int)IH_MAP_LAYERS_ALL);
+    char t[128], line[512];
+    ih_param_format(&v, ld, t, sizeof t);
+    CHECK_MSG(!strcmp(t, "all"), "%s", t);
+    CHECK(ih_param_set_text(&v, "layers", "vegetation,contours", &err) == IH_OK);
+    CHECK(v.layers == ((1 << IH_MAP_LAYER_CONTOURS) | (1 << IH_MAP_LAYER_VEGETATION)));
+    ih_param_format(&v, ld, t, sizeof t);
+    CHECK_MSG(!strcmp(t, "contours,vegetation"), "%s", t);
+    ih_params_command(&v, NULL, 0, NULL, 0, line, sizeof line);
+    CHECK_MSG(strstr(line, " --layers contours,vegetation") != NULL, "%s", line);
+    ih_mapmaker_options mv;
+    ih_mapmaker_options_default(&mv);
+    CHECK(mv.layers == IH_MAP_LAYERS_ALL && !mv.refresh);
+    CHECK(ih_params_apply(&v, &mv, &err) == IH_OK && mv.layers == (unsigned)v.layers && mv.refresh);
+    CHECK(ih_param_set_text(&v, "layers", "vegetation,trees", &err) == IH_ERR_ARG && strstr(err.message, "trees"));
+    CHECK(ih_param_set_text(&v, "layers", "vegetation,", &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_text(&v, "layers", "", &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_number(&v, "layers", 0, &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_number(&v, "layers", IH_MAP_LAYERS_ALL + 1, &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_text(&v, "layers", "all", &err) == IH_OK && v.layers == (int)IH_MAP_LAYERS_ALL);
+    /* every layer name parses to its own bit, and the table's codes: each ISOM code the
+     * stages write in exactly the layer its stage is (ISOM 2017-2 numbering: 1xx landforms,
+     * 2xx rock, 3xx water, 4xx vegetation, 5xx man-made) */
+    for (int k = 0; k < IH_MAP_LAYER_COUNT; k++) {
+      CHECK(ih_param_set_text(&v, "layers", ih_map_layer_name(k), &err) == IH_OK && v.layers == 1 << k);
+    }
+    CHECK(ih_map_layer_name(IH_MAP_LAYER_COUNT) == NULL && ih_map_layer_names[IH_MAP_LAYER_COUNT] == NULL);
+    for (int c = 401; c <= 410; c++) {
+      char code[8];
+      snprintf(code, sizeof code, "%d", c);
+      CHECK_MSG(ih_map_layer_of(code) == IH_MAP_LAYER_VEGETATION, "%s", code);
+    }
+    CHECK(ih_map_layer_of("101") == IH_MAP_LAYER_CONTOURS && ih_map_layer_of("102") == IH_MAP_LAYER_CONTOURS);
+    CHECK(ih_map_layer_of("201") == IH_MAP_LAYER_CLIFFS && ih_map_layer_of("204") == IH_MAP_LAYER_BOULDERS);
+    CHECK(ih_map_layer_of("301") == IH_MAP_LAYER_WATER && ih_map_layer_of("521") == IH_MAP_LAYER_BUILDINGS);
+    CHECK(ih_map_layer_of("505") == IH_MAP_LAYER_VECTOR && ih_map_layer_of("601") == IH_MAP_LAYER_NORTH);
+    CHECK(ih_map_layer_of("101.2") == IH_MAP_LAYER_BASEMAP);
+    CHECK(ih_map_layer_of("112") == -1 && ih_map_layer_of("999") == -1 && ih_map_layer_of(NULL) == -1);
   }
   /* into a map run's options: the defaults agree with the run's own, values go across */
   ih_mapmaker_options mo, md;

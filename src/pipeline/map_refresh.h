@@ -1,0 +1,48 @@
+/* src/pipeline/map_refresh.h: `isohyp map --layers LIST` on an existing map
+ * (map_refresh.c): the named layers' objects regenerated, everything else of the map kept.
+ * Library-private; used by map_run.c. */
+#ifndef IH_PIPELINE_MAP_REFRESH_H
+#define IH_PIPELINE_MAP_REFRESH_H
+
+#include <stddef.h>
+
+#include <libxml/tree.h>
+
+#include "isohyp/error.h"
+#include "isohyp/georef.h"
+
+typedef struct ih__map_refresh {
+  const char *path; /* the existing map (borrowed) */
+  xmlDocPtr doc;    /* it, parsed */
+  ih_georef g;      /* its georeferencing */
+} ih__map_refresh;
+
+/* Read the existing map at path: a Mapper XML file (<map>) with a projected
+ * georeferencing, an EPSG code, <symbols> whose symbols have codes, and <parts> with
+ * <objects>. IH_ERR_FORMAT / IH_ERR_IO naming the file and what is wrong. */
+ih_status ih__map_refresh_open(const char *path, ih__map_refresh *r, ih_error *err);
+
+/* The new run's georeferencing g against the map's: the same scale, EPSG code, reference
+ * point (1 mm) and combined scale factor (1e-6), else IH_ERR_ARG naming both. On success
+ * g's declination and grivation become the map's, so that the new objects are placed as
+ * the kept ones are (a refresh on another date does not turn the map). */
+ih_status ih__map_refresh_georef(const ih__map_refresh *r, ih_georef *g, ih_error *err);
+
+typedef struct ih__map_refresh_stats {
+  size_t kept, removed, added; /* objects of the map kept, of the named layers removed, new */
+} ih__map_refresh_stats;
+
+/* The merge: every object of the map whose symbol's code is in one of the layers of the
+ * bit set `layers` (omap.h, ih_map_layer_of) is removed, and the objects of those layers
+ * in fresh_path (the run's new map, written with the georeferencing of
+ * ih__map_refresh_georef) take their place (where the layer's first object was, else at
+ * the end of the first part), referring to the map's symbol of the same code. The rest of
+ * the map (notes, georeferencing, colours, symbols, other objects, templates, view) is
+ * kept node for node. The result goes to out_path (may be fresh_path). IH_ERR_FORMAT when
+ * the map lacks a symbol the new objects need, IH_ERR_IO naming the file. */
+ih_status ih__map_refresh_merge(ih__map_refresh *r, const char *fresh_path, unsigned layers,
+                                const char *out_path, ih__map_refresh_stats *stats, ih_error *err);
+
+void ih__map_refresh_close(ih__map_refresh *r);
+
+#endif

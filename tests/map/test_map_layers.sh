@@ -1,0 +1,86 @@
+# tests/map/test_map_layers.sh: `isohyp map --layers LIST` on an existing map (issue 13
+# item 7; src/pipeline/map_refresh.c), on the synthetic lidar of `isohyp demo`:
+#   - a demo map is edited as a mapper would (tests/map/layers_edit.py: a hand-drawn pit
+#     112 and footpath 505, the first contour moved 5 mm), then re-saved by
+#     OpenOrienteering Mapper 0.9.5 (../shared/tools/mapper/roundtrip_omap.sh), so that the
+#     map refreshed is one Mapper wrote;
+#   - `--layers vegetation --veg-green-1 0.05` on it: tests/map/layers_check.py (Python's
+#     XML parser, canonical XML per object) finds every other object, the hand-drawn ones
+#     and the moved contour included, unchanged and in order, the vegetation objects
+#     exactly those of a full new run with that option (and not the old ones), and the
+#     georeferencing, colours, symbols and templates unchanged; Mapper opens the result
+#     without a warning (check_omap.sh);
+#   - `--layers vegetation` with no map there writes the vegetation only;
+#   - bad input: an unknown layer name is a usage error (exit 2); a corrupt existing map,
+#     or one georeferenced otherwise (another scale), fails (exit 1) and leaves the file
+#     as it was, with no temporary beside it; --png with --layers is refused (exit 2).
+# Skips (77) where Mapper, Xvfb, xdotool or ImageMagick are missing, unless CI=true.
+. "$(dirname "$0")/../lib.sh"
+need_shared
+TOOLS=$(cd "$SHARED/tools/mapper" && pwd)
+HERE=$(cd "$(dirname "$0")" && pwd)
+for t in Mapper Xvfb xdotool import /usr/bin/python3; do
+  if ! command -v "$t" >/dev/null 2>&1; then
+    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
+    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
+  fi
+done
+VEG=401,402,403,404,405,406,407,408,409,410
+cd "$TMP"
+"$ISOHYP" demo -o demo --size 300 --density 4 > demo.log 2>&1 || { cat demo.log; fail "isohyp demo"; finish; }
+mkdir out fresh only bad
+check "$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 > map.log 2>&1
+# the mapper's edits, then Mapper's own save of them
+check /usr/bin/python3 "$HERE/layers_edit.py" out/m.omap edited.omap > moved.txt
+rc=0; bash "$TOOLS/roundtrip_omap.sh" edited.omap resaved.omap > rt.log 2>&1 || rc=$?
+if [ $rc -eq 3 ]; then rc=0; bash "$TOOLS/roundtrip_omap.sh" edited.omap resaved.omap > rt.log 2>&1 || rc=$?; fi
+[ $rc -eq 0 ] && [ -s resaved.omap ] && pass || { fail "Mapper did not re-save the edited map (exit $rc)"; cat rt.log >&2; finish; }
+cp resaved.omap out/m.omap
+check grep -qF -- "$(head -c 40 moved.txt)" out/m.omap   # the moved contour, as Mapper saved it
+cp out/m.omap before.omap
+# the refresh, and a full new map with the same option
+check "$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --veg-green-1 0.05 > refresh.log 2>&1
+check grep -q "refreshed: kept" refresh.log
+check "$ISOHYP" map demo/demo.las -o fresh/m.omap --declination 0 --veg-green-1 0.05 > fresh.log 2>&1
+/usr/bin/python3 "$HERE/layers_check.py" before.omap out/m.omap fresh/m.omap "$VEG" > check.log 2>&1 && pass || { fail "layers_check.py"; cat check.log >&2; }
+cat check.log
+check grep -qF -- "$(head -c 40 moved.txt)" out/m.omap
+# the checker can fail: the fresh map against itself keeps nothing the same for the
+# vegetation (the old vegetation is not the new one), and a map with a contour changed
+/usr/bin/python3 "$HERE/layers_check.py" before.omap before.omap fresh/m.omap "$VEG" > /dev/null 2>&1 && fail "layers_check.py accepts the unrefreshed map" || pass
+sed '0,/<object type="1" symbol="[0-9]*"><coords count="[0-9]*">\(-\?[0-9]*\)/s//&1/' out/m.omap > tampered.omap
+check [ "$(cmp -s tampered.omap out/m.omap; echo $?)" = 1 ]
+/usr/bin/python3 "$HERE/layers_check.py" before.omap tampered.omap fresh/m.omap "$VEG" > /dev/null 2>&1 && fail "layers_check.py misses a changed object" || pass
+# Mapper opens the refreshed map without a warning
+rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/m.omap" "$TMP/m.png" 40) > m.check 2>&1 || rc=$?
+if [ $rc -eq 3 ]; then rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/m.omap" "$TMP/m.png" 60) > m.check 2>&1 || rc=$?; fi
+[ $rc -eq 0 ] && pass || { fail "check_omap.sh on the refreshed map: exit $rc"; cat m.check >&2; }
+# no map there: the named layers only
+check "$ISOHYP" map demo/demo.las -o only/v.omap --declination 0 --layers vegetation > only.log 2>&1
+/usr/bin/python3 - only/v.omap "$VEG" <<'PY' && pass || fail "--layers vegetation on no map: other objects written"
+import sys, xml.etree.ElementTree as ET
+NS = '{http://openorienteering.org/apps/mapper/xml/v2}'
+r = ET.parse(sys.argv[1]).getroot()
+codes = {s.get('id'): s.get('code') for s in r.iter(NS + 'symbol')}
+got = {codes[o.get('symbol')] for o in r.find('.//' + NS + 'parts').iter(NS + 'object')}
+sys.exit(0 if got and got <= set(sys.argv[2].split(',')) else 1)
+PY
+# bad input: nothing written, the map as it was
+sum0=$(md5sum < out/m.omap)
+"$ISOHYP" map demo/demo.las -o out/m.omap --layers vegetation,trees > bad1.log 2>&1; rc=$?
+check [ $rc -eq 2 ]
+check grep -q "trees" bad1.log
+"$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --scale 10000 > bad2.log 2>&1; rc=$?
+check [ $rc -eq 1 ]
+check grep -q "georeferenced otherwise" bad2.log
+"$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --png out/m.png > bad3.log 2>&1; rc=$?
+check [ $rc -eq 2 ]
+check [ "$(md5sum < out/m.omap)" = "$sum0" ]
+head -c 20000 out/m.omap > bad/c.omap
+sum1=$(md5sum < bad/c.omap)
+"$ISOHYP" map demo/demo.las -o bad/c.omap --declination 0 --layers vegetation > bad4.log 2>&1; rc=$?
+check [ $rc -eq 1 ]
+check grep -q "bad/c.omap" bad4.log
+check [ "$(md5sum < bad/c.omap)" = "$sum1" ]
+check [ "$(ls -A bad out | grep -c 'isohyp-tmp\|^\.')" = 0 ]
+finish
