@@ -10,6 +10,8 @@
 #     exactly those of a full new run with that option (and not the old ones), and the
 #     georeferencing, colours, symbols and templates unchanged; Mapper opens the result
 #     without a warning (check_omap.sh);
+#   - then `--layers contours,cliffs --interval 2.5` on that: every contour (the moved one
+#     too) and cliff is a full new run's at that interval, everything else kept;
 #   - `--layers vegetation` with no map there writes the vegetation only;
 #   - bad input: an unknown layer name is a usage error (exit 2); a corrupt existing map,
 #     or one georeferenced otherwise (another scale), fails (exit 1) and leaves the file
@@ -51,6 +53,16 @@ check grep -qF -- "$(head -c 40 moved.txt)" out/m.omap
 sed '0,/<object type="1" symbol="[0-9]*"><coords count="[0-9]*">\(-\?[0-9]*\)/s//&1/' out/m.omap > tampered.omap
 check [ "$(cmp -s tampered.omap out/m.omap; echo $?)" = 1 ]
 /usr/bin/python3 "$HERE/layers_check.py" before.omap tampered.omap fresh/m.omap "$VEG" > /dev/null 2>&1 && fail "layers_check.py misses a changed object" || pass
+# two layers at once, one of them the contours (the method runs, the moved contour is
+# regenerated like every contour): against a full run at that interval; the vegetation
+# just refreshed, the hand-drawn objects, water, buildings, boulders and north lines kept
+CL=101,101.1,102,103,103.1,109,110,111,201,202
+cp out/m.omap before2.omap
+check "$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers contours,cliffs --interval 2.5 > refresh2.log 2>&1
+check "$ISOHYP" map demo/demo.las -o fresh/c.omap --declination 0 --interval 2.5 > fresh2.log 2>&1
+/usr/bin/python3 "$HERE/layers_check.py" before2.omap out/m.omap fresh/c.omap "$CL" > check2.log 2>&1 && pass || { fail "layers_check.py, contours and cliffs"; cat check2.log >&2; }
+cat check2.log
+check [ "$(grep -cF -- "$(head -c 40 moved.txt)" out/m.omap)" = 0 ]
 # Mapper opens the refreshed map without a warning
 rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/m.omap" "$TMP/m.png" 40) > m.check 2>&1 || rc=$?
 if [ $rc -eq 3 ]; then rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/m.omap" "$TMP/m.png" 60) > m.check 2>&1 || rc=$?; fi
