@@ -118,7 +118,9 @@ typedef struct ih_mapmaker_options {
   int refresh;                 /* when out_omap exists: regenerate only `layers` in it and
                                   keep all its other objects, its symbols, templates and
                                   view (src/pipeline/map_refresh.c); its georeferencing
-                                  must be this run's. --png and --geojson are refused then */
+                                  must be this run's; out_png then draws the refreshed map
+                                  (its kept objects too). out_geojson is refused with
+                                  layers other than all */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -164,6 +166,8 @@ typedef struct ih_mapmaker_summary {
   double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
   int refreshed;               /* out_omap existed and was refreshed (options.refresh) */
   size_t refresh_kept, refresh_removed; /* its objects kept, and removed for the new ones */
+  size_t refresh_unpictured;   /* its objects the picture (out_png) leaves out: text, or
+                                  geometry an ih_map cannot hold */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
 } ih_mapmaker_summary;

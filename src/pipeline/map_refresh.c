@@ -12,8 +12,10 @@
  *
  * Mapper's XML format (version 9, as src/map/omap_write.c writes it) is edited as a
  * libxml2 tree: the new objects are the ones ih_omap_write wrote for the same map, copied
- * with their symbol attribute changed to the map's id of their code. Written here: no
- * library edits Mapper files; libxml2 does the XML. */
+ * with their symbol attribute changed to the map's id of their code. For the picture
+ * (--png) the merged map's objects are read back to ground coordinates (the inverse of
+ * src/geo/georef.c's transform, as src/contour/contour_read.c reads contours). Written
+ * here: no library edits Mapper files; libxml2 does the XML. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -278,4 +280,113 @@ out: /* after an error the markers are still in the tree, and go with it */
   free(ts.s);
   free(fs.s);
   return st;
+}
+
+/* "x y flags;x y;..." into v (paper µm, Mapper's flags); the count, or (size_t)-1 when
+ * out of memory. */
+static size_t parse_coords(const char *text, ih_map_vertex **v, size_t *cap) {
+  size_t n = 0;
+  const char *p = text;
+  while (*p) {
+    char *end;
+    double x = strtod(p, &end);
+    if (end == p) break;
+    p = end;
+    double y = strtod(p, &end);
+    if (end == p) break;
+    p = end;
+    long f = 0;
+    while (*p == ' ') p++;
+    if (*p != ';' && *p) f = strtol(p, &end, 10), p = end;
+    while (*p && *p != ';') p++;
+    if (*p == ';') p++;
+    if (n == *cap) {
+      size_t nc = *cap ? 2 * *cap : 256;
+      ih_map_vertex *nv = realloc(*v, nc * sizeof *nv);
+      if (!nv) return (size_t)-1;
+      *v = nv;
+      *cap = nc;
+    }
+    (*v)[n++] = (ih_map_vertex){x, y, (unsigned)f};
+  }
+  return n;
+}
+
+ih_status ih__map_refresh_objects(const ih__map_refresh *r, ih_map **out, size_t *skipped, ih_error *err) {
+  *out = NULL;
+  *skipped = 0;
+  symtab t;
+  ih_status st = read_symbols(xmlDocGetRootElement(r->doc), r->path, &t, err);
+  if (st) return st;
+  ih_map *map = NULL;
+  if ((st = ih_map_new(&map, err))) {
+    free(t.s);
+    return st;
+  }
+  const double DEG = 3.14159265358979323846 / 180.0;
+  ih_map_vertex *v = NULL;
+  size_t cap = 0;
+  xmlNodePtr parts = map_parts(r->doc);
+  for (xmlNodePtr p = parts ? parts->children : NULL; p && !st; p = p->next) {
+    xmlNodePtr objs = ih__xml_is(p, "part") ? part_objects(p) : NULL;
+    for (xmlNodePtr ob = objs ? objs->children : NULL; ob && !st; ob = ob->next) {
+      if (!ih__xml_is(ob, "object")) continue;
+      long type = ih__xml_attr_l(ob, "type", 0, 16, -1);
+      const char *code = code_of(&t, ih__xml_attr_l(ob, "symbol", -1, 1L << 30, -2));
+      xmlNodePtr coords = NULL;
+      for (xmlNodePtr c = ob->children; c && !coords; c = c->next)
+        if (ih__xml_is(c, "coords")) coords = c;
+      if ((type != 0 && type != 1) || !code || !*code || !coords) {
+        ++*skipped;
+        continue;
+      }
+      char *text = ih__xml_text(coords);
+      size_t n = text ? parse_coords(text, &v, &cap) : (size_t)-1;
+      free(text);
+      if (n == (size_t)-1) {
+        st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+        break;
+      }
+      for (size_t k = 0; k < n; k++) {
+        double gx, gy;
+        ih_georef_to_ground(&r->g, v[k].x, v[k].y, &gx, &gy);
+        v[k].x = gx;
+        v[k].y = gy;
+      }
+      ih_error e2 = {0};
+      int bad = 0;
+      if (type == 0) {
+        double rot = ih__xml_attr_d(ob, "rotation", 0.0); /* ih_georef_paper_rotation, inverted */
+        bad = n < 1 || ih_map_add_point(map, code, v[0].x, v[0].y, rot - r->g.grivation * DEG + 1.5707963267948966, &e2);
+      } else {
+        size_t a = 0, part = 0;
+        int ring = 0;
+        while (a < n && !bad) {
+          size_t b = a;
+          while (b < n && !(v[b].flags & IH_MAP_PART_END)) b++;
+          if (b == n) b = n - 1;
+          int closed = (v[b].flags & 2u) != 0; /* Mapper's ClosePoint */
+          for (size_t k = a; k <= b; k++) v[k].flags &= IH_MAP_CURVE_START | IH_MAP_DASH_POINT;
+          v[b].flags &= ~IH_MAP_CURVE_START;
+          if (part == 0) ring = closed;
+          ih_status s2 = part > 0 && ring && closed ? ih_map_add_hole(map, v + a, b - a + 1, &e2)
+                         : closed                  ? ih_map_add_ring(map, code, v + a, b - a + 1, &e2)
+                                                   : ih_map_add_line(map, code, v + a, b - a + 1, &e2);
+          bad = s2 != IH_OK;
+          if (s2 == IH_ERR_NOMEM) st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
+          a = b + 1;
+          part++;
+        }
+      }
+      if (bad) ++*skipped;
+    }
+  }
+  free(v);
+  free(t.s);
+  if (st) {
+    ih_map_free(map);
+    return st;
+  }
+  *out = map;
+  return IH_OK;
 }

@@ -10,6 +10,7 @@
 
 #include "isohyp/error.h"
 #include "isohyp/georef.h"
+#include "isohyp/omap.h"
 
 typedef struct ih__map_refresh {
   const char *path; /* the existing map (borrowed) */
@@ -42,6 +43,14 @@ typedef struct ih__map_refresh_stats {
  * the map lacks a symbol the new objects need, IH_ERR_IO naming the file. */
 ih_status ih__map_refresh_merge(ih__map_refresh *r, const char *fresh_path, unsigned layers,
                                 const char *out_path, ih__map_refresh_stats *stats, ih_error *err);
+
+/* The (merged) map's objects as an ih_map (omap.h), for the picture of the whole map
+ * (map_render.c): ground coordinates through the map's georeferencing, point rotations
+ * back to directions, paths split into their parts (a closed first part a ring, its
+ * closed followers holes). Text objects, objects of a symbol without a code and paths
+ * the map could not hold (fewer than 3 distinct vertices in a ring, a curve cut short)
+ * are left out: *skipped counts them. */
+ih_status ih__map_refresh_objects(const ih__map_refresh *r, ih_map **out, size_t *skipped, ih_error *err);
 
 void ih__map_refresh_close(ih__map_refresh *r);
 

@@ -601,12 +601,14 @@ static ih_status render_png(const char *path, const ih_raster *dem, double u2m, 
   return st;
 }
 
-/* --layers on an existing map: the new layers into it (map_refresh.c), counted. */
+/* --layers on an existing map: the new layers into it (map_refresh.c), counted; with a
+ * picture to draw, the merged map's objects for it (merged). */
 static ih_status refresh_merge(ih__map_refresh *ref, const char *t_omap, unsigned layers,
-                               ih_mapmaker_summary *s, ih_error *err) {
+                               ih_mapmaker_summary *s, ih_map **merged, ih_error *err) {
   ih__map_refresh_stats rs;
   ih_status st = ih__map_refresh_merge(ref, t_omap, layers, t_omap, &rs, err);
   if (st) return st;
+  if (merged && (st = ih__map_refresh_objects(ref, merged, &s->refresh_unpictured, err))) return st;
   s->refreshed = 1;
   s->refresh_kept = rs.kept;
   s->refresh_removed = rs.removed;
@@ -680,10 +682,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 #define LAYER(k) ((L >> IH_MAP_LAYER_##k) & 1u)
   ih__map_refresh ref = {0};
   const int refresh = o->refresh && o->out_omap && access(o->out_omap, F_OK) == 0;
-  if (L != IH_MAP_LAYERS_ALL && (o->out_png || o->out_geojson)) {
+  if (L != IH_MAP_LAYERS_ALL && o->out_geojson) {
     s->refused = 1;
-    return ih_fail(err, IH_ERR_ARG, "--layers: the picture (--png) and the GeoJSON (--geojson) show the "
-                   "whole map: make them with a run of every layer");
+    return ih_fail(err, IH_ERR_ARG, "--layers: the GeoJSON (--geojson) holds the whole map: make it "
+                   "with a run of every layer");
   }
   if (refresh && (st = ih__map_refresh_open(o->out_omap, &ref, err))) return st;
   const int do_veg = o->vegetation && LAYER(VEGETATION), do_bld = o->buildings && LAYER(BUILDINGS);
@@ -1058,22 +1060,24 @@ relief:;
     s->templates = tpl.count;
   }
   const char *t_surface = NULL;
+  ih_map *merged = NULL; /* a refreshed map's objects, for the picture */
   if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
       !(st = o->out_png ? ih__output_set_add(&outs, o->out_png, &t_png, err) : IH_OK) &&
       !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
       !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
-      !(st = refresh ? refresh_merge(&ref, t_omap, L, s, err) : IH_OK) &&
+      !(st = refresh ? refresh_merge(&ref, t_omap, L, s, t_png ? &merged : NULL, err) : IH_OK) &&
       !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &bld, &vec, &rs, s->dem.crs_wkt,
                                        o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
-      !(st = t_png ? render_png(t_png, &m.r, u2m, map, o, g.grivation, m.budget, &s->seconds_png, err)
+      !(st = t_png ? render_png(t_png, &m.r, u2m, merged ? merged : map, o, g.grivation, m.budget, &s->seconds_png, err)
                    : IH_OK))
     st = ih__output_set_commit(&outs, err);
   else
     ih__output_set_abort(&outs);
+  ih_map_free(merged);
   if (st) goto out;
   s->seconds_write = ih_now_seconds() - t4;
   progress(o, 1000);

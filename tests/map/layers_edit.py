@@ -29,7 +29,7 @@ def shift(text):
 moved = shift(m.group(2))
 s = s[:m.start(2)] + moved + s[m.end(2):]
 hand = ('<object type="0" symbol="%s"><coords count="1">1000 -2000;</coords></object>\n'
-        '<object type="1" symbol="%s"><coords count="3">-30000 10000;-20000 12000;-10000 9000 16;</coords>'
+        '<object type="1" symbol="%s"><coords count="3">-6000 3000;-2000 5000;4000 2000 16;</coords>'
         '<pattern rotation="0"><coord x="0" y="0"/></pattern></object>\n') % (ids['112'], ids['505'])
 i = s.index('</objects>')
 s = s[:i] + hand + s[i:]

@@ -15,7 +15,9 @@
 #   - `--layers vegetation` with no map there writes the vegetation only;
 #   - bad input: an unknown layer name is a usage error (exit 2); a corrupt existing map,
 #     or one georeferenced otherwise (another scale), fails (exit 1) and leaves the file
-#     as it was, with no temporary beside it; --png with --layers is refused (exit 2).
+#     as it was, with no temporary beside it; --geojson with --layers is refused (exit 2);
+#   - --png on a refresh draws the refreshed map: an unedited map's is a full run's
+#     picture (python3-gdal compares them), an edited one's shows the edits.
 # Skips (77) where Mapper, Xvfb, xdotool or ImageMagick are missing, unless CI=true.
 . "$(dirname "$0")/../lib.sh"
 need_shared
@@ -67,6 +69,30 @@ check [ "$(grep -cF -- "$(head -c 40 moved.txt)" out/m.omap)" = 0 ]
 rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/m.omap" "$TMP/m.png" 40) > m.check 2>&1 || rc=$?
 if [ $rc -eq 3 ]; then rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/m.omap" "$TMP/m.png" 60) > m.check 2>&1 || rc=$?; fi
 [ $rc -eq 0 ] && pass || { fail "check_omap.sh on the refreshed map: exit $rc"; cat m.check >&2; }
+# the picture of a refreshed map: on an unedited map it is a full run's picture with the
+# same option (the kept objects come back from paper micrometres: a few pixels of
+# antialiasing may differ); on the edited one the hand-drawn footpath and pit show, so it
+# is not
+mkdir png
+check "$ISOHYP" map demo/demo.las -o png/u.omap --declination 0 > png.log 2>&1
+cp before.omap png/e.omap   # the edited map as Mapper saved it
+check "$ISOHYP" map demo/demo.las -o png/u.omap --declination 0 --layers vegetation --veg-green-1 0.05 --png png/u.png --dpi 300 > png1.log 2>&1
+check "$ISOHYP" map demo/demo.las -o png/e.omap --declination 0 --layers vegetation --veg-green-1 0.05 --png png/e.png --dpi 300 > png2.log 2>&1
+check "$ISOHYP" map demo/demo.las -o png/f.omap --declination 0 --veg-green-1 0.05 --png png/f.png --dpi 300 > png3.log 2>&1
+if /usr/bin/python3 -c 'from osgeo import gdal; import numpy' 2>/dev/null; then
+  /usr/bin/python3 - png/u.png png/e.png png/f.png <<'PY' && pass || fail "the refreshed map's picture"
+import sys, numpy as np
+from osgeo import gdal
+u, e, f = (gdal.Open(p).ReadAsArray().astype(int) for p in sys.argv[1:4])
+assert u.shape == f.shape == e.shape, (u.shape, f.shape)
+d_uf = (np.abs(u - f).max(axis=0) > 64).mean()
+d_ef = (np.abs(e - f).max(axis=0) > 64).mean()
+print(f'pixels off by > 64: unedited {d_uf:.5f}, edited {d_ef:.5f}')
+sys.exit(0 if d_uf < 0.002 and d_ef > 5 * max(d_uf, 1e-4) else 1)
+PY
+else
+  [ "${CI:-}" = true ] && fail "python3-gdal missing and CI=true" || echo "NOTE: python3-gdal missing: the pictures are not compared" >&2
+fi
 # no map there: the named layers only
 check "$ISOHYP" map demo/demo.las -o only/v.omap --declination 0 --layers vegetation > only.log 2>&1
 /usr/bin/python3 - only/v.omap "$VEG" <<'PY' && pass || fail "--layers vegetation on no map: other objects written"
@@ -85,7 +111,7 @@ check grep -q "trees" bad1.log
 "$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --scale 10000 > bad2.log 2>&1; rc=$?
 check [ $rc -eq 1 ]
 check grep -q "georeferenced otherwise" bad2.log
-"$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --png out/m.png > bad3.log 2>&1; rc=$?
+"$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --geojson out/m.geojson > bad3.log 2>&1; rc=$?
 check [ $rc -eq 2 ]
 check [ "$(md5sum < out/m.omap)" = "$sum0" ]
 head -c 20000 out/m.omap > bad/c.omap
