@@ -8,8 +8,9 @@
 #   B. `isohyp map` full base map, the defaults (vegetation, buildings, water, cliffs,
 #      boulders, north lines, templates);
 #   C. Karttapullautin's whole run (bench/kp_run.sh: `pullauta input.xyz`, its default
-#      pullauta.ini; the xyzcnri text export from `isohyp points` is done once beforehand and
-#      not timed, as KP would get it from las2txt) when --kp KP_DIR names a folder with
+#      pullauta.ini; the xyzcnri text export from `isohyp points` is made once beforehand by
+#      bench/kp_run.sh, which also runs KP once as a warm-up, and is not timed, as KP would
+#      get it from las2txt) when --kp KP_DIR names a folder with
 #      pullauta.pl (linville/kartta-pack, fetched outside the repository; never committed).
 # A, B and C run interleaved (A B C A B C ...) on each file of ../shared/data/lidar (default
 # lasR_bcts_1; issue 13 names it), each under /usr/bin/time -v: wall seconds, CPU seconds
