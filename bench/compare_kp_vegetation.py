@@ -29,7 +29,9 @@ box of its points; isohyp's map the cells of its DEM with a height. Printed (and
 class that isohyp also has (recall against KP), the share of isohyp's class that KP also
 has (precision against KP), the areas; the agreement over the three classes (share of
 cells with the same class), Cohen's kappa; and a confusion table (hectares) of every isohyp
-symbol against KP's white, yellow and shade index. --diff writes a picture of the wide reading: both green (dark green), only isohyp
+symbol against KP's white, yellow and shade index; and the green IoU of both readings
+against KP's green counted from shade k up (k = 0..3: KP's lightest shades start at a value
+of 0.02). --diff writes a picture of the wide reading: both green (dark green), only isohyp
 green (light green), only KP green (red), both yellow (orange), only isohyp yellow (pale
 yellow), only KP yellow (blue), on white.
 """
@@ -209,6 +211,16 @@ def main():
         kappa = (agree - pe) / (1 - pe) if pe < 1 else float('nan')
         print(f'    agreement over white / yellow / green {agree:.3f}, Cohen\'s kappa {kappa:.3f}')
         csv += [f'{agree:.4f}', f'{kappa:.4f}']
+    # KP's lightest shades start at a value of 0.02 (greenshades x thresold): green IoU of
+    # both readings against KP's green from shade k up
+    for reading, (ycodes, gcodes) in READINGS.items():
+        A = np.isin(iso_raw, [VAL[c] for c in gcodes]) & mask
+        ious = []
+        for k in range(4):
+            B = (kp == G) & (shade >= k) & mask
+            u = int((A | B).sum())
+            ious.append(f'{int((A & B).sum()) / u:.3f}' if u else 'nan')
+        print(f'  {reading} green IoU against KP shades >= 0, 1, 2, 3: ' + ', '.join(ious))
     # confusion: isohyp's symbol x KP's class (white, yellow, shade 0..)
     ks = np.where(kp == G, 2 + shade, np.where(kp == Y, 1, 0))
     smax = int(ks[mask].max()) if n else 2
