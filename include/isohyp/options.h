@@ -139,6 +139,12 @@ size_t ih_param_count(void);
 const ih_param_desc *ih_param_at(size_t i);
 /* By name; NULL if none. */
 const ih_param_desc *ih_param_find(const char *name);
+/* The stage, or base-map layer, an option belongs to, for a form that groups them (the
+ * web app's Parameters step, GET /api/options "group"): "contours" (the contour method and
+ * its cartography), "map" (scale, DEM cells, templates), or the layer it tunes:
+ * "vegetation", "water", "buildings", "vector", "cliffs", "boulders", "north-lines" (the
+ * names of the preview's layers, src/server/preview_layers.h). Never NULL. */
+const char *ih_param_group(const ih_param_desc *d);
 
 /* Set one option from text (as on the command line). IH_ERR_ARG, with a message naming
  * the option, its range or choices, when the name is unknown or the value does not fit. */

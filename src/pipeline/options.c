@@ -208,6 +208,19 @@ size_t ih_param_count(void) { return NOPT; }
 
 const ih_param_desc *ih_param_at(size_t i) { return i < NOPT ? &table[i] : NULL; }
 
+/* The groups, by the option's name: the first entry whose prefix the name starts with. */
+const char *ih_param_group(const ih_param_desc *d) {
+  static const struct {
+    const char *prefix, *group;
+  } groups[] = {{"veg", "vegetation"},   {"building", "buildings"}, {"water", "water"},
+                {"cliff", "cliffs"},     {"boulder", "boulders"},   {"north-lines", "north-lines"},
+                {"vector", "vector"},    {"scale", "map"},          {"res", "map"},
+                {"templates", "map"}};
+  for (size_t k = 0; d && k < sizeof groups / sizeof *groups; k++)
+    if (!strncmp(d->name, groups[k].prefix, strlen(groups[k].prefix))) return groups[k].group;
+  return "contours";
+}
+
 const ih_param_desc *ih_param_find(const char *name) {
   if (!name) return NULL;
   for (size_t i = 0; i < NOPT; i++)

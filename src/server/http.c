@@ -325,6 +325,7 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
     json_w_kv_str(&w, "label", d->label);
     json_w_kv_str(&w, "help", d->help);
     json_w_kv_str(&w, "unit", d->unit);
+    json_w_kv_str(&w, "group", ih_param_group(d));
     json_w_key(&w, "default");
     if (d->type == IH_PARAM_BOOL)
       json_w_bool(&w, d->def != 0);
@@ -399,7 +400,7 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
   json_doc d;
   char msg[IH_ERROR_MAX + 64];
   if (parse_body(rs, &d, msg, sizeof msg)) return send_error(c, MHD_HTTP_BAD_REQUEST, "%s", msg);
-  static const char *const keys[] = {"file", "tile", "options", "compare", NULL};
+  static const char *const keys[] = {"file", "tile", "options", "compare", "layers", NULL};
   const json_node *root = json_root(&d);
   preview_request *req = calloc(1, sizeof *req);
   size_t file = 0, ti = 0, tj = 0;
@@ -427,6 +428,14 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
     }
   }
   if (!bad) bad = parse_options(s, &d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
+  if (!bad) { /* "layers": true, the base map's layers too (preview_layers.h) */
+    const json_node *l = json_get(&d, root, "layers");
+    if (l && l->type != JSON_TRUE && l->type != JSON_FALSE && l->type != JSON_NULL) {
+      snprintf(msg, sizeof msg, "\"layers\" must be true or false");
+      bad = 1;
+    }
+    req->layers = l && l->type == JSON_TRUE;
+  }
   if (!bad) {
     const json_node *cmp = json_get(&d, root, "compare");
     if (cmp && cmp->type != JSON_NULL) {
@@ -464,6 +473,8 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
   req->ti = (int)ti, req->tj = (int)tj;
   req->threads = s->cfg.threads;
   req->command = command_line(s, &req->opt);
+  req->wmm = s->cfg.wmm;
+  req->declination = s->cfg.declination;
   serve_job *job = jobs_submit(&s->jobs, JOB_PREVIEW, preview_run, req, preview_request_free);
   return sse_response(c, job);
 }

@@ -21,6 +21,7 @@
 #include "isohyp/score.h"
 #include "isohyp/smooth.h"
 #include "server/json.h"
+#include "server/preview_layers.h"
 
 #define INDEX_EVERY 5  /* every 5th contour is an index contour (ISOM 2017-2 102) */
 #define MAX_TILE_CELLS ((size_t)4096 * 4096)
@@ -35,6 +36,8 @@ void preview_cache_free(preview_cache *c) {
   ih_raster_free(&c->win);
   free(c->png_key);
   free(c->png);
+  free(c->layers_key);
+  preview_layers_free(&c->layers);
   pthread_mutex_destroy(&c->mu);
 }
 
@@ -475,9 +478,14 @@ static ih_status collection_json(json_w *w, const tile_out *tiles, size_t nt, in
   return st;
 }
 
-static void options_applied(json_w *w, const ih_params *o, int dem_input) {
+static void options_applied(json_w *w, const ih_params *o, int dem_input, int layers) {
   json_w_key(w, "applied");
   json_w_array(w);
+  /* the layers' options (each option's group names its layer, options.h) */
+  for (size_t k = 0; layers && k < ih_param_count(); k++) {
+    const char *g = ih_param_group(ih_param_at(k));
+    if (strcmp(g, "contours") && strcmp(g, "map")) json_w_string(w, ih_param_at(k)->name);
+  }
   json_w_string(w, "interval");
   json_w_string(w, "method");
   if (o->method != IH_METHOD_RAW) json_w_string(w, "iterations");
@@ -497,6 +505,10 @@ static void options_applied(json_w *w, const ih_params *o, int dem_input) {
   static const char *const later[] = {"knoll-min", "knoll-max", "bezier-error", "form-lines",
                                       "scale"};
   for (size_t k = 0; k < sizeof later / sizeof *later; k++) json_w_string(w, later[k]);
+  for (size_t k = 0; !layers && k < ih_param_count(); k++) {
+    const char *g = ih_param_group(ih_param_at(k));
+    if (strcmp(g, "contours") && strcmp(g, "map")) json_w_string(w, ih_param_at(k)->name);
+  }
   if (dem_input) json_w_string(w, "res");
   json_w_array_end(w);
 }
@@ -626,6 +638,10 @@ typedef struct preview_state {
   double t0, t_read, t_tiles, t_shade, t_json; /* ms */
   int res_auto;          /* res was auto: chosen from the lidar's density */
   double density;        /* then: ground points per m² of covered area */
+  preview_layers layers; /* with req->layers: the base map's layers */
+  char layers_error[IH_ERROR_MAX]; /* why they are missing ("" when they are not) */
+  double t_layers;       /* ms */
+  int layers_cached;     /* the layers came from the cache */
 } preview_state;
 
 /* The input has a CRS and a grid at `res`; res auto: from the lidar's ground-point
@@ -825,6 +841,67 @@ static ih_status preview_hillshade(preview_state *p, ih_error *err) {
   return st;
 }
 
+/* The base map's layers of the tiles' union (preview_layers.h): their failure is reported
+ * beside the contours ("layers_error"), a cancel cancels the preview. */
+static ih_status preview_base_layers(preview_state *p, ih_error *err) {
+  const preview_request *req = p->req;
+  const serve_snapshot *in = &req->input;
+  job_stage(p->job, "base map layers");
+  /* the union of the tiles' samples as an area of the input's grid (north-up) */
+  const double *gt = in->gt;
+  double xa = gt[0] + p->uc0 * gt[1], xb = gt[0] + (p->uc1 + 1) * gt[1];
+  double ya = gt[3] + p->ur0 * gt[5], yb = gt[3] + (p->ur1 + 1) * gt[5];
+  double box[4] = {xa < xb ? xa : xb, ya < yb ? ya : yb, xa < xb ? xb : xa, ya < yb ? yb : ya};
+  /* the cache's key: the input, res, the tile and the options the layers depend on */
+  char what[4096];
+  int at = snprintf(what, sizeof what, "layers %d,%d", req->ti, req->tj);
+  for (size_t k = 0; k < ih_param_count() && at > 0 && (size_t)at < sizeof what - 200; k++) {
+    const ih_param_desc *d = ih_param_at(k);
+    if (!strcmp(ih_param_group(d), "contours")) continue;
+    char v[128];
+    ih_param_format(&req->opt, d, v, sizeof v);
+    at += snprintf(what + at, sizeof what - (size_t)at, "|%s=%s", d->name, v);
+  }
+  char *key = req->cache ? cache_key(in, req->opt.res, what) : NULL;
+  int cached = 0;
+  if (key) {
+    pthread_mutex_lock(&req->cache->mu);
+    if (req->cache->layers_key && !strcmp(req->cache->layers_key, key)) {
+      p->layers = req->cache->layers;
+      p->layers.json = strdup(req->cache->layers.json);
+      cached = p->layers.json != NULL;
+    }
+    pthread_mutex_unlock(&req->cache->mu);
+  }
+  if (cached) {
+    free(key);
+    p->layers_cached = 1;
+    return IH_OK;
+  }
+  ih_error e = {0};
+  ih_status st = preview_layers_run(p->job, in, &req->opt, box, p->threads < 1 ? 1 : ih_threads_resolve(req->threads),
+                                    req->wmm, req->declination, &p->layers, &e);
+  char *copy = !st && key ? strdup(p->layers.json) : NULL;
+  if (copy) {
+    pthread_mutex_lock(&req->cache->mu);
+    free(req->cache->layers_key);
+    preview_layers_free(&req->cache->layers);
+    req->cache->layers_key = key;
+    req->cache->layers = p->layers;
+    req->cache->layers.json = copy;
+    key = NULL;
+    pthread_mutex_unlock(&req->cache->mu);
+  }
+  free(key);
+  if (st == IH_ERR_CANCELLED) {
+    *err = e;
+    return st;
+  }
+  if (st) snprintf(p->layers_error, sizeof p->layers_error, "%s", e.message);
+  (void)err;
+  return IH_OK;
+}
+
 /* The result's body, up to its "stats": the tiles, the contours (and the base map's and
  * the compared method's) in EPSG:4326, the hillshade, the scores. */
 static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err) {
@@ -901,7 +978,13 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
     } else {
       json_w_null(w);
     }
-    options_applied(w, o, in->kind == SERVE_DEM);
+    json_w_key(w, "layers");
+    if (p->layers.json) json_w_raw(w, p->layers.json, strlen(p->layers.json));
+    else json_w_null(w);
+    if (p->layers_error[0]) json_w_kv_str(w, "layers_error", p->layers_error);
+    if (p->layers.note[0]) json_w_kv_str(w, "layers_note", p->layers.note);
+    if (req->layers) json_w_kv_bool(w, "layers_cached", p->layers_cached);
+    options_applied(w, o, in->kind == SERVE_DEM, req->layers);
     json_w_kv_str(w, "command", req->command);
   }
   ih_crs_transformer_free(tr);
@@ -925,7 +1008,13 @@ static void preview_write_stats(const preview_state *p, json_w *w) {
   json_w_kv_fixed(w, "read", p->t_read - p->t0, 1);
   json_w_kv_fixed(w, "tiles", p->t_tiles - p->t_read, 1);
   json_w_kv_fixed(w, "hillshade", p->t_shade - p->t_tiles, 1);
-  json_w_kv_fixed(w, "geojson", p->t_json - p->t_shade, 1);
+  json_w_kv_fixed(w, "layers", p->t_layers - p->t_shade, 1);
+  json_w_kv_fixed(w, "geojson", p->t_json - p->t_layers, 1);
+  json_w_object_end(w);
+  json_w_key(w, "layer_features");
+  json_w_object(w);
+  for (int k = 0; p->layers.json && k < PREVIEW_LAYERS; k++)
+    json_w_kv_int(w, preview_layer_names[k], (long long)p->layers.count[k]);
   json_w_object_end(w);
   json_w_object_end(w);
   json_w_object_end(w);
@@ -954,6 +1043,7 @@ static ih_status preview_send_result(preview_state *p, ih_error *err) {
 
 static void preview_state_free(preview_state *p) {
   free(p->png);
+  preview_layers_free(&p->layers);
   ih_raster_free(&p->win);
   for (size_t k = 0; k < p->nt; k++) {
     ih_contour_set_free(&p->tiles[k].v[0].set);
@@ -976,6 +1066,8 @@ void preview_run(serve_job *job, void *arg) {
   p.t_tiles = 1e3 * ih_now_seconds();
   if (!st) st = preview_hillshade(&p, &err);
   p.t_shade = 1e3 * ih_now_seconds();
+  if (!st && p.req->layers) st = preview_base_layers(&p, &err);
+  p.t_layers = 1e3 * ih_now_seconds();
   if (!st) st = preview_send_result(&p, &err);
   if (st && st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
   preview_state_free(&p);

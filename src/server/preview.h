@@ -20,9 +20,15 @@
  *      (each tile scored as the thesis scores a tile), with each tile's.
  * Knolls, Bézier curves and form lines are the map's (Generate), not the preview's; the
  * result lists which options were applied.
+ *   5. with "layers": true, the base map's other layers of the tiles' union (vegetation,
+ *      water, buildings, vector data, cliffs, boulders, north lines) as "layers", one
+ *      FeatureCollection each in EPSG:4326 with each feature's ISOM "code", made by the
+ *      map run of `isohyp map` (preview_layers.h); when that run fails, "layers" is null
+ *      and "layers_error" says why, and the contours are still sent.
  *
  * Steps 1 and 3 depend on the input, the resolution and the tile only: they are cached
- * (preview_cache), so that after a parameter change only step 2 and 4 run again.
+ * (preview_cache), so that after a parameter change only step 2 and 4 run again; step 5
+ * is cached too, under the options it depends on.
  *
  * Events: "progress" {stage, done, total}, then "result" {...} or "error" {message}.
  */
@@ -36,6 +42,7 @@
 #include "isohyp/raster.h"
 #include "server/catalog.h"
 #include "server/jobs.h"
+#include "server/preview_layers.h"
 
 /* What does not change when only the parameters do: the DEM window last read and the
  * hillshade last drawn, each kept under a key of the input (path, size and modification
@@ -48,6 +55,10 @@ typedef struct preview_cache {
   char *png_key;
   char *png;             /* the hillshade's data URL */
   double bounds[4];
+  char *layers_key;      /* the base map's layers last made: the key also holds every
+                          * option of theirs (the layers' groups, scale), so that tuning
+                          * the contours alone reuses them */
+  preview_layers layers;
 } preview_cache;
 
 void preview_cache_init(preview_cache *c);
@@ -63,6 +74,9 @@ typedef struct preview_request {
   ih_params cmp;
   int threads;           /* for the tiles; <= 0: all cores (at most 9 are used) */
   char *command;         /* the `isohyp map` line of these options (owned, may be NULL) */
+  int layers;            /* 1: also the base map's layers (preview_layers.h) */
+  const struct ih_wmm_model *wmm; /* their north lines: the server's magnetic model, or */
+  double declination;    /* the declination given (degrees east) */
 } preview_request;
 
 void preview_request_free(void *req);
