@@ -4,7 +4,10 @@
  * polygon drawn on the map with the small tool below, saved by the server), Test tile (a
  * tile of a file and its neighbours), Parameters (the server's options table and the
  * equivalent `isohyp map` command), Preview (contours over a hillshade, streamed by the
- * server as Server-Sent Events, with the score S_λ in the map's corner), Generate (the whole
+ * server as Server-Sent Events, with the score S_λ in the map's corner, and the base map's
+ * other layers (vegetation, water, buildings, vector data, cliffs, boulders, north lines)
+ * from the server's map run, drawn in the ISOM colours of GET /api/styles, each with a
+ * toggle in the map's layer control), Generate (the whole
  * map under the server's output folder, with progress, the time left and cancel).
  * The access token comes from the page's address (?token=...) and goes with every API
  * call as "Authorization: Bearer". window.isohyp exposes the state for the browser tests. */
@@ -17,7 +20,7 @@
 
   const state = {
     files: [], options: [], values: {}, file: null, tile: null, tiles: null,
-    area: null, preview: null, previewCount: 0, lastResult: null, generate: false,
+    area: null, preview: null, previewCount: 0, lastResult: null, generate: false, styles: {},
   };
   const $ = (sel) => document.querySelector(sel);
   const el = (tag, attrs, ...kids) => {
@@ -93,6 +96,52 @@
   const tileLayers = L.layerGroup().addTo(map);
   const areaLayers = L.layerGroup().addTo(map);
   const previewLayers = L.layerGroup().addTo(map);
+
+  /* The preview's layers, each in a pane of its own so that a toggle keeps the drawing
+   * order: the hillshade, the areas (vegetation, water, buildings, vector data) under the
+   * contours (the overlay pane, 400), the rock and the north lines over them. */
+  const LAYERS = ['vegetation', 'water', 'buildings', 'vector', 'cliffs', 'boulders', 'north-lines'];
+  const LAYER_LABEL = { vegetation: 'Vegetation', water: 'Water', buildings: 'Buildings', vector: 'Vector data',
+    cliffs: 'Cliffs', boulders: 'Boulders', 'north-lines': 'North lines', hillshade: 'Hillshade', contours: 'Contours' };
+  const PANE_Z = { hillshade: 390, vegetation: 391, water: 392, buildings: 393, vector: 394, cliffs: 410, boulders: 411, 'north-lines': 412 };
+  for (const [name, z] of Object.entries(PANE_Z)) map.createPane('ih-' + name).style.zIndex = String(z);
+  const layerControl = L.control.layers(null, {}, { collapsed: false, position: 'topright' }).addTo(map);
+  const layerOn = {}; // the user's toggles, kept from one preview to the next
+  const shownLayers = {}; // name -> the Leaflet layer of the last result
+  map.on('overlayadd', (e) => { for (const [k, l] of Object.entries(shownLayers)) if (l === e.layer) layerOn[k] = true; });
+  map.on('overlayremove', (e) => { for (const [k, l] of Object.entries(shownLayers)) if (l === e.layer) layerOn[k] = false; });
+  /* Leaflet path options of an ISOM code from the map picture's table (/api/styles): the
+   * area's fill (or its pattern's ink), the line's ink and width (mm of paper, drawn about
+   * 6 px a mm), a point's ink and size. */
+  const MM = 6;
+  function isomStyle(code, point) {
+    const st = state.styles[code] || state.styles[String(code).split('.')[0]];
+    const parts = st ? st.parts : [];
+    const fill = parts.find((q) => q.kind === 'fill') || parts.find((q) => q.kind === 'stripes' || q.kind === 'dots');
+    const line = parts.find((q) => q.kind === 'line');
+    const dot = parts.find((q) => ['dot', 'ellipse', 'u', 'v'].includes(q.kind));
+    if (point) {
+      const q = dot || line || fill || { rgb: '#000000', size: 0.3 };
+      return { radius: Math.max(2.5, (q.size || 0.3) * MM / 2), color: q.rgb, fillColor: q.rgb, fillOpacity: 1, weight: 1, className: 'isom-' + code };
+    }
+    return {
+      color: line ? line.rgb : (fill ? fill.rgb : '#000000'),
+      weight: line ? Math.max(0.8, line.width * MM) : 0,
+      stroke: !!line,
+      dashArray: line && line.dash > 0 ? (line.dash * MM) + ' ' + (line.gap * MM) : null,
+      fill: !!fill, fillColor: fill ? fill.rgb : undefined, fillOpacity: fill ? (fill.kind === 'fill' ? 0.6 : 0.35) : 0,
+      opacity: 1, className: 'isom-' + code,
+    };
+  }
+  function addLayer(name, layer, count) {
+    shownLayers[name] = layer;
+    layerControl.addOverlay(layer, LAYER_LABEL[name] + (count !== undefined ? ' (' + count + ')' : ''));
+    if (layerOn[name] !== false) layer.addTo(map);
+  }
+  function clearLayers() {
+    for (const l of Object.values(shownLayers)) { layerControl.removeLayer(l); map.removeLayer(l); }
+    for (const k of Object.keys(shownLayers)) delete shownLayers[k];
+  }
 
   /* ---- steps ---- */
   function showStep(name) {
@@ -279,10 +328,18 @@
     if (o.auto && (input.value.trim() === '' || input.value.trim() === o.auto)) return o.auto; // res: auto
     return Number(input.value);
   }
+  const GROUP_LABEL = { contours: 'Contours', map: 'Map and DEM', vegetation: 'Vegetation', water: 'Water',
+    buildings: 'Buildings', vector: 'Vector data', cliffs: 'Cliffs', boulders: 'Boulders', 'north-lines': 'North lines' };
   function renderParams() {
     const form = $('#params');
     form.replaceChildren();
+    const groups = {}; // each option in the fieldset of its stage or layer (GET /api/options "group")
     for (const o of state.options) {
+      const g = o.group || 'contours';
+      if (!groups[g]) {
+        groups[g] = el('fieldset', { class: 'group', 'data-group': g }, el('legend', {}, GROUP_LABEL[g] || g));
+        form.append(groups[g]);
+      }
       let input;
       if (o.type === 'boolean') {
         input = el('input', { type: 'checkbox', id: 'opt-' + o.name, name: o.name });
@@ -299,7 +356,7 @@
         input.value = o.default;
       }
       input.addEventListener('change', onParamsChanged);
-      form.append(el('div', { class: 'row', title: o.help },
+      groups[o.group || 'contours'].append(el('div', { class: 'row', title: o.help },
         el('label', { for: 'opt-' + o.name }, o.label), input, el('span', { class: 'unit' }, o.unit)));
     }
   }
@@ -379,7 +436,7 @@
     try {
       resp = await api('/api/preview', {
         method: 'POST', raw: true, signal: ctl.signal,
-        body: Object.assign({ file: state.file, tile: state.tile, options: currentOptions() },
+        body: Object.assign({ file: state.file, tile: state.tile, options: currentOptions(), layers: $('#layers-on').checked },
           $('#compare-on').checked ? { compare: Object.assign(currentOptions(), { method: $('#compare-method').value }) } : {}),
       });
     } catch (e) { if (seq === state.previewCount) $('#preview-stage').textContent = e.message; return; }
@@ -470,16 +527,29 @@
   function showResult(d) {
     state.lastResult = d;
     previewLayers.clearLayers();
-    L.imageOverlay(d.hillshade.url, d.hillshade.bounds, { opacity: 0.85, className: 'hillshade' }).addTo(previewLayers);
+    clearLayers();
+    addLayer('hillshade', L.imageOverlay(d.hillshade.url, d.hillshade.bounds, { opacity: 0.85, className: 'hillshade', pane: 'ih-hillshade' }));
     if (d.basemap) L.geoJSON(d.basemap, { interactive: false, style: { color: '#8a6a50', weight: 0.6, opacity: 0.7 } }).addTo(previewLayers);
     if (d.compare) L.geoJSON(d.compare.contours, {
       interactive: false,
       style: () => ({ color: '#7b1fa2', weight: 1.2, opacity: 0.9, dashArray: '5 4', className: 'contour-compare' }),
     }).addTo(previewLayers);
-    L.geoJSON(d.contours, {
+    const contours = L.geoJSON(d.contours, {
       interactive: false,
       style: (f) => ({ color: BROWN, weight: f.properties.index ? 2.6 : 1.2, opacity: 1, className: f.properties.index ? 'contour index' : 'contour' }),
-    }).addTo(previewLayers);
+    });
+    contours.addTo(previewLayers);
+    addLayer('contours', previewLayers);
+    for (const name of LAYERS) {
+      const fc = d.layers && d.layers[name];
+      if (!fc) continue;
+      const pane = 'ih-' + name;
+      addLayer(name, L.geoJSON(fc, {
+        pane, interactive: false,
+        style: (f) => isomStyle(f.properties.code, false),
+        pointToLayer: (f, ll) => L.circleMarker(ll, Object.assign({ pane }, isomStyle(f.properties.code, true))),
+      }), fc.features.length);
+    }
     $('#preview-progress').value = 1;
     $('#preview-stage').textContent = 'done: ' + d.contours.features.length + ' contours' +
       (d.res_m ? ', DEM cells ' + d.res_m + ' m' + (d.res_auto ? ' (auto: ' + d.density.toPrecision(2) + ' ground points/m²)' : '') : '');
@@ -493,8 +563,13 @@
     stat(dl, 'contours', d.stats.features + ' (' + d.stats.index_features + ' index)');
     stat(dl, 'vertices', d.stats.vertices.toLocaleString('en-US'));
     if (d.basemap) stat(dl, 'base map', d.stats.basemap_features + ' lines');
+    if (d.layers) stat(dl, 'layers', LAYERS.map((k) => LAYER_LABEL[k].toLowerCase() + ' ' + d.layers[k].features.length).join(', ') +
+      (d.layers_cached ? ' (unchanged options: reused)' : ''));
+    if (d.layers_error) stat(dl, 'layers', 'not drawn: ' + d.layers_error);
+    if (d.layers_note) stat(dl, 'note', d.layers_note);
     const ms = d.stats.ms;
-    stat(dl, 'time', (ms.read + ms.tiles + ms.hillshade + ms.geojson).toFixed(0) + ' ms on ' + d.stats.threads + ' threads');
+    stat(dl, 'time', (ms.read + ms.tiles + ms.hillshade + (ms.layers || 0) + ms.geojson).toFixed(0) + ' ms on ' + d.stats.threads + ' threads' +
+      (ms.layers ? ' (layers ' + ms.layers.toFixed(0) + ' ms)' : ''));
     for (const o of state.options) {
       const row = document.getElementById('opt-' + o.name).closest('.row');
       row.classList.toggle('pending', d.pending.includes(o.name));
@@ -590,7 +665,9 @@
   async function start() {
     if (!token) { status('No access token: open the address isohyp serve printed.'); return; }
     try {
-      const [, opts, area, st] = await Promise.all([loadFiles(), api('/api/options'), api('/api/area'), api('/api/status')]);
+      const [, opts, area, st, styles] = await Promise.all([loadFiles(), api('/api/options'), api('/api/area'), api('/api/status'), api('/api/styles')]);
+      state.styles = {};
+      for (const st1 of styles.styles) state.styles[st1.code] = st1;
       // file options (vector) are the server's own: isohyp serve --vector FILE, not a form field
       state.options = opts.options.filter((o) => o.type !== 'files');
       renderParams();
@@ -606,6 +683,7 @@
       document.body.dataset.ready = '1';
     } catch (e) { status('Error: ' + e.message); }
   }
-  window.isohyp = { map, state, chooseFile, chooseTile, runPreview, runGenerate, showStep, fileLayers, tileLayers, areaLayers, previewLayers };
+  $('#layers-on').addEventListener('change', schedulePreview);
+  window.isohyp = { map, state, chooseFile, chooseTile, runPreview, runGenerate, showStep, fileLayers, tileLayers, areaLayers, previewLayers, layerControl, shownLayers, isomStyle };
   start();
 })();

@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "isohyp/options.h"
+#include "server/styles.h"
 #include "isohyp/parallel.h"
 #include "server/area.h"
 #include "server/assets.h"
@@ -907,6 +908,11 @@ static enum MHD_Result api(serve_server *s, struct MHD_Connection *c, const char
   if (!strcmp(url, "/api/options")) {
     if (!is_get(method)) return wrong_method(c, method, url);
     return get_options(c);
+  }
+  if (!strcmp(url, "/api/styles")) { /* the ISOM colours of the preview's layers (styles.h) */
+    if (!is_get(method)) return wrong_method(c, method, url);
+    char *text = styles_json();
+    return text ? send_json(c, MHD_HTTP_OK, text) : send_error(c, MHD_HTTP_INTERNAL_SERVER_ERROR, "out of memory");
   }
   if (!strcmp(url, "/api/command")) {
     if (strcmp(method, "POST")) return wrong_method(c, method, url);
