@@ -17,10 +17,14 @@
  *   GET  /api/area              the area polygon, GeoJSON (null when none)
  *   PUT  /api/area              set it (a Feature or Polygon in EPSG:4326; null clears it);
  *                               saved to OUT/area.geojson
- *   GET  /api/options           the options table (include/isohyp/options.h)
+ *   GET  /api/options           the options table (include/isohyp/options.h), each with
+ *                               its group (ih_param_group: the stage or layer it tunes)
+ *   GET  /api/styles            the ISOM 2017-2 colours and patterns of the map's picture
+ *                               (styles.h), for the preview's layers
  *   POST /api/command           {"options": {...}}: the equivalent `isohyp map` command line
  *   POST /api/preview           {"file": id, "tile": [i, j], "options": {...}, "compare":
- *                               {...} (a second set of options, optional)}: an SSE
+ *                               {...} (a second set of options, optional), "layers":
+ *                               true (the base map's layers too, preview_layers.h)}: an SSE
  *                               stream of progress and the preview (preview.h); a newer
  *                               preview cancels this one
  *   POST /api/generate          {"name": N, "files": [ids], "options": {...}, "area": GeoJSON
