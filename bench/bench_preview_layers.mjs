@@ -8,7 +8,7 @@
 //              layers again every time (the worst case)
 //   contour opt "layers": true, a new interval each time: the layers' options are
 //              unchanged, so the layers come from the cache
-// and the ratios to the first. Usage: node bench_preview_layers.mjs ISOHYP LAS TILE_I TILE_J RUNS
+// each case after a warm-up preview of its own, and the ratios to the first. Usage: node bench_preview_layers.mjs ISOHYP LAS TILE_I TILE_J RUNS
 import { startServer, stopServer, request, auth, sseEvents } from '../tests/web/common.mjs';
 import os from 'node:os';
 import fs from 'node:fs';
@@ -38,6 +38,7 @@ try {
     ['contour opt', (k) => [{ interval: 4.5 - 0.25 * k, 'water-min-area': 60 }, true]],
   ];
   for (const [name, opts] of cases) {
+    await preview(...opts(-1)); // warm-up of the case (the layers of its options cached)
     const times = [], layerMs = [];
     let last = null;
     for (let k = 0; k < runs; k++) {
