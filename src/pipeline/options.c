@@ -45,7 +45,19 @@
  *                       (isohyp's choice, checked on the demo's planted stands, not on
  *                       field-checked real maps)
  *   veg-under-1/2 0.15, 0.4   undergrowth share for 407, 409 (the same reasoning)
- *   buildings on        521 from class 6 returns (include/isohyp/buildings.h)
+ *   buildings on        521 from class 6 returns, or from roofs where no input has
+ *                       class 6 (include/isohyp/buildings.h, src/buildings/bld_roofs.c)
+ *   building-source auto   class 6 where the producer classified buildings (their
+ *                       judgement, with walls and edges), roofs only where there is none
+ *   building-roof-height 2 m   the issue's "more than 2 m above ground": above cars,
+ *                       fences and hedges' noise, below a one-storey shed's eaves
+ *   building-roof-rms 0.15 m   a roof face is a plane to the survey's noise: ASPRS
+ *                       (2014) QL1-QL2 lidar has 10 cm RMSE on hard surfaces, and its
+ *                       relative precision on one roof is better; a tree crown's top
+ *                       departs from any plane over 3 m by decimetres to metres
+ *   building-roof-single 0.85   a roof stops the pulse (one return; the few split ones
+ *                       at its eaves and walls), a crown splits it: of the returns
+ *                       above the roof height in a 3 m window, this share single
  *   building-min-area 56.25 m²   ISOM 2017-2's minimum for 521: 0.5 mm x 0.5 mm at
  *                       1:15000 (7.5 m x 7.5 m)
  *   water on            301 from class 9 returns, no contours inside it (water.h)
@@ -71,11 +83,15 @@
  *                       lines (src/pipeline/map_basemap.c); off unless asked for, as the
  *                       thesis's figure 5.10 is an option of its application
  *   vector none         the user's vector files (include/isohyp/vector.h): none unless given
+ *   layers all          a map has every layer; a list regenerates only those of an
+ *                       existing map (src/pipeline/map_refresh.c), which is the mapper's
+ *                       way to refresh one layer after editing the map in Mapper
  */
 #include "isohyp/options.h"
 
 #include "isohyp/dem.h"
 #include "isohyp/mapmaker.h"
+#include "isohyp/omap.h"
 
 #include <errno.h>
 #include <math.h>
@@ -91,6 +107,8 @@ static const int method_values[] = {IH_METHOD_RAW, IH_METHOD_SMOOTH, IH_METHOD_N
                                     IH_METHOD_OPTIMIZE};
 static const char *const scale_names[] = {"15000", "10000", NULL};
 static const int scale_values[] = {15000, 10000};
+static const char *const bld_source_names[] = {"auto", "class6", "roofs", NULL};
+static const int bld_source_values[] = {IH_BLD_AUTO, IH_BLD_CLASS6, IH_BLD_ROOFS};
 
 #define OFF(f) offsetof(ih_params, f), NULL
 /* an option whose 0 is the word z (ih_param_desc.zero_name) */
@@ -175,6 +193,18 @@ static const ih_param_desc table[] = {
      "buildings (ISOM 521) from the returns classified 6, squared", OFF(buildings)},
     {"building-min-area", IH_PARAM_NUMBER, 56.25, 0, 10000, "m²", NULL, NULL, "Building minimum area",
      "smaller buildings are left out", OFF(building_min_area)},
+    {"building-source", IH_PARAM_CHOICE, IH_BLD_AUTO, 0, 0, "", bld_source_names, bld_source_values,
+     "Buildings from", "auto: class 6 where any input has it, else flat roofs; class6 or roofs only",
+     OFF(building_source)},
+    {"building-roof-height", IH_PARAM_NUMBER, 2, 0.5, 50, "m", NULL, NULL, "Roof height",
+     "without class 6: roofs are single returns at least this high above the ground",
+     OFF(building_roof_height)},
+    {"building-roof-rms", IH_PARAM_NUMBER, 0.15, 0.01, 2, "m", NULL, NULL, "Roof flatness",
+     "without class 6: a roof's returns lie on a plane within this RMS over 3 x 3 m",
+     OFF(building_roof_rms)},
+    {"building-roof-single", IH_PARAM_NUMBER, 0.85, 0, 1, "", NULL, NULL, "Roof single returns",
+     "without class 6: the share of single returns among those above the roof height",
+     OFF(building_roof_single)},
     {"water", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Water",
      "water (ISOM 301) from the returns classified 9; no contours inside it", OFF(water)},
     {"water-min-area", IH_PARAM_NUMBER, 64, 0, 100000, "m²", NULL, NULL, "Water minimum area",
@@ -200,6 +230,9 @@ static const ih_param_desc table[] = {
      "roads, paths, railways, power lines, fences, streams, buildings and water from a vector "
      "file (OSM .osm/.pbf, GeoPackage, Shapefile) by data/vector_mapping.tsv, over the lidar's; "
      "repeatable", OFF(vector)},
+    {"layers", IH_PARAM_NAMES, IH_MAP_LAYERS_ALL, 1, IH_MAP_LAYERS_ALL, "", ih_map_layer_names, NULL,
+     "Layers", "the map's layers to make, comma-separated; on an existing map only these are "
+     "regenerated and every other object (hand-drawn ones too) is kept", OFF(layers)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -207,6 +240,19 @@ static const ih_param_desc table[] = {
 size_t ih_param_count(void) { return NOPT; }
 
 const ih_param_desc *ih_param_at(size_t i) { return i < NOPT ? &table[i] : NULL; }
+
+/* The groups, by the option's name: the first entry whose prefix the name starts with. */
+const char *ih_param_group(const ih_param_desc *d) {
+  static const struct {
+    const char *prefix, *group;
+  } groups[] = {{"veg", "vegetation"},   {"building", "buildings"}, {"water", "water"},
+                {"cliff", "cliffs"},     {"boulder", "boulders"},   {"north-lines", "north-lines"},
+                {"vector", "vector"},    {"scale", "map"},          {"res", "map"},
+                {"templates", "map"}};
+  for (size_t k = 0; d && k < sizeof groups / sizeof *groups; k++)
+    if (!strncmp(d->name, groups[k].prefix, strlen(groups[k].prefix))) return groups[k].group;
+  return "contours";
+}
 
 const ih_param_desc *ih_param_find(const char *name) {
   if (!name) return NULL;
@@ -266,6 +312,17 @@ static void format_value(const ih_param_desc *d, double v, char *buf, size_t siz
       snprintf(buf, size, "?");
       return;
     case IH_PARAM_INT: snprintf(buf, size, "%d", (int)v); return;
+    case IH_PARAM_NAMES: {
+      if ((int)v == (int)d->max) {
+        snprintf(buf, size, "all");
+        return;
+      }
+      size_t len = 0;
+      if (size) buf[0] = '\0';
+      for (size_t k = 0; d->choices[k] && len < size; k++)
+        if ((int)v & (1 << k)) len += (size_t)snprintf(buf + len, size - len, "%s%s", len ? "," : "", d->choices[k]);
+      return;
+    }
     case IH_PARAM_LIMIT:
       if (isinf(v) && v > 0) {
         snprintf(buf, size, "none");
@@ -342,6 +399,13 @@ ih_status ih_param_set_number(ih_params *o, const char *name, double v, ih_error
       break;
     case IH_PARAM_FILES:
       return ih_fail(err, IH_ERR_ARG, "option %s wants file names", d->name);
+    case IH_PARAM_NAMES:
+      if (!isfinite(v) || v != floor(v) || v < d->min || v > d->max) {
+        char list[160];
+        choice_list(d, list, sizeof list);
+        return ih_fail(err, IH_ERR_ARG, "option %s: %s wants a list of %s, or all", d->name, shown, list);
+      }
+      break;
     case IH_PARAM_CHOICE: {
       size_t k = 0;
       while (d->choices[k] && !(isfinite(v) && d->choice_values[k] == v)) k++;
@@ -396,6 +460,25 @@ ih_status ih_param_set_text(ih_params *o, const char *name, const char *text, ih
         if (!strcasecmp(text, no[k])) return ih_param_set_number(o, name, 0, err);
       }
       return ih_fail(err, IH_ERR_ARG, "option %s: '%.40s' wants on or off", d->name, text);
+    }
+    case IH_PARAM_NAMES: {
+      if (!strcmp(text, "all")) return ih_param_set_number(o, name, d->max, err);
+      int set = 0;
+      for (const char *p = text;;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p), k = 0;
+        while (d->choices[k] && !(strlen(d->choices[k]) == len && !strncmp(p, d->choices[k], len))) k++;
+        if (!d->choices[k]) {
+          char list[160];
+          choice_list(d, list, sizeof list);
+          return ih_fail(err, IH_ERR_ARG, "option %s: '%.*s' is not one of %s (a comma-separated list, or all)",
+                         d->name, (int)(len > 40 ? 40 : len), p, list);
+        }
+        set |= 1 << k;
+        if (!e) break;
+        p = e + 1;
+      }
+      return ih_param_set_number(o, name, set, err);
     }
     case IH_PARAM_CHOICE:
       for (size_t k = 0; d->choices[k]; k++)
@@ -581,10 +664,16 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->veg.scale = (unsigned)p->scale;
   o->buildings = p->buildings;
   o->bld.min_area = p->building_min_area;
+  o->bld.source = (ih_bld_source)p->building_source;
+  o->bld.roof_height = p->building_roof_height;
+  o->bld.roof_rms = p->building_roof_rms;
+  o->bld.roof_single = p->building_roof_single;
   o->water = p->water;
   o->wat.min_area = p->water_min_area;
   _Static_assert(IH_PARAM_FILES_MAX == IH_VEC_FILES_MAX, "the table's and the run's file limits");
   for (int k = 0; k < p->vector.n; k++) o->vector[k] = p->vector.path[k]; /* borrowed names */
   o->n_vector = (size_t)p->vector.n;
+  o->layers = (unsigned)p->layers;
+  o->refresh = p->layers != IH_MAP_LAYERS_ALL; /* the CLI also when --layers all is given */
   return ih_veg_options_check(&o->veg, err);
 }

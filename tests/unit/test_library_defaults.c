@@ -18,6 +18,7 @@
 #include "isohyp/dem.h"
 #include "isohyp/mapmaker.h"
 #include "isohyp/method.h"
+#include "isohyp/omap.h"
 #include "isohyp/options.h"
 #include "isohyp/score.h"
 
@@ -70,10 +71,16 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "veg-under-2")) v = mo.veg.under_2;
   else if (!strcmp(name, "buildings")) return snprintf(buf, size, "%s", mo.buildings ? "on" : "off"), buf;
   else if (!strcmp(name, "building-min-area")) v = mo.bld.min_area;
+  else if (!strcmp(name, "building-source"))
+    return snprintf(buf, size, "%s", mo.bld.source == IH_BLD_CLASS6 ? "class6" : mo.bld.source == IH_BLD_ROOFS ? "roofs" : "auto"), buf;
+  else if (!strcmp(name, "building-roof-height")) v = mo.bld.roof_height;
+  else if (!strcmp(name, "building-roof-rms")) v = mo.bld.roof_rms;
+  else if (!strcmp(name, "building-roof-single")) v = mo.bld.roof_single;
   else if (!strcmp(name, "water")) return snprintf(buf, size, "%s", mo.water ? "on" : "off"), buf;
   else if (!strcmp(name, "water-min-area")) v = mo.wat.min_area;
   else if (!strcmp(name, "templates")) return snprintf(buf, size, "%s", mo.templates ? "on" : "off"), buf;
   else if (!strcmp(name, "basemap")) v = mo.basemap;
+  else if (!strcmp(name, "layers")) return snprintf(buf, size, "%s", mo.layers == IH_MAP_LAYERS_ALL ? "all" : "some"), buf;
   else if (!strcmp(name, "vector")) return snprintf(buf, size, "%s", mo.n_vector ? "some" : "none"), buf;
   else return NULL;
   snprintf(buf, size, "%.15g", v);
