@@ -135,6 +135,12 @@ ih_status ih_bld_run(const char *const *inputs, size_t n_inputs, const ih_raster
                             .skip = IH_SKIP_SCAN_ANGLE | IH_SKIP_USER_DATA | IH_SKIP_POINT_SOURCE |
                                     IH_SKIP_GPS_TIME | IH_SKIP_RGB | IH_SKIP_NIR |
                                     IH_SKIP_EXTRA_BYTES | IH_SKIP_WAVEPACKET | IH_SKIP_INTENSITY};
+  /* only the points that the grid can place (widened by a cell; ih_las_restrict) */
+  lo.has_bbox = 1;
+  lo.bbox[0] = dem->x0 - cell;
+  lo.bbox[1] = dem->y0 - ((double)ny + 1) * cell;
+  lo.bbox[2] = dem->x0 + ((double)nx + 1) * cell;
+  lo.bbox[3] = dem->y0 + cell;
   bld_pass pass = {g, nx, ny, dem->x0, dem->y0, cell, 0, roofs};
   for (size_t f = 0; f < n_inputs && !st; f++)
     if ((st = ih_las_each_point(inputs[f], &lo, each_point, &pass, err)))
