@@ -102,7 +102,7 @@ static void check_file(const char *shared, const char *name, int change_first, e
     CHECK_MSG(0, "cannot copy %s", src);
     return;
   }
-  ih_las_open_options o = {2, 0};
+  ih_las_open_options o = {.threads = 2};
   ih_las_reader *r = NULL;
   ih_error err = {0};
   CHECK_MSG(ih_las_open(path, &o, &r, &err) == IH_OK, "%s", err.message);

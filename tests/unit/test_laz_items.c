@@ -85,7 +85,7 @@ static const char *type_name(int t) {
 /* The whole reader against the twin's records. */
 static void check_reader(const char *laz, const uint8_t *twin_records, uint64_t n, size_t rl,
                          int threads) {
-  ih_las_open_options o = {threads, 0};
+  ih_las_open_options o = {.threads = threads};
   ih_las_reader *r;
   ih_error e = {0};
   CHECK_MSG(ih_las_open(laz, &o, &r, &e) == IH_OK, "%s", e.message);
@@ -115,7 +115,7 @@ static void check_pair(const char *dir, const char *laz_name, const char *las_na
   snprintf(las, sizeof las, "%s/data/lidar/%s", dir, las_name);
   ih_las_reader *rz, *rs;
   ih_error e = {0};
-  ih_las_open_options o = {1, 0};
+  ih_las_open_options o = {.threads = 1};
   if (ih_las_open(laz, &o, &rz, &e)) {
     CHECK_MSG(0, "%s", e.message);
     return;
