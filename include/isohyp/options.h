@@ -27,11 +27,16 @@
  *                 contour lies where the ground is further than that from its level;
  *                 0.25 (a quarter interval) by default, "none" for no bound
  *   vegetation, veg-*   the vegetation layer and its bands and thresholds (vegetation.h)
- *   buildings, building-min-area   buildings (521) from class 6 returns (buildings.h)
+ *   buildings, building-*   buildings (521) from class 6 returns, or from flat roofs of
+ *                 single returns where no input has class 6 (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
  *   water-lakes, water-lake-spread   lakes without returns (water.h)
  *   intensity, intensity-min/-max/-symbol   the intensity filter (intensity.h)
  *   vector        the user's vector files (vector.h), repeatable; none by default
+ *   layers        the map's layers a run makes (omap.h: contours, vegetation, water,
+ *                 cliffs, buildings, boulders, vector, north, basemap), "all" by default;
+ *                 given, on an existing map, only those are regenerated and the rest of
+ *                 the map is kept (src/pipeline/map_refresh.c)
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"), a LIMIT as a number or "none". ih_params_command() renders the
@@ -87,6 +92,9 @@ typedef struct ih_params {
   double veg_green_1, veg_green_2, veg_green_3, veg_under_1, veg_under_2;
   int buildings;           /* 0 / 1: buildings from class 6 (include/isohyp/buildings.h) */
   double building_min_area; /* m² */
+  int building_source;     /* ih_bld_source: auto, class6, roofs */
+  double building_roof_height, building_roof_rms; /* m */
+  double building_roof_single;
   int water;
   double water_min_area;    /* m² */
   int water_lakes;          /* 0 / 1: lakes without returns (water.h, src/water/wat_gaps.c) */
@@ -104,6 +112,8 @@ typedef struct ih_params {
   int north_lines;         /* 0 / 1 */
   int templates;           /* 0 / 1: the hillshade, slope, canopy and density GeoTIFFs as Mapper templates */
   ih_param_files vector;   /* the user's vector files (include/isohyp/vector.h) */
+  int layers;              /* bit set of the map's layers (omap.h IH_MAP_LAYER_*): the ones a
+                              run makes; on an existing map only these are regenerated */
 } ih_params;
 
 typedef enum ih_param_type {
@@ -119,7 +129,11 @@ typedef enum ih_param_type {
                           an ih_param_files; as a number its count; formatted as the names
                           joined by ", ", or "none". GET /api/options lists it as "files";
                           the server takes no file names from a request (it reads only the
-                          files it was started with: `isohyp serve --vector FILE`) */
+                          files it was started with: `isohyp serve --vector FILE`) */,
+  IH_PARAM_NAMES       /* a set of the names choices[] (the map's layers): an int bit set,
+                          bit k for choices[k]; max is every bit, the default; as text the
+                          names joined by "," or "all" for every one. GET /api/options
+                          lists it as "names" with its choices */
 } ih_param_type;
 
 typedef struct ih_param_desc {
@@ -147,6 +161,12 @@ size_t ih_param_count(void);
 const ih_param_desc *ih_param_at(size_t i);
 /* By name; NULL if none. */
 const ih_param_desc *ih_param_find(const char *name);
+/* The stage, or base-map layer, an option belongs to, for a form that groups them (the
+ * web app's Parameters step, GET /api/options "group"): "contours" (the contour method and
+ * its cartography), "map" (scale, DEM cells, templates), or the layer it tunes:
+ * "vegetation", "water", "buildings", "vector", "cliffs", "boulders", "north-lines" (the
+ * names of the preview's layers, src/server/preview_layers.h). Never NULL. */
+const char *ih_param_group(const ih_param_desc *d);
 
 /* Set one option from text (as on the command line). IH_ERR_ARG, with a message naming
  * the option, its range or choices, when the name is unknown or the value does not fit. */

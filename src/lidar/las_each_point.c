@@ -34,3 +34,12 @@ ih_status ih_las_each_point(const char *path, const ih_las_open_options *opts,
   ih_las_close(rd);
   return st;
 }
+
+void ih_las_box_of_grid(ih_las_open_options *opts, double x0, double y0, double cell, size_t nx,
+                        size_t ny) {
+  opts->has_bbox = 1;
+  opts->bbox[0] = x0 - cell;
+  opts->bbox[1] = y0 - ((double)ny + 1) * cell;
+  opts->bbox[2] = x0 + ((double)nx + 1) * cell;
+  opts->bbox[3] = y0 + cell;
+}

@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "isohyp/options.h"
+#include "server/styles.h"
 #include "isohyp/parallel.h"
 #include "server/area.h"
 #include "server/assets.h"
@@ -312,7 +313,7 @@ static char *command_line(serve_server *s, const ih_params *o) {
 static enum MHD_Result get_options(struct MHD_Connection *c) {
   json_w w;
   json_w_init(&w);
-  static const char *const types[] = {"number", "integer", "boolean", "choice", "number", "files"};
+  static const char *const types[] = {"number", "integer", "boolean", "choice", "number", "files", "names"};
   json_w_object(&w);
   json_w_key(&w, "options");
   json_w_array(&w);
@@ -325,10 +326,11 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
     json_w_kv_str(&w, "label", d->label);
     json_w_kv_str(&w, "help", d->help);
     json_w_kv_str(&w, "unit", d->unit);
+    json_w_kv_str(&w, "group", ih_param_group(d));
     json_w_key(&w, "default");
     if (d->type == IH_PARAM_BOOL)
       json_w_bool(&w, d->def != 0);
-    else if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_FILES || (d->zero_name && d->def == 0)) {
+    else if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_FILES || d->type == IH_PARAM_NAMES || (d->zero_name && d->def == 0)) {
       ih_param_format_default(d, def, sizeof def);
       json_w_string(&w, def);
     } else
@@ -340,7 +342,7 @@ static enum MHD_Result get_options(struct MHD_Connection *c) {
       if (d->zero_name) json_w_kv_str(&w, "auto", d->zero_name);
     }
     if (d->type == IH_PARAM_LIMIT) json_w_kv_str(&w, "none", "none"); /* the word for no limit */
-    if (d->type == IH_PARAM_CHOICE) {
+    if (d->type == IH_PARAM_CHOICE || d->type == IH_PARAM_NAMES) {
       json_w_key(&w, "choices");
       json_w_array(&w);
       for (size_t k = 0; d->choices[k]; k++) json_w_string(&w, d->choices[k]);
@@ -399,7 +401,7 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
   json_doc d;
   char msg[IH_ERROR_MAX + 64];
   if (parse_body(rs, &d, msg, sizeof msg)) return send_error(c, MHD_HTTP_BAD_REQUEST, "%s", msg);
-  static const char *const keys[] = {"file", "tile", "options", "compare", NULL};
+  static const char *const keys[] = {"file", "tile", "options", "compare", "layers", NULL};
   const json_node *root = json_root(&d);
   preview_request *req = calloc(1, sizeof *req);
   size_t file = 0, ti = 0, tj = 0;
@@ -427,6 +429,14 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
     }
   }
   if (!bad) bad = parse_options(s, &d, json_get(&d, root, "options"), &req->opt, msg, sizeof msg);
+  if (!bad) { /* "layers": true, the base map's layers too (preview_layers.h) */
+    const json_node *l = json_get(&d, root, "layers");
+    if (l && l->type != JSON_TRUE && l->type != JSON_FALSE && l->type != JSON_NULL) {
+      snprintf(msg, sizeof msg, "\"layers\" must be true or false");
+      bad = 1;
+    }
+    req->layers = l && l->type == JSON_TRUE;
+  }
   if (!bad) {
     const json_node *cmp = json_get(&d, root, "compare");
     if (cmp && cmp->type != JSON_NULL) {
@@ -464,6 +474,8 @@ static enum MHD_Result post_preview(serve_server *s, struct MHD_Connection *c, r
   req->ti = (int)ti, req->tj = (int)tj;
   req->threads = s->cfg.threads;
   req->command = command_line(s, &req->opt);
+  req->wmm = s->cfg.wmm;
+  req->declination = s->cfg.declination;
   serve_job *job = jobs_submit(&s->jobs, JOB_PREVIEW, preview_run, req, preview_request_free);
   return sse_response(c, job);
 }
@@ -896,6 +908,11 @@ static enum MHD_Result api(serve_server *s, struct MHD_Connection *c, const char
   if (!strcmp(url, "/api/options")) {
     if (!is_get(method)) return wrong_method(c, method, url);
     return get_options(c);
+  }
+  if (!strcmp(url, "/api/styles")) { /* the ISOM colours of the preview's layers (styles.h) */
+    if (!is_get(method)) return wrong_method(c, method, url);
+    char *text = styles_json();
+    return text ? send_json(c, MHD_HTTP_OK, text) : send_error(c, MHD_HTTP_INTERNAL_SERVER_ERROR, "out of memory");
   }
   if (!strcmp(url, "/api/command")) {
     if (strcmp(method, "POST")) return wrong_method(c, method, url);

@@ -140,6 +140,7 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
                             .skip = IH_SKIP_SCAN_ANGLE | IH_SKIP_USER_DATA | IH_SKIP_POINT_SOURCE |
                                     IH_SKIP_GPS_TIME | IH_SKIP_RGB | IH_SKIP_NIR |
                                     IH_SKIP_EXTRA_BYTES | IH_SKIP_WAVEPACKET};
+  ih_las_box_of_grid(&lo, dem->x0, dem->y0, cell, nx, ny); /* only what the grid places */
   for (size_t f = 0; f < n_inputs && !st; f++)
     if ((st = ih_las_each_point(inputs[f], &lo, gap_point, &p, err))) ih_error_prefix(err, "water: ");
   if (st) goto out;
