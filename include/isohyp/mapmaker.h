@@ -30,6 +30,7 @@
 
 #include "isohyp/buildings.h"
 #include "isohyp/water.h"
+#include "isohyp/intensity.h"
 #include "isohyp/vector.h"
 #include "isohyp/carto.h"
 #include "isohyp/dem.h"
@@ -81,6 +82,9 @@ typedef struct ih_mapmaker_options {
   int water;                   /* water (301) from class 9 (water.h; default on); no
                                   contours inside it */
   ih_wat_options wat;
+  int intensity;               /* the intensity filter (intensity.h; default off) */
+  ih_int_options inten;
+  char intensity_symbol[8];    /* its area symbol's code (default "301") */
   const char *vector[IH_VEC_FILES_MAX]; /* the user's vector files (vector.h: roads, paths, railways,
                                   power lines, fences, streams, buildings, water), n_vector
                                   of them; they take precedence over the lidar's 521/301 */
@@ -113,6 +117,14 @@ typedef struct ih_mapmaker_options {
   ih_status (*pin)(void *user, const struct ih_raster *dem, float *value, float *weight,
                    ih_error *err);
   void *pin_user;
+  unsigned layers;             /* bit set of the layers to make (omap.h IH_MAP_LAYER_*;
+                                  default IH_MAP_LAYERS_ALL, 0 reads as all) */
+  int refresh;                 /* when out_omap exists: regenerate only `layers` in it and
+                                  keep all its other objects, its symbols, templates and
+                                  view (src/pipeline/map_refresh.c); its georeferencing
+                                  must be this run's; out_png then draws the refreshed map
+                                  (its kept objects too). out_geojson is refused with
+                                  layers other than all */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -137,11 +149,21 @@ typedef struct ih_mapmaker_summary {
   double seconds_veg;
   size_t buildings;            /* 521 areas written */
   size_t building_returns;     /* class 6 returns seen */
+  ih_bld_source building_source; /* where the buildings came from: class 6 or, with no
+                                    class 6 in the inputs, roofs (buildings.h) */
+  size_t roof_returns;         /* IH_BLD_ROOFS: single returns on the roofs found */
   double seconds_buildings;
   size_t water_areas;          /* 301 areas written */
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
+  size_t lakes;                /* of them, lakes without returns (water.h) */
+  double lake_confidence_min;  /* the least sure of them (0 without) */
+  double lake_spread_max;      /* the largest rim spread of them, m */
+  size_t gaps_not_level;       /* enclosed no-return areas left out as not level */
+  size_t intensity_areas;      /* the intensity filter's areas written */
+  size_t intensity_singles, intensity_picked; /* single ground returns seen / in range */
+  double seconds_intensity;
   size_t vector_objects;       /* objects from the vector files (vector.h) */
   size_t vector_read, vector_unmapped, vector_outside, vector_invalid; /* features read, mapped
                                   by no rule, wholly outside the map's area (the DEM's cells
@@ -156,6 +178,10 @@ typedef struct ih_mapmaker_summary {
   int epsg;
   double seconds_dem, seconds_method, seconds_contours, seconds_carto, seconds_relief, seconds_write;
   double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
+  int refreshed;               /* out_omap existed and was refreshed (options.refresh) */
+  size_t refresh_kept, refresh_removed; /* its objects kept, and removed for the new ones */
+  size_t refresh_unpictured;   /* its objects the picture (out_png) leaves out: text, or
+                                  geometry an ih_map cannot hold */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
 } ih_mapmaker_summary;
