@@ -336,61 +336,31 @@ static int do_geom(reader *R, OGRGeometryH g, int have_field, double lv) {
  * Levels come from the DEM (the file has none), directions are checked against it. */
 
 static int omap_object(reader *R, const ih_georef *g, const char *text) {
-  /* "x y flags;x y;..." */
-  size_t cap = 64, n = 0;
-  double *px = malloc(cap * 2 * sizeof *px);
-  int *fl = malloc(cap * sizeof *fl);
-  if (!px || !fl) {
-    free(px), free(fl);
+  ih_map_vertex *v = NULL;
+  size_t cap = 0, n = ih__omap_coords(text, &v, &cap);
+  if (n == (size_t)-1) {
+    free(v);
     return -1;
-  }
-  const char *p = text;
-  while (*p) {
-    char *end;
-    double x = strtod(p, &end);
-    if (end == p) break;
-    p = end;
-    double y = strtod(p, &end);
-    if (end == p) break;
-    p = end;
-    long f = 0;
-    while (*p == ' ') p++;
-    if (*p != ';' && *p) f = strtol(p, &end, 10), p = end;
-    while (*p && *p != ';') p++;
-    if (*p == ';') p++;
-    if (n == cap) {
-      cap *= 2;
-      double *npx = realloc(px, cap * 2 * sizeof *px);
-      int *nfl = realloc(fl, cap * sizeof *fl);
-      if (!npx || !nfl) {
-        free(npx ? npx : px), free(nfl ? nfl : fl);
-        return -1;
-      }
-      px = npx, fl = nfl;
-    }
-    px[2 * n] = x, px[2 * n + 1] = y, fl[n] = (int)f;
-    n++;
   }
   OGRGeometryH line = OGR_G_CreateGeometry(wkbLineString);
   for (size_t k = 0; k < n;) {
     double gx, gy;
-    if ((fl[k] & 1) && k + 3 < n) {
+    if ((v[k].flags & 1) && k + 3 < n) {
       for (int s = 0; s < 8; s++) {
         double t = s / 8.0, u = 1 - t, a = u * u * u, b = 3 * u * u * t, c = 3 * u * t * t, d = t * t * t;
-        ih_georef_to_ground(g, a * px[2 * k] + b * px[2 * k + 2] + c * px[2 * k + 4] + d * px[2 * k + 6],
-                            a * px[2 * k + 1] + b * px[2 * k + 3] + c * px[2 * k + 5] + d * px[2 * k + 7],
+        ih_georef_to_ground(g, a * v[k].x + b * v[k + 1].x + c * v[k + 2].x + d * v[k + 3].x,
+                            a * v[k].y + b * v[k + 1].y + c * v[k + 2].y + d * v[k + 3].y,
                             &gx, &gy);
         OGR_G_AddPoint_2D(line, gx, gy);
       }
       k += 3;
     } else {
-      ih_georef_to_ground(g, px[2 * k], px[2 * k + 1], &gx, &gy);
+      ih_georef_to_ground(g, v[k].x, v[k].y, &gx, &gy);
       OGR_G_AddPoint_2D(line, gx, gy);
       k++;
     }
   }
-  free(px);
-  free(fl);
+  free(v);
   int rc = do_line(R, line, 0, NAN);
   OGR_G_DestroyGeometry(line);
   return rc;

@@ -5,21 +5,8 @@
 #include <math.h>
 #include <stdlib.h>
 
-size_t ih__gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap) {
-  if (!(max_gap > 0)) return 0;
-  const double res = r->dx;
-  long pad = (long)ceil(max_gap / res) + 1;
-  long W = (long)r->nx + 2 * pad, H = (long)r->ny + 2 * pad;
-  float *d = malloc((size_t)W * (size_t)H * sizeof *d);
-  if (!d) return (size_t)-1;
-  const float far = 1e30f;
-  for (long k = 0; k < W * H; k++) d[k] = far;
-  /* grid origin: the north-west corner of the padded grid */
-  double gx0 = r->x0 - pad * res, gy0 = r->y0 + pad * res;
-  for (size_t k = 0; k < n; k++) {
-    long c = (long)floor((pts[k].x - gx0) / res), w = (long)floor((gy0 - pts[k].y) / res);
-    if (c >= 0 && c < W && w >= 0 && w < H) d[w * W + c] = 0;
-  }
+void ih__chamfer(float *d, size_t nx, size_t ny) {
+  const long W = (long)nx, H = (long)ny;
   const float s2 = (float)M_SQRT2;
   for (long y = 0; y < H; y++)
     for (long x = 0; x < W; x++) {
@@ -43,6 +30,24 @@ size_t ih__gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_
       }
       d[y * W + x] = v;
     }
+}
+
+size_t ih__gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap) {
+  if (!(max_gap > 0)) return 0;
+  const double res = r->dx;
+  long pad = (long)ceil(max_gap / res) + 1;
+  long W = (long)r->nx + 2 * pad, H = (long)r->ny + 2 * pad;
+  float *d = malloc((size_t)W * (size_t)H * sizeof *d);
+  if (!d) return (size_t)-1;
+  const float far = 1e30f;
+  for (long k = 0; k < W * H; k++) d[k] = far;
+  /* grid origin: the north-west corner of the padded grid */
+  double gx0 = r->x0 - pad * res, gy0 = r->y0 + pad * res;
+  for (size_t k = 0; k < n; k++) {
+    long c = (long)floor((pts[k].x - gx0) / res), w = (long)floor((gy0 - pts[k].y) / res);
+    if (c >= 0 && c < W && w >= 0 && w < H) d[w * W + c] = 0;
+  }
+  ih__chamfer(d, (size_t)W, (size_t)H);
   /* a point anywhere in a cell is at most half a diagonal from its centre */
   float limit = (float)(max_gap / res + M_SQRT1_2);
   size_t masked = 0;

@@ -13,6 +13,12 @@
 #include "dem/point_bins.h"
 #include "isohyp/raster.h"
 
+/* The two-pass chamfer distance transform (weights 1 and √2 per cell) of d, nx x ny
+ * cells, in place: cells holding 0 are the seeds, every other cell must hold a value at
+ * least as large as any distance (1e30f), and ends with its distance in cells to the
+ * nearest seed. */
+void ih__chamfer(float *d, size_t nx, size_t ny);
+
 /* Set r's cells with no point of pts within max_gap (CRS units) to NaN. Returns the
  * number of cells masked, or (size_t)-1 when out of memory. */
 size_t ih__gap_mask(ih_raster *r, const ih_bin_point *pts, size_t n, double max_gap);

@@ -139,3 +139,31 @@ ih_status ih__omap_georef(xmlDocPtr doc, const char *path, ih_georef *g, ih_erro
   }
   return IH_OK;
 }
+
+size_t ih__omap_coords(const char *text, ih_map_vertex **v, size_t *cap) {
+  size_t n = 0;
+  const char *p = text;
+  while (*p) {
+    char *end;
+    double x = strtod(p, &end);
+    if (end == p) break;
+    p = end;
+    double y = strtod(p, &end);
+    if (end == p) break;
+    p = end;
+    long f = 0;
+    while (*p == ' ') p++;
+    if (*p != ';' && *p) f = strtol(p, &end, 10), p = end;
+    while (*p && *p != ';') p++;
+    if (*p == ';') p++;
+    if (n == *cap) {
+      size_t nc = *cap ? 2 * *cap : 256;
+      ih_map_vertex *nv = realloc(*v, nc * sizeof *nv);
+      if (!nv) return (size_t)-1;
+      *v = nv;
+      *cap = nc;
+    }
+    (*v)[n++] = (ih_map_vertex){x, y, (unsigned)f};
+  }
+  return n;
+}

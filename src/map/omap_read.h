@@ -11,6 +11,7 @@
 
 #include "isohyp/error.h"
 #include "isohyp/georef.h"
+#include "isohyp/omap.h"
 
 /* Parse the file at path (data NULL) or the bytes data[0..size) named path. The file is
  * untrusted: no network, no external DTD, no entity substitution, libxml2's default
@@ -36,5 +37,10 @@ int ih__xml_is(xmlNodePtr n, const char *name);
  * given otherwise). IH_ERR_FORMAT naming path when the map has no projected reference
  * point. */
 ih_status ih__omap_georef(xmlDocPtr doc, const char *path, ih_georef *g, ih_error *err);
+
+/* An object's coordinate text, "x y flags;x y;..." (paper µm, y down; Mapper's point
+ * flags, 1: the next three points are a cubic Bézier segment's), into (*v)[0..n), grown
+ * as needed (*cap its capacity); the count n, or (size_t)-1 when out of memory. */
+size_t ih__omap_coords(const char *text, ih_map_vertex **v, size_t *cap);
 
 #endif

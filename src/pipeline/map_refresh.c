@@ -282,36 +282,6 @@ out: /* after an error the markers are still in the tree, and go with it */
   return st;
 }
 
-/* "x y flags;x y;..." into v (paper µm, Mapper's flags); the count, or (size_t)-1 when
- * out of memory. */
-static size_t parse_coords(const char *text, ih_map_vertex **v, size_t *cap) {
-  size_t n = 0;
-  const char *p = text;
-  while (*p) {
-    char *end;
-    double x = strtod(p, &end);
-    if (end == p) break;
-    p = end;
-    double y = strtod(p, &end);
-    if (end == p) break;
-    p = end;
-    long f = 0;
-    while (*p == ' ') p++;
-    if (*p != ';' && *p) f = strtol(p, &end, 10), p = end;
-    while (*p && *p != ';') p++;
-    if (*p == ';') p++;
-    if (n == *cap) {
-      size_t nc = *cap ? 2 * *cap : 256;
-      ih_map_vertex *nv = realloc(*v, nc * sizeof *nv);
-      if (!nv) return (size_t)-1;
-      *v = nv;
-      *cap = nc;
-    }
-    (*v)[n++] = (ih_map_vertex){x, y, (unsigned)f};
-  }
-  return n;
-}
-
 ih_status ih__map_refresh_objects(const ih__map_refresh *r, ih_map **out, size_t *skipped, ih_error *err) {
   *out = NULL;
   *skipped = 0;
@@ -341,7 +311,7 @@ ih_status ih__map_refresh_objects(const ih__map_refresh *r, ih_map **out, size_t
         continue;
       }
       char *text = ih__xml_text(coords);
-      size_t n = text ? parse_coords(text, &v, &cap) : (size_t)-1;
+      size_t n = text ? ih__omap_coords(text, &v, &cap) : (size_t)-1;
       free(text);
       if (n == (size_t)-1) {
         st = ih_fail(err, IH_ERR_NOMEM, "out of memory");

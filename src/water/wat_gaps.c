@@ -39,6 +39,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dem/gap_mask.h"
 #include "isohyp/las.h"
 #include "water/wat_internal.h"
 
@@ -73,32 +74,11 @@ static void gap_point(void *user, const ih_point *p) {
   }
 }
 
-/* Two-pass chamfer distance (in cells) to the nearest cell with src[k] != 0. */
+/* Two-pass chamfer distance (in cells) to the nearest cell with src[k] != 0
+ * (ih__chamfer, src/dem/gap_mask.c). */
 static void chamfer(const uint8_t *src, float *d, size_t nx, size_t ny) {
-  const float far = 1e30f, s2 = (float)M_SQRT2;
-  for (size_t k = 0; k < nx * ny; k++) d[k] = src[k] ? 0 : far;
-  for (size_t y = 0; y < ny; y++)
-    for (size_t x = 0; x < nx; x++) {
-      float v = d[y * nx + x];
-      if (x > 0 && d[y * nx + x - 1] + 1 < v) v = d[y * nx + x - 1] + 1;
-      if (y > 0) {
-        if (d[(y - 1) * nx + x] + 1 < v) v = d[(y - 1) * nx + x] + 1;
-        if (x > 0 && d[(y - 1) * nx + x - 1] + s2 < v) v = d[(y - 1) * nx + x - 1] + s2;
-        if (x + 1 < nx && d[(y - 1) * nx + x + 1] + s2 < v) v = d[(y - 1) * nx + x + 1] + s2;
-      }
-      d[y * nx + x] = v;
-    }
-  for (size_t y = ny; y-- > 0;)
-    for (size_t x = nx; x-- > 0;) {
-      float v = d[y * nx + x];
-      if (x + 1 < nx && d[y * nx + x + 1] + 1 < v) v = d[y * nx + x + 1] + 1;
-      if (y + 1 < ny) {
-        if (d[(y + 1) * nx + x] + 1 < v) v = d[(y + 1) * nx + x] + 1;
-        if (x + 1 < nx && d[(y + 1) * nx + x + 1] + s2 < v) v = d[(y + 1) * nx + x + 1] + s2;
-        if (x > 0 && d[(y + 1) * nx + x - 1] + s2 < v) v = d[(y + 1) * nx + x - 1] + s2;
-      }
-      d[y * nx + x] = v;
-    }
+  for (size_t k = 0; k < nx * ny; k++) d[k] = src[k] ? 0 : 1e30f;
+  ih__chamfer(d, nx, ny);
 }
 
 static int cmp_float(const void *a, const void *b) {
