@@ -180,6 +180,10 @@ typedef struct ih_mapmaker_summary {
   double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
   int refreshed;               /* out_omap existed and was refreshed (options.refresh) */
   size_t refresh_kept, refresh_removed; /* its objects kept, and removed for the new ones */
+  size_t refresh_templates;    /* of `templates`, those it did not link yet, now linked */
+  size_t geojson_kept;         /* --layers: features of out_geojson kept from the file there
+                                  (src/pipeline/map_refresh_geojson.c); the run's, of the
+                                  named layers, are geojson_objects - geojson_kept */
   size_t refresh_unpictured;   /* its objects the picture (out_png) leaves out: text, or
                                   geometry an ih_map cannot hold */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,

@@ -248,7 +248,9 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
            s.refresh_removed);
     for (int k = 0; k < IH_MAP_LAYER_COUNT; k++)
       if (o->layers & (1u << k)) printf(" %s", ih_map_layer_name(k));
-    printf(" by %zu new ones; its georeferencing, symbols and templates as they were\n", s.objects);
+    printf(" by %zu new ones; its georeferencing and symbols as they were; %zu templates of those layers "
+           "written anew (%zu not linked before, now linked), the others as they were\n", s.objects, s.templates,
+           s.refresh_templates);
   }
   printf("%s: %zu cliffs (%zu impassable), %zu boulders (%zu large), %zu magnetic north lines\n",
          o->out_omap, s.cliffs, s.impassable_cliffs, s.boulders, s.large_boulders, s.north_lines);
@@ -287,11 +289,15 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
   if (s.basemap_contours)
     printf("%s: base map: %zu contours every %g m (101.2, a hidden helper symbol)\n", o->out_omap,
            s.basemap_contours, o->basemap);
-  if (s.templates)
+  if (s.templates && !s.refreshed)
     printf("%s: %zu templates (hillshade, slope%s) beside it\n", o->out_omap, s.templates,
            s.templates > 2 ? ", canopy height, vegetation density" : "");
   if (o->out_png) printf("%s: the whole map as a picture, %g dpi at 1:%u\n", o->out_png, o->png_dpi, o->scale);
-  if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
+  if (o->out_geojson && (s.refreshed || o->layers != IH_MAP_LAYERS_ALL))
+    printf("%s: %zu features of the named layers written anew, %zu of the other layers kept from the file there\n",
+           o->out_geojson, s.geojson_objects - s.geojson_kept, s.geojson_kept);
+  else if (o->out_geojson)
+    printf("%s: every object with its ISOM code\n", o->out_geojson);
   if (o->out_dem) printf("%s: the DEM\n", o->out_dem);
   fprintf(stderr, "isohyp: times: DEM %.2fs, vegetation %.2fs, buildings %.2fs, method %.2fs, contours %.2fs, cartography %.2fs, relief %.2fs, writing %.2fs (picture %.2fs)\n",
           s.seconds_dem, s.seconds_veg, s.seconds_buildings, s.seconds_method, s.seconds_contours, s.seconds_carto,

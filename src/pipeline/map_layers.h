@@ -12,6 +12,13 @@
 
 /* The template GeoTIFFs that a map run writes, in the order of the map's template list. */
 enum { IH_TPL_HILLSHADE, IH_TPL_SLOPE, IH_TPL_CANOPY, IH_TPL_VEGDENSITY, IH_TPL_COUNT };
+#define IH_TPL_ALL ((1u << IH_TPL_COUNT) - 1u)
+
+/* The templates (a bit set of IH_TPL_*) that belong to the map layers `layers` (a bit set
+ * of IH_MAP_LAYER_*, omap.h), for `--layers` on an existing map (map_refresh.c): hillshade
+ * and slope are pictures of the true DEM, which the contours, cliffs and boulders are made
+ * from; canopy height and vegetation density are the vegetation stage's rasters. */
+unsigned ih__map_templates_of_layers(unsigned layers);
 
 typedef struct ih__map_templates {
   size_t count;
@@ -20,13 +27,13 @@ typedef struct ih__map_templates {
   ih_omap_template items[IH_TPL_COUNT];  /* what the .omap links (paths into names) */
 } ih__map_templates;
 
-/* Register the templates of out_omap in outs (before the map itself, so that the map that
+/* Register the templates of out_omap of the set `kinds` (IH_TPL_ALL for a full run) in outs (before the map itself, so that the map that
  * links them is renamed into place last) and write them to their temporaries: hillshade
  * and slope of dem (the true DEM) on its grid; canopy height and vegetation density of veg
  * on its grid when veg has cells (lidar with vegetation). All in the CRS crs_wkt.
  * Errors name the final file. */
-ih_status ih__map_templates_write(const char *out_omap, const ih_raster *dem, const ih_veg_rasters *veg,
-                                  const char *crs_wkt, int threads,
+ih_status ih__map_templates_write(const char *out_omap, unsigned kinds, const ih_raster *dem,
+                                  const ih_veg_rasters *veg, const char *crs_wkt, int threads,
                                   ih__output_set *outs, ih__map_templates *t, ih_error *err);
 
 /* The base map: contours of dem (its units) at base + k * interval, simplified by

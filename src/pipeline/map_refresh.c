@@ -8,7 +8,14 @@
  * map re-saved by Mapper, whose symbol ids are its own, is read the same). An object of a
  * symbol in no layer (drawn by hand with a symbol no stage writes) or in a layer not named
  * is kept. The map's georeferencing must be the run's (scale, CRS, reference point): a
- * refresh from other data would put the new objects elsewhere, and is refused.
+ * refresh from other data would put the new objects elsewhere, and is refused (the
+ * message says which of them differs; nothing is written). Reprojecting the kept objects
+ * to another CRS or scale is not done: ISOM's symbols are sized for one scale, and a
+ * mapper's hand-drawn objects would move under their feet.
+ *
+ * The side outputs follow the objects: the run writes the templates of the refreshed
+ * layers again (src/pipeline/map_templates.c) and the merge links any the map does not
+ * link yet; --geojson merges the same way (src/pipeline/map_refresh_geojson.c).
  *
  * Mapper's XML format (version 9, as src/map/omap_write.c writes it) is edited as a
  * libxml2 tree: the new objects are the ones ih_omap_write wrote for the same map, copied
@@ -133,10 +140,14 @@ ih_status ih__map_refresh_georef(const ih__map_refresh *r, ih_georef *g, ih_erro
   if (e->scale != g->scale || e->epsg != g->epsg || fabs(e->ref_x - g->ref_x) > 1e-3 ||
       fabs(e->ref_y - g->ref_y) > 1e-3 || fabs(e->combined_scale_factor - g->combined_scale_factor) > 1.5e-6)
     return ih_fail(err, IH_ERR_ARG,
-                   "--layers: the existing map %s is georeferenced otherwise than this run (map: 1:%u, "
+                   "--layers: the existing map %s is georeferenced otherwise than this run (%s; map: 1:%u, "
                    "EPSG:%d, reference point %.3f %.3f, scale factor %.6f; run: 1:%u, EPSG:%d, %.3f %.3f, "
                    "%.6f): the same inputs, area, CRS and scale are needed to refresh its layers; "
-                   "nothing was written", r->path, e->scale, e->epsg, e->ref_x, e->ref_y,
+                   "nothing was written", r->path,
+                   e->scale != g->scale   ? "another scale: a refresh does not rescale a map"
+                   : e->epsg != g->epsg   ? "another CRS: a refresh does not reproject a map"
+                                          : "another reference point or scale factor: other inputs or area",
+                   e->scale, e->epsg, e->ref_x, e->ref_y,
                    e->combined_scale_factor, g->scale, g->epsg, g->ref_x, g->ref_y, g->combined_scale_factor);
   g->declination = e->declination;
   g->grivation = e->grivation;
@@ -174,6 +185,85 @@ static void recount(xmlNodePtr parts) {
     snprintf(num, sizeof num, "%zu", n);
     xmlSetProp(objs, (const xmlChar *)"count", (const xmlChar *)num);
   }
+}
+
+/* The file a <template> links: its name attribute, else the last part of its path. */
+static int template_name(xmlNodePtr t, char *buf, size_t size) {
+  char p[4096];
+  if (ih__xml_attr_text(t, "name", buf, size) && *buf) return 1;
+  if (!ih__xml_attr_text(t, "path", p, sizeof p)) return 0;
+  const char *slash = strrchr(p, '/');
+  snprintf(buf, size, "%s", slash ? slash + 1 : p);
+  return 1;
+}
+
+/* The templates of the fresh map (the ones this run wrote) that the map does not link yet
+ * (by file name: a map re-saved by Mapper has its own paths), linked at the end of its
+ * template list, with a reference in its view as the fresh map has it. A map with no
+ * <templates> at all (none that Mapper wrote) is left as it is. */
+static ih_status link_templates(xmlDocPtr doc, xmlDocPtr fresh, size_t *linked, ih_error *err) {
+  xmlNodePtr froot = xmlDocGetRootElement(fresh), root = xmlDocGetRootElement(doc);
+  xmlNodePtr ft = froot ? ih__xml_find(froot->children, "templates") : NULL;
+  xmlNodePtr mt = root ? ih__xml_find(root->children, "templates") : NULL;
+  if (!ft || !mt) return IH_OK;
+  xmlNodePtr fview = ih__xml_find(froot->children, "map_view"), view = ih__xml_find(root->children, "map_view");
+  xmlNodePtr frefs = fview ? ih__xml_find(fview->children, "templates") : NULL;
+  xmlNodePtr refs = view ? ih__xml_find(view->children, "templates") : NULL;
+  size_t n = 0, fk = 0;
+  xmlNodePtr defaults = NULL;
+  for (xmlNodePtr t = mt->children; t; t = t->next) {
+    n += ih__xml_is(t, "template");
+    if (!defaults && ih__xml_is(t, "defaults")) defaults = t;
+  }
+  for (xmlNodePtr f = ft->children; f; f = f->next) {
+    if (!ih__xml_is(f, "template")) continue;
+    size_t this_k = fk++;
+    char name[4096], other[4096];
+    if (!template_name(f, name, sizeof name)) continue;
+    int have = 0;
+    for (xmlNodePtr t = mt->children; t && !have; t = t->next)
+      have = ih__xml_is(t, "template") && template_name(t, other, sizeof other) && !strcmp(name, other);
+    if (have) continue;
+    xmlNodePtr copy = xmlDocCopyNode(f, doc, 1), nl = xmlNewDocText(doc, (const xmlChar *)"\n");
+    if (!copy || !nl) {
+      xmlFreeNode(copy);
+      xmlFreeNode(nl);
+      return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    }
+    adopt_ns(copy, mt->ns);
+    if (defaults) {
+      xmlAddPrevSibling(defaults, copy);
+      xmlAddPrevSibling(defaults, nl);
+    } else {
+      xmlAddChild(mt, nl);
+      xmlAddChild(mt, copy);
+    }
+    char num[32];
+    snprintf(num, sizeof num, "%zu", n);
+    if (refs) { /* its view as the fresh map's: the k-th reference there */
+      xmlNodePtr fref = NULL;
+      size_t q = 0;
+      for (xmlNodePtr e = frefs ? frefs->children : NULL; e && !fref; e = e->next)
+        if (ih__xml_is(e, "ref") && q++ == this_k) fref = e;
+      xmlNodePtr ref = fref ? xmlDocCopyNode(fref, doc, 1) : xmlNewDocNode(doc, NULL, (const xmlChar *)"ref", NULL);
+      if (!ref) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+      adopt_ns(ref, refs->ns);
+      xmlSetProp(ref, (const xmlChar *)"template", (const xmlChar *)num);
+      xmlAddChild(refs, ref);
+    }
+    n++;
+    ++*linked;
+  }
+  char num[32];
+  snprintf(num, sizeof num, "%zu", n);
+  xmlSetProp(mt, (const xmlChar *)"count", (const xmlChar *)num);
+  if (refs) {
+    size_t nr = 0;
+    for (xmlNodePtr e = refs->children; e; e = e->next) nr += ih__xml_is(e, "ref");
+    snprintf(num, sizeof num, "%zu", nr);
+    xmlSetProp(refs, (const xmlChar *)"count", (const xmlChar *)num);
+  }
+  return IH_OK;
 }
 
 ih_status ih__map_refresh_merge(ih__map_refresh *r, const char *fresh_path, unsigned layers,
@@ -264,6 +354,7 @@ ih_status ih__map_refresh_merge(ih__map_refresh *r, const char *fresh_path, unsi
     }
   }
   recount(parts);
+  if ((st = link_templates(r->doc, fresh, &stats->templates_linked, err))) goto out;
   xmlFreeDoc(fresh);
   fresh = NULL;
   /* write: the markers out first (the tree stays the map's) */

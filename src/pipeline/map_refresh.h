@@ -31,6 +31,7 @@ ih_status ih__map_refresh_georef(const ih__map_refresh *r, ih_georef *g, ih_erro
 
 typedef struct ih__map_refresh_stats {
   size_t kept, removed, added; /* objects of the map kept, of the named layers removed, new */
+  size_t templates_linked;     /* templates of the fresh map the map did not link, linked */
 } ih__map_refresh_stats;
 
 /* The merge: every object of the map whose symbol's code is in one of the layers of the
@@ -39,7 +40,9 @@ typedef struct ih__map_refresh_stats {
  * ih__map_refresh_georef) take their place (where the layer's first object was, else at
  * the end of the first part), referring to the map's symbol of the same code. The rest of
  * the map (notes, georeferencing, colours, symbols, other objects, templates, view) is
- * kept node for node. The result goes to out_path (may be fresh_path). IH_ERR_FORMAT when
+ * kept node for node, but that the fresh map's templates (the run's regenerated ones) that
+ * the map does not link (by file name) are linked at the end of its list. The result goes
+ * to out_path (may be fresh_path). IH_ERR_FORMAT when
  * the map lacks a symbol the new objects need, IH_ERR_IO naming the file. */
 ih_status ih__map_refresh_merge(ih__map_refresh *r, const char *fresh_path, unsigned layers,
                                 const char *out_path, ih__map_refresh_stats *stats, ih_error *err);
@@ -51,6 +54,16 @@ ih_status ih__map_refresh_merge(ih__map_refresh *r, const char *fresh_path, unsi
  * the map could not hold (fewer than 3 distinct vertices in a ring, a curve cut short)
  * are left out: *skipped counts them. */
 ih_status ih__map_refresh_objects(const ih__map_refresh *r, ih_map **out, size_t *skipped, ih_error *err);
+
+/* --geojson on a refresh (map_refresh_geojson.c): into out_path (a temporary of
+ * final_path, whose extension picks GeoJSON or GeoPackage), the features of `existing`
+ * (the file at final_path before the run; NULL or missing: none) whose code is in no
+ * layer of `layers`, and in place of the others the features of fresh_path (the run's
+ * GeoJSON) of those layers, in the run's order. The existing file must be in the CRS wkt
+ * and have a field "code". *kept, *added: features kept and written from the run. */
+ih_status ih__map_refresh_geojson(const char *existing, const char *fresh_path, unsigned layers,
+                                  const char *out_path, const char *final_path, const char *wkt,
+                                  size_t *kept, size_t *added, ih_error *err);
 
 void ih__map_refresh_close(ih__map_refresh *r);
 

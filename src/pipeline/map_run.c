@@ -636,6 +636,7 @@ static ih_status refresh_merge(ih__map_refresh *ref, const char *t_omap, unsigne
   s->refreshed = 1;
   s->refresh_kept = rs.kept;
   s->refresh_removed = rs.removed;
+  s->refresh_templates = rs.templates_linked;
   s->objects = rs.added;
   return IH_OK;
 }
@@ -707,11 +708,6 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 #define LAYER(k) ((L >> IH_MAP_LAYER_##k) & 1u)
   ih__map_refresh ref = {0};
   const int refresh = o->refresh && o->out_omap && access(o->out_omap, F_OK) == 0;
-  if (L != IH_MAP_LAYERS_ALL && o->out_geojson) {
-    s->refused = 1;
-    return ih_fail(err, IH_ERR_ARG, "--layers: the GeoJSON (--geojson) holds the whole map: make it "
-                   "with a run of every layer");
-  }
   if (refresh && (st = ih__map_refresh_open(o->out_omap, &ref, err))) return st;
   const int do_veg = o->vegetation && LAYER(VEGETATION), do_bld = o->buildings && LAYER(BUILDINGS);
   const int do_wat = o->water && (LAYER(WATER) || LAYER(CONTOURS)); /* no contours in water */
@@ -1095,9 +1091,11 @@ relief:;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
   ih__map_templates tpl = {0};
-  /* a unit (o->out_omap NULL) has no map to link them to; a refreshed map keeps its own */
-  if (o->templates && o->out_omap && !refresh) {
-    if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
+  /* a unit (o->out_omap NULL) has no map to link them to; a refreshed map gets those of
+   * its refreshed layers anew, the others stay (map_templates.c) */
+  const unsigned tpl_kinds = refresh ? ih__map_templates_of_layers(L) : IH_TPL_ALL;
+  if (o->templates && o->out_omap && tpl_kinds) {
+    if ((st = ih__map_templates_write(o->out_omap, tpl_kinds, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
                                       &tpl, err))) {
       ih__output_set_abort(&outs);
       goto out;
@@ -1108,6 +1106,10 @@ relief:;
   }
   const char *t_surface = NULL;
   ih_map *merged = NULL; /* a refreshed map's objects, for the picture */
+  /* --geojson with --layers: the run's GeoJSON to a temporary, then the named layers' of
+   * it merged with the other layers of the one there (map_refresh_geojson.c) */
+  const int gj_part = o->out_geojson && (refresh || L != IH_MAP_LAYERS_ALL);
+  ih__temp_file gj_run = {0};
   if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
@@ -1115,8 +1117,12 @@ relief:;
       !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
       !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
       !(st = refresh ? refresh_merge(&ref, t_omap, L, s, t_png ? &merged : NULL, err) : IH_OK) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &ins, o->intensity_symbol, &bld, &vec, &rs, s->dem.crs_wkt,
+      !(st = gj_part ? ih__temp_file_begin(&gj_run, o->out_geojson, err) : IH_OK) &&
+      !(st = t_geojson ? write_geojson(gj_part ? gj_run.path : t_geojson, &cs, &veg, &wat.polygons, &ins, o->intensity_symbol, &bld, &vec, &rs, s->dem.crs_wkt,
                                        o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
+      !(st = gj_part ? ih__map_refresh_geojson(refresh ? o->out_geojson : NULL, gj_run.path, L, t_geojson,
+                                               o->out_geojson, s->dem.crs_wkt, &s->geojson_kept,
+                                               &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
       !(st = t_png ? render_png(t_png, &m.r, u2m, merged ? merged : map, o, g.grivation, m.budget, &s->seconds_png, err)
@@ -1124,6 +1130,8 @@ relief:;
     st = ih__output_set_commit(&outs, err);
   else
     ih__output_set_abort(&outs);
+  if (gj_part && gj_run.path[0]) ih__temp_file_discard(&gj_run);
+  if (gj_part && !st) s->geojson_objects += s->geojson_kept;
   ih_map_free(merged);
   if (st) goto out;
   s->seconds_write = ih_now_seconds() - t4;

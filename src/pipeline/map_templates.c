@@ -23,6 +23,12 @@
  * up, so Mapper places them by the file itself. The .omap names each by its path relative
  * to the map and by its absolute path, as Mapper itself writes them. Written through GDAL into temporaries of
  * the map's output set (base/output_set.h): all outputs or none.
+ *
+ * `--layers` on an existing map (map_refresh.c) writes only the templates of the layers it
+ * regenerates (ih__map_templates_of_layers): hillshade and slope with the contours, cliffs
+ * or boulders, canopy height and vegetation density with the vegetation; the others stay
+ * as they are. Each is the same file a full run with the same options writes, renamed
+ * over the old one with the refreshed map in the same output set.
  */
 #define _DEFAULT_SOURCE /* realpath */
 #include "pipeline/map_layers.h"
@@ -140,17 +146,27 @@ static ih_status fill(int kind, const ih_raster *dem, const ih_veg_rasters *veg,
   return st;
 }
 
-ih_status ih__map_templates_write(const char *out_omap, const ih_raster *dem, const ih_veg_rasters *veg,
-                                  const char *crs_wkt, int threads,
+unsigned ih__map_templates_of_layers(unsigned layers) {
+  unsigned k = 0;
+  if (layers & ((1u << IH_MAP_LAYER_CONTOURS) | (1u << IH_MAP_LAYER_CLIFFS) | (1u << IH_MAP_LAYER_BOULDERS)))
+    k |= (1u << IH_TPL_HILLSHADE) | (1u << IH_TPL_SLOPE);
+  if (layers & (1u << IH_MAP_LAYER_VEGETATION)) k |= (1u << IH_TPL_CANOPY) | (1u << IH_TPL_VEGDENSITY);
+  return k;
+}
+
+ih_status ih__map_templates_write(const char *out_omap, unsigned kinds, const ih_raster *dem,
+                                  const ih_veg_rasters *veg, const char *crs_wkt, int threads,
                                   ih__output_set *outs, ih__map_templates *t, ih_error *err) {
   memset(t, 0, sizeof *t);
   int nk = veg && veg->nx && veg->ny && veg->canopy && veg->n_below ? IH_TPL_COUNT : IH_TPL_CANOPY;
   size_t most = dem->nx * dem->ny;
+  if (!(kinds & IH_TPL_ALL)) return IH_OK;
   if (nk == IH_TPL_COUNT && veg->nx * veg->ny > most) most = veg->nx * veg->ny;
   uint8_t *g = malloc(most), *a = malloc(most);
   ih_status st = g && a ? IH_OK : ih_fail(err, IH_ERR_NOMEM, "templates: out of memory");
   char final[IH_PATH_MAX];
   for (int k = 0; k < nk && !st; k++) {
+    if (!(kinds & (1u << k))) continue;
     const char *tmp;
     if ((st = template_path(out_omap, k, final, sizeof final, err))) break;
     if ((st = ih__output_set_add(outs, final, &tmp, err))) break;

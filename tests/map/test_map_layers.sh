@@ -15,7 +15,8 @@
 #   - `--layers vegetation` with no map there writes the vegetation only;
 #   - bad input: an unknown layer name is a usage error (exit 2); a corrupt existing map,
 #     or one georeferenced otherwise (another scale), fails (exit 1) and leaves the file
-#     as it was, with no temporary beside it; --geojson with --layers is refused (exit 2);
+#     as it was, with no temporary beside it (the GeoJSON and templates of a refresh:
+#     tests/map/test_map_layers_outputs.sh);
 #   - --png on a refresh draws the refreshed map: an unedited map's is a full run's
 #     picture (python3-gdal compares them), an edited one's shows the edits.
 # Skips (77) where Mapper, Xvfb, xdotool or ImageMagick are missing, unless CI=true.
@@ -111,8 +112,6 @@ check grep -q "trees" bad1.log
 "$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --scale 10000 > bad2.log 2>&1; rc=$?
 check [ $rc -eq 1 ]
 check grep -q "georeferenced otherwise" bad2.log
-"$ISOHYP" map demo/demo.las -o out/m.omap --declination 0 --layers vegetation --geojson out/m.geojson > bad3.log 2>&1; rc=$?
-check [ $rc -eq 2 ]
 check [ "$(md5sum < out/m.omap)" = "$sum0" ]
 head -c 20000 out/m.omap > bad/c.omap
 sum1=$(md5sum < bad/c.omap)
