@@ -59,7 +59,9 @@ static ih_status open_src(const char *path, const char *what, src *s, ih_error *
                    "remove it to write the named layers only", what, path, CPLGetLastErrorMsg());
   s->l = GDALDatasetGetLayerCount(s->ds) == 1 ? GDALDatasetGetLayer(s->ds, 0) : NULL;
   s->code = s->l ? OGR_FD_GetFieldIndex(OGR_L_GetLayerDefn(s->l), "code") : -1;
-  if (!s->l || s->code < 0)
+  /* no field "code" is no isohyp map's, but where there is no feature at all (GDAL's
+   * GeoJSON reader knows fields only from features: an empty layer has none) */
+  if (!s->l || (s->code < 0 && OGR_L_GetFeatureCount(s->l, TRUE) > 0))
     return ih_fail(err, IH_ERR_FORMAT, "--layers: %s %s is not an isohyp map's (%s)", what, path,
                    s->l ? "no field \"code\"" : "not one layer");
   return IH_OK;

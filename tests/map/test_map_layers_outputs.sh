@@ -18,6 +18,7 @@
 #     (../shared/tools/mapper/check_omap.sh);
 #   - a map made with --templates=off gets the vegetation templates linked by a vegetation
 #     refresh; --layers vegetation with --geojson where no GeoJSON is holds that layer only;
+#     --layers water --water=off takes the water's features out of the GeoJSON, and only them;
 #   - all or nothing: an existing GeoJSON that is not one, one in another CRS, a template
 #     path that is a folder (the commit fails), another scale or CRS of the map, and (not
 #     as root) an unwritable folder each fail with a message naming the file, and leave
@@ -101,6 +102,17 @@ named = set(sys.argv[3].split(','))
 a = [f for f in json.load(open(sys.argv[1]))['features']]
 b = [f for f in json.load(open(sys.argv[2]))['features'] if f['properties']['code'] in named]
 sys.exit(0 if a and a == b else 1)
+PY
+# a layer refreshed to nothing (--water=off): its features go, the others stay; an empty
+# run's GeoJSON (no feature, so no fields) is read as such
+cp mid/m.omap mid/m.geojson only/
+check M -o only/m.omap --geojson only/m.geojson --layers water --water=off > water.log 2>&1
+/usr/bin/python3 - only/m.geojson mid/m.geojson <<'PY' && pass || fail "--layers water --water=off: the GeoJSON"
+import json, sys
+a = [f for f in json.load(open(sys.argv[1]))['features']]
+b = [f for f in json.load(open(sys.argv[2]))['features']]
+sys.exit(0 if any(f['properties']['code'] == '301' for f in b) and
+         a == [f for f in b if f['properties']['code'] not in ('301', '302')] else 1)
 PY
 
 # 5. all or nothing: each failure leaves every file as it was and no temporary
