@@ -19,6 +19,7 @@
 #   - a map made with --templates=off gets the vegetation templates linked by a vegetation
 #     refresh; --layers vegetation with --geojson where no GeoJSON is holds that layer only;
 #     --layers water --water=off takes the water's features out of the GeoJSON, and only them;
+#     a GeoPackage is merged as the GeoJSON is;
 #   - all or nothing: an existing GeoJSON that is not one, one in another CRS, a template
 #     path that is a folder (the commit fails), another scale or CRS of the map, and (not
 #     as root) an unwritable folder each fail with a message naming the file, and leave
@@ -113,6 +114,23 @@ a = [f for f in json.load(open(sys.argv[1]))['features']]
 b = [f for f in json.load(open(sys.argv[2]))['features']]
 sys.exit(0 if any(f['properties']['code'] == '301' for f in b) and
          a == [f for f in b if f['properties']['code'] not in ('301', '302')] else 1)
+PY
+# a GeoPackage (--geojson F.gpkg) is merged the same way: after a vegetation refresh its
+# features are the full run's (f1) GeoJSON's, read through OGR
+mkdir gpkg
+check M -o gpkg/m.omap --geojson gpkg/m.gpkg > gpkg0.log 2>&1
+check M -o gpkg/m.omap --geojson gpkg/m.gpkg --layers vegetation $VOPT > gpkg1.log 2>&1
+/usr/bin/python3 - gpkg/m.gpkg f1/m.geojson <<'PY' && pass || fail "the GeoPackage after a vegetation refresh"
+import sys
+from osgeo import ogr
+def feats(p):
+    d = ogr.Open(p)
+    r = [(f.GetField('code'), f.GetGeometryRef().ExportToIsoWkt(), f.GetField('level') if f.GetFieldIndex('level') >= 0 else None)
+         for f in d.GetLayer(0)]
+    return r
+a, b = feats(sys.argv[1]), feats(sys.argv[2])
+print(f'gpkg: {len(a)} features, full run {len(b)}')
+sys.exit(0 if a and a == b else 1)
 PY
 
 # 5. all or nothing: each failure leaves every file as it was and no temporary
