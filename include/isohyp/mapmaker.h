@@ -22,8 +22,11 @@
  *
  * The map is bounded by memory: the raster takes 4 bytes a cell (16 MB a km² at 0.5 m),
  * the method's result as much again, and a run refuses an area too large for one map
- * (IH_ERR_NOMEM: limit it with a polygon). A batch mode that streams windows to disk is
- * not built.
+ * (IH_ERR_NOMEM: limit it with a polygon). Lidar inputs whose headers' bounds are wider or
+ * taller than map_unit are mapped instead as the work units of a plan (cluster.h), one
+ * after the other with finished neighbours frozen, and merged (merge.h): the peak memory
+ * is then that of one unit plus the merged map's objects (src/pipeline/map_units.c says
+ * which outputs this covers).
  */
 #ifndef ISOHYP_MAPMAKER_H
 #define ISOHYP_MAPMAKER_H
@@ -125,6 +128,10 @@ typedef struct ih_mapmaker_options {
                                   must be this run's; out_png then draws the refreshed map
                                   (its kept objects too). out_geojson is refused with
                                   layers other than all */
+  double map_unit;             /* metres (CRS units); lidar inputs whose bounds exceed it on
+                                  a side are mapped in work units of this edge and merged
+                                  (src/pipeline/map_units.c); INFINITY: always in memory.
+                                  Default 1000 (the options table's map-unit) */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -184,6 +191,10 @@ typedef struct ih_mapmaker_summary {
                                   geometry an ih_map cannot hold */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
+  size_t units;                /* > 0: mapped in this many work units of map_unit, merged
+                                  (map_units.c); the per-stage counts above are then 0 */
+  long unit_peak_rss_kib;      /* the process's peak RSS after the last unit */
+  size_t merged_lines, merged_joins, merged_areas; /* the merge's (merge.h) */
 } ih_mapmaker_summary;
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s);

@@ -37,6 +37,8 @@
  *                 cliffs, buildings, boulders, vector, north, basemap), "all" by default;
  *                 given, on an existing map, only those are regenerated and the rest of
  *                 the map is kept (src/pipeline/map_refresh.c)
+ *   map-unit      a survey larger than this (m) is mapped in work units of this edge and
+ *                 merged, in bounded memory (src/pipeline/map_units.c); none: in memory
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"), a LIMIT as a number or "none". ih_params_command() renders the
@@ -114,6 +116,7 @@ typedef struct ih_params {
   ih_param_files vector;   /* the user's vector files (include/isohyp/vector.h) */
   int layers;              /* bit set of the map's layers (omap.h IH_MAP_LAYER_*): the ones a
                               run makes; on an existing map only these are regenerated */
+  double map_unit;         /* m; INFINITY: none, one map in memory (mapmaker.h map_unit) */
 } ih_params;
 
 typedef enum ih_param_type {

@@ -239,6 +239,16 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
     ih_mapmaker_summary_free(&s);
     return s.refused ? IH_EXIT_USAGE : IH_EXIT_FAILED; /* a value that cannot work */
   }
+  if (s.units) { /* mapped in work units (src/pipeline/map_units.c): the merge's counts */
+    printf("%s: 1:%u, EPSG:%d, DEM cells %g m; mapped in %zu work units of %g m (map-unit), merged: %zu objects, "
+           "%zu lines (%zu joins at unit edges), %zu areas; declination %.2f°, grivation %.2f°; peak RSS %.0f MiB\n",
+           o->out_omap, o->scale, s.epsg, s.dem.res_m, s.units, o->map_unit, s.objects, s.merged_lines,
+           s.merged_joins, s.merged_areas, s.declination, s.grivation, s.unit_peak_rss_kib / 1024.0);
+    if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
+    fprintf(stderr, "isohyp: times: units %.2fs, merge %.2fs\n", s.seconds_dem, s.seconds_write);
+    ih_mapmaker_summary_free(&s);
+    return IH_EXIT_OK;
+  }
   printf("%s: 1:%u, EPSG:%d, %zu contours (%zu index), %zu knolls, %zu elongated knolls, %zu depressions, "
          "%zu slope lines, %zu form lines; declination %.2f°, convergence %.2f°, grivation %.2f°\n",
          o->out_omap, o->scale, s.epsg, s.contours, s.index_contours, s.knolls, s.elongated_knolls,

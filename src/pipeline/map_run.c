@@ -28,6 +28,7 @@
 #include "pipeline/map_layers.h"
 #include "pipeline/map_refresh.h"
 #include "pipeline/map_render.h"
+#include "pipeline/map_units.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   memset(o, 0, sizeof *o);
@@ -47,6 +48,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   snprintf(o->intensity_symbol, sizeof o->intensity_symbol, "301");
   o->templates = 1;
   o->layers = IH_MAP_LAYERS_ALL;
+  o->map_unit = 1000;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -711,6 +713,11 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->refused = 1;
     return ih_fail(err, IH_ERR_ARG, "--layers: the GeoJSON (--geojson) holds the whole map: make it "
                    "with a run of every layer");
+  }
+  if (!refresh) { /* a survey larger than map_unit: in work units, merged (map_units.c) */
+    int in_units = 0;
+    st = ih__map_units_run(inputs, n_inputs, o, s, &in_units, err);
+    if (in_units || st) return st;
   }
   if (refresh && (st = ih__map_refresh_open(o->out_omap, &ref, err))) return st;
   const int do_veg = o->vegetation && LAYER(VEGETATION), do_bld = o->buildings && LAYER(BUILDINGS);

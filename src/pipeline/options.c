@@ -100,6 +100,13 @@
  *   layers all          a map has every layer; a list regenerates only those of an
  *                       existing map (src/pipeline/map_refresh.c), which is the mapper's
  *                       way to refresh one layer after editing the map in Mapper
+ *   map-unit 1000 m     a lidar survey wider or taller than this is mapped as work units
+ *                       of this edge, one after the other, and merged (src/pipeline/
+ *                       map_units.c), so that the peak memory stays that of one unit
+ *                       whatever the area; 1000 m is `isohyp plan`'s unit, where a unit
+ *                       computes 1.64 times its core (a 250 m unit 4.2 times; issue 14),
+ *                       and its peak stays under ~200 MiB at 0.5 m cells
+ *                       (bench/bench_map_area.sh); none: one in-memory map whatever the area
  */
 #include "isohyp/options.h"
 
@@ -264,6 +271,10 @@ static const ih_param_desc table[] = {
     {"layers", IH_PARAM_NAMES, IH_MAP_LAYERS_ALL, 1, IH_MAP_LAYERS_ALL, "", ih_map_layer_names, NULL,
      "Layers", "the map's layers to make, comma-separated; on an existing map only these are "
      "regenerated and every other object (hand-drawn ones too) is kept", OFF(layers)},
+    {"map-unit", IH_PARAM_LIMIT, 1000, 100, 100000, "m", NULL, NULL, "Map unit",
+     "a lidar survey wider or taller than this is mapped in work units of this edge, one after "
+     "the other, and merged, so that memory stays that of one unit; none: one map in memory",
+     OFF(map_unit)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -279,7 +290,8 @@ const char *ih_param_group(const ih_param_desc *d) {
   } groups[] = {{"veg", "vegetation"},   {"building", "buildings"}, {"water", "water"},
                 {"cliff", "cliffs"},     {"boulder", "boulders"},   {"north-lines", "north-lines"},
                 {"vector", "vector"},    {"scale", "map"},          {"res", "map"},
-                {"templates", "map"}};
+                {"templates", "map"},
+                {"map-unit", "map"}};
   for (size_t k = 0; d && k < sizeof groups / sizeof *groups; k++)
     if (!strncmp(d->name, groups[k].prefix, strlen(groups[k].prefix))) return groups[k].group;
   return "contours";
@@ -716,5 +728,6 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->n_vector = (size_t)p->vector.n;
   o->layers = (unsigned)p->layers;
   o->refresh = p->layers != IH_MAP_LAYERS_ALL; /* the CLI also when --layers all is given */
+  o->map_unit = p->map_unit;
   return ih_veg_options_check(&o->veg, err);
 }

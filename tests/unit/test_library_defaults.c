@@ -87,6 +87,10 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "intensity-symbol")) return snprintf(buf, size, "%s", mo.intensity_symbol), buf;
   else if (!strcmp(name, "templates")) return snprintf(buf, size, "%s", mo.templates ? "on" : "off"), buf;
   else if (!strcmp(name, "basemap")) v = mo.basemap;
+  else if (!strcmp(name, "map-unit")) {
+    if (isinf(mo.map_unit)) return snprintf(buf, size, "none"), buf;
+    v = mo.map_unit;
+  }
   else if (!strcmp(name, "layers")) return snprintf(buf, size, "%s", mo.layers == IH_MAP_LAYERS_ALL ? "all" : "some"), buf;
   else if (!strcmp(name, "vector")) return snprintf(buf, size, "%s", mo.n_vector ? "some" : "none"), buf;
   else return NULL;

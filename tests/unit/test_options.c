@@ -36,7 +36,20 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 53);
+  CHECK(ih_param_count() == 54);
+  /* map-unit: 1000 m, 100..100000 or none (one map in memory), into the run's map_unit */
+  CHECK(o.map_unit == 1000);
+  {
+    ih_params v;
+    ih_params_default(&v);
+    CHECK(ih_param_set_text(&v, "map-unit", "none", &err) == IH_OK && isinf(v.map_unit));
+    CHECK(ih_param_set_text(&v, "map-unit", "50", &err) == IH_ERR_ARG);
+    CHECK(ih_param_set_text(&v, "map-unit", "250", &err) == IH_OK && v.map_unit == 250);
+    ih_mapmaker_options mo;
+    ih_mapmaker_options_default(&mo);
+    CHECK(mo.map_unit == 1000);
+    CHECK(ih_params_apply(&v, &mo, &err) == IH_OK && mo.map_unit == 250);
+  }
   CHECK(o.water == 1 && o.water_min_area == 64);
   CHECK(o.water_lakes == 1 && o.water_lake_spread == 0.3 && o.water_lake_min_area == 250);
   CHECK(o.intensity == 0 && o.intensity_min == 0 && o.intensity_max == 6000 && o.intensity_symbol == 301);
