@@ -47,7 +47,7 @@ for s in $sizes; do
     else measure "$scratch/m.omap" "$bin" map "$d/demo.las" --map-unit none >>"$scratch/a"; fi
     measure "$scratch/u.omap" "$bin" map "$d/demo.las" --map-unit "$unit" >>"$scratch/b"
   done
-  n=$(grep -o 'mapped in [0-9]* work units' "$scratch/log" | awk '{print $3}')
+  n=$(grep -o 'mapped in [0-9]* work units' "$scratch/log" | awk '{print $3}' || true)
   ca=$(cut -d' ' -f1 "$scratch/a" | median) ma=$(cut -d' ' -f2 "$scratch/a" | median)
   cb=$(cut -d' ' -f1 "$scratch/b" | median) mb=$(cut -d' ' -f2 "$scratch/b" | median)
   awk -v s="$s" -v ma="$ma" -v mb="$mb" -v ca="$ca" -v cb="$cb" -v n="${n:-1 (in memory)}" 'BEGIN {
