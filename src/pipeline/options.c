@@ -105,8 +105,8 @@
  *                       map_units.c), so that the peak memory stays that of one unit
  *                       whatever the area; 1000 m is `isohyp plan`'s unit, where a unit
  *                       computes 1.64 times its core (a 250 m unit 4.2 times; issue 14),
- *                       and its peak stays under ~200 MiB at 0.5 m cells
- *                       (bench/bench_map_area.sh); none: one in-memory map whatever the area
+ *                       and the map's peak stays under 256 MiB at 0.5 m cells (236 MiB
+ *                       at 2200 m, bench/README.md); none: one in-memory map whatever the area
  */
 #include "isohyp/options.h"
 
