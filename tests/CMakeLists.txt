@@ -105,7 +105,7 @@ if(CGAL_FOUND AND GEOS_REF_FOUND AND TEST test_score_reference)
   target_compile_definitions(score_reference PRIVATE NDEBUG)
   target_compile_options(score_reference PRIVATE -O2
     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
-  set_property(TEST test_score_reference APPEND PROPERTY ENVIRONMENT
+  set_property(TEST test_score_reference test_score_declared APPEND PROPERTY ENVIRONMENT
     "IH_SCORE_REFERENCE=$<TARGET_FILE:score_reference>")
 elseif(TEST test_score_reference)
   message(WARNING "CGAL or GEOS not found: test_score_reference will fail (install libcgal-dev and libgeos-dev, see scripts/install-deps.sh)")

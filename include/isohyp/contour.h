@@ -97,12 +97,25 @@ typedef struct ih_simplify_stats {
 ih_status ih_contours_simplify(ih_contour_set *set, double epsilon, ih_simplify_stats *stats,
                                ih_error *err);
 
+/* The declared direction of a contour file (issue 16): a text field (a GeoJSON property)
+ * named IH_CONTOUR_HIGHER_FIELD on each line feature, holding IH_CONTOUR_HIGHER_RIGHT when
+ * the line runs with HIGHER ground on its RIGHT (the convention above) or "left" when
+ * the other way round. isohyp's contour files say "right" on every line; ih_contours_read
+ * honours the field and orients by the DEM only the lines without it (other tools'
+ * sets: Karttapullautin's DXF, gdal_contour's, hand-made ones). Why: a method's lines
+ * are isolines of its own surface A, and the side where A is higher is the side the
+ * optimiser scored (score.h); the true DEM T can say otherwise along a line that lies
+ * off T's isoline, and reorienting it then scores a set the method never made. */
+#define IH_CONTOUR_HIGHER_FIELD "higher"
+#define IH_CONTOUR_HIGHER_RIGHT "right"
+
 /* Write the set, the format picked by the extension of `path`: .geojson/.json GeoJSON
  * (isohyp's own streaming writer, 15 significant digits like OGR's, the CRS as a "crs"
  * member naming its EPSG code, none when it has no EPSG code), .gpkg GeoPackage, .shp
  * ESRI Shapefile, .dxf DXF (these three through OGR). One LineString feature per line,
- * layer "contours", fields "level" (real) and "closed" (0/1). DXF cannot carry fields:
- * its lines are 3D with z = level. crs_wkt (may be NULL) becomes the layer's CRS. The output is written under a temporary name (a temporary folder for shapefiles)
+ * layer "contours", fields "level" (real), "closed" (0/1) and "higher" ("right": the
+ * declared direction above). DXF cannot carry fields: its lines are 3D with z = level
+ * and declare no direction. crs_wkt (may be NULL) becomes the layer's CRS. The output is written under a temporary name (a temporary folder for shapefiles)
  * in the same folder and renamed into place when complete. */
 ih_status ih_contours_write(const ih_contour_set *set, const char *path, const char *crs_wkt,
                             ih_error *err);
@@ -120,7 +133,10 @@ typedef struct ih_contour_read_stats {
   size_t level_field;   /* lines whose level came from an attribute */
   size_t level_z;       /* ... from the Z coordinate */
   size_t level_dem;     /* ... from the DEM sampled along the line, snapped to the interval */
-  size_t reversed;      /* lines reversed so that the DEM's higher side is on their right */
+  size_t reversed;      /* lines reversed so that the higher side is on their right (by
+                         * the DEM, or declared "left") */
+  size_t declared;      /* lines whose direction the file declared (IH_CONTOUR_HIGHER_FIELD)
+                         * and that were not oriented by the DEM */
   size_t skipped;       /* features without a line or without a usable level */
 } ih_contour_read_stats;
 
@@ -133,7 +149,9 @@ typedef struct ih_contour_read_stats {
  *     case; else the mean Z of a 3D line whose Z are not all 0 (DXF as Karttapullautin and
  *     GDAL write it); else the median of the DEM at the line's vertices, rounded to the
  *     nearest base + k*interval;
- *   - direction: reversed when the DEM 0.2 pixel to either side of its vertices says that
+ *   - direction: as declared by a field IH_CONTOUR_HIGHER_FIELD (above): "right" kept,
+ *     "left" reversed, the DEM not asked; .omap files and lines without the field:
+ *     reversed when the DEM 0.2 pixel to either side of its vertices says that
  *     the ground above the level is on the left (each side sample votes by its sign
  *     against the level; higher ground on the right, as contour.h); on a ring less than
  *     0.8 pixel wide or high, a quarter of the smaller of the two instead of 0.2 pixel;

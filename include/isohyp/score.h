@@ -57,6 +57,18 @@
  * scorer apply them, ih_score_contours scores the set given (the caller's: `isohyp score`
  * reads, clips and simplifies a file's lines first). ε = 0: the set as it is.
  *
+ * Direction of a file's lines (issue 16): the gradient at a vertex points to the line's
+ * right, so `isohyp score` must know which way a file's lines run. A file that declares
+ * it (contour.h: a text field "higher", "right" or "left", on each line) is taken at its
+ * word: isohyp's own contour files (`isohyp contours`: GeoJSON, GeoPackage, Shapefile)
+ * say "right" on every line, their direction being that of the method's surface A, the
+ * one optimize's objective scored. Lines without the field (Karttapullautin's DXF,
+ * gdal_contour's, hand-made sets, .omap files, whose lines Mapper lets a user redraw or
+ * reverse) are oriented by T, the DEM's majority along the line (ih_contours_read). The
+ * independent checker (tests/cgal/score_reference.cpp) honours the same field
+ * (tests/score/test_score_declared.sh: a declared backwards line is kept, an undeclared
+ * one turned, both scorers alike).
+ *
  * Dots (issue 16, item 5): a ring that encloses at most knoll_area (default 160 m², the
  * map's --knoll-max) is drawn on the map as a dot knoll, an elongated knoll or a
  * depression symbol, or dropped under --knoll-min (carto.h), not as a contour line: its

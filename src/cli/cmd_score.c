@@ -24,8 +24,10 @@ static void help(void) {
          "CONTOURS is any vector file OGR reads (GeoJSON, DXF, Shapefile, GeoPackage), in the\n"
          "DEM's CRS, or an OpenOrienteering Mapper .omap/.xmap (symbols 101, 102, 103, taken\n"
          "back to the ground through its georeferencing); the level of a line comes from a field level/elev/elevation/z, else its\n"
-         "Z, else the DEM along it snapped to the interval; lines are turned so that the\n"
-         "DEM's higher side is on their right, and clipped to the DEM.\n\n"
+         "Z, else the DEM along it snapped to the interval; a line whose field \"higher\" says\n"
+         "\"right\" or \"left\" (isohyp's own files say \"right\") keeps that direction, the\n"
+         "others are turned so that the DEM's higher side is on their right; all are\n"
+         "clipped to the DEM.\n\n"
          "  --interval M     contour interval (default 5); also snaps levels taken from the DEM\n"
          "  --base M         levels are BASE + k*INTERVAL (default 0)\n"
          "  --lambda L       weight of the energy term (default 0.01)\n"
@@ -236,16 +238,18 @@ int cmd_score(int argc, char **argv) {
     if (per_line && print_line_terms(&C, &s, &so, 1)) goto nomem;
     if (cpath)
       printf(",\"read\":{\"features\":%zu,\"level_field\":%zu,\"level_z\":%zu,\"level_dem\":%zu,"
-             "\"reversed\":%zu,\"skipped\":%zu}",
-             rs.features, rs.level_field, rs.level_z, rs.level_dem, rs.reversed, rs.skipped);
+             "\"reversed\":%zu,\"declared\":%zu,\"skipped\":%zu}",
+             rs.features, rs.level_field, rs.level_z, rs.level_dem, rs.reversed, rs.declared,
+             rs.skipped);
     printf("}\n");
   } else {
     printf("%s: %zu cells, %zu contour lines%s%s, %zu interpolation sites\n", dem_path, s.cells,
            s.lines, cpath ? " from " : " (own isolines)", cpath ? cpath : "", s.sites);
     if (cpath)
       printf("  read: %zu lines (levels: %zu from a field, %zu from Z, %zu from the DEM), "
-             "%zu reversed, %zu skipped\n",
-             rs.features, rs.level_field, rs.level_z, rs.level_dem, rs.reversed, rs.skipped);
+             "%zu reversed, %zu with a declared direction, %zu skipped\n",
+             rs.features, rs.level_field, rs.level_z, rs.level_dem, rs.reversed, rs.declared,
+             rs.skipped);
     printf("  interval %g, lambda %g, min slope %g, simplify %g, dots up to %g%s\n", so.interval,
            so.lambda, ms, so.simplify, so.knoll_area, so.exact ? ", exact" : "");
     /* the two terms of S side by side: mse and lambda * energy */

@@ -114,7 +114,8 @@ ih_status ih__contours_write_geojson_file(const ih_contour_set *set, const char 
     char *p = buf;
     p += sprintf(p, "%s{ \"type\": \"Feature\", \"properties\": { \"level\": ", i ? ",\n" : "");
     p = put_num(p, l->level, 1);
-    p += sprintf(p, ", \"closed\": %d }, \"geometry\": { \"type\": \"LineString\", \"coordinates\": [ ",
+    p += sprintf(p, ", \"closed\": %d, \"" IH_CONTOUR_HIGHER_FIELD "\": \"" IH_CONTOUR_HIGHER_RIGHT
+                    "\" }, \"geometry\": { \"type\": \"LineString\", \"coordinates\": [ ",
                  l->closed ? 1 : 0);
     for (size_t k = 0; k < l->n; k++) {
       if (p - buf > (ptrdiff_t)(BUF - 128)) {

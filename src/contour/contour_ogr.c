@@ -75,10 +75,14 @@ static ih_status write_layer(const ih_contour_set *set, const char *drvname, con
   if (!dxf) {
     OGRFieldDefnH fl = OGR_Fld_Create("level", OFTReal);
     OGRFieldDefnH fc = OGR_Fld_Create("closed", OFTInteger);
+    OGRFieldDefnH fh = OGR_Fld_Create(IH_CONTOUR_HIGHER_FIELD, OFTString); /* contour.h */
+    OGR_Fld_SetWidth(fh, 5);
     int bad = OGR_L_CreateField(lyr, fl, TRUE) != OGRERR_NONE ||
-              OGR_L_CreateField(lyr, fc, TRUE) != OGRERR_NONE;
+              OGR_L_CreateField(lyr, fc, TRUE) != OGRERR_NONE ||
+              OGR_L_CreateField(lyr, fh, TRUE) != OGRERR_NONE;
     OGR_Fld_Destroy(fl);
     OGR_Fld_Destroy(fc);
+    OGR_Fld_Destroy(fh);
     if (bad) {
       st = ih_fail(err, IH_ERR_IO, "%s: cannot create the fields: %s", path, gdal_msg());
       GDALClose(ds);
@@ -120,6 +124,7 @@ static ih_status write_layer(const ih_contour_set *set, const char *drvname, con
                       0);
       OGR_F_SetFieldDouble(f, 0, l->level);
       OGR_F_SetFieldInteger(f, 1, l->closed ? 1 : 0);
+      OGR_F_SetFieldString(f, 2, IH_CONTOUR_HIGHER_RIGHT);
     }
     OGR_F_SetGeometryDirectly(f, g);
     if (OGR_L_CreateFeature(lyr, f) != OGRERR_NONE)

@@ -11,7 +11,12 @@
  *     rounded to the nearest base + k*interval;
  *   - clipped to the rectangle of the DEM's pixel centres (the domain of the score), by
  *     segment (Liang–Barsky); a ring that is cut becomes open pieces;
- *   - direction: at every vertex the DEM 0.2 pixel to the right and to the left of the
+ *   - direction: as the file declares it, when the feature has a text field "higher"
+ *     (contour.h, IH_CONTOUR_HIGHER_FIELD; any case) holding "right" (higher ground on
+ *     the line's right: kept as it is; isohyp's own GeoJSON, GeoPackage and Shapefile
+ *     write it) or "left" (reversed); the DEM is not asked then. Otherwise (KP's DXF,
+ *     gdal_contour, hand-made sets, .omap files: Mapper keeps no such convention through
+ *     its editing) at every vertex the DEM 0.2 pixel to the right and to the left of the
  *     line (along the normal of the bisector of its segments) is compared with the level;
  *     the line is reversed when the votes say the higher side is the left one (contour.h:
  *     higher ground on the right). Rings as well as open lines; on a ring less than 0.8
@@ -64,6 +69,8 @@ typedef struct {
   size_t nlines, caplines;
   ih_contour_read_stats st;
   int nomem;
+  int declared; /* the current feature's declared direction: +1 higher ground on the
+                 * right, -1 on the left, 0 none (oriented by the DEM) */
 } reader;
 
 static int vpush(vbuf *b, double x, double y) {
@@ -161,6 +168,14 @@ static int clip_add(reader *R, const double *xy, size_t n, int closed, double le
   return rc;
 }
 
+static void reverse_xy(double *xy, size_t n) {
+  for (size_t a = 0, b = n ? n - 1 : 0; a < b; a++, b--) {
+    double tx = xy[2 * a], ty = xy[2 * a + 1];
+    xy[2 * a] = xy[2 * b], xy[2 * a + 1] = xy[2 * b + 1];
+    xy[2 * b] = tx, xy[2 * b + 1] = ty;
+  }
+}
+
 /* Reverse the line when the DEM says its higher side is on the left; 1 when reversed.
  * Each vertex votes with the DEM 0.2 pixel to its right (above the level: +1, below: -1)
  * and 0.2 pixel to its left (below the level: +1, above: -1); samples outside the DEM or
@@ -197,12 +212,19 @@ static int orient(const reader *R, double *xy, size_t n, int closed, double leve
     if (!isnan(zl)) vote += (zl < level) - (zl > level);
   }
   if (vote >= 0) return 0;
-  for (size_t a = 0, b = n - 1; a < b; a++, b--) {
-    double tx = xy[2 * a], ty = xy[2 * a + 1];
-    xy[2 * a] = xy[2 * b], xy[2 * a + 1] = xy[2 * b + 1];
-    xy[2 * b] = tx, xy[2 * b + 1] = ty;
-  }
+  reverse_xy(xy, n);
   return 1;
+}
+
+/* The declared direction of a feature (contour.h, IH_CONTOUR_HIGHER_FIELD): +1 "right",
+ * -1 "left" (either case), 0 when the field is missing, empty or holds anything else. */
+static int field_higher(OGRFeatureH f, OGRFeatureDefnH defn) {
+  int i = OGR_FD_GetFieldIndex(defn, IH_CONTOUR_HIGHER_FIELD); /* case-insensitive */
+  if (i < 0 || OGR_Fld_GetType(OGR_FD_GetFieldDefn(defn, i)) != OFTString ||
+      !OGR_F_IsFieldSetAndNotNull(f, i))
+    return 0;
+  const char *s = OGR_F_GetFieldAsString(f, i);
+  return !strcasecmp(s, IH_CONTOUR_HIGHER_RIGHT) ? 1 : !strcasecmp(s, "left") ? -1 : 0;
 }
 
 static int field_level(OGRFeatureH f, OGRFeatureDefnH defn, double *level) {
@@ -284,7 +306,14 @@ static int do_line(reader *R, OGRGeometryH g, int have_field, double field_lv) {
     return 0;
   }
   R->st.features++;
-  if (orient(R, b.xy, b.n, closed, level)) R->st.reversed++;
+  if (R->declared) { /* the file says which side is higher: honoured, not checked */
+    R->st.declared++;
+    if (R->declared < 0) {
+      reverse_xy(b.xy, b.n);
+      R->st.reversed++;
+    }
+  } else if (orient(R, b.xy, b.n, closed, level))
+    R->st.reversed++;
   int rc = clip_add(R, b.xy, b.n, closed, level);
   free(b.xy);
   return rc;
@@ -458,6 +487,7 @@ static ih_status read_contours(const char *path, const char *data, size_t size,
     while (!rc && (f = OGR_L_GetNextFeature(layer))) {
       double lv = NAN;
       int hf = field_level(f, defn, &lv);
+      R.declared = field_higher(f, defn);
       OGRGeometryH g = OGR_F_GetGeometryRef(f);
       if (!g || other_isom_code(f, defn)) R.st.skipped++;
       else rc = do_geom(&R, g, hf, lv);

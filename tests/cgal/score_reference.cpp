@@ -8,7 +8,8 @@
 //   - GEOS brings the set to the normal form: clip to the rectangle of T's cell centres
 //     (GEOSIntersection, the pieces of a cut line merged again with GEOSLineMerge), orient
 //     every line so that higher ground is on its right (T sampled 0.2 pixel to either side
-//     of its vertices), topology-preserving simplification at ε (GEOS's
+//     of its vertices) unless its feature declares its direction (a text field "higher":
+//     "right" kept, "left" reversed; contour.h, as isohyp's own files write it), topology-preserving simplification at ε (GEOS's
 //     TopologyPreservingSimplifier, Douglas-Peucker, rings first cut at the three anchors
 //     contour.h documents so that they keep a triangle), then drop every line whose extent
 //     (the diagonal of its bounding box) is under ε (--drop-first: before simplifying);
@@ -45,6 +46,7 @@
 #include <ogr_api.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -68,6 +70,8 @@ typedef CGAL::Interpolation_gradient_fitting_traits_2<K> Traits;
 
 struct Line {
   double level;
+  int declared = 0;  // the file's field "higher": +1 "right" (kept), -1 "left" (reversed
+                     // when read), 0 none (oriented by T); contour.h's declared direction
   std::vector<double> xy;  // x0 y0 x1 y1 ...; a ring repeats its first vertex at the end
   bool closed() const {
     size_t n = xy.size() / 2;
@@ -128,11 +132,20 @@ static Dem read_dem(const char *path) {
   return d;
 }
 
-static void add_ogr_line(OGRGeometryH g, double level, std::vector<Line> &out) {
+static void reverse(Line &l) {
+  size_t n = l.xy.size() / 2;
+  for (size_t k = 0; k < n / 2; k++) {
+    std::swap(l.xy[2 * k], l.xy[2 * (n - 1 - k)]);
+    std::swap(l.xy[2 * k + 1], l.xy[2 * (n - 1 - k) + 1]);
+  }
+}
+
+static void add_ogr_line(OGRGeometryH g, double level, int declared, std::vector<Line> &out) {
   OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(g));
   if (t == wkbLineString || t == wkbLinearRing) {
     Line l;
     l.level = level;
+    l.declared = declared;
     int n = OGR_G_GetPointCount(g);
     for (int k = 0; k < n; k++) {
       double x = OGR_G_GetX(g, k), y = OGR_G_GetY(g, k);
@@ -141,11 +154,12 @@ static void add_ogr_line(OGRGeometryH g, double level, std::vector<Line> &out) {
       l.xy.push_back(x);
       l.xy.push_back(y);
     }
+    if (declared < 0) reverse(l);
     if (l.xy.size() >= 4) out.push_back(l);
   } else if (t == wkbMultiLineString || t == wkbGeometryCollection || t == wkbPolygon ||
              t == wkbMultiPolygon) {
     for (int k = 0; k < OGR_G_GetGeometryCount(g); k++)
-      add_ogr_line(OGR_G_GetGeometryRef(g, k), level, out);
+      add_ogr_line(OGR_G_GetGeometryRef(g, k), level, declared, out);
   }
 }
 
@@ -160,12 +174,19 @@ static std::vector<Line> read_lines(const char *path) {
     for (const char *name : {"level", "elev", "elevation", "z"})
       if (field < 0) field = OGR_FD_GetFieldIndex(defn, name);  // case-insensitive
     if (field < 0) die("%s: layer %d has no level field (level, elev, elevation, z)", path, li);
+    int higher = OGR_FD_GetFieldIndex(defn, "higher");  // the declared direction
     OGR_L_ResetReading(layer);
     OGRFeatureH f;
     while ((f = OGR_L_GetNextFeature(layer)) != nullptr) {
       OGRGeometryH g = OGR_F_GetGeometryRef(f);
+      int declared = 0;
+      if (higher >= 0 && OGR_F_IsFieldSetAndNotNull(f, higher)) {
+        std::string h = OGR_F_GetFieldAsString(f, higher);
+        for (char &c : h) c = (char)std::tolower((unsigned char)c);
+        declared = h == "right" ? 1 : h == "left" ? -1 : 0;
+      }
       if (g && OGR_F_IsFieldSetAndNotNull(f, field))
-        add_ogr_line(g, OGR_F_GetFieldAsDouble(f, field), out);
+        add_ogr_line(g, OGR_F_GetFieldAsDouble(f, field), declared, out);
       OGR_F_Destroy(f);
     }
   }
@@ -182,7 +203,8 @@ static GEOSGeometry *to_geos(const Line &l) {
   return GEOSGeom_createLineString_r(G, cs);
 }
 
-static void from_geos(const GEOSGeometry *g, double level, std::vector<Line> &out) {
+static void from_geos(const GEOSGeometry *g, double level, std::vector<Line> &out,
+                      int declared = 0) {
   int t = GEOSGeomTypeId_r(G, g);
   if (t == GEOS_LINESTRING || t == GEOS_LINEARRING) {
     const GEOSCoordSequence *cs = GEOSGeom_getCoordSeq_r(G, g);
@@ -190,6 +212,7 @@ static void from_geos(const GEOSGeometry *g, double level, std::vector<Line> &ou
     GEOSCoordSeq_getSize_r(G, cs, &n);
     Line l;
     l.level = level;
+    l.declared = declared;
     for (unsigned k = 0; k < n; k++) {
       double x, y;
       GEOSCoordSeq_getXY_r(G, cs, k, &x, &y);
@@ -201,7 +224,7 @@ static void from_geos(const GEOSGeometry *g, double level, std::vector<Line> &ou
     if (l.xy.size() >= 4) out.push_back(l);
   } else if (t == GEOS_MULTILINESTRING || t == GEOS_GEOMETRYCOLLECTION) {
     for (int k = 0; k < GEOSGetNumGeometries_r(G, g); k++)
-      from_geos(GEOSGetGeometryN_r(G, g, k), level, out);
+      from_geos(GEOSGetGeometryN_r(G, g, k), level, out, declared);
   }  // points (a line touching the box at one point) are not lines
 }
 
@@ -381,12 +404,13 @@ int main(int argc, char **argv) {
     GEOSGeometry *c = GEOSIntersection_r(G, g, box);
     if (!c) die("GEOS intersection failed");
     GEOSGeometry *m = GEOSLineMerge_r(G, c);  // the pieces of a cut ring back into one
-    from_geos(m ? m : c, l.level, clipped);
+    from_geos(m ? m : c, l.level, clipped, l.declared);
     GEOSGeom_destroy_r(G, g);
     GEOSGeom_destroy_r(G, c);
     if (m) GEOSGeom_destroy_r(G, m);
   }
-  for (Line &l : clipped) orient(l, T);
+  for (Line &l : clipped)
+    if (!l.declared) orient(l, T);  // a declared direction is the file's (contour.h)
   if (drop_first) clipped = drop_small(clipped, eps);
 
   // 2. topology-preserving simplification of the whole set together, 3. drop under eps

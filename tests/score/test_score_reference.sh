@@ -8,7 +8,8 @@
 # each, at intervals 5 m and 2.5 m, three contour sets: `isohyp contours --method raw`
 # and `--method smooth` (GeoJSON) and gdal_contour's lines (GeoPackage, field "level",
 # running half a cell past the cell centres, so clipped by the normal form); on the DTM
-# windows at 2.5 m also the raw lines reversed, which both must turn back (all but
+# windows at 2.5 m also the raw lines reversed and without their declared direction
+# (contour.h's field "higher"), which both must turn back (all but
 # marching squares' 1e-4 m slivers, which have no side: S and mse to 0.5%). Each set is
 # scored by both; they must agree to 10% in S and 2% in mse, and rank the three sets of a
 # DEM and interval the same way by S (a pair whose reference S differ by under 1% is a tie,
@@ -61,6 +62,7 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 for f in d["features"]:
     f["geometry"]["coordinates"].reverse()
+    f["properties"].pop("higher", None)  # undeclared: both must orient them by the DEM
 json.dump(d, open(sys.argv[2], "w"))
 PY
       check test $? -eq 0
