@@ -127,7 +127,9 @@ typedef struct ih_method_stats {
   int area_fallback;    /* optimize by ih_method_run as a mosaic: 0 its own result (the
                            windows' λ, area_lambda) was kept; 1 raw's, 2 smooth's, 3 the
                            mosaic whose windows all use λ, which scored lower over the
-                           whole area (method_run.c) */
+                           whole area, 4 the mosaic over the box of T's valid cells only
+                           (where that box takes fewer windows, and
+                           no pins are given; method_run.c) */
 } ih_method_stats;
 
 /* One tile: T (raster, square pixels) → A (T->nx * T->ny floats, caller's). frozen and
@@ -259,7 +261,8 @@ ih_status ih_method_options_in_units(const ih_method_options *o, ih_method_units
  *            zero: per-tile scores come through mo->on_tile). optimize's mosaic is
  *            then scored over the whole of T against raw's and smooth's and, with
  *            mo->area_lambda and more than one window, the mosaic whose windows use λ,
- *            and the lowest S is what A gets (stats->area_fallback says which).
+ *            and, when the box of T's valid cells takes fewer windows than T and
+ *            mo has no pins, the mosaic over that box only; the lowest S is what A gets (stats->area_fallback says which).
  * When u.xy_metres differs from u.z_metres (a geographic CRS) the methods run on a copy
  * of T's geometry scaled so that its cells are in z's unit (slopes are then dz/dx in one
  * unit); A is on T's grid either way. Fails as ih_method_tile / ih_method_mosaic, or

@@ -362,6 +362,9 @@ int cmd_contours(int argc, char **argv) {
   if (!st && mstats.area_fallback == 3)
     fprintf(stderr, "isohyp: optimize: the windows' mosaic with lambda unscaled scores lower "
             "over the whole DEM than with the windows' lambda: kept it\n");
+  else if (!st && mstats.area_fallback == 4)
+    fprintf(stderr, "isohyp: optimize: the mosaic over the box of the DEM's data scores lower "
+            "over the whole DEM than over the whole grid: kept it\n");
   else if (!st && mstats.area_fallback)
     fprintf(stderr, "isohyp: optimize: %s's contours score lower over the whole DEM than the "
             "optimised windows' mosaic: kept %s's\n", mstats.area_fallback == 1 ? "raw" : "smooth",

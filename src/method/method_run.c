@@ -51,6 +51,65 @@ static int add_tile_stats(void *user, const ih_mosaic_tile *t) {
   return s->mo->on_tile ? s->mo->on_tile(s->mo->on_tile_user, t) : 0;
 }
 
+static size_t windows_along(size_t n, size_t tile, size_t step) {
+  return n <= tile ? 1 : 1 + (n - tile + step - 1) / step;
+}
+
+/* The mosaic over the box of T's valid cells only, grown by half the windows' overlap
+ * (16 cells; on chablais_steep at 5 m, one window, margins of 0, 8, 16 and 32 cells gave
+ * S 0.077, 0.033, 0.030 and 0.046 over the area: the ghost corners sit at the box's
+ * corners, and too close they pin the data's edge, too far they weigh little), into
+ * B (T's grid, NaN outside the box). 0 and nothing run (*ran = 0) unless that box takes
+ * fewer windows than T: a DEM whose data covers a small part of its grid (a narrow
+ * survey on a grid of whole DEM tiles, chablais_steep: 10 % of 512 x 512 cells) is then
+ * optimised as one window, or a few, that each hold most of its lines, rather than cut
+ * into windows whose seams and frozen neighbours split the few lines there are. The
+ * windows see ghost corners (score.h) at the box's corners instead of T's, so neither
+ * result is better everywhere (chablais_steep at 5 m: S over the area 0.030 against
+ * 0.056; at 2.5 m 0.0112 against 0.0102): best_over_area keeps the better over T. */
+static ih_status box_mosaic(const ih_raster *T, const ih_method_options *o,
+                            const ih_mosaic_options *m, float *B, int *ran, ih_error *err) {
+  *ran = 0;
+  /* not for a plan's unit with pinned neighbours (src/cluster/unit_pin.c): its seams
+   * join because every unit runs the same windows over the same grid, and a box of the
+   * unit's own data would cut them elsewhere (tests/cluster/test_unit_seams_optimize.sh
+   * then found one end of 107 unjoined) */
+  if (m->pin || m->pin_weight) return IH_OK;
+  size_t x0 = T->nx, y0 = T->ny, x1 = 0, y1 = 0;
+  for (size_t y = 0; y < T->ny; y++)
+    for (size_t x = 0; x < T->nx; x++)
+      if (!ih_raster_missing(T, T->z[y * T->nx + x])) {
+        if (x < x0) x0 = x;
+        if (x >= x1) x1 = x + 1;
+        if (y < y0) y0 = y;
+        if (y >= y1) y1 = y + 1;
+      }
+  if (x1 <= x0 || y1 <= y0 || m->tile <= m->overlap) return IH_OK;
+  const size_t g = (size_t)m->overlap / 2, tile = (size_t)m->tile, step = tile - (size_t)m->overlap;
+  x0 = x0 > g ? x0 - g : 0, y0 = y0 > g ? y0 - g : 0;
+  x1 = x1 + g < T->nx ? x1 + g : T->nx, y1 = y1 + g < T->ny ? y1 + g : T->ny;
+  const size_t bx = x1 - x0, by = y1 - y0;
+  if (windows_along(bx, tile, step) * windows_along(by, tile, step) >=
+      windows_along(T->nx, tile, step) * windows_along(T->ny, tile, step))
+    return IH_OK;
+  ih_raster C = *T;
+  C.nx = bx, C.ny = by;
+  C.x0 = T->x0 + (double)x0 * T->dx, C.y0 = T->y0 - (double)y0 * T->dy;
+  float *buf = malloc(2 * bx * by * sizeof *buf);
+  if (!buf) return ih_fail(err, IH_ERR_NOMEM, "optimize: out of memory for the data's box");
+  float *out = buf + bx * by;
+  for (size_t y = 0; y < by; y++) memcpy(buf + y * bx, T->z + (y0 + y) * T->nx + x0, bx * sizeof *buf);
+  C.z = buf;
+  ih_status rc = ih_method_mosaic(&C, o, m, out, err);
+  if (!rc) {
+    for (size_t c = 0; c < T->nx * T->ny; c++) B[c] = NAN;
+    for (size_t y = 0; y < by; y++) memcpy(B + (y0 + y) * T->nx + x0, out + y * bx, bx * sizeof *B);
+    *ran = 1;
+  }
+  free(buf);
+  return rc;
+}
+
 /* optimize as a mosaic: every window starts from the better of smooth and raw and keeps
  * only moves that lower its own S, so no window ends worse than its start, but the whole
  * area can: each window's score (score.h) pins its four corners to T's values with ghost
@@ -62,7 +121,8 @@ static int add_tile_stats(void *user, const ih_mosaic_tile *t) {
  * bench/bench_density.sh). So the mosaic's result is scored over the whole area, as
  * `isohyp score` and the map's contours see it, against raw's and smooth's over the same
  * area, and the lowest S is kept: optimize is never worse than raw or smooth over the
- * area it is run on. Costs three whole-area scores and one grid (smooth's); with the
+ * area it is run on. Where the data covers a small part of T, the mosaic over the data's
+ * box (box_mosaic) is a further candidate. Costs three whole-area scores and one grid (smooth's); with the
  * windows' λ (mosaic.c, area_lambda) also the mosaic with λ in every window and its score,
  * which doubles optimize's time on a DEM of more than one window. */
 static ih_status best_over_area(const ih_raster *T, const ih_method_options *o,
@@ -92,6 +152,17 @@ static ih_status best_over_area(const ih_raster *T, const ih_method_options *o,
       kept = 3;
     }
     m.area_lambda = mo->area_lambda;
+  }
+  int ran = 0;
+  if (!rc) rc = box_mosaic(T, o, &m, B, &ran, err);
+  if (!rc && ran) {
+    ih_score s_box;
+    rc = ih_score_dem(T, B, &o->score, &s_box, NULL, err);
+    if (!rc && s_box.S < s_opt.S) {
+      memcpy(A, B, n * sizeof *A);
+      s_opt = s_box;
+      kept = 4;
+    }
   }
   ih_method_options so = *o;
   so.method = IH_METHOD_SMOOTH;
