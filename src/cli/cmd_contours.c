@@ -60,7 +60,8 @@ static void help(void) {
          "                         [--radius M] [--naive-start dem|smooth] [--threads N]\n"
          "                         [--tile N] [--overlap N] [--blend N] [--tiles-dir DIR]\n\n"
          "Contour lines of a DEM (any raster GDAL reads), one feature per line with the\n"
-         "fields \"level\" and \"closed\" (0/1), higher ground on the right of each line.\n"
+         "fields \"level\", \"closed\" (0/1) and \"higher\": \"right\" (higher ground on the\n"
+         "right of each line, the direction `isohyp score` then keeps; DXF: none).\n"
          "Lines that reach the edge of the data stay open there. Lengths are metres on the\n"
          "ground, whatever the DEM's CRS (a DEM in feet gets the same contours in metres\n"
          "as `isohyp map`); the levels written are in the DEM's own z unit.\n\n"
@@ -361,6 +362,9 @@ int cmd_contours(int argc, char **argv) {
   if (!st && mstats.area_fallback == 3)
     fprintf(stderr, "isohyp: optimize: the windows' mosaic with lambda unscaled scores lower "
             "over the whole DEM than with the windows' lambda: kept it\n");
+  else if (!st && mstats.area_fallback == 4)
+    fprintf(stderr, "isohyp: optimize: the mosaic over the box of the DEM's data scores lower "
+            "over the whole DEM than over the whole grid: kept it\n");
   else if (!st && mstats.area_fallback)
     fprintf(stderr, "isohyp: optimize: %s's contours score lower over the whole DEM than the "
             "optimised windows' mosaic: kept %s's\n", mstats.area_fallback == 1 ? "raw" : "smooth",
