@@ -28,6 +28,7 @@
 #include "pipeline/map_layers.h"
 #include "pipeline/map_refresh.h"
 #include "pipeline/map_render.h"
+#include "pipeline/map_units.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   memset(o, 0, sizeof *o);
@@ -47,6 +48,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   snprintf(o->intensity_symbol, sizeof o->intensity_symbol, "301");
   o->templates = 1;
   o->layers = IH_MAP_LAYERS_ALL;
+  o->map_unit = 1000;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -708,6 +710,11 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 #define LAYER(k) ((L >> IH_MAP_LAYER_##k) & 1u)
   ih__map_refresh ref = {0};
   const int refresh = o->refresh && o->out_omap && access(o->out_omap, F_OK) == 0;
+  if (!refresh) { /* a survey larger than map_unit: in work units, merged (map_units.c) */
+    int in_units = 0;
+    st = ih__map_units_run(inputs, n_inputs, o, s, &in_units, err);
+    if (in_units || st) return st;
+  }
   if (refresh && (st = ih__map_refresh_open(o->out_omap, &ref, err))) return st;
   const int do_veg = o->vegetation && LAYER(VEGETATION), do_bld = o->buildings && LAYER(BUILDINGS);
   const int do_wat = o->water && (LAYER(WATER) || LAYER(CONTOURS)); /* no contours in water */
