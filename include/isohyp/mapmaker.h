@@ -125,6 +125,10 @@ typedef struct ih_mapmaker_options {
                                   must be this run's; out_png then draws the refreshed map
                                   (its kept objects too). out_geojson is refused with
                                   layers other than all */
+  int point_cache;             /* 1 (default): each lidar input decoded once, its points kept
+                                  for the later passes in a temporary file beside the output
+                                  (las_cache.h); 0: every pass decodes it (for tests and
+                                  benchmarks; the outputs are the same bytes) */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -172,6 +176,10 @@ typedef struct ih_mapmaker_summary {
   size_t vector_replaced_buildings, vector_replaced_water; /* lidar 521 / 301 areas dropped
                                   for the vector ones they overlap */
   double seconds_vector;
+  size_t lidar_decodes;        /* passes that decoded a lidar input (las_cache.h): one a
+                                  file with point_cache on */
+  size_t lidar_cache_served;   /* passes that streamed the points from the cache */
+  uint64_t lidar_cache_bytes;  /* the cache's temporary file at its largest */
   size_t basemap_contours;     /* 101.2 helper lines written */
   size_t templates;            /* template GeoTIFFs written and linked */
   double declination, convergence, grivation; /* degrees, as written */

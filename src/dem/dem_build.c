@@ -19,6 +19,7 @@
 #include "isohyp/crs.h"
 #include "isohyp/dem.h"
 #include "isohyp/las.h"
+#include "isohyp/las_cache.h"
 #include "isohyp/tin.h"
 
 void ih_dem_options_default(ih_dem_options *o) {
@@ -110,42 +111,48 @@ static ih_status settle_crs(ih_las_reader **readers, size_t n, const char *const
 
 /* ---- reading the points into bins --------------------------------------------------- */
 
-static ih_status read_points(ih_las_reader *r, const ih_dem_options *o, ih_bins *bins,
-                             uint64_t *done, uint64_t total, ih_dem_summary *s, ih_error *err) {
-  const ih_las_header *h = ih_las_get_header(r);
-  size_t rl = h->record_length, cap = 50000;
-  uint8_t *buf = malloc(cap * rl);
-  ih_bin_point *pts = malloc(cap * sizeof *pts);
-  ih_status st = IH_OK;
-  if (!buf || !pts) st = ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", ih_las_path(r));
-  while (st == IH_OK) {
-    size_t got;
-    st = ih_las_read_records(r, buf, cap, &got, err);
-    if (st || !got) break;
-    size_t m = 0;
-    for (size_t i = 0; i < got; i++) {
-      ih_point p;
-      ih_las_point_decode(h, buf + i * rl, &p);
-      if (!o->classes[p.classification]) continue;
-      if (!isfinite(p.x) || !isfinite(p.y) || !isfinite(p.z) || fabs(p.z) > 1e7) {
-        st = ih_fail(err, IH_ERR_FORMAT, "%s: point %" PRIu64 " has absurd coordinates (%g, %g, %g)",
-                     ih_las_path(r), *done + i, p.x, p.y, p.z);
-        break;
-      }
-      pts[m++] = (ih_bin_point){p.x, p.y, p.z};
-    }
-    if (st) break;
-    st = ih__bins_add(bins, pts, m, err);
-    if (st) {
-      ih_error_prefix(err, "%s: ", ih_las_path(r));
-      break;
-    }
-    s->points_read += m;
-    *done += got;
-    if (o->progress_read.fn && o->progress_read.fn(o->progress_read.user, *done, total))
-      st = ih_fail(err, IH_ERR_CANCELLED, "cancelled");
+/* One block of a file's points into the bins (ih_las_stream's callback: a map run's
+ * point cache serves it when it holds the file). */
+typedef struct read_pass {
+  const char *path;
+  const ih_dem_options *o;
+  ih_bins *bins;
+  ih_bin_point *pts;
+  uint64_t *done, total;
+  ih_dem_summary *s;
+} read_pass;
+
+static ih_status read_block(void *user, const ih_point *pt, size_t got, ih_error *err) {
+  read_pass *rp = user;
+  const ih_dem_options *o = rp->o;
+  size_t m = 0;
+  for (size_t i = 0; i < got; i++) {
+    const ih_point *p = &pt[i];
+    if (!o->classes[p->classification]) continue;
+    if (!isfinite(p->x) || !isfinite(p->y) || !isfinite(p->z) || fabs(p->z) > 1e7)
+      return ih_fail(err, IH_ERR_FORMAT, "%s: point %" PRIu64 " has absurd coordinates (%g, %g, %g)",
+                     rp->path, *rp->done + i, p->x, p->y, p->z);
+    rp->pts[m++] = (ih_bin_point){p->x, p->y, p->z};
   }
-  free(buf);
+  ih_status st = ih__bins_add(rp->bins, rp->pts, m, err);
+  if (st) {
+    ih_error_prefix(err, "%s: ", rp->path);
+    return st;
+  }
+  rp->s->points_read += m;
+  *rp->done += got;
+  if (o->progress_read.fn && o->progress_read.fn(o->progress_read.user, *rp->done, rp->total))
+    return ih_fail(err, IH_ERR_CANCELLED, "cancelled");
+  return IH_OK;
+}
+
+static ih_status read_points(const char *path, const ih_las_open_options *lo, const ih_dem_options *o,
+                             ih_bins *bins, uint64_t *done, uint64_t total, ih_dem_summary *s,
+                             ih_error *err) {
+  ih_bin_point *pts = malloc((size_t)IH_LAS_CACHE_BLOCK * sizeof *pts);
+  if (!pts) return ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", path);
+  read_pass rp = {path, o, bins, pts, done, total, s};
+  ih_status st = ih_las_stream(path, lo, read_block, &rp, err);
   free(pts);
   return st;
 }
@@ -390,6 +397,23 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
     add_warning(s, "%s", "no input has a CRS: the DEM is written without one (give --crs EPSG:nnnn)");
   }
   s->unit_to_metre = u2m;
+  /* a map run's point cache (las_cache.h), with an area: keep only the points that this
+   * DEM's read box below can hold for the coarsest cells res auto may choose (its tiles
+   * T wide, the margin raised to at most half a tile), which also holds every grid pass
+   * over those tiles; the density measure before it still sees the whole file */
+  ih_las_cache *pc = ih_las_cache_current();
+  if (pc) {
+    ih_dem_area *a0 = NULL;
+    if ((st = ih__dem_area_open(o, &a0, err))) goto out;
+    if (a0) {
+      double e[4], R = o->res == IH_DEM_RES_AUTO ? fmax(IH_DEM_RES_MAX_AUTO, o->res) : o->res;
+      double T = R * o->tile_cells, w = (T + o->overlap + fmax(o->margin, 0.5 * T) + 4 * R) / u2m;
+      ih__dem_area_envelope(a0, e);
+      ih__dem_area_free(a0);
+      const double lim[4] = {e[0] - w, e[1] - w, e[2] + w, e[3] + w};
+      ih_las_cache_limit(pc, lim);
+    }
+  }
   /* no cell size given: from the points' density over the area they cover (density.c) */
   ih_dem_options chosen;
   if (o->res == IH_DEM_RES_AUTO) {
@@ -443,15 +467,15 @@ static ih_status build_lidar(const char *const *inputs, size_t n_inputs, const i
       box[a] = i0 * T - w;
       box[a + 2] = i1 * T + T + w;
     }
-    for (size_t k = 0; k < n_inputs && !st; k++) st = ih_las_restrict(readers[k], box, err);
-    if (st) goto out;
+    lo.has_bbox = 1;
+    memcpy(lo.bbox, box, sizeof lo.bbox);
   }
   uint64_t done = 0;
-  for (size_t k = 0; k < n_inputs && !st; k++) {
-    st = read_points(readers[k], o, bins, &done, total, s, err);
+  for (size_t k = 0; k < n_inputs; k++) {
     ih_las_close(readers[k]);
     readers[k] = NULL;
   }
+  for (size_t k = 0; k < n_inputs && !st; k++) st = read_points(inputs[k], &lo, o, bins, &done, total, s, err);
   if (st) goto out;
   s->spilled_bytes = ih__bins_spilled_bytes(bins);
   if (s->points_read == 0 && restricted) {

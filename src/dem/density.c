@@ -48,6 +48,7 @@
 
 #include "isohyp/dem.h"
 #include "isohyp/las.h"
+#include "isohyp/las_cache.h"
 
 #define DENSITY_MAX_BLOCKS ((size_t)1 << 24)
 #define DENSITY_LEVELS 7 /* 1, 2, ... 64 m */
@@ -66,6 +67,29 @@ double ih_dem_res_for_density(double density) {
   if (r < IH_DEM_RES_MIN_AUTO) r = IH_DEM_RES_MIN_AUTO;
   if (r > IH_DEM_RES_MAX_AUTO) r = IH_DEM_RES_MAX_AUTO;
   return r;
+}
+
+typedef struct density_pass {
+  const uint8_t *classes;
+  uint32_t *cnt;
+  size_t W, H;
+  double bx0, by0, b0;
+  uint64_t *points;
+} density_pass;
+
+static ih_status count_block(void *user, const ih_point *pts, size_t n, ih_error *err) {
+  (void)err;
+  density_pass *d = user;
+  for (size_t i = 0; i < n; i++) {
+    const ih_point *p = &pts[i];
+    if (!d->classes[p->classification] || !isfinite(p->x) || !isfinite(p->y)) continue;
+    double fx = floor((p->x - d->bx0) / d->b0), fy = floor((p->y - d->by0) / d->b0);
+    if (fx < 0 || fy < 0 || fx >= (double)d->W || fy >= (double)d->H) continue; /* outside the header box */
+    size_t c = (size_t)fy * d->W + (size_t)fx;
+    if (d->cnt[c] < UINT32_MAX) d->cnt[c]++;
+    (*d->points)++;
+  }
+  return IH_OK;
 }
 
 ih_status ih_dem_density_measure(const char *const *inputs, size_t n_inputs,
@@ -103,34 +127,10 @@ ih_status ih_dem_density_measure(const char *const *inputs, size_t n_inputs,
     b0 *= 2;
   }
   uint32_t *cnt = calloc(W * H, sizeof *cnt);
-  size_t cap = 50000;
-  uint8_t *buf = NULL;
   if (!cnt) return ih_fail(err, IH_ERR_NOMEM, "density: out of memory for %zu x %zu blocks", W, H);
-  for (size_t k = 0; k < n_inputs && !st; k++) {
-    ih_las_reader *r;
-    if ((st = ih_las_open(inputs[k], &lo, &r, err))) break;
-    const ih_las_header *h = ih_las_get_header(r);
-    size_t rl = h->record_length;
-    free(buf);
-    buf = malloc(cap * rl);
-    if (!buf) st = ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", inputs[k]);
-    while (!st) {
-      size_t got;
-      if ((st = ih_las_read_records(r, buf, cap, &got, err)) || !got) break;
-      for (size_t i = 0; i < got; i++) {
-        ih_point p;
-        ih_las_point_decode(h, buf + i * rl, &p);
-        if (!classes[p.classification] || !isfinite(p.x) || !isfinite(p.y)) continue;
-        double fx = floor((p.x - bx0) / b0), fy = floor((p.y - by0) / b0);
-        if (fx < 0 || fy < 0 || fx >= (double)W || fy >= (double)H) continue; /* outside the header box */
-        size_t c = (size_t)fy * W + (size_t)fx;
-        if (cnt[c] < UINT32_MAX) cnt[c]++;
-        d->points++;
-      }
-    }
-    ih_las_close(r);
-  }
-  free(buf);
+  /* through ih_las_stream: a map run's first pass, which its point cache keeps */
+  density_pass dp = {classes, cnt, W, H, bx0, by0, b0, &d->points};
+  for (size_t k = 0; k < n_inputs && !st; k++) st = ih_las_stream(inputs[k], &lo, count_block, &dp, err);
   if (st || !d->points) {
     free(cnt);
     return st;

@@ -20,6 +20,7 @@
 #include "isohyp/cost.h"
 #include "isohyp/crs.h"
 #include "isohyp/georef.h"
+#include "isohyp/las_cache.h"
 #include "isohyp/mapmaker.h"
 #include "isohyp/method.h"
 #include "isohyp/omap.h"
@@ -47,6 +48,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   snprintf(o->intensity_symbol, sizeof o->intensity_symbol, "301");
   o->templates = 1;
   o->layers = IH_MAP_LAYERS_ALL;
+  o->point_cache = 1;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -674,6 +676,20 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
   return total ? progress(p->o, p->from + p->span * done / total) : 0;
 }
 
+/* The lidar passes are over: the calling thread's cache back as it was, this run's counts
+ * into the summary, and the cache's file (already unlinked) closed. */
+static void end_point_cache(ih_las_cache **pc, ih_las_cache *prev, ih_mapmaker_summary *s) {
+  if (!*pc) return;
+  ih_las_cache_stats cs;
+  ih_las_cache_get_stats(*pc, &cs);
+  s->lidar_decodes = cs.decodes;
+  s->lidar_cache_served = cs.served;
+  s->lidar_cache_bytes = cs.file_bytes;
+  ih_las_cache_use(prev);
+  ih_las_cache_free(*pc);
+  *pc = NULL;
+}
+
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
   ih_status st;
@@ -725,6 +741,15 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
    * shared lidar tiles, so that a caller's estimate of the time left (the web app's
    * Generate) is about right: the naive and optimize methods take most of a run. */
   const uint64_t *E = stage_ends(o->method.method);
+  /* 0. the lidar decoded once (las_cache.h): the first pass over each input (the DEM's)
+   * keeps its points in a temporary file beside the output, which every later pass of
+   * this run streams back; with point_cache off it only counts the decodes */
+  ih_las_cache *pc = NULL, *pc_prev = ih_las_cache_current();
+  if ((st = ih_las_cache_new(o->point_cache ? (o->out_omap ? o->out_omap : o->out_geojson) : NULL, &pc, err))) {
+    ih__map_refresh_close(&ref);
+    return st;
+  }
+  ih_las_cache_use(pc);
   /* 1. DEM */
   ih_dem_options dopt = o->dem;
   m.budget = o->memory_budget ? o->memory_budget : ih_cost_memory_budget(0);
@@ -825,6 +850,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->intensity_areas = ins.count;
     s->seconds_intensity = ih_now_seconds() - ti;
   }
+  end_point_cache(&pc, pc_prev, s); /* no pass reads the lidar after this */
 
   /* 1e. the user's vector data, clipped to the mosaic, over the lidar's buildings and water */
   if (o->n_vector && (LAYER(VECTOR) || LAYER(BUILDINGS) || LAYER(WATER) || LAYER(CONTOURS))) {
@@ -1130,6 +1156,7 @@ relief:;
   progress(o, 1000);
 out:
 #undef LAYER
+  end_point_cache(&pc, pc_prev, s);
   ih__map_refresh_close(&ref);
   ih_veg_polygons_free(&veg);
   ih_veg_rasters_free(&veg_r);
