@@ -62,7 +62,10 @@ void ih_las_cache_free(ih_las_cache *c); /* closes (and so removes) the file; NU
 
 /* Keep only points with box[0] <= x <= box[2], box[1] <= y <= box[3] of the files
  * cached from now on (NULL: every point); a pass asking for more decodes the file.
- * A map unit's run sets the largest box any of its passes may ask for. */
+ * A map unit's DEM sets the largest box any of the run's passes may ask for. What a first
+ * pass without a box of its own keeps (a unit's density measure, which reads the whole
+ * file) is then compacted, in place, to the box of the first pass that has one (the
+ * DEM's reading), so the later grid passes read back only their unit's points. */
 void ih_las_cache_limit(ih_las_cache *c, const double *box);
 
 /* Set the cache of the calling thread (NULL: none); returns the one set before. */

@@ -34,6 +34,7 @@ typedef struct cache_entry {
   int has_box;
   double box[4];
   uint64_t first, count; /* records [first, first + count) of the file */
+  int loose;             /* box is the cache's limit alone: compacted by the first pass with a box */
 } cache_entry;
 
 struct ih_las_cache {
@@ -160,7 +161,19 @@ static void get_record(const uint8_t *r, const cache_entry *e, ih_point *p) {
   p->gps_time = 0.0;
 }
 
-static ih_status serve(ih_las_cache *c, const cache_entry *e, const char *path,
+/* Remove entry k (its records may be half overwritten). */
+static void drop(ih_las_cache *c, size_t k) {
+  if (c->e[k].first + c->e[k].count == c->end) c->end = c->e[k].first;
+  free(c->e[k].path);
+  memmove(&c->e[k], &c->e[k + 1], (c->n - k - 1) * sizeof *c->e);
+  c->n--;
+}
+
+/* Stream entry e's points inside o's box to fn. A loose entry (its box only the cache's
+ * limit, kept by a first pass without a box of its own: a unit's density measure) is
+ * compacted in place to the points this pass keeps, and its box becomes this pass's:
+ * the first pass with a box is the DEM's, whose box holds every later grid pass's. */
+static ih_status serve(ih_las_cache *c, cache_entry *e, const char *path,
                        const ih_las_open_options *o, ih_las_block_fn fn, void *user, ih_error *err) {
   if (o->has_bbox && !(o->bbox[0] <= o->bbox[2] && o->bbox[1] <= o->bbox[3]))
     return ih_fail(err, IH_ERR_ARG, "%s: the box %g %g %g %g is not xmin, ymin, xmax, ymax", path,
@@ -168,25 +181,48 @@ static ih_status serve(ih_las_cache *c, const cache_entry *e, const char *path,
   uint8_t *rec = malloc((size_t)IH_LAS_CACHE_BLOCK * IH_LAS_CACHE_RECORD);
   ih_point *pts = malloc((size_t)IH_LAS_CACHE_BLOCK * sizeof *pts);
   ih_status st = IH_OK;
+  const int compact = e->loose && o->has_bbox;
+  int compact_ok = 1;
+  uint64_t rpos = e->first, wpos = e->first; /* records; wpos <= rpos */
   if (!rec || !pts) st = ih_fail(err, IH_ERR_NOMEM, "%s: out of memory", path);
-  if (!st && fseeko(c->f, (off_t)(e->first * IH_LAS_CACHE_RECORD), SEEK_SET))
-    st = ih_fail(err, IH_ERR_IO, "%s: point cache %s: cannot seek: %s", path, c->dir_label, strerror(errno));
   for (uint64_t left = e->count; !st && left;) {
     size_t want = left < IH_LAS_CACHE_BLOCK ? (size_t)left : IH_LAS_CACHE_BLOCK, m = 0;
-    if (fread(rec, IH_LAS_CACHE_RECORD, want, c->f) != want) {
-      st = ih_fail(err, IH_ERR_IO, "%s: point cache %s: short read", path, c->dir_label);
+    if (fseeko(c->f, (off_t)(rpos * IH_LAS_CACHE_RECORD), SEEK_SET) ||
+        fread(rec, IH_LAS_CACHE_RECORD, want, c->f) != want) {
+      st = ih_fail(err, IH_ERR_IO, "%s: point cache %s: cannot read it back", path, c->dir_label);
       break;
     }
     left -= want;
+    rpos += want;
     for (size_t i = 0; i < want; i++) {
       get_record(rec + i * IH_LAS_CACHE_RECORD, e, &pts[m]);
-      if (!o->has_bbox || in_box(o->bbox, pts[m].x, pts[m].y)) m++;
+      if (o->has_bbox && !in_box(o->bbox, pts[m].x, pts[m].y)) continue;
+      if (compact && m != i) memcpy(rec + m * IH_LAS_CACHE_RECORD, rec + i * IH_LAS_CACHE_RECORD, IH_LAS_CACHE_RECORD);
+      m++;
+    }
+    if (compact && compact_ok && m) {
+      if (fseeko(c->f, (off_t)(wpos * IH_LAS_CACHE_RECORD), SEEK_SET) ||
+          fwrite(rec, IH_LAS_CACHE_RECORD, m, c->f) != m)
+        compact_ok = 0;
+      wpos += m;
     }
     if (m) st = fn(user, pts, m, err);
   }
   free(rec);
   free(pts);
   c->st.served++;
+  if (compact) {
+    if (!st && compact_ok && !fflush(c->f)) {
+      int last = e->first + e->count == c->end;
+      e->count = wpos - e->first;
+      if (last) c->end = wpos;
+      for (int k = 0; k < 4; k++)
+        e->box[k] = k < 2 ? fmax(e->box[k], o->bbox[k]) : fmin(e->box[k], o->bbox[k]);
+      e->loose = 0;
+    } else {
+      drop(c, (size_t)(e - c->e));
+    }
+  }
   return st;
 }
 
@@ -233,7 +269,7 @@ static ih_status decode(ih_las_cache *c, cache_entry *w, const char *path, const
   ih_las_close(rd);
   if (w) {
     if (st || !write_ok) {
-      /* incomplete: dropped, its space reused */
+      c->end = w->first; /* incomplete: dropped, its space reused */
       free(w->path);
       c->n--;
     } else {
@@ -269,6 +305,7 @@ ih_status ih_las_stream(const char *path, const ih_las_open_options *opts, ih_la
   int ob = opts && opts->has_bbox;
   if (ob || c->has_limit) {
     w->has_box = 1;
+    w->loose = !ob;
     double b[4] = {-HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL};
     for (int k = 0; k < 4; k++) {
       double a = ob ? opts->bbox[k] : b[k], l = c->has_limit ? c->limit[k] : b[k];

@@ -745,9 +745,14 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
    * keeps its points in a temporary file beside the output, which every later pass of
    * this run streams back; with point_cache off it only counts the decodes */
   ih_las_cache *pc = NULL, *pc_prev = ih_las_cache_current();
-  if ((st = ih_las_cache_new(o->point_cache ? (o->out_omap ? o->out_omap : o->out_geojson) : NULL, &pc, err))) {
-    ih__map_refresh_close(&ref);
-    return st;
+  ih_error e_pc;
+  /* where the output's folder cannot take it, every pass decodes, and writing the outputs
+   * fails as it would have without the cache */
+  if (!o->point_cache || ih_las_cache_new(o->out_omap ? o->out_omap : o->out_geojson, &pc, &e_pc)) {
+    if ((st = ih_las_cache_new(NULL, &pc, err))) {
+      ih__map_refresh_close(&ref);
+      return st;
+    }
   }
   ih_las_cache_use(pc);
   /* 1. DEM */

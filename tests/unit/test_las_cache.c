@@ -11,16 +11,21 @@
  *    classification, flags; the GPS time, which the cache does not keep, excepted), and
  *    only the first pass may decode (ih_las_cache_stats). A cache limited to a box serves
  *    a box inside it and decodes for one reaching out of it, or one that needs the GPS
- *    time, and still gives the reader's points.
+ *    time, and still gives the reader's points; what a first pass without a box kept
+ *    within the limit is compacted to the first box asked for (the cache's file then holds
+ *    17 bytes for each of its points only).
  * 2. Bounded memory. A plain LAS of 3 million points written here (LAS 1.2 header and
  *    format 0 records by the specification's table, not by the library's writer) is
  *    cached: the temporary file holds 17 bytes a point (51 MB), while the process's
  *    resident memory grows by less than 8 MiB over a pass without the cache, writing and
  *    reading back; the cache's file is gone from its folder as soon as it is created.
  * 3. A map run decodes each input once. The full base map of lasR_bcts_1.laz
- *    (ih_mapmaker_run, every default layer) reports one decode and at least five passes
- *    served (DEM binning, vegetation, buildings, water, lakes), and its .omap and GeoJSON
- *    are the same bytes as a run with the cache off (point_cache 0: every pass decodes). */
+ *    (ih_mapmaker_run, every default layer) reports one decode (the density measure) and
+ *    five passes served (DEM binning, vegetation, buildings, water, lakes), against six
+ *    decodes with the cache off, and its .omap and GeoJSON
+ *    are the same bytes as a run with the cache off (point_cache 0: every pass decodes).
+ *    The same for a plan unit's run (the DEM's area and the core a box inside the file,
+ *    at res 0.25 m: the cache then holds only the DEM's read box, a part of the file). */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
 #include <math.h>
@@ -169,13 +174,26 @@ static void test_file(const char *path) {
   g = stream_points(path, NULL, GRID_SKIP);
   check_same(&all, &g, path, "first pass of a limited cache");
   free(g.p);
+  ih_las_cache_stats s0;
+  ih_las_cache_get_stats(c, &s0);
+  CHECK_MSG(s0.points == want_mid.n, "%s: a limited cache holds %llu points, the limit %zu", path,
+            (unsigned long long)s0.points, want_mid.n);
   double inner[4] = {mid[0] + 0.1 * w, mid[1] + 0.1 * d, mid[2] - 0.1 * w, mid[3] - 0.1 * d};
   pts want_inner = reader_points(path, inner);
-  g = stream_points(path, inner, GRID_SKIP);
+  g = stream_points(path, inner, GRID_SKIP); /* served, and compacts the cache to inner */
   check_same(&want_inner, &g, path, "a box inside the limit");
   free(g.p);
   ih_las_cache_get_stats(c, &s);
-  CHECK(s.decodes == 1 && s.served == 1 && s.points == want_mid.n);
+  CHECK_MSG(s.decodes == 1 && s.served == 1 && s.points == want_inner.n &&
+                s.file_bytes == want_inner.n * (uint64_t)IH_LAS_CACHE_RECORD,
+            "%s: compacted to %llu points, the box holds %zu", path, (unsigned long long)s.points,
+            want_inner.n);
+  g = stream_points(path, inner, GRID_SKIP); /* from the compacted records */
+  check_same(&want_inner, &g, path, "the same box again, compacted");
+  free(g.p);
+  g = stream_points(path, mid, GRID_SKIP); /* the limit, but more than the compacted box: decoded */
+  check_same(&want_mid, &g, path, "a box beyond the compacted one");
+  free(g.p);
   g = stream_points(path, edge, GRID_SKIP); /* reaches out of the limit: decoded */
   check_same(&want_edge, &g, path, "a box beyond the limit");
   free(g.p);
@@ -183,7 +201,7 @@ static void test_file(const char *path) {
   check_same(&want_inner, &g, path, "a pass that needs the GPS time");
   free(g.p);
   ih_las_cache_get_stats(c, &s);
-  CHECK_MSG(s.decodes == 3 && s.fallbacks == 2 && s.served == 1, "%s: limited: decodes %llu fallbacks %llu",
+  CHECK_MSG(s.decodes == 4 && s.fallbacks == 3 && s.served == 2, "%s: limited: decodes %llu fallbacks %llu",
             path, (unsigned long long)s.decodes, (unsigned long long)s.fallbacks);
   ih_las_cache_use(NULL);
   ih_las_cache_free(c);
@@ -329,12 +347,26 @@ static int same_file(const char *a, const char *b) {
   return same;
 }
 
-static void test_map(const char *shared) {
+/* One map of lasR_bcts_1.laz with the cache and one without; with area, as a plan's unit
+ * runs it (src/cluster/unit_run.c): the DEM's area and the core a box in the middle of
+ * the file, GeoJSON only. */
+static void test_map(const char *shared, int area) {
   char in[4096], dir[] = "/tmp/ih_las_cache_map_XXXXXX";
   snprintf(in, sizeof in, "%s/data/lidar/lasR_bcts_1.laz", shared);
   if (!mkdtemp(dir)) {
     CHECK(0);
     return;
+  }
+  double box[4] = {0};
+  if (area) {
+    ih_las_reader *r;
+    ih_error e;
+    CHECK(ih_las_open(in, NULL, &r, &e) == IH_OK);
+    const ih_las_header *h = ih_las_get_header(r);
+    double w = h->max[0] - h->min[0], d = h->max[1] - h->min[1];
+    box[0] = h->min[0] + 0.45 * w, box[1] = h->min[1] + 0.45 * d;
+    box[2] = h->min[0] + 0.55 * w, box[3] = h->min[1] + 0.55 * d;
+    ih_las_close(r);
   }
   char omap[2][4096], gj[2][4096];
   ih_mapmaker_summary s[2];
@@ -343,25 +375,42 @@ static void test_map(const char *shared) {
     snprintf(gj[k], sizeof gj[k], "%s/m%d.geojson", dir, k);
     ih_mapmaker_options o;
     ih_mapmaker_options_default(&o);
-    o.out_omap = omap[k];
+    o.out_omap = area ? NULL : omap[k];
     o.out_geojson = gj[k];
     o.templates = 0;
     o.dem.threads = 2;
     o.point_cache = k == 0;
+    if (area) {
+      o.dem.area = (ih_dem_area_shape){.kind = IH_DEM_AREA_BOX, .box = {box[0], box[1], box[2], box[3]},
+                                       .name = "the middle"};
+      o.has_core = 1;
+      memcpy(o.core, box, sizeof o.core);
+      o.relief.north_lines = 0;
+      o.dem.res = 0.25; /* a DEM read box (and cache) of part of the file: no density pass */
+    }
     const char *inputs[1] = {in};
     ih_error e;
     ih_status st = ih_mapmaker_run(inputs, 1, &o, &s[k], &e);
     CHECK_MSG(st == IH_OK, "map run %d: %s", k, st ? e.message : "");
   }
-  CHECK_MSG(s[0].lidar_decodes == 1 && s[0].lidar_cache_served >= 5,
-            "map with the cache: %zu decodes, %zu passes from the cache", s[0].lidar_decodes,
+  const char *what = area ? "a unit's map" : "the map";
+  /* the passes: the density measure (res auto only), the DEM's reading, vegetation,
+   * buildings, class 9 water, lakes */
+  const size_t passes = area ? 5 : 6;
+  CHECK_MSG(s[0].lidar_decodes == 1 && s[0].lidar_cache_served == passes - 1 && s[0].lidar_cache_bytes > 0,
+            "%s with the cache: %zu decodes, %zu passes from the cache", what, s[0].lidar_decodes,
             s[0].lidar_cache_served);
-  CHECK_MSG(s[1].lidar_decodes >= 6 && s[1].lidar_cache_served == 0, "map without the cache: %zu decodes",
-            s[1].lidar_decodes);
-  CHECK_MSG(same_file(omap[0], omap[1]), "the .omap differs with the cache");
-  CHECK_MSG(same_file(gj[0], gj[1]), "the GeoJSON differs with the cache");
+  CHECK_MSG(s[1].lidar_decodes == passes && s[1].lidar_cache_served == 0, "%s without the cache: %zu decodes",
+            what, s[1].lidar_decodes);
+  printf("%s: %zu decode and %zu passes from a %.1f MB cache; %zu decodes without it\n", what,
+         s[0].lidar_decodes, s[0].lidar_cache_served, s[0].lidar_cache_bytes / 1e6, s[1].lidar_decodes);
+  if (!area) CHECK_MSG(same_file(omap[0], omap[1]), "the .omap differs with the cache");
+  if (area) /* the unit's cache holds part of the file's 531662 points */
+    CHECK_MSG(s[0].lidar_cache_bytes < 531662ull * IH_LAS_CACHE_RECORD * 9 / 10, "a unit's cache: %.1f MB",
+              s[0].lidar_cache_bytes / 1e6);
+  CHECK_MSG(same_file(gj[0], gj[1]), "%s: the GeoJSON differs with the cache", what);
   CHECK(ih_las_cache_current() == NULL);
-  for (int k = 0; k < 2; k++) unlink(omap[k]), unlink(gj[k]);
+  for (int k = 0; k < 2; k++) unlink(omap[k]), unlink(gj[k]), ih_mapmaker_summary_free(&s[k]);
   CHECK_MSG(rmdir(dir) == 0, "%s: files left behind", dir); /* no cache file either */
 }
 
@@ -375,6 +424,7 @@ int main(void) {
     test_file(path);
   }
   test_memory();
-  test_map(shared);
+  test_map(shared, 0);
+  test_map(shared, 1);
   return check_summary();
 }
