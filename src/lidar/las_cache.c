@@ -45,7 +45,7 @@ struct ih_las_cache {
   cache_entry *e;
   size_t n, cap;
   uint64_t end;          /* records written */
-  int writing;           /* a pass is writing an entry now */
+  int writing;           /* a pass is writing or reading the file now */
   ih_las_cache_stats st;
 };
 
@@ -284,7 +284,12 @@ ih_status ih_las_stream(const char *path, const ih_las_open_options *opts, ih_la
   ih_las_cache *c = current;
   if (!c || !c->f) return decode(c, NULL, path, opts, fn, user, err);
   cache_entry *e = find(c, path);
-  if (e && opts && can_serve(e, opts)) return serve(c, e, path, opts, fn, user, err);
+  if (e && opts && !c->writing && can_serve(e, opts)) {
+    c->writing = 1; /* a pass nested in fn (none is) decodes rather than move the file */
+    ih_status st = serve(c, e, path, opts, fn, user, err);
+    c->writing = 0;
+    return st;
+  }
   if (e || c->writing) {
     c->st.fallbacks++;
     return decode(c, NULL, path, opts, fn, user, err);
