@@ -9,7 +9,7 @@
  *   - joins lines that meet at a core edge: same ISOM code and level, an end point of one
  *     within join_tol (1 mm) of an end point of another, both on a core edge of their
  *     units; chains through any number of units, and a chain that closes becomes a ring
- *     (src/cluster/merge_join.c);
+ *     (src/cluster/merge_join.c); cliffs (201, 202) join end to start only, at any level;
  *   - dissolves areas cut at core edges: the same-code polygons that reach a core edge
  *     are united (OGR_G_UnionCascaded, which is GEOS's cascaded union);
  *   - drops the units' north lines (601), which run through each unit's own reference

@@ -110,6 +110,14 @@ void ih_relief_set_free(ih_relief_set *s);
 ih_status ih_relief_cliffs(const ih_raster *dem, const ih_relief_options *o, ih_relief_set *out,
                            ih_error *err);
 
+/* As ih_relief_cliffs, for a plan's work unit: every line is cut at the box core (minx,
+ * miny, maxx, maxy) before its simplification, by ih_contours_cut_box (isohyp/cluster.h),
+ * so that a cliff crossing a core edge ends there at the same point in both units, for
+ * the merge to join (src/cluster/merge_join.c); pieces keep the whole line's code, height
+ * and downhill side. */
+ih_status ih_relief_cliffs_core(const ih_raster *dem, const ih_relief_options *o, const double core[4],
+                                ih_relief_set *out, ih_error *err);
+
 /* Boulders of the DEM, appended to out->points. avoid: n_avoid points (x, y pairs) of
  * landforms already on the map (knoll dots), none within boulder_clear of them.
  * IH_ERR_ARG for options out of range (heights and reach > 0, clear >= 0), IH_ERR_NOMEM. */

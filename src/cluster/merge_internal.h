@@ -34,7 +34,8 @@ typedef struct ih__mjoin_stats {
 } ih__mjoin_stats;
 
 /* Join the pieces: an end of one and an end of another (or the other end of the same
- * piece), same code, levels equal within 1e-9, both within tol of a core edge of their
+ * piece), same code, levels equal within 1e-9 (cliffs, 201 and 202: any level, and only
+ * an end to a start, so that the downhill side stays on the right), both within tol of a core edge of their
  * unit's core (cores[unit]: minx, miny, maxx, maxy), within tol of each other. Each end
  * joins at most once: the nearest partner first, a partner of another unit before one of
  * the same unit, ties by index (deterministic). Pieces are walked in index order; a piece

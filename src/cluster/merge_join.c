@@ -58,8 +58,14 @@ static void end_xy(const ih__mline *in, size_t e, double *x, double *y) {
   *y = p->xy[2 * v + 1];
 }
 
+/* Cliffs (201, 202) carry their downhill side on the right: their pieces join end to start
+ * only, and their level (the height the unit measured along the line it saw) is not
+ * compared. */
+static int is_cliff(const ih__mline *a) { return !strcmp(a->code, "201") || !strcmp(a->code, "202"); }
+
 static int same_kind(const ih__mline *a, const ih__mline *b) {
-  return !strcmp(a->code, b->code) && fabs(a->level - b->level) <= 1e-9 * (1 + fabs(a->level));
+  if (strcmp(a->code, b->code)) return 0;
+  return is_cliff(a) || fabs(a->level - b->level) <= 1e-9 * (1 + fabs(a->level));
 }
 
 void ih__mjoined_free(ih__mjoined *j, size_t n) {
@@ -127,6 +133,7 @@ ih_status ih__merge_join(const ih__mline *in, size_t n, const double (*cores)[4]
           if (ends[j].end <= ends[i].end) continue; /* each pair once */
           const ih__mline *a = &in[ends[i].end / 2], *b = &in[ends[j].end / 2];
           if (!same_kind(a, b)) continue;
+          if (is_cliff(a) && ends[i].end % 2 == ends[j].end % 2) continue; /* start to start: ticks would flip */
           double d = hypot(ends[i].x - ends[j].x, ends[i].y - ends[j].y);
           if (d > tol) continue;
           if (ncand == capcand) {
@@ -155,7 +162,7 @@ ih_status ih__merge_join(const ih__mline *in, size_t n, const double (*cores)[4]
       int rev;
       if (pass == 1) rev = 0;
       else if (link[2 * p] == SIZE_MAX) rev = 0;
-      else if (link[2 * p + 1] == SIZE_MAX) rev = 1;
+      else if (link[2 * p + 1] == SIZE_MAX && !is_cliff(&in[p])) rev = 1; /* a cliff's chain starts at its start */
       else continue;
       if (nres == capres) {
         size_t nc = capres ? 2 * capres : 256;

@@ -392,8 +392,9 @@ static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
   }
 }
 
-/* With a core (a plan's work unit): areas and cliffs cut at it (OGR's intersection), points
- * kept where it holds them; contours and their cartography were cut before (map run). */
+/* With a core (a plan's work unit): areas cut at it (OGR's intersection), points kept
+ * where it holds them; contours, their cartography and cliffs were cut before (map run,
+ * ih_relief_cliffs_core). */
 static int in_core(const double *core, double x, double y) {
   return !core || (x >= core[0] && x < core[2] && y >= core[1] && y < core[3]);
 }
@@ -566,7 +567,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetFieldDouble(feat, 1, l->height);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbLineString);
     for (size_t v = 0; v < l->n; v++) OGR_G_AddPoint_2D(g, l->xy[2 * v], l->xy[2 * v + 1]);
-    if ((g = core_cut(g, box))) {
+    if ((g = strcmp(l->code, "601") ? g : core_cut(g, box))) { /* cliffs: cut at the core already */
       OGR_F_SetGeometryDirectly(feat, g);
       if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
         st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
@@ -999,7 +1000,8 @@ relief:;
     ro.cliff_large /= u2m;
     ro.cliff_reach /= u2m;
     ro.cliff_min_length /= u2m;
-    if ((st = ih_relief_cliffs(&m.r, &ro, &rs, err))) goto out;
+    if ((st = o->has_core ? ih_relief_cliffs_core(&m.r, &ro, o->core, &rs, err) : ih_relief_cliffs(&m.r, &ro, &rs, err)))
+      goto out;
     for (size_t k = 0; k < rs.count; k++) {
       s->cliffs++;
       s->impassable_cliffs += !strcmp(rs.lines[k].code, "201");

@@ -4,13 +4,19 @@
  * edge detection", IEEE PAMI 8(6), 1986) for one-cell-wide lines, chaining through the 8
  * neighbours, joining of chain ends, Douglas-Peucker simplification, and orientation with
  * the downhill side on the right. Written here: no library does cliff detection on a DEM,
- * and the steps are short raster and polyline passes on the mosaic already in memory. */
+ * and the steps are short raster and polyline passes on the mosaic already in memory.
+ * In a work unit (ih_relief_cliffs_core) each smoothed line is cut at the unit's core with
+ * the contours' exact cut (src/cluster/core_cut.c) before Douglas-Peucker, so that the two
+ * units on either side of a core edge end their pieces of one cliff at the same point; its
+ * class, height and downhill side are still the whole line's as the unit sees it. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "base/ih_base.h"
+#include "isohyp/cluster.h"
+#include "isohyp/contour.h"
 #include "relief/relief_internal.h"
 
 /* ---- the raster: bilinear samples at pixel-centre coordinates (column, row) ---- */
@@ -125,8 +131,41 @@ static void dp(const double *xy, size_t a, size_t b, double tol, uint8_t *keep) 
   }
 }
 
+/* Douglas-Peucker of the n vertices pts (ends kept) into xy (room for n), reversed when
+ * rev, pushed as one cliff line; keep: room for n flags. */
+static ih_status simplify_push(ih_relief_set *out, const char *code, const double *pts, size_t n, double tol,
+                               int rev, double height, uint8_t *keep, double *xy, ih_error *err) {
+  memset(keep, 0, n);
+  keep[0] = keep[n - 1] = 1;
+  dp(pts, 0, n - 1, tol, keep);
+  size_t m = 0;
+  for (size_t v = 0; v < n; v++)
+    if (keep[v]) xy[2 * m] = pts[2 * v], xy[2 * m + 1] = pts[2 * v + 1], m++;
+  if (rev)
+    for (size_t a = 0, b = m - 1; a < b; a++, b--)
+      for (int d = 0; d < 2; d++) {
+        double t = xy[2 * a + d];
+        xy[2 * a + d] = xy[2 * b + d];
+        xy[2 * b + d] = t;
+      }
+  return ih__relief_push(out, code, xy, m, height, err);
+}
+
+static ih_status cliffs(const ih_raster *dem, const ih_relief_options *o, const double *core,
+                        ih_relief_set *out, ih_error *err);
+
 ih_status ih_relief_cliffs(const ih_raster *dem, const ih_relief_options *o, ih_relief_set *out,
                            ih_error *err) {
+  return cliffs(dem, o, NULL, out, err);
+}
+
+ih_status ih_relief_cliffs_core(const ih_raster *dem, const ih_relief_options *o, const double core[4],
+                                ih_relief_set *out, ih_error *err) {
+  return cliffs(dem, o, core, out, err);
+}
+
+static ih_status cliffs(const ih_raster *dem, const ih_relief_options *o, const double *core,
+                        ih_relief_set *out, ih_error *err) {
   if (!(o->cliff_small > 0) || !(o->cliff_large > 0) || !(o->cliff_reach > 0) ||
       !(o->cliff_min_length >= 0))
     return ih_fail(err, IH_ERR_ARG,
@@ -305,20 +344,28 @@ ih_status ih_relief_cliffs(const ih_raster *dem, const ih_relief_options *o, ih_
     for (size_t v = 1; v + 1 < c->n; v++)
       for (int d = 0; d < 2; d++)
         sx[2 * v + d] = 0.25 * xy[2 * v - 2 + d] + 0.5 * xy[2 * v + d] + 0.25 * xy[2 * v + 2 + d];
-    memset(keep, 0, c->n);
-    keep[0] = keep[c->n - 1] = 1;
-    dp(sx, 0, c->n - 1, 0.5 * h, keep);
-    size_t m = 0;
-    for (size_t v = 0; v < c->n; v++)
-      if (keep[v]) xy[2 * m] = sx[2 * v], xy[2 * m + 1] = sx[2 * v + 1], m++;
-    if (side < 0)
-      for (size_t a = 0, b = m - 1; a < b; a++, b--)
-        for (int d = 0; d < 2; d++) {
-          double t = xy[2 * a + d];
-          xy[2 * a + d] = xy[2 * b + d];
-          xy[2 * b + d] = t;
-        }
-    st = ih__relief_push(out, med >= o->cliff_large ? "201" : "202", xy, m, med, err);
+    const char *code = med >= o->cliff_large ? "201" : "202";
+    if (!core) {
+      st = simplify_push(out, code, sx, c->n, 0.5 * h, side < 0, med, keep, xy, err);
+      continue;
+    }
+    /* a work unit: cut at the core first (the contours' exact cut), then each piece
+     * simplified with its ends kept, so that the neighbour's piece ends at the same point */
+    ih_contour_set cut = {0};
+    double *pool = malloc(2 * c->n * sizeof *pool);
+    ih_polyline *one = malloc(sizeof *one);
+    if (!pool || !one) {
+      free(pool), free(one);
+      st = ih_fail(err, IH_ERR_NOMEM, "cliffs: out of memory");
+      break;
+    }
+    memcpy(pool, sx, 2 * c->n * sizeof *pool);
+    *one = (ih_polyline){0, 0, c->n, pool};
+    cut.count = 1, cut.lines = one, cut.pool_ = pool;
+    st = ih_contours_cut_box(&cut, core, 0, err);
+    for (size_t k2 = 0; k2 < cut.count && !st; k2++)
+      st = simplify_push(out, code, cut.lines[k2].xy, cut.lines[k2].n, 0.5 * h, side < 0, med, keep, xy, err);
+    ih_contour_set_free(&cut);
   }
   for (size_t k = 0; k < nch; k++) free(chains[k].cell);
   free(chains);

@@ -3,7 +3,8 @@
  * 100 m unit cores, cut into its four quarters at the core edges, one quarter reversed and
  * one end moved 0.4 mm, joins into one closed ring of 65 vertices whose length is the
  * 64-gon's perimeter 64 * 2r sin(pi/64); a line through two units joins; lines that touch
- * inside a unit, differ in level, or miss each other by 2 mm do not. */
+ * inside a unit, differ in level, or miss each other by 2 mm do not; cliff pieces join end
+ * to start only, whatever their heights, and keep their direction. */
 #include "check.h"
 #include "cluster/merge_internal.h"
 
@@ -85,5 +86,21 @@ int main(void) {
   CHECK(ih__on_core_edge(cores[0], 100.0009, 100.0009, 1e-3));
   CHECK(!ih__on_core_edge(cores[0], 100, 100.01, 1e-3));
   CHECK(ih__merge_join(all, nall, cores, 0, &out, &nout, &st, &err) == IH_ERR_ARG);
+
+  /* cliffs (downhill on the right): the pieces of y = 10 from x 20 to 180 through units 0
+   * and 1, listed east piece first and measured at other heights, join into one line that
+   * still runs west to east; two pieces that meet start to start on x = 100 (their ticks
+   * on opposite sides) stay apart */
+  double c0[4] = {20, 10, 100, 10}, c1[4] = {100, 10, 180, 10}, s0[4] = {100, 20, 50, 20}, s1[4] = {100, 20, 150, 20};
+  ih__mline cl[4] = {{"201", 2.5, 1, 2, c1}, {"201", 2.9, 0, 2, c0}, {"202", 1.5, 0, 2, s0}, {"202", 1.5, 1, 2, s1}};
+  CHECK(ih__merge_join(cl, 4, cores, 0.001, &out, &nout, &st, &err) == IH_OK);
+  CHECK_MSG(nout == 3, "%zu cliff lines", nout);
+  CHECK_MSG(st.joins == 1, "%zu cliff joins", st.joins);
+  for (size_t k = 0; k < nout; k++)
+    if (!strcmp(out[k].code, "201")) {
+      CHECK_MSG(out[k].n == 3, "%zu vertices", out[k].n);
+      CHECK(out[k].xy[0] == 20 && out[k].xy[2 * out[k].n - 2] == 180); /* west to east */
+    }
+  ih__mjoined_free(out, nout);
   return check_summary();
 }
