@@ -38,6 +38,14 @@ typedef struct ih_wat_options {
   double lake_level_spread; /* m, the most a lake's rim heights may spread (10th to 90th
                                percentile; default 0.3) */
   double lake_min_area;     /* m², the least area of a lake without returns (default 250) */
+  /* Seams (set by the map run, not options): the returns' density that sizes the opening
+   * is measured per block of lake_block_cells DEM cells a side from the grid's corner (the
+   * DEM's tiles, whose cells are the same in every run that holds them), 0: over the whole
+   * grid; and in a plan's work unit (lake_unit > 0: the plan's unit side, overlap and grid
+   * origin, CRS units) a hole is judged only when it and its rim lie within the extent of
+   * every unit whose core it meets, so that every such unit judges it alike. */
+  int lake_block_cells;
+  double lake_unit, lake_overlap, lake_origin[2];
 } ih_wat_options;
 
 /* One lake found where the survey has no returns (wat_gaps.c). */
@@ -64,6 +72,8 @@ typedef struct ih_wat_set {
   size_t lakes;             /* lakes without returns found (wat_gaps.c) */
   ih_wat_lake *lake;
   size_t gaps_not_level;    /* enclosed no-return areas left out as not level */
+  size_t gaps_too_large;    /* a work unit's holes left unjudged: they reach past the extent
+                               of a unit whose core they meet (ih_wat_options.lake_unit) */
 } ih_wat_set;
 
 ih_status ih_wat_run(const char *const *inputs, size_t n_inputs, const ih_raster *dem,

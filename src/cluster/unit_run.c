@@ -169,6 +169,10 @@ ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id, const 
                                    .box = {u->extent[0], u->extent[1], u->extent[2], u->extent[3]},
                                    .name = u->name};
   o.relief.north_lines = 0;
+  o.wat.lake_unit = p->unit; /* lakes without returns: judged where every unit they meet sees them */
+  o.wat.lake_overlap = p->overlap;
+  o.wat.lake_origin[0] = p->grid_origin[0];
+  o.wat.lake_origin[1] = p->grid_origin[1];
   o.has_core = 1;
   memcpy(o.core, u->core, sizeof o.core);
   /* closed contours smaller than ih_plan_whole_ring on both sides are kept whole by the

@@ -804,6 +804,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     double tw = ih_now_seconds();
     ih_wat_options wo = o->wat;
     wo.threads = o->dem.threads;
+    wo.lake_block_cells = m.tile_cells; /* the lakes' density per DEM tile: alike in every unit */
     if ((st = ih_wat_run(inputs, n_inputs, &m.r, u2m, &wo, &wat, err))) goto out;
     s->water_areas = wat.polygons.count;
     s->water_returns = wat.class9;

@@ -8,7 +8,11 @@
  *      chance gaps between returns (a cell of 0.5 m at 10 points/m² holds none one time
  *      in 12) do not count: under Poisson sampling a disc of radius b is empty by chance
  *      with probability exp(-pi 2.5²) = 3e-9. Half that radius let a thinned national
- *      tile (ign_lidarhd_tile_thinned.laz) through with 85 small level "lakes";
+ *      tile (ign_lidarhd_tile_thinned.laz) through with 85 small level "lakes". The
+ *      density is measured per DEM tile (ih_wat_options.lake_block_cells; over the whole
+ *      grid without), whose points and cells are the same in every run that holds the
+ *      tile, so that a plan's work units size a hole's opening as the one-machine map
+ *      does (issue 14, seams); a hole takes the radius of the tile of its first cell;
  *   2. it is enclosed by returns: no cell of it on the grid's border (the DEM's grid
  *      reaches past the survey, so a gap open to the survey's outside, or a gap between
  *      two strips that runs out of the data, touches the border);
@@ -25,6 +29,11 @@
  *      of lidaRtRee_chablais_steep.laz is not level either: tests/water/
  *      test_water_gaps.sh). At least
  *      12 rim cells must have such a return, else the hole is not judged.
+ * In a plan's work unit (ih_wat_options.lake_unit) a hole is judged only when it and its
+ * rim lie within the extent (core plus overlap) of every unit whose core it meets: then
+ * each of those units sees the whole hole, on the same cells, and decides alike; a larger
+ * hole is left unjudged in every unit (gaps_too_large), where the one-machine map may take
+ * it for a lake.
  * The shore's intensity (issue 13: "weak intensity at the shore") only raises the
  * confidence: wet ground is darker in near-infrared, but a dry sandy shore is not, and
  * the demo's shore is not. The confidence (ih_wat_lake) is a stated heuristic.
@@ -109,7 +118,7 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
   float *d = malloc(n * sizeof *d);
   int32_t *lab = NULL;
   uint32_t *stack = NULL;
-  float *rim = NULL, *rimi = NULL;
+  float *rim = NULL, *rimi = NULL, *rb = NULL;
   ih_status st = IH_OK;
   if (!p.cnt || !p.minz || !p.isum || !p.icnt || !p.hist || !d) {
     st = ih_fail(err, IH_ERR_NOMEM, "water: out of memory for the no-return areas of %zu cells", n);
@@ -133,11 +142,40 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
   double b = 2.5 / sqrt(rho);                        /* DEM units */
   if (b < cell) b = cell;
   double r = b / cell;                               /* the opening's radius, cells */
+  /* seams: the radius per block (the DEM's tiles), from the block's own returns and data
+   * cells, so that a unit and the one-machine map size a hole's opening alike */
+  size_t T = o->lake_block_cells > 0 ? (size_t)o->lake_block_cells : 0;
+  size_t bnx = T ? (nx + T - 1) / T : 1, bny = T ? (ny + T - 1) / T : 1;
+  rb = malloc(bnx * bny * sizeof *rb);
+  if (!rb) {
+    st = ih_fail(err, IH_ERR_NOMEM, "water: out of memory for the no-return areas of %zu cells", n);
+    goto out;
+  }
+  for (size_t q = 0; q < bnx * bny; q++) rb[q] = (float)r;
+  if (T) {
+    double *ret = calloc(2 * bnx * bny, sizeof *ret);
+    if (!ret) {
+      st = ih_fail(err, IH_ERR_NOMEM, "water: out of memory for the no-return areas of %zu cells", n);
+      goto out;
+    }
+    for (size_t k = 0; k < n; k++) {
+      size_t q = (k / nx / T) * bnx + (k % nx) / T;
+      ret[2 * q] += p.cnt[k]; /* saturates at 255 a cell: far above any survey's cell */
+      ret[2 * q + 1] += !ih_raster_missing(dem, dem->z[k]) || p.cnt[k];
+    }
+    for (size_t q = 0; q < bnx * bny; q++)
+      if (ret[2 * q] > 0 && ret[2 * q + 1] > 0) {
+        double bq = 2.5 / sqrt(ret[2 * q] / (ret[2 * q + 1] * cell * cell));
+        rb[q] = (float)((bq < cell ? cell : bq) / cell);
+      }
+    free(ret);
+  }
+#define R_AT(k) rb[((k) / nx / (T ? T : n)) * bnx + ((k) % nx) / (T ? T : n)]
   /* 1. the opening of the empty cells */
   uint8_t *full = (uint8_t *)g; /* borrowed as scratch: g is 0 here (the caller's grid) */
   for (size_t k = 0; k < n; k++) full[k] = p.cnt[k] != 0;
   chamfer(full, d, nx, ny);
-  for (size_t k = 0; k < n; k++) full[k] = d[k] > r; /* the cores */
+  for (size_t k = 0; k < n; k++) full[k] = d[k] > R_AT(k); /* the cores */
   chamfer(full, d, nx, ny);                           /* distance to the cores */
   memset(g, 0, n);
   if (n >= UINT32_MAX) {
@@ -146,7 +184,7 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
   }
   lab = malloc(n * sizeof *lab);
   if (lab)
-    for (size_t k = 0; k < n; k++) lab[k] = !p.cnt[k] && d[k] <= r + 0.5f ? 0 : -1; /* 0: candidate */
+    for (size_t k = 0; k < n; k++) lab[k] = !p.cnt[k] && d[k] <= R_AT(k) + 0.5f ? 0 : -1; /* 0: candidate */
   free(d);
   free(p.cnt);
   d = NULL;
@@ -157,8 +195,6 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
     goto out;
   }
   double min_cells = (o->lake_min_area > o->min_area ? o->lake_min_area : o->min_area) / (u2m * u2m) / (cell * cell);
-  int w = (int)ceil(b / cell);
-  if (w < 1) w = 1;
   double gmed = hist_median(p.hist);
   int32_t next = 0;
   size_t cap = 0;
@@ -184,7 +220,24 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
       if (y > 0 && lab[k - nx] == 0) lab[k - nx] = id, stack[top++] = (uint32_t)(k - nx);
       if (y + 1 < ny && lab[k + nx] == 0) lab[k + nx] = id, stack[top++] = (uint32_t)(k + nx);
     }
-    if (border || (double)size < min_cells || (double)size < 4 * r * r) continue;
+    /* the radius of the block of its first cell in row order (the same cell in every
+     * grid that holds the hole) */
+    double rk = R_AT(first);
+    int w = (int)ceil(rk);
+    if (w < 1) w = 1;
+    if (border || (double)size < min_cells || (double)size < 4 * rk * rk) continue;
+    if (o->lake_unit > 0) { /* a work unit: judged only where every unit it meets sees it whole */
+      double U = o->lake_unit, O = o->lake_overlap, m = (w + 1) * cell;
+      double X0 = dem->x0 + (double)bx0 * cell - m, X1 = dem->x0 + (double)(bx1 + 1) * cell + m;
+      double Y1 = dem->y0 - (double)by0 * cell + m, Y0 = dem->y0 - (double)(by1 + 1) * cell - m;
+      double i0 = floor((X0 - o->lake_origin[0]) / U), i1 = floor((X1 - o->lake_origin[0]) / U);
+      double j0 = floor((Y0 - o->lake_origin[1]) / U), j1 = floor((Y1 - o->lake_origin[1]) / U);
+      if (X1 > o->lake_origin[0] + (i0 + 1) * U + O || X0 < o->lake_origin[0] + i1 * U - O ||
+          Y1 > o->lake_origin[1] + (j0 + 1) * U + O || Y0 < o->lake_origin[1] + j1 * U - O) {
+        out->gaps_too_large++;
+        continue;
+      }
+    }
     /* 4. the rim: cells within w of the component with a ground or water return */
     size_t nr = 0, ni = 0;
     size_t X0 = bx0 > (size_t)w ? bx0 - (size_t)w : 0, X1 = bx1 + (size_t)w < nx ? bx1 + (size_t)w : nx - 1;
@@ -256,7 +309,9 @@ ih_status ih__wat_gap_lakes(const char *const *inputs, size_t n_inputs, const ih
       for (size_t x = bx0; x <= bx1; x++)
         if (lab[y * nx + x] == id) g[y * nx + x] = 1;
   }
+#undef R_AT
 out:
+  free(rb);
   free(p.cnt);
   free(p.minz);
   free(p.isum);

@@ -15,7 +15,7 @@ ogr2ogr (GeoJSON) and gdallocationinfo, independently of isohyp's readers:
      way (the mean of its tangents against the one-machine line's nearest tangents > 0);
   4. downhill: along every merged cliff the one-machine DEM (WHOLE_DEM.tif) is lower 2 m to
      the right of the line than 2 m to its left, summed over its segment midpoints;
-  5. vegetation (4xx) areas: per code, merged area within 0.5 % of the one-machine map's
+  5. vegetation (4xx) and water (301, lakes without returns among them) areas: per code, merged area within 0.5 % of the one-machine map's
      (codes over 200 m²); the length of area boundary lying on interior unit edges (within
      1 mm) in the merged map, against the one-machine map's on the same lines (cells of the
      vegetation grid fall on those lines too): a gap or a seam between two units' halves
@@ -63,7 +63,7 @@ def polygons(feats):
     out = []
     for f in feats:
         p, g = f["properties"], f["geometry"]
-        if not p["code"].startswith("4") or g is None:
+        if not (p["code"].startswith("4") or p["code"] == "301") or g is None:
             continue
         polys = [g["coordinates"]] if g["type"] == "Polygon" else g["coordinates"] if g["type"] == "MultiPolygon" else []
         for rings in polys:
