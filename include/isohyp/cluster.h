@@ -44,6 +44,10 @@ typedef struct ih_plan_unit {
   size_t *inputs, n_inputs;         /* indices into ih_plan.inputs */
   size_t *neighbours, n_neighbours; /* unit ids of the 8-neighbours that exist */
   int wave;
+  double points_est; /* the points expected in the core ("points_est" in PLAN.json; < 0:
+                        unknown): a COPC file's hierarchy nodes each spread their count
+                        evenly over their square within the file's bounds, another file its
+                        header's count over its bounds (ih_plan_build) */
 } ih_plan_unit;
 
 typedef struct ih_plan_option {

@@ -5,7 +5,12 @@
  * point is decoded) gives its bounds, point count and CRS (ih_crs_from_las). The grid is the
  * CRS's: unit (i, j) has the core [i·U, (i+1)·U) × [j·U, (j+1)·U), so the same survey cut
  * into other files gives the same units. A unit exists where some file's bounds meet its
- * core; it needs the files whose bounds meet its extent (core + overlap). Files that
+ * core; it needs the files whose bounds meet its extent (core + overlap). Its expected
+ * points (points_est) come from the COPC hierarchy where a file has one: every non-empty
+ * node's count spread evenly over the node's square within the file's bounds (the octree's
+ * deeper nodes place their points to within their cube; the root's sample is spread over
+ * the whole file, so no unit inside a file's bounds can be proved empty by the hierarchy);
+ * other files spread their header's count over their bounds. Files that
  * overlap each other are fine (each point is read from every file that has it, as
  * `isohyp map` does); gaps give no units or units with fewer files. Files without a CRS
  * (unless --crs), of different CRSs, in a geographic CRS, or with unreadable headers are
@@ -19,6 +24,7 @@
 #include <string.h>
 
 #include "isohyp/cluster.h"
+#include "isohyp/copc.h"
 #include "isohyp/crs.h"
 #include "isohyp/dem.h"
 #include "isohyp/las.h"
@@ -199,6 +205,59 @@ static uint8_t *crs_signature(const ih_las_header *h, size_t *len) {
   return s;
 }
 
+/* ---- points per unit: the COPC hierarchy's counts, else the header's ---- */
+
+/* One share of a file's points: `points` spread evenly over the square sq (a COPC node's
+ * xy square, or the file's bounds), clipped to the file's bounds. */
+typedef struct share {
+  double sq[4];
+  double points;
+} share;
+
+typedef struct shares {
+  share *v;
+  size_t n;
+} shares;
+
+/* A file's shares: its non-empty COPC nodes (when it has a hierarchy), else its bounds. */
+static ih_status file_shares(ih_las_reader *r, const double *b, double points, shares *out, ih_error *err) {
+  out->v = NULL;
+  out->n = 0;
+  ih_copc *c = NULL;
+  if (ih_copc_detect(ih_las_get_header(r))) {
+    ih_status st = ih_copc_open(r, &c, err);
+    if (st) return st;
+    size_t nn = ih_copc_node_count(c);
+    const ih_copc_node *nd = ih_copc_nodes(c);
+    if (!(out->v = malloc((nn ? nn : 1) * sizeof *out->v))) {
+      ih_copc_free(c);
+      return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+    }
+    for (size_t k = 0; k < nn; k++)
+      if (nd[k].points)
+        out->v[out->n++] = (share){{fmax(nd[k].min[0], b[0]), fmax(nd[k].min[1], b[1]), fmin(nd[k].max[0], b[2]),
+                                    fmin(nd[k].max[1], b[3])},
+                                   (double)nd[k].points};
+    ih_copc_free(c);
+    return IH_OK;
+  }
+  if (!(out->v = malloc(sizeof *out->v))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  out->v[out->n++] = (share){{b[0], b[1], b[2], b[3]}, points};
+  return IH_OK;
+}
+
+/* The part of a share in the half-open core: by area, or, for a square without area (a
+ * file of one line or point), by whether its centre lies in the core. */
+static double share_in(const share *s, const double *core) {
+  double w = s->sq[2] - s->sq[0], h = s->sq[3] - s->sq[1];
+  if (!(w > 0) || !(h > 0)) {
+    double cx = 0.5 * (s->sq[0] + s->sq[2]), cy = 0.5 * (s->sq[1] + s->sq[3]);
+    return cx >= core[0] && cx < core[2] && cy >= core[1] && cy < core[3] ? s->points : 0;
+  }
+  double ox = fmin(s->sq[2], core[2]) - fmax(s->sq[0], core[0]), oy = fmin(s->sq[3], core[3]) - fmax(s->sq[1], core[1]);
+  return ox > 0 && oy > 0 ? s->points * (ox / w) * (oy / h) : 0;
+}
+
 ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_options *po,
                         ih_plan *p, ih_error *err) {
   memset(p, 0, sizeof *p);
@@ -212,6 +271,13 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
   p->inputs = calloc(n, sizeof *p->inputs);
   if (!p->inputs) {
     ih_crs_free(user);
+    return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  }
+  shares *sh = calloc(n, sizeof *sh);
+  if (!sh) {
+    ih_crs_free(user);
+    free(p->inputs);
+    p->inputs = NULL;
     return ih_fail(err, IH_ERR_NOMEM, "out of memory");
   }
   const char *first_crs_file = NULL;
@@ -256,6 +322,8 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
         }
       }
     }
+    if (!st && (st = file_shares(r, in->bounds, (double)in->points, &sh[k], err)))
+      ih_error_prefix(err, "plan: %s: its COPC hierarchy: ", paths[k]);
     ih_las_close(r);
     if (st) break;
     if (!c && !user) {
@@ -306,6 +374,8 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
                    "(%g m): give a larger --unit", p->overlap, U);
   }
   if (st) {
+    for (size_t k = 0; k < n; k++) free(sh[k].v);
+    free(sh);
     ih_plan_free(p);
     return st;
   }
@@ -384,6 +454,11 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
     un->extent[0] = un->core[0] - O, un->extent[1] = un->core[1] - O;
     un->extent[2] = un->core[2] + O, un->extent[3] = un->core[3] + O;
     un->wave = (int)(((un->i % 2) + 2) % 2 + 2 * (((un->j % 2) + 2) % 2));
+    un->points_est = 0;
+    for (size_t k = 0; k < un->n_inputs; k++) {
+      const shares *f = &sh[un->inputs[k]];
+      for (size_t q = 0; q < f->n; q++) un->points_est += share_in(&f->v[q], un->core);
+    }
     un->neighbours = malloc(8 * sizeof(size_t));
     if (!un->neighbours) {
       st = ih_fail(err, IH_ERR_NOMEM, "out of memory");
@@ -408,6 +483,8 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
     p->units = NULL;
   }
   free(cells);
+  for (size_t k = 0; k < n; k++) free(sh[k].v);
+  free(sh);
   if (st) ih_plan_free(p);
   return st;
 }

@@ -78,6 +78,7 @@ ih_status ih_plan_write(const ih_plan *p, const char *path, ih_error *err) {
     write_ids(&w, "inputs", u->inputs, u->n_inputs);
     write_ids(&w, "neighbours", u->neighbours, u->n_neighbours);
     json_w_kv_int(&w, "wave", u->wave);
+    if (u->points_est >= 0) json_w_kv_int(&w, "points_est", (long long)llround(u->points_est));
     json_w_object_end(&w);
   }
   json_w_array_end(&w);
@@ -270,6 +271,8 @@ ih_status ih_plan_read(const char *path, ih_plan *p, ih_error *err) {
     u->inputs = ids(&r, c, "inputs", p->n_inputs, &u->n_inputs, where);
     u->neighbours = ids(&r, c, "neighbours", nu, &u->n_neighbours, where);
     u->wave = (int)num(&r, c, "wave", where);
+    const json_node *pe = json_get(&d, c, "points_est"); /* optional: plans before it lack it */
+    u->points_est = pe && pe->type == JSON_NUMBER && pe->num >= 0 ? pe->num : -1;
     if (!r.st && (u->wave < 0 || u->wave >= p->waves))
       r.st = ih_fail(err, IH_ERR_ARG, "%s: %s: wave %d is not in 0..%d", path, where, u->wave, p->waves - 1);
     p->n_units++;
