@@ -66,6 +66,11 @@ double ih_demo_terrain_height(const ih_demo_terrain *t, double x, double y);
 double ih_demo_terrain_ground(const ih_demo_terrain *t, double x, double y);
 /* 1 where (x, y) is on the lake, else 0. */
 int ih_demo_terrain_is_water(const ih_demo_terrain *t, double x, double y);
+/* 1 where (x, y) is on the lake's shallow margin: water less than IH_DEMO_SHALLOW_DEPTH
+ * deep (the bed within that of the water level), where reeds grow when the points are
+ * made with reed_margin (ISOM 2017-2 302, shallow body of water), else 0. */
+#define IH_DEMO_SHALLOW_DEPTH 1.0
+int ih_demo_terrain_is_shallow(const ih_demo_terrain *t, double x, double y);
 
 /* The planted vegetation (src/demo/plant_vegetation.c): the ISOM 2017-2 code (401-410)
  * that a map of the point cloud should show at (x, y), 0 on the lake. */
@@ -125,6 +130,11 @@ typedef struct ih_demo_points_options {
   int unclassified_roofs; /* 1: the planted buildings' roof returns are class 1
                              (unclassified) instead of 6, as in a survey without a building
                              class (default 0); the points are the same otherwise */
+  int reed_margin;      /* 1: reeds stand in the lake's shallow margin (ih_demo_terrain_is_
+                           shallow): 45 % of the pulses there return from a stem or leaf
+                           0.3-2 m above the water (class 3, low vegetation), the others
+                           as the rest of the lake; 0 (default): the margin is open water,
+                           as the demo has always been */
   ih_progress progress; /* rows done / rows; may be {0} */
 } ih_demo_points_options;
 

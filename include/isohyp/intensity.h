@@ -42,6 +42,11 @@ ih_status ih_int_run(const char *const *inputs, size_t n_inputs, const ih_raster
                      double unit_to_metre, const ih_int_options *o, ih_veg_polygons *out,
                      size_t *singles, size_t *picked, ih_error *err);
 
+/* No contours in the filter's areas where they are water (301, 302): every cell of r whose
+ * centre lies inside one of ip's polygons, grown by `grow` cells, is set to NaN (the map
+ * run's surface; src/intensity/int_blank.c); *cells (may be NULL): how many were not NaN. */
+ih_status ih_int_blank(const ih_veg_polygons *ip, int grow, ih_raster *r, size_t *cells, ih_error *err);
+
 #ifdef __cplusplus
 }
 #endif

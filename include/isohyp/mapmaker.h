@@ -153,7 +153,9 @@ typedef struct ih_mapmaker_summary {
                                     class 6 in the inputs, roofs (buildings.h) */
   size_t roof_returns;         /* IH_BLD_ROOFS: single returns on the roofs found */
   double seconds_buildings;
-  size_t water_areas;          /* 301 areas written */
+  size_t water_areas;          /* 301 and 302 areas written */
+  size_t shallow_areas;        /* of them, 302 shallow water (water.h) */
+  double shallow_area_m2;
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;

@@ -31,6 +31,7 @@
  *                 single returns where no input has class 6 (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
  *   water-lakes, water-lake-spread   lakes without returns (water.h)
+ *   water-shallow, water-shallow-share   shallow water (302) inside it (water.h)
  *   intensity, intensity-min/-max/-symbol   the intensity filter (intensity.h)
  *   vector        the user's vector files (vector.h), repeatable; none by default
  *   layers        the map's layers a run makes (omap.h: contours, vegetation, water,
@@ -100,6 +101,8 @@ typedef struct ih_params {
   int water_lakes;          /* 0 / 1: lakes without returns (water.h, src/water/wat_gaps.c) */
   double water_lake_spread; /* m */
   double water_lake_min_area; /* m² */
+  int water_shallow;          /* 0 / 1: shallow water, 302 (water.h, src/water/wat_shallow.c) */
+  double water_shallow_share;
   int intensity;            /* 0 / 1: the intensity filter (include/isohyp/intensity.h) */
   double intensity_min, intensity_max; /* the file's intensity units */
   int intensity_symbol;     /* 301, 302, 401 or 403 */

@@ -20,6 +20,7 @@
 #define ISOHYP_VECTOR_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "isohyp/error.h"
 #include "isohyp/raster.h"
@@ -88,6 +89,13 @@ int ih_vec_overlaps(const ih_vec_set *v, const char *code, const size_t *ring_n,
  * (holes excluded); *cells (may be NULL) gets how many were not NaN before. The map run
  * blanks the vector water (301) in the contour method's surface: no contours in water. */
 ih_status ih_vec_blank(const ih_vec_set *v, const char *code, ih_raster *r, size_t *cells, ih_error *err);
+
+/* Set mask[k] = 1 (r's grid, nx x ny) for every cell of r whose centre lies inside the
+ * polygon (rings: the outline and its holes, even-odd rule, each closed; ring_n, xy as in
+ * ih_vec_feature); r's z is not read. The fill under ih_vec_blank, and the intensity
+ * filter's water areas (src/intensity/int_blank.c). */
+ih_status ih_rings_mark(const size_t *ring_n, size_t rings, const double *xy, const ih_raster *r,
+                        uint8_t *mask, ih_error *err);
 
 #ifdef __cplusplus
 }

@@ -15,7 +15,12 @@
  * lake_min_area (default 250 m²), whose rim of ground and water returns is level (the 10th to 90th percentile
  * of its lowest heights near the shore within lake_level_spread) are water too, with a confidence each
  * (ih_wat_lake). A gap that is not level (a data gap on a slope, between flight lines)
- * is left alone. */
+ * is left alone.
+ * Shallow water (302, src/water/wat_shallow.c): inside the class 9 water, away from the
+ * shore, where returns other than the water's (emergent reeds and sedges, stones, mud: up to
+ * 2.5 m above the surface) make at least shallow_share (default 0.25) of the returns over a
+ * window of 2 m either side; near-infrared lidar does not see the depth, so shallow water
+ * is found by what stands in it. The file's header gives the rule and its reasons. */
 #ifndef ISOHYP_WATER_H
 #define ISOHYP_WATER_H
 
@@ -38,6 +43,8 @@ typedef struct ih_wat_options {
   double lake_level_spread; /* m, the most a lake's rim heights may spread (10th to 90th
                                percentile; default 0.3) */
   double lake_min_area;     /* m², the least area of a lake without returns (default 250) */
+  int shallow;              /* 1 (default): shallow water (302) inside the class 9 water */
+  double shallow_share;     /* the least share of emergent returns (default 0.25) */
 } ih_wat_options;
 
 /* One lake found where the survey has no returns (wat_gaps.c). */
@@ -57,10 +64,13 @@ typedef struct ih_wat_lake {
 void ih_wat_options_default(ih_wat_options *o);
 
 typedef struct ih_wat_set {
-  ih_veg_polygons polygons; /* every item's cls is 1: one 301 area with its holes */
+  ih_veg_polygons polygons; /* items of cls 1: 301 areas with their holes; cls 3: 302 */
   uint8_t *mask;            /* dem nx x ny: 1 under water or within `simplify` of it */
   size_t class9;            /* class 9 returns seen */
-  double area_m2;           /* the water's area before simplification */
+  double area_m2;           /* the water's area before simplification (302 included) */
+  size_t shallow_areas;     /* 302 areas (wat_shallow.c) */
+  double shallow_area_m2;   /* their area before simplification */
+  size_t shallow_emergent;  /* emergent returns seen in the water */
   size_t lakes;             /* lakes without returns found (wat_gaps.c) */
   ih_wat_lake *lake;
   size_t gaps_not_level;    /* enclosed no-return areas left out as not level */

@@ -269,6 +269,9 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
            s.roof_returns, s.building_returns ? "asked for: the class 6 returns are not used" : "the input has no class 6");
   if (s.water_returns || s.lakes)
     printf("%s: %zu water areas (301, %.0f m²) from %zu class 9 returns\n", o->out_omap, s.water_areas, s.water_area_m2, s.water_returns);
+  if (s.shallow_areas)
+    printf("%s: of them %zu shallow water areas (302, %.0f m²): emergent returns among the water's\n", o->out_omap,
+           s.shallow_areas, s.shallow_area_m2);
   if (s.lakes || s.gaps_not_level)
     printf("%s: %zu lakes without returns (least confidence %.2f, rim spread up to %.2f m); %zu enclosed gaps "
            "without returns not level, left out\n", o->out_omap, s.lakes, s.lake_confidence_min, s.lake_spread_max,

@@ -13,7 +13,11 @@
  * 1.2 m (0.8 m to the ground) merge into the upper one, as a real receiver's pulse
  * width does. Intensity: reflectance (foliage 0.45, ground 0.38 ± 15 %, the wet stream
  * bed 0.18, water 0.08) times the pulse energy share of the return. With lake_no_returns
- * the lake gives none (issue 13's lake without returns).
+ * the lake gives none (issue 13's lake without returns). With reed_margin, 45 % of the
+ * pulses on the lake's shallow margin (under IH_DEMO_SHALLOW_DEPTH deep) meet a reed
+ * 0.3-2 m above the water (class 3, low vegetation, reflectance 0.45, a share of the
+ * energy 0.3-0.6) and give a water return under it when it is more than 0.8 m above the
+ * water and energy is left (60 %): emergent vegetation, what shallow water (302) shows.
  * GPS time: north–south flight lines 180 m apart flown at 60 m/s, alternating.
  * Written here, not taken from a lidar simulator (HELIOS++ and the like are large C++
  * programs needing scene files): the demo needs only plausible points with a truth.
@@ -44,6 +48,7 @@ typedef struct gen {
   int lake_no_returns;
   double t0;
   int roof_class; /* 6, or 1 with unclassified_roofs */
+  int reed_margin;
 } gen;
 
 typedef struct ret {
@@ -127,6 +132,13 @@ static int pulse(gen *g, double u, double v, ih_rng *r, ret *out, double *zgroun
     return n;
   }
   if (ih__demo_water_local(t, u, v, zg)) {
+    if (g->reed_margin && t->l_level - zg < IH_DEMO_SHALLOW_DEPTH && ih_rng_uniform(r) < 0.45) {
+      double hz = ih_rng_range(r, 0.3, 2.0), share = ih_rng_range(r, 0.3, 0.6);
+      add_ret(out, &n, t->l_level + hz, 3, 0.45, share);
+      if (!g->lake_no_returns && hz > 0.8 && ih_rng_uniform(r) < 0.6)
+        add_ret(out, &n, t->l_level + 0.02 * ih_rng_normal(r), 9, 0.08, 1.0 - share);
+      return n;
+    }
     if (!g->lake_no_returns && ih_rng_uniform(r) < 0.6)
       add_ret(out, &n, t->l_level + 0.02 * ih_rng_normal(r), 9, 0.08, 1.0);
     return n;
@@ -239,6 +251,7 @@ ih_status ih_demo_generate(const ih_demo_terrain *t, const ih_demo_points_option
   g.noise = o.ground_noise;
   g.lake_no_returns = o.lake_no_returns;
   g.roof_class = o.unclassified_roofs ? 1 : 6;
+  g.reed_margin = o.reed_margin;
   g.t0 = 401000000.0 + (double)(t->o.seed % 100000) * 7.0;
   g.i0 = (long)floor(-TREE_REACH / TREE_CELL) - 1;
   g.ncols = (size_t)((long)floor((W + TREE_REACH) / TREE_CELL) + 1 - g.i0 + 1);

@@ -117,6 +117,11 @@ int ih_demo_terrain_is_water(const ih_demo_terrain *t, double x, double y) {
   return ih__demo_water_local(t, u, v, ih__demo_ground_local(t, u, v));
 }
 
+int ih_demo_terrain_is_shallow(const ih_demo_terrain *t, double x, double y) {
+  double u = x - t->o.x0, v = y - t->o.y0, z = ih__demo_ground_local(t, u, v);
+  return ih__demo_water_local(t, u, v, z) && t->l_level - z < IH_DEMO_SHALLOW_DEPTH;
+}
+
 const ih_demo_terrain_options *ih_demo_terrain_get_options(const ih_demo_terrain *t) {
   return &t->o;
 }

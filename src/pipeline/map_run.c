@@ -248,16 +248,22 @@ static ih_status add_vegetation(ih_map *map, const ih_veg_polygons *vp,
   return st;
 }
 
-/* The water (301; left out when the symbol set has no 301). */
+/* The water (301, and 302 for the shallow water's cls 3; left out when the symbol set has
+ * no such symbol). */
 static ih_status add_water(ih_map *map, const ih_veg_polygons *wp, const ih_symbol_set *symbols,
                            ih_error *err) {
   ih_symbol_info si;
   ih_error e2 = {0};
-  if (!wp->count || ih_symbol_set_find(symbols, "301", &si, &e2) != IH_OK) return IH_OK;
+  if (!wp->count) return IH_OK;
+  const int has301 = ih_symbol_set_find(symbols, "301", &si, &e2) == IH_OK;
+  const int has302 = ih_symbol_set_find(symbols, "302", &si, &e2) == IH_OK;
   ih_map_vertex *buf = NULL;
   size_t cap = 0;
   ih_status st = IH_OK;
-  for (size_t k = 0; k < wp->count && !st; k++) st = add_polygon(map, "301", &wp->items[k], &buf, &cap, err);
+  for (size_t k = 0; k < wp->count && !st; k++) {
+    const int sh = wp->items[k].cls == 3;
+    if (sh ? has302 : has301) st = add_polygon(map, sh ? "302" : "301", &wp->items[k], &buf, &cap, err);
+  }
   free(buf);
   return st;
 }
@@ -483,7 +489,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     size_t kw = k - veg->count, ki = kw - wat->count;
     const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : kw < wat->count ? &wat->items[kw] : &ins->items[ki];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
-    OGR_F_SetFieldString(feat, 0, k < veg->count ? ih_veg_code(p->cls) : kw < wat->count ? "301" : ins_code);
+    OGR_F_SetFieldString(feat, 0, k < veg->count ? ih_veg_code(p->cls) : kw < wat->count ? (p->cls == 3 ? "302" : "301") : ins_code);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon);
     const double *xy = p->xy;
     for (size_t r = 0; r < p->rings; r++) {
@@ -717,7 +723,10 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   const int do_wat = o->water && (LAYER(WATER) || LAYER(CONTOURS)); /* no contours in water */
   /* the intensity filter's areas belong to the layer of the symbol they are written as */
   const int int_layer = ih_map_layer_of(o->intensity_symbol);
-  const int do_intensity = o->intensity && int_layer >= 0 && ((L >> int_layer) & 1u);
+  const int int_water = !strcmp(o->intensity_symbol, "301") || !strcmp(o->intensity_symbol, "302");
+  const int int_drawn = int_layer >= 0 && ((L >> int_layer) & 1u);
+  /* as water they also keep contours out (ih_int_blank), so they run for the contours too */
+  const int do_intensity = o->intensity && int_layer >= 0 && (int_drawn || (int_water && LAYER(CONTOURS)));
   const int do_method = LAYER(CONTOURS) || LAYER(BOULDERS) || o->out_surface; /* boulders: clear of knolls */
 
   /* Where each stage ends on the progress bar (per mille: read, grid, method, contours,
@@ -807,6 +816,8 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     s->water_areas = wat.polygons.count;
     s->water_returns = wat.class9;
     s->water_area_m2 = wat.area_m2;
+    s->shallow_areas = wat.shallow_areas;
+    s->shallow_area_m2 = wat.shallow_area_m2;
     s->lakes = wat.lakes;
     s->gaps_not_level = wat.gaps_not_level;
     for (size_t k = 0; k < wat.lakes; k++) {
@@ -913,6 +924,9 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     for (size_t k = 0; k < method_r.nx * method_r.ny; k++)
       if (wat.mask[k]) method_r.z[k] = NAN;
   if (vec.count && (st = ih_vec_blank(&vec, "301", &method_r, NULL, err))) goto out; /* nor in vector water */
+  if (int_water && ins.count && /* nor in the intensity filter's water, with the lidar water's margin */
+      (st = ih_int_blank(&ins, (int)ceil(o->inten.simplify / u2m / m.r.dx) + 1, &method_r, NULL, err)))
+    goto out;
   const ih_raster *A = &method_r;
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
@@ -1040,7 +1054,7 @@ relief:;
   if (st) goto out;
   if ((st = ih_map_new(&map, err)) || (st = add_vegetation(map, &veg, symbols, err)) ||
       (LAYER(WATER) && (st = add_water(map, &wat.polygons, symbols, err))) ||
-      (do_intensity && (st = add_intensity(map, &ins, o->intensity_symbol, symbols, err))) ||
+      (do_intensity && int_drawn && (st = add_intensity(map, &ins, o->intensity_symbol, symbols, err))) ||
       (st = add_buildings(map, &bld, symbols, err)) ||
       (st = add_vector(map, &vec, symbols, L, err)) ||
       (LAYER(CONTOURS) && (st = add_features(map, &cs, err))))

@@ -73,6 +73,12 @@
  *                       the shared files' data gaps spread metres (water.h)
  *   water-lake-min-area 250 m²   a level hole smaller than about 16 m across is more
  *                       often a dark roof, a car or a dropout than a pond
+ *   water-shallow on    302 where emergent returns (reeds, stones, mud) stand among the
+ *                       class 9 water's (src/water/wat_shallow.c); open water gives none
+ *   water-shallow-share 0.25   the least share of those returns over 2 m either side:
+ *                       a reed bed hit by about half the pulses gives 0.5, so its edge
+ *                       is where half the window is reed bed; open water's stray
+ *                       returns give 0 in nine windows of ten (wat_shallow.c)
  *   intensity off       the thesis's intensity filter (fig. 5.10, include/isohyp/
  *                       intensity.h): off, since intensity is in each sensor's own
  *                       units and no range fits every survey
@@ -231,6 +237,10 @@ static const ih_param_desc table[] = {
      "the most a lake's rim heights may spread (10th to 90th percentile)", OFF(water_lake_spread)},
     {"water-lake-min-area", IH_PARAM_NUMBER, 250, 0, 1000000, "m²", NULL, NULL, "Lake minimum area",
      "smaller areas without returns are not taken for lakes", OFF(water_lake_min_area)},
+    {"water-shallow", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Shallow water",
+     "shallow water (ISOM 302) where reeds or stones return among the water's returns", OFF(water_shallow)},
+    {"water-shallow-share", IH_PARAM_NUMBER, 0.25, 0.01, 1, "", NULL, NULL, "Shallow water share",
+     "the least share of returns other than the water's that makes water shallow", OFF(water_shallow_share)},
     {"intensity", IH_PARAM_BOOL, 0, 0, 1, "", NULL, NULL, "Intensity filter",
      "single ground returns with intensity in [intensity-min, intensity-max] as an area symbol",
      OFF(intensity)},
@@ -705,6 +715,8 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->wat.lakes = p->water_lakes;
   o->wat.lake_level_spread = p->water_lake_spread;
   o->wat.lake_min_area = p->water_lake_min_area;
+  o->wat.shallow = p->water_shallow;
+  o->wat.shallow_share = p->water_shallow_share;
   o->intensity = p->intensity;
   o->inten.lo = p->intensity_min;
   o->inten.hi = p->intensity_max;

@@ -3,7 +3,8 @@
  * polygons with holes by the vegetation stage's own steps (ih_veg_sieve, ih_veg_polygonize:
  * GDALPolygonize, GEOS simplification, Chaikin), with land as a second class so that
  * islands are holes. The lakes without returns (wat_gaps.c) are marked first, on the same
- * grid, and go through the same steps. */
+ * grid, and go through the same steps, and so does the shallow water (302, wat_shallow.c)
+ * found inside the class 9 water, as a third class. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,7 +13,7 @@
 #include "isohyp/water.h"
 #include "water/wat_internal.h"
 
-enum { WATER = 1, LAND = 2 };
+enum { WATER = IH__WAT_WATER, LAND = IH__WAT_LAND, SHALLOW = IH__WAT_SHALLOW };
 
 void ih_wat_options_default(ih_wat_options *o) {
   memset(o, 0, sizeof *o);
@@ -21,6 +22,8 @@ void ih_wat_options_default(ih_wat_options *o) {
   o->lakes = 1;
   o->lake_level_spread = 0.3;
   o->lake_min_area = 250;
+  o->shallow = 1;
+  o->shallow_share = 0.25;
 }
 
 void ih_wat_set_free(ih_wat_set *s) {
@@ -67,13 +70,20 @@ ih_status ih_wat_run(const char *const *inputs, size_t n_inputs, const ih_raster
   for (int k = 0; k < 2; k++) ih_grid_morph3(g, t, nx, ny, 0), memcpy(g, t, n);
   for (size_t k = 0; k < n; k++) /* no data: neither water nor land */
     g[k] = ih_raster_missing(dem, dem->z[k]) ? (g[k] ? WATER : 0) : (g[k] ? WATER : LAND);
+  if (o->shallow && out->class9 && (st = ih__wat_shallow(inputs, n_inputs, dem, u2m, o, g, out, err))) {
+    free(g);
+    free(t);
+    ih_wat_set_free(out);
+    return st;
+  }
   double cells = o->min_area / (u2m * u2m) / (cell * cell);
   double min_cells[IH_VEG_CLASSES] = {0};
-  min_cells[WATER] = min_cells[LAND] = cells;
+  min_cells[WATER] = min_cells[LAND] = min_cells[SHALLOW] = cells;
   if ((st = ih_veg_sieve(g, nx, ny, min_cells, err))) ih_error_prefix(err, "water: ");
-  size_t wet = 0;
-  for (size_t k = 0; k < n && !st; k++) wet += g[k] == WATER;
+  size_t wet = 0, shallow = 0;
+  for (size_t k = 0; k < n && !st; k++) wet += g[k] == WATER || g[k] == SHALLOW, shallow += g[k] == SHALLOW;
   out->area_m2 = (double)wet * cell * cell * u2m * u2m;
+  out->shallow_area_m2 = (double)shallow * cell * cell * u2m * u2m;
   if (!st && wet) {
     ih_veg_rasters geo = {.nx = nx, .ny = ny, .x0 = dem->x0, .y0 = dem->y0, .cell = cell};
     ih_veg_options vo;
@@ -84,7 +94,10 @@ ih_status ih_wat_run(const char *const *inputs, size_t n_inputs, const ih_raster
     else { /* keep the water; the land polygons are dropped */
       size_t w = 0;
       for (size_t k = 0; k < all.count; k++) {
-        if (all.items[k].cls == WATER) all.items[w++] = all.items[k];
+        if (all.items[k].cls == WATER || all.items[k].cls == SHALLOW) {
+          out->shallow_areas += all.items[k].cls == SHALLOW;
+          all.items[w++] = all.items[k];
+        }
         else {
           free(all.items[k].ring_n);
           free(all.items[k].xy);
@@ -92,12 +105,13 @@ ih_status ih_wat_run(const char *const *inputs, size_t n_inputs, const ih_raster
       }
       all.count = w;
       memset(all.area_m2, 0, sizeof all.area_m2);
-      all.area_m2[WATER] = out->area_m2;
+      all.area_m2[WATER] = out->area_m2 - out->shallow_area_m2;
+      all.area_m2[SHALLOW] = out->shallow_area_m2;
       out->polygons = all;
     }
   }
   if (!st && wet) { /* the mask: water grown by the simplification tolerance and a cell */
-    for (size_t k = 0; k < n; k++) g[k] = g[k] == WATER;
+    for (size_t k = 0; k < n; k++) g[k] = g[k] == WATER || g[k] == SHALLOW;
     int grow = (int)ceil(o->simplify / u2m / cell) + 1;
     for (int k = 0; k < grow; k++) ih_grid_morph3(g, t, nx, ny, 1), memcpy(g, t, n);
     out->mask = g;

@@ -81,6 +81,8 @@ static const char *library_default(const char *name, char *buf, size_t size) {
   else if (!strcmp(name, "water-lakes")) return snprintf(buf, size, "%s", mo.wat.lakes ? "on" : "off"), buf;
   else if (!strcmp(name, "water-lake-spread")) v = mo.wat.lake_level_spread;
   else if (!strcmp(name, "water-lake-min-area")) v = mo.wat.lake_min_area;
+  else if (!strcmp(name, "water-shallow")) return snprintf(buf, size, "%s", mo.wat.shallow ? "on" : "off"), buf;
+  else if (!strcmp(name, "water-shallow-share")) v = mo.wat.shallow_share;
   else if (!strcmp(name, "intensity")) return snprintf(buf, size, "%s", mo.intensity ? "on" : "off"), buf;
   else if (!strcmp(name, "intensity-min")) v = mo.inten.lo;
   else if (!strcmp(name, "intensity-max")) v = mo.inten.hi;

@@ -36,9 +36,10 @@ int main(void) {
   ih_params o;
   ih_error err;
   ih_params_default(&o);
-  CHECK(ih_param_count() == 53);
+  CHECK(ih_param_count() == 55);
   CHECK(o.water == 1 && o.water_min_area == 64);
   CHECK(o.water_lakes == 1 && o.water_lake_spread == 0.3 && o.water_lake_min_area == 250);
+  CHECK(o.water_shallow == 1 && o.water_shallow_share == 0.25);
   CHECK(o.intensity == 0 && o.intensity_min == 0 && o.intensity_max == 6000 && o.intensity_symbol == 301);
   CHECK(o.buildings == 1 && o.building_min_area == 56.25 && o.building_source == IH_BLD_AUTO);
   CHECK(o.building_roof_height == 2 && o.building_roof_rms == 0.15 && o.building_roof_single == 0.85);

@@ -17,7 +17,8 @@
  *      >= 0.9 of the bed outside the planted thickets (low vegetation or undergrowth met
  *      by half the pulses or more: there the ground never returns alone, and the filter,
  *      which reads single returns only, cannot see the bed); the recall of the whole bed
- *      is printed (0.73 at the demo's seed). */
+ *      is printed (0.73 at the demo's seed); written as 302 (water) the areas hold no
+ *      contour vertex, where the map without the filter has some (ih_int_blank). */
 #define _DEFAULT_SOURCE
 #include <gdal.h>
 #include <math.h>
@@ -205,6 +206,19 @@ int main(void) {
   compare(t, &to, w, open_stream_bed, &iou2, &rec2, &prec2);
   printf("... against the stream bed outside the thickets: recall %.3f\n", rec2);
   CHECK_MSG(rec2 >= 0.9, "recall %.3f", rec2);
+  /* written as water, the areas keep contours out as the lidar's water does */
+  size_t in_int = contour_vertices_in(v, w);
+  printf("intensity as 302: %zu contour vertices inside its areas\n", in_int);
+  CHECK(in_int == 0);
+  GDALClose(v);
+  /* the control: without the filter, contours cross the same areas */
+  v = run(dir, wet, "nointensity", 1, 0, &s);
+  CHECK(v != NULL);
+  if (!v) return check_summary();
+  ih_mapmaker_summary_free(&s);
+  size_t in_int0 = contour_vertices_in(v, w);
+  printf("intensity off: %zu contour vertices where its 302 areas were\n", in_int0);
+  CHECK(in_int0 > 0);
   OGR_G_DestroyGeometry(w);
   GDALClose(v);
 

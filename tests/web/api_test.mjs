@@ -154,7 +154,7 @@ try {
   const opts = JSON.parse(r.body).options;
   const names = opts.map((o) => o.name).join(',');
   check(names === 'interval,method,iterations,naive-steps,optimize-evaluations,optimize-seed,basemap,knoll-min,knoll-max,bezier-error,form-lines,scale,res,lambda,max-shift,' +
-    'vegetation,veg-cell,veg-under-min,veg-under-max,veg-low-min,veg-low-max,veg-open-cover,veg-rough-share,veg-green-1,veg-green-2,veg-green-3,veg-under-1,veg-under-2,buildings,building-min-area,building-source,building-roof-height,building-roof-rms,building-roof-single,water,water-min-area,water-lakes,water-lake-spread,water-lake-min-area,' +
+    'vegetation,veg-cell,veg-under-min,veg-under-max,veg-low-min,veg-low-max,veg-open-cover,veg-rough-share,veg-green-1,veg-green-2,veg-green-3,veg-under-1,veg-under-2,buildings,building-min-area,building-source,building-roof-height,building-roof-rms,building-roof-single,water,water-min-area,water-lakes,water-lake-spread,water-lake-min-area,water-shallow,water-shallow-share,' +
     'intensity,intensity-min,intensity-max,intensity-symbol,' +
     'cliffs,cliff-small,cliff-large,cliff-min-length,boulders,boulder-min,north-lines,templates,vector,layers', 'options: ' + names);
   const ms = opts.find((o) => o.name === 'max-shift');
