@@ -33,7 +33,7 @@
  *      (2907 windows; its 97 such returns are single ground and unclassified returns
  *      within 0.3 m of the surface) the 99th percentile is 0.10 and the largest 0.30,
  *      in patches under min_area; lasrs_32-1-472-150-76.laz has none
- *      (tests/water/test_water_shallow.sh). A sparser reed bed stays 301: quiet where
+ *      (tests/water/test_water_shallow_lidar.sh). A sparser reed bed stays 301: quiet where
  *      the lidar is not sure;
  *   4. the shore band takes the state of the nearest interior cell (shallow if it is
  *      nearer a shallow interior cell than a deep one), and 302 areas under min_area are

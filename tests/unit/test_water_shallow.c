@@ -9,7 +9,9 @@
  *      the whole lake with IoU >= 0.8, no contour vertex (101-103) inside the 302 areas;
  *   2. the control: the default demo (the margin is open water, no reeds) has no 302, and
  *      its 301 covers the whole lake; the same reed file with water-shallow off has no 302
- *      either (so the 302 of 1 is the rule's). */
+ *      either (so the 302 of 1 is the rule's).
+ * With IH_SHALLOW_OMAP set, the map of 1 is copied there (tests/water/test_water_shallow_lidar.sh
+ * opens it in OpenOrienteering Mapper). */
 #define _DEFAULT_SOURCE
 #include <gdal.h>
 #include <ogr_api.h>
@@ -154,6 +156,12 @@ int main(void) {
   OGR_G_DestroyGeometry(w301);
   OGR_G_DestroyGeometry(wall);
   GDALClose(v);
+  const char *keep = getenv("IH_SHALLOW_OMAP"); /* tests/water/test_water_shallow_lidar.sh opens it in Mapper */
+  if (keep) {
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "cp '%s/reeds.omap' '%s'", dir, keep);
+    CHECK(system(cmd) == 0);
+  }
 
   /* 2. the controls */
   v = run(dir, plain, "plain", 1, &s);
