@@ -19,7 +19,7 @@
  *   2. counted only in the water's interior, more than SHALLOW_SHORE (1 m) from land: a
  *      shore cell holds the bank's own ground returns beside the water's, and the closing
  *      of the water grid (wat_run.c) adds such cells; counting them would draw a ring of
- *      302 along every shore;
+ *      302 along every shore; at least one cell, where the DEM's cells are coarser;
  *   3. a cell is shallow where, over a window of SHALLOW_WINDOW (2 m) either side, the
  *      emergent returns are at least `shallow_share` (default 0.25) of the emergent and
  *      class 9 returns together, with at least SHALLOW_MIN_RETURNS (10) returns in the
@@ -30,9 +30,9 @@
  *      where half the window is reed bed, so the edge is drawn where it is (the demo's
  *      302 IoU: 0.87 at 0.15, 0.89 at 0.2, 0.92 at 0.25); in open water the share is
  *      0 in nine windows of ten: over the interior of lasR_Topography.las's water
- *      (2907 windows; its 97 such returns are single ground and unclassified returns
- *      within 0.3 m of the surface) the 99th percentile is 0.10 and the largest 0.30,
- *      in patches under min_area; lasrs_32-1-472-150-76.laz has none
+ *      (2594 windows; its 97 such returns in water cells are single ground and
+ *      unclassified returns within 0.3 m of the surface) the 99th percentile is 0.027
+ *      and the largest 0.30, in 2 windows, a patch under min_area; lasrs_32-1-472-150-76.laz has none
  *      (tests/water/test_water_shallow_lidar.sh). A sparser reed bed stays 301: quiet where
  *      the lidar is not sure;
  *   4. the shore band takes the state of the nearest interior cell (shallow if it is
@@ -123,7 +123,7 @@ ih_status ih__wat_shallow(const char *const *inputs, size_t n_inputs, const ih_r
   /* 2. the interior: farther than the shore band from any cell that is not water */
   for (size_t k = 0; k < n; k++) d[k] = g[k] == IH__WAT_WATER ? 1e30f : 0;
   ih__chamfer(d, nx, ny);
-  const float shore = (float)(SHALLOW_SHORE / cm);
+  const float shore = (float)fmax(SHALLOW_SHORE / cm, 1); /* at least the cells beside land */
   /* 3. box sums of the interior's counts */
   size_t w1 = nx + 1;
   memset(SE, 0, w1 * sizeof *SE);
