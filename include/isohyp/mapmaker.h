@@ -125,6 +125,20 @@ typedef struct ih_mapmaker_options {
                                   must be this run's; out_png then draws the refreshed map
                                   (its kept objects too). out_geojson is refused with
                                   layers other than all */
+  /* optional: the DEM already made from these inputs by ih_dem_build at dem.res (the web
+   * app's preview window, src/server/dem_source.c), used for step 1 instead of building
+   * it again: the run copies its cells (z in the CRS's units, NaN where none) and takes the
+   * CRS, units and kind from dem_given_summary (crs_wkt, or the raster's; unit_to_metre,
+   * unit_name; has_data_box 1 when the inputs are rasters, 0 for lidar). dem.area and
+   * dem.polygon are not used then; the points' passes (vegetation, buildings, water) still
+   * read the inputs, on its grid. NULL: the DEM is built */
+  const struct ih_raster *dem_given;
+  const ih_dem_summary *dem_given_summary;
+  /* optional: where the run draws no contours (water from class 9 and the lakes, vector
+   * water; step 2): on return a raster on the DEM's grid, NaN at the blanked cells and 0
+   * elsewhere (the caller frees it, ih_raster_free), for a caller that draws contours of
+   * its own on that grid (the web app's preview). NULL: not made */
+  struct ih_raster *out_blank;
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);

@@ -674,6 +674,54 @@ static int stage_cb(void *user, uint64_t done, uint64_t total) {
   return total ? progress(p->o, p->from + p->span * done / total) : 0;
 }
 
+/* Step 1 from a DEM the caller already made (o->dem_given): the same budget checks and
+ * mosaic as a built one (mosaic_begin, as one tile over the raster), its cells copied. */
+static ih_status given_dem(const ih_mapmaker_options *o, mosaic *m, ih_dem_summary *s, ih_error *err) {
+  const ih_raster *r = o->dem_given;
+  const ih_dem_summary *g = o->dem_given_summary;
+  if (!g || !r->z || r->nx < 2 || r->ny < 2 || !(r->dx > 0) || fabs(r->dx - r->dy) > 1e-9 * r->dx)
+    return ih_fail(err, IH_ERR_ARG, "the given DEM: %zu x %zu cells of %g x %g%s", r->nx, r->ny, r->dx, r->dy,
+                   g ? "" : ", without its summary");
+  *s = *g;
+  s->crs_wkt = NULL;
+  const char *wkt = g->crs_wkt ? g->crs_wkt : r->crs_wkt;
+  if (wkt && !(s->crs_wkt = strdup(wkt))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  size_t side = r->nx > r->ny ? r->nx : r->ny;
+  ih_dem_summary plan = *s;
+  plan.tiles = 1;
+  plan.tile_min_i = plan.tile_min_j = plan.tile_max_i = plan.tile_max_j = 0;
+  plan.tile_cells = (int)side;
+  plan.res_units = r->dx;
+  plan.tile_size_units = (double)side * r->dx;
+  plan.origin_x = r->x0;
+  plan.origin_y = r->y0 - plan.tile_size_units;
+  plan.has_data_box = 1; /* the mosaic is the raster's cells, not the tile's square */
+  plan.data_box[0] = r->x0, plan.data_box[1] = r->y0 - (double)r->ny * r->dy;
+  plan.data_box[2] = r->x0 + (double)r->nx * r->dx, plan.data_box[3] = r->y0;
+  ih_status st = mosaic_begin(m, &plan, err);
+  if (st) return st;
+  if (m->r.nx != r->nx || m->r.ny != r->ny)
+    return ih_fail(err, IH_ERR_ARG, "the given DEM: a mosaic of %zu x %zu cells for %zu x %zu", m->r.nx,
+                   m->r.ny, r->nx, r->ny);
+  m->full_nx = r->nx, m->full_ny = r->ny;
+  for (size_t k = 0; k < r->nx * r->ny; k++) m->r.z[k] = ih_raster_missing(r, r->z[k]) ? NAN : r->z[k];
+  return IH_OK;
+}
+
+/* The cells where no contours are drawn (o->out_blank): the water's (and its margin) and
+ * the vector water's, blanked by the same two steps that blank the method's surface. */
+static ih_status blank_cells(const ih_raster *dem, const ih_wat_set *wat, const ih_vec_set *vec,
+                             ih_raster *out, ih_error *err) {
+  ih_status st = ih_raster_alloc(out, dem->nx, dem->ny, dem->x0, dem->y0, dem->dx, dem->dy, dem->crs_wkt, err);
+  if (st) return st;
+  memset(out->z, 0, out->nx * out->ny * sizeof *out->z);
+  if (wat->mask)
+    for (size_t k = 0; k < out->nx * out->ny; k++)
+      if (wat->mask[k]) out->z[k] = NAN;
+  if (vec->count && (st = ih_vec_blank(vec, "301", out, NULL, err))) ih_raster_free(out);
+  return st;
+}
+
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
   ih_status st;
@@ -748,7 +796,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   dopt.progress_read = (ih_progress){stage_cb, &p_read};
   dopt.progress_grid = (ih_progress){stage_cb, &p_grid};
   ih_dem_callbacks cb = {mosaic_begin, mosaic_tile};
-  st = ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
+  st = o->dem_given ? given_dem(o, &m, &s->dem, err) : ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
   if (st) {
     s->refused = st == IH_ERR_ARG && (m.over_budget || strstr(err->message, "memory budget"));
     goto out;
@@ -879,6 +927,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     goto out;
   }
 
+  if (o->out_blank && (st = blank_cells(&m.r, &wat, &vec, o->out_blank, err))) goto out;
   if (!do_method) goto relief; /* --layers without contours or boulders */
   st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
   if (st) goto out;
