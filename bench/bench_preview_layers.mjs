@@ -55,6 +55,7 @@ try {
   fs.rmSync(out, { recursive: true, force: true });
 }
 console.log(`preview of the test area around tile ${ti},${tj} of ${path.basename(las)}, median of ${runs} parameter changes, ${os.cpus().length} cores`);
+if (process.env.BENCH_JSON) fs.writeFileSync(process.env.BENCH_JSON, JSON.stringify(rows));
 for (const r of rows)
   console.log(`  ${r.name.padEnd(12)} ${r.median.toFixed(0)} ms (min ${r.min.toFixed(0)}, max ${r.max.toFixed(0)}; layers ${r.layers.toFixed(0)} ms${r.cached ? ', cached' : ''})` +
     `  ratio ${(r.median / rows[0].median).toFixed(2)}  ${JSON.stringify(r.features)}`);

@@ -6,8 +6,8 @@
  * equivalent `isohyp map` command), Preview (contours over a hillshade, streamed by the
  * server as Server-Sent Events, with the score S_λ in the map's corner, and the base map's
  * other layers (vegetation, water, buildings, vector data, cliffs, boulders, north lines)
- * from the server's map run, drawn in the ISOM colours of GET /api/styles, each with a
- * toggle in the map's layer control), Generate (the whole
+ * from the server's map run, drawn in the ISOM colours and area patterns of GET
+ * /api/styles, each with a toggle in the map's layer control), Generate (the whole
  * map under the server's output folder, with progress, the time left and cancel).
  * The access token comes from the page's address (?token=...) and goes with every API
  * call as "Authorization: Bearer". window.isohyp exposes the state for the browser tests. */
@@ -114,10 +114,64 @@
    * area's fill (or its pattern's ink), the line's ink and width (mm of paper, drawn about
    * 6 px a mm), a point's ink and size. */
   const MM = 6;
+  /* The area patterns of the table (ISOM 2017-2 407/409 undergrowth stripes, 402/404 dots
+   * in open land), as SVG patterns in ground size: the part's spacing, width and size are
+   * mm of paper, 15 m on the ground a mm at 1:15000 and at 1:10000 (whose symbols are 150 %),
+   * drawn at the zoom's metres per pixel (Web Mercator at the map's latitude); stripes run
+   * along magnetic north, the dot grid turned 45 deg from it, as src/pipeline/map_render.c
+   * draws them (the page's up is true north: turned by the declination the map run used). */
+  const SVGNS = 'http://www.w3.org/2000/svg';
+  const patternDefs = (() => {
+    const svg = document.createElementNS(SVGNS, 'svg');
+    svg.setAttribute('id', 'isom-patterns');
+    svg.setAttribute('width', '0');
+    svg.setAttribute('height', '0');
+    svg.setAttribute('aria-hidden', 'true');
+    svg.style.position = 'absolute';
+    const defs = document.createElementNS(SVGNS, 'defs');
+    svg.append(defs);
+    document.body.append(svg);
+    return defs;
+  })();
+  const patternView = { declination: 0, scale: 15000 };
+  const patternOf = (parts) => parts.find((q) => q.kind === 'stripes' || q.kind === 'dots');
+  function groundPerMm() { return patternView.scale / 1000 * (Number(patternView.scale) === 10000 ? 1.5 : 1); }
+  function metresPerPixel() {
+    const lat = map.getCenter().lat * Math.PI / 180;
+    return 40075016.686 * Math.cos(lat) / Math.pow(2, map.getZoom() + 8);
+  }
+  function svgEl(tag, attrs) {
+    const e = document.createElementNS(SVGNS, tag);
+    for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
+    return e;
+  }
+  function updatePatterns() {
+    const px = groundPerMm() / metresPerPixel(); // pixels a mm of the symbols
+    patternDefs.replaceChildren();
+    for (const [code, st] of Object.entries(state.styles)) {
+      const pat = patternOf(st.parts);
+      if (!pat) continue;
+      const fill = st.parts.find((q) => q.kind === 'fill');
+      const sp = pat.spacing * px;
+      const turn = patternView.declination + (pat.kind === 'dots' ? 45 : 0);
+      const p = svgEl('pattern', { id: 'isom-pat-' + code, patternUnits: 'userSpaceOnUse', width: sp, height: sp,
+        patternTransform: 'rotate(' + turn + ')', 'data-spacing-px': sp, 'data-turn': turn });
+      if (fill) p.append(svgEl('rect', { x: 0, y: 0, width: sp, height: sp, fill: fill.rgb }));
+      if (pat.kind === 'stripes') { // a line along the pattern's up, pat.width wide
+        const w = Math.max(1, pat.width * px);
+        p.append(svgEl('rect', { x: 0, y: 0, width: w, height: sp, fill: pat.rgb }));
+      } else {
+        p.append(svgEl('circle', { cx: sp / 2, cy: sp / 2, r: Math.max(0.5, pat.size * px / 2), fill: pat.rgb }));
+      }
+      patternDefs.append(p);
+    }
+  }
+  map.on('zoomend', updatePatterns);
   function isomStyle(code, point) {
     const st = state.styles[code] || state.styles[String(code).split('.')[0]];
     const parts = st ? st.parts : [];
-    const fill = parts.find((q) => q.kind === 'fill') || parts.find((q) => q.kind === 'stripes' || q.kind === 'dots');
+    const pattern = patternOf(parts);
+    const fill = parts.find((q) => q.kind === 'fill') || pattern;
     const line = parts.find((q) => q.kind === 'line');
     const dot = parts.find((q) => ['dot', 'ellipse', 'u', 'v'].includes(q.kind));
     if (point) {
@@ -129,7 +183,8 @@
       weight: line ? Math.max(0.8, line.width * MM) : 0,
       stroke: !!line,
       dashArray: line && line.dash > 0 ? (line.dash * MM) + ' ' + (line.gap * MM) : null,
-      fill: !!fill, fillColor: fill ? fill.rgb : undefined, fillOpacity: fill ? (fill.kind === 'fill' ? 0.6 : 0.35) : 0,
+      fill: !!fill, fillColor: pattern ? 'url(#isom-pat-' + st.code + ')' : (fill ? fill.rgb : undefined),
+      fillOpacity: fill ? (fill.kind === 'fill' ? 0.6 : 1) : 0, // a pattern of lines alone: the paper between
       opacity: 1, className: 'isom-' + code,
     };
   }
@@ -526,6 +581,10 @@
   }
   function showResult(d) {
     state.lastResult = d;
+    if (d.layers) {
+      patternView.declination = d.layers_declination || 0;
+      patternView.scale = Number(d.layers_scale) || 15000;
+    }
     previewLayers.clearLayers();
     clearLayers();
     addLayer('hillshade', L.imageOverlay(d.hillshade.url, d.hillshade.bounds, { opacity: 0.85, className: 'hillshade', pane: 'ih-hillshade' }));
@@ -579,6 +638,7 @@
     renderScore(d);
     document.body.dataset.preview = 'done';
     if (!state.previewFitted) { map.fitBounds(d.hillshade.bounds); state.previewFitted = true; }
+    updatePatterns();
   }
   $('#preview-run').addEventListener('click', runPreview);
   $('#compare-on').addEventListener('change', schedulePreview);
@@ -684,6 +744,6 @@
     } catch (e) { status('Error: ' + e.message); }
   }
   $('#layers-on').addEventListener('change', schedulePreview);
-  window.isohyp = { map, state, chooseFile, chooseTile, runPreview, runGenerate, showStep, fileLayers, tileLayers, areaLayers, previewLayers, layerControl, shownLayers, isomStyle };
+  window.isohyp = { map, state, chooseFile, chooseTile, runPreview, runGenerate, showStep, fileLayers, tileLayers, areaLayers, previewLayers, layerControl, shownLayers, isomStyle, updatePatterns, patternView };
   start();
 })();

@@ -117,6 +117,10 @@ typedef struct run_ctx {
   float *mosaic_A[2];
   ih_mosaic_tile *mosaic_w[2];
   size_t mosaic_n[2];
+  /* with the layers: where the map draws no contours (water; preview_layers.h blank), and
+   * the column and row of the window's first cell in it */
+  const ih_raster *blank;
+  long blank_c0, blank_r0;
   uint64_t done, total;
   pthread_mutex_t mu;
 } run_ctx;
@@ -222,6 +226,24 @@ static ih_status run_mosaic(run_ctx *c, int v, int threads, ih_error *err) {
   return ih_method_run(c->win, c->units, &mo, &mzo, c->mosaic_A[v], NULL, err);
 }
 
+/* No contours where the map draws none (water): the cells of the method's surface that the
+ * map run blanked (c->blank, on the same grid of the input) set to NaN, as map_run.c does
+ * to its own surface before contouring. core: the tile's core, whose first cell is window
+ * cell (cx0, cy0). */
+static void blank_core(const run_ctx *c, ih_raster *core, int cx0, int cy0) {
+  const ih_raster *b = c->blank;
+  if (!b || !b->z) return;
+  for (size_t r = 0; r < core->ny; r++) {
+    long br = c->blank_r0 + cy0 + (long)r;
+    if (br < 0 || br >= (long)b->ny) continue;
+    for (size_t k = 0; k < core->nx; k++) {
+      long bc = c->blank_c0 + cx0 + (long)k;
+      if (bc >= 0 && bc < (long)b->nx && isnan(b->z[(size_t)br * b->nx + (size_t)bc]))
+        core->z[r * core->nx + k] = NAN;
+    }
+  }
+}
+
 static int tile_work(void *vctx, size_t item, int worker) {
   (void)worker;
   run_ctx *c = vctx;
@@ -269,6 +291,7 @@ static int tile_work(void *vctx, size_t item, int worker) {
     for (int r = 0; r < cny; r++)
       memcpy(core.z + (size_t)r * cnx, A + (size_t)(cy0 - by0 + r) * bnx + (cx0 - bx0),
              (size_t)cnx * sizeof *core.z);
+    blank_core(c, &core, cx0, cy0);
     ih_contour_options co;
     ih_contour_options_default(&co);
     co.interval = c->method_units[v].score.interval;
@@ -694,6 +717,13 @@ static ih_status preview_layout_tiles(preview_state *p, ih_error *err) {
   int any_method = o->method != IH_METHOD_RAW || (req->compare && req->cmp.method != IH_METHOD_RAW);
   if (req->compare && req->cmp.iterations > so.iterations) so.iterations = req->cmp.iterations;
   int radius = (any_method ? ih_smooth_radius(&so) : 0) + 1;
+  const int smooth_r = radius - 1;
+  /* with the layers, the window is also their DEM (preview_layers.h): the union and the
+   * margin they need, when that is wider than the smoothing's */
+  int lmargin = 0;
+  if (req->layers && in->kind == SERVE_LIDAR && in->unit_to_metre > 0)
+    lmargin = (int)ceil(PREVIEW_LAYERS_MARGIN_M / (fabs(in->gt[1]) * in->unit_to_metre));
+  if (lmargin > radius) radius = lmargin;
   p->wc0 = p->uc0 - radius < 0 ? 0 : p->uc0 - radius;
   p->wr0 = p->ur0 - radius < 0 ? 0 : p->ur0 - radius;
   p->wc1 = p->uc1 + radius > W - 1 ? W - 1 : p->uc1 + radius;
@@ -701,7 +731,7 @@ static ih_status preview_layout_tiles(preview_state *p, ih_error *err) {
   if ((size_t)(p->wc1 - p->wc0 + 1) * (size_t)(p->wr1 - p->wr0 + 1) > MAX_TILE_CELLS)
     return ih_fail(err, IH_ERR_UNSUPPORTED, "the preview window is too large");
   p->c = (run_ctx){.job = p->job, .req = req, .wc0 = p->wc0, .wr0 = p->wr0,
-                   .radius = radius - 1, .tiles = p->tiles, .ntiles = p->nt, .total = p->nt + 3};
+                   .radius = smooth_r, .tiles = p->tiles, .ntiles = p->nt, .total = p->nt + 3};
   pthread_mutex_init(&p->c.mu, NULL);
   return IH_OK;
 }
@@ -843,6 +873,15 @@ static ih_status preview_hillshade(preview_state *p, ih_error *err) {
   return st;
 }
 
+/* The contours of the tiles are blanked where the layers' map run draws none (water). */
+static void set_blank(preview_state *p) {
+  const ih_raster *b = &p->layers.blank;
+  if (!b->z || !(b->dx > 0)) return;
+  p->c.blank = b;
+  p->c.blank_c0 = lround((p->win.x0 - b->x0) / b->dx);
+  p->c.blank_r0 = lround((b->y0 - p->win.y0) / b->dy);
+}
+
 /* The base map's layers of the tiles' union (preview_layers.h): their failure is reported
  * beside the contours ("layers_error"), a cancel cancels the preview. */
 static ih_status preview_base_layers(preview_state *p, ih_error *err) {
@@ -868,29 +907,27 @@ static ih_status preview_base_layers(preview_state *p, ih_error *err) {
   int cached = 0;
   if (key) {
     pthread_mutex_lock(&req->cache->mu);
-    if (req->cache->layers_key && !strcmp(req->cache->layers_key, key)) {
-      p->layers = req->cache->layers;
-      p->layers.json = strdup(req->cache->layers.json);
-      cached = p->layers.json != NULL;
-    }
+    if (req->cache->layers_key && !strcmp(req->cache->layers_key, key))
+      cached = preview_layers_copy(&req->cache->layers, &p->layers) == 0;
     pthread_mutex_unlock(&req->cache->mu);
   }
   if (cached) {
     free(key);
     p->layers_cached = 1;
+    set_blank(p);
     return IH_OK;
   }
   ih_error e = {0};
-  ih_status st = preview_layers_run(p->job, in, &req->opt, box, p->threads < 1 ? 1 : ih_threads_resolve(req->threads),
-                                    req->wmm, req->declination, &p->layers, &e);
-  char *copy = !st && key ? strdup(p->layers.json) : NULL;
-  if (copy) {
+  ih_status st = preview_layers_run(p->job, in, &req->opt, box, &p->win,
+                                    p->threads < 1 ? 1 : ih_threads_resolve(req->threads), req->wmm,
+                                    req->declination, &p->layers, &e);
+  preview_layers copy;
+  if (!st && key && preview_layers_copy(&p->layers, &copy) == 0) {
     pthread_mutex_lock(&req->cache->mu);
     free(req->cache->layers_key);
     preview_layers_free(&req->cache->layers);
     req->cache->layers_key = key;
-    req->cache->layers = p->layers;
-    req->cache->layers.json = copy;
+    req->cache->layers = copy;
     key = NULL;
     pthread_mutex_unlock(&req->cache->mu);
   }
@@ -900,6 +937,7 @@ static ih_status preview_base_layers(preview_state *p, ih_error *err) {
     return st;
   }
   if (st) snprintf(p->layers_error, sizeof p->layers_error, "%s", e.message);
+  else set_blank(p);
   (void)err;
   return IH_OK;
 }
@@ -986,6 +1024,11 @@ static ih_status preview_write_result(preview_state *p, json_w *w, ih_error *err
     if (p->layers_error[0]) json_w_kv_str(w, "layers_error", p->layers_error);
     if (p->layers.note[0]) json_w_kv_str(w, "layers_note", p->layers.note);
     if (req->layers) json_w_kv_bool(w, "layers_cached", p->layers_cached);
+    if (p->layers.json) { /* magnetic north (the area patterns turn with it), the DEM reused */
+      json_w_kv_num(w, "layers_declination", p->layers.declination);
+      json_w_kv_bool(w, "layers_dem_reused", p->layers.dem_reused);
+      json_w_kv_int(w, "layers_scale", o->scale);
+    }
     options_applied(w, o, in->kind == SERVE_DEM, req->layers);
     json_w_kv_str(w, "command", req->command);
   }
@@ -1008,10 +1051,10 @@ static void preview_write_stats(const preview_state *p, json_w *w) {
   json_w_key(w, "ms");
   json_w_object(w);
   json_w_kv_fixed(w, "read", p->t_read - p->t0, 1);
-  json_w_kv_fixed(w, "tiles", p->t_tiles - p->t_read, 1);
+  json_w_kv_fixed(w, "layers", p->t_layers - p->t_read, 1);
+  json_w_kv_fixed(w, "tiles", p->t_tiles - p->t_layers, 1);
   json_w_kv_fixed(w, "hillshade", p->t_shade - p->t_tiles, 1);
-  json_w_kv_fixed(w, "layers", p->t_layers - p->t_shade, 1);
-  json_w_kv_fixed(w, "geojson", p->t_json - p->t_layers, 1);
+  json_w_kv_fixed(w, "geojson", p->t_json - p->t_shade, 1);
   json_w_object_end(w);
   json_w_key(w, "layer_features");
   json_w_object(w);
@@ -1064,12 +1107,14 @@ void preview_run(serve_job *job, void *arg) {
   if (!st) st = preview_setup_workers(&p, &err);
   if (!st) st = preview_read_window(&p, &err);
   p.t_read = 1e3 * ih_now_seconds();
+  /* the layers before the contours: their map run takes the window as its DEM and says
+   * where the contours are blanked (water) */
+  if (!st && p.req->layers) st = preview_base_layers(&p, &err);
+  p.t_layers = 1e3 * ih_now_seconds();
   if (!st) st = preview_run_tiles(&p, &err);
   p.t_tiles = 1e3 * ih_now_seconds();
   if (!st) st = preview_hillshade(&p, &err);
   p.t_shade = 1e3 * ih_now_seconds();
-  if (!st && p.req->layers) st = preview_base_layers(&p, &err);
-  p.t_layers = 1e3 * ih_now_seconds();
   if (!st) st = preview_send_result(&p, &err);
   if (st && st != IH_ERR_CANCELLED && !job_stale(job)) job_send_error(job, &err);
   preview_state_free(&p);

@@ -24,7 +24,12 @@
  *      water, buildings, vector data, cliffs, boulders, north lines) as "layers", one
  *      FeatureCollection each in EPSG:4326 with each feature's ISOM "code", made by the
  *      map run of `isohyp map` (preview_layers.h); when that run fails, "layers" is null
- *      and "layers_error" says why, and the contours are still sent.
+ *      and "layers_error" says why, and the contours are still sent. This step runs
+ *      after step 1 and before step 2: the run takes the window of step 1 as its DEM (the
+ *      window then also holds the layers' margin, PREVIEW_LAYERS_MARGIN_M), and the cells
+ *      where it draws no contours (water, vector water) are blanked in step 2's surfaces
+ *      before they are contoured, as the map blanks its own. "layers_declination" (the
+ *      magnetic north the area patterns turn with), "layers_scale", "layers_dem_reused".
  *
  * Steps 1 and 3 depend on the input, the resolution and the tile only: they are cached
  * (preview_cache), so that after a parameter change only step 2 and 4 run again; step 5

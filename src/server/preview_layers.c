@@ -183,8 +183,9 @@ static ih_status read_back(const char *path, const char *crs_wkt, preview_layers
 }
 
 ih_status preview_layers_run(serve_job *job, const serve_snapshot *in, const ih_params *opt,
-                             const double box[4], int threads, const ih_wmm_model *wmm,
-                             double declination, preview_layers *out, ih_error *err) {
+                             const double box[4], const ih_raster *win, int threads,
+                             const ih_wmm_model *wmm, double declination, preview_layers *out,
+                             ih_error *err) {
   memset(out, 0, sizeof *out);
   double t0 = ih_now_seconds();
   ih_params p = *opt;
@@ -197,8 +198,21 @@ ih_status preview_layers_run(serve_job *job, const serve_snapshot *in, const ih_
   ih_status st = ih_params_apply(&p, &o, err);
   if (st) return st;
   /* the DEM over the union and a margin of 30 m, so that cliffs and boulders at its edge
-   * see the ground around them; the objects are cut at the union */
-  double margin = 30.0 / (in->unit_to_metre > 0 ? in->unit_to_metre : 1.0);
+   * see the ground around them; the objects are cut at the union. A lidar input: the
+   * preview's window, which holds them (preview.c), rather than a second build */
+  double margin = PREVIEW_LAYERS_MARGIN_M / (in->unit_to_metre > 0 ? in->unit_to_metre : 1.0);
+  ih_dem_summary given;
+  memset(&given, 0, sizeof given);
+  if (win && in->kind == SERVE_LIDAR) {
+    given.unit_to_metre = in->unit_to_metre;
+    snprintf(given.unit_name, sizeof given.unit_name, "%s", in->unit_to_metre == 1 ? "m" : "CRS units");
+    given.crs_wkt = (char *)in->crs_wkt;
+    given.res_units = win->dx;
+    given.res_m = win->dx * in->unit_to_metre;
+    o.dem_given = win;
+    o.dem_given_summary = &given;
+  }
+  o.out_blank = &out->blank;
   o.dem.area.kind = IH_DEM_AREA_BOX;
   o.dem.area.box[0] = box[0] - margin;
   o.dem.area.box[1] = box[1] - margin;
@@ -234,6 +248,8 @@ ih_status preview_layers_run(serve_job *job, const serve_snapshot *in, const ih_
   st = ih_mapmaker_run(inputs, 1, &o, &s, err);
   if (!st) {
     if (s.veg_note[0]) snprintf(out->note, sizeof out->note, "%s", s.veg_note);
+    out->declination = s.declination;
+    out->dem_reused = o.dem_given != NULL;
     st = read_back(file, in->crs_wkt, out, err);
   } else if (st == IH_ERR_CANCELLED || job_stale(job)) {
     st = IH_ERR_CANCELLED;
@@ -247,7 +263,21 @@ ih_status preview_layers_run(serve_job *job, const serve_snapshot *in, const ih_
   return st;
 }
 
+int preview_layers_copy(const preview_layers *l, preview_layers *out) {
+  *out = *l;
+  out->json = l->json ? strdup(l->json) : NULL;
+  memset(&out->blank, 0, sizeof out->blank);
+  ih_error e;
+  int bad = (l->json && !out->json) ||
+            (l->blank.z && ih_raster_alloc(&out->blank, l->blank.nx, l->blank.ny, l->blank.x0, l->blank.y0,
+                                           l->blank.dx, l->blank.dy, NULL, &e));
+  if (!bad && l->blank.z) memcpy(out->blank.z, l->blank.z, l->blank.nx * l->blank.ny * sizeof *l->blank.z);
+  if (bad) preview_layers_free(out);
+  return bad ? -1 : 0;
+}
+
 void preview_layers_free(preview_layers *l) {
   free(l->json);
   l->json = NULL;
+  ih_raster_free(&l->blank);
 }
