@@ -411,6 +411,8 @@ try {
       const sq = await patternSquare(page, code, 18, 96);
       if (!sq) { console.log('note: no ' + code + ' area holds a 96 px square at zoom 18'); continue; }
       const img = await page.screenshot({ clip: { x: sq.x, y: sq.y, width: 96, height: 96 } });
+      fs.writeFileSync(path.join(tmp, 'pattern-' + code + '.png'), img);
+      await page.screenshot({ path: path.join(tmp, 'pattern-' + code + '-page.png') });
       const px = await page.evaluate(async (b64) => {
         const im = new Image();
         im.src = 'data:image/png;base64,' + b64;
