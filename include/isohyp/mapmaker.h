@@ -22,8 +22,11 @@
  *
  * The map is bounded by memory: the raster takes 4 bytes a cell (16 MB a km² at 0.5 m),
  * the method's result as much again, and a run refuses an area too large for one map
- * (IH_ERR_NOMEM: limit it with a polygon). A batch mode that streams windows to disk is
- * not built.
+ * (IH_ERR_NOMEM: limit it with a polygon). Lidar inputs whose headers' bounds are wider or
+ * taller than map_unit are mapped instead as the work units of a plan (cluster.h), one
+ * after the other with finished neighbours frozen, and merged (merge.h): the peak memory
+ * is then that of one unit plus the merged map's objects (src/pipeline/map_units.c says
+ * which outputs this covers).
  */
 #ifndef ISOHYP_MAPMAKER_H
 #define ISOHYP_MAPMAKER_H
@@ -125,6 +128,24 @@ typedef struct ih_mapmaker_options {
                                   must be this run's; out_png then draws the refreshed map
                                   (its kept objects too). out_geojson is refused with
                                   layers other than all */
+  /* optional: the DEM already made from these inputs by ih_dem_build at dem.res (the web
+   * app's preview window, src/server/dem_source.c), used for step 1 instead of building
+   * it again: the run copies its cells (z in the CRS's units, NaN where none) and takes the
+   * CRS, units and kind from dem_given_summary (crs_wkt, or the raster's; unit_to_metre,
+   * unit_name; has_data_box 1 when the inputs are rasters, 0 for lidar). dem.area and
+   * dem.polygon are not used then; the points' passes (vegetation, buildings, water) still
+   * read the inputs, on its grid. NULL: the DEM is built */
+  const struct ih_raster *dem_given;
+  const ih_dem_summary *dem_given_summary;
+  /* optional: where the run draws no contours (water from class 9 and the lakes, vector
+   * water; step 2): on return a raster on the DEM's grid, NaN at the blanked cells and 0
+   * elsewhere (the caller frees it, ih_raster_free), for a caller that draws contours of
+   * its own on that grid (the web app's preview). NULL: not made */
+  struct ih_raster *out_blank;
+  double map_unit;             /* metres (CRS units); lidar inputs whose bounds exceed it on
+                                  a side are mapped in work units of this edge and merged
+                                  (src/pipeline/map_units.c); INFINITY: always in memory.
+                                  Default 1000 (the options table's map-unit) */
 } ih_mapmaker_options;
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o);
@@ -153,7 +174,9 @@ typedef struct ih_mapmaker_summary {
                                     class 6 in the inputs, roofs (buildings.h) */
   size_t roof_returns;         /* IH_BLD_ROOFS: single returns on the roofs found */
   double seconds_buildings;
-  size_t water_areas;          /* 301 areas written */
+  size_t water_areas;          /* 301 and 302 areas written */
+  size_t shallow_areas;        /* of them, 302 shallow water (water.h) */
+  double shallow_area_m2;
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
@@ -180,10 +203,18 @@ typedef struct ih_mapmaker_summary {
   double seconds_png;          /* drawing and writing the picture (part of seconds_write) */
   int refreshed;               /* out_omap existed and was refreshed (options.refresh) */
   size_t refresh_kept, refresh_removed; /* its objects kept, and removed for the new ones */
+  size_t refresh_templates;    /* of `templates`, those it did not link yet, now linked */
+  size_t geojson_kept;         /* --layers: features of out_geojson kept from the file there
+                                  (src/pipeline/map_refresh_geojson.c); the run's, of the
+                                  named layers, are geojson_objects - geojson_kept */
   size_t refresh_unpictured;   /* its objects the picture (out_png) leaves out: text, or
                                   geometry an ih_map cannot hold */
   int refused;  /* 1: refused before the work by a limit of cost.h (too many contour levels,
                    over memory_budget), IH_ERR_ARG: the values given cannot work */
+  size_t units;                /* > 0: mapped in this many work units of map_unit, merged
+                                  (map_units.c); the per-stage counts above are then 0 */
+  long unit_peak_rss_kib;      /* the process's peak RSS after the last unit */
+  size_t merged_lines, merged_joins, merged_areas; /* the merge's (merge.h) */
 } ih_mapmaker_summary;
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s);

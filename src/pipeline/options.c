@@ -73,6 +73,12 @@
  *                       the shared files' data gaps spread metres (water.h)
  *   water-lake-min-area 250 m²   a level hole smaller than about 16 m across is more
  *                       often a dark roof, a car or a dropout than a pond
+ *   water-shallow on    302 where emergent returns (reeds, stones, mud) stand among the
+ *                       class 9 water's (src/water/wat_shallow.c); open water gives none
+ *   water-shallow-share 0.25   the least share of those returns over 2 m either side:
+ *                       a reed bed hit by about half the pulses gives 0.5, so its edge
+ *                       is where half the window is reed bed; open water's stray
+ *                       returns give 0 in nine windows of ten (wat_shallow.c)
  *   intensity off       the thesis's intensity filter (fig. 5.10, include/isohyp/
  *                       intensity.h): off, since intensity is in each sensor's own
  *                       units and no range fits every survey
@@ -100,6 +106,13 @@
  *   layers all          a map has every layer; a list regenerates only those of an
  *                       existing map (src/pipeline/map_refresh.c), which is the mapper's
  *                       way to refresh one layer after editing the map in Mapper
+ *   map-unit 1000 m     a lidar survey wider or taller than this is mapped as work units
+ *                       of this edge, one after the other, and merged (src/pipeline/
+ *                       map_units.c), so that the peak memory stays that of one unit
+ *                       whatever the area; 1000 m is `isohyp plan`'s unit, where a unit
+ *                       computes 1.64 times its core (a 250 m unit 4.2 times; issue 14),
+ *                       and the map's peak stays under 256 MiB at 0.5 m cells (236 MiB
+ *                       at 2200 m, bench/README.md); none: one in-memory map whatever the area
  */
 #include "isohyp/options.h"
 
@@ -231,6 +244,10 @@ static const ih_param_desc table[] = {
      "the most a lake's rim heights may spread (10th to 90th percentile)", OFF(water_lake_spread)},
     {"water-lake-min-area", IH_PARAM_NUMBER, 250, 0, 1000000, "m²", NULL, NULL, "Lake minimum area",
      "smaller areas without returns are not taken for lakes", OFF(water_lake_min_area)},
+    {"water-shallow", IH_PARAM_BOOL, 1, 0, 1, "", NULL, NULL, "Shallow water",
+     "shallow water (ISOM 302) where reeds or stones return among the water's returns", OFF(water_shallow)},
+    {"water-shallow-share", IH_PARAM_NUMBER, 0.25, 0.01, 1, "", NULL, NULL, "Shallow water share",
+     "the least share of returns other than the water's that makes water shallow", OFF(water_shallow_share)},
     {"intensity", IH_PARAM_BOOL, 0, 0, 1, "", NULL, NULL, "Intensity filter",
      "single ground returns with intensity in [intensity-min, intensity-max] as an area symbol",
      OFF(intensity)},
@@ -264,6 +281,10 @@ static const ih_param_desc table[] = {
     {"layers", IH_PARAM_NAMES, IH_MAP_LAYERS_ALL, 1, IH_MAP_LAYERS_ALL, "", ih_map_layer_names, NULL,
      "Layers", "the map's layers to make, comma-separated; on an existing map only these are "
      "regenerated and every other object (hand-drawn ones too) is kept", OFF(layers)},
+    {"map-unit", IH_PARAM_LIMIT, 1000, 100, 100000, "m", NULL, NULL, "Map unit",
+     "a lidar survey wider or taller than this is mapped in work units of this edge, one after "
+     "the other, and merged, so that memory stays that of one unit; none: one map in memory",
+     OFF(map_unit)},
 };
 
 #define NOPT (sizeof table / sizeof *table)
@@ -279,7 +300,8 @@ const char *ih_param_group(const ih_param_desc *d) {
   } groups[] = {{"veg", "vegetation"},   {"building", "buildings"}, {"water", "water"},
                 {"cliff", "cliffs"},     {"boulder", "boulders"},   {"north-lines", "north-lines"},
                 {"vector", "vector"},    {"scale", "map"},          {"res", "map"},
-                {"templates", "map"}};
+                {"templates", "map"},
+                {"map-unit", "map"}};
   for (size_t k = 0; d && k < sizeof groups / sizeof *groups; k++)
     if (!strncmp(d->name, groups[k].prefix, strlen(groups[k].prefix))) return groups[k].group;
   return "contours";
@@ -705,6 +727,8 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->wat.lakes = p->water_lakes;
   o->wat.lake_level_spread = p->water_lake_spread;
   o->wat.lake_min_area = p->water_lake_min_area;
+  o->wat.shallow = p->water_shallow;
+  o->wat.shallow_share = p->water_shallow_share;
   o->intensity = p->intensity;
   o->inten.lo = p->intensity_min;
   o->inten.hi = p->intensity_max;
@@ -716,5 +740,6 @@ ih_status ih_params_apply(const ih_params *p, struct ih_mapmaker_options *o, ih_
   o->n_vector = (size_t)p->vector.n;
   o->layers = (unsigned)p->layers;
   o->refresh = p->layers != IH_MAP_LAYERS_ALL; /* the CLI also when --layers all is given */
+  o->map_unit = p->map_unit;
   return ih_veg_options_check(&o->veg, err);
 }
