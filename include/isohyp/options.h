@@ -31,12 +31,15 @@
  *                 single returns where no input has class 6 (buildings.h)
  *   water, water-min-area   water (301) from class 9 returns (water.h)
  *   water-lakes, water-lake-spread   lakes without returns (water.h)
+ *   water-shallow, water-shallow-share   shallow water (302) inside it (water.h)
  *   intensity, intensity-min/-max/-symbol   the intensity filter (intensity.h)
  *   vector        the user's vector files (vector.h), repeatable; none by default
  *   layers        the map's layers a run makes (omap.h: contours, vegetation, water,
  *                 cliffs, buildings, boulders, vector, north, basemap), "all" by default;
  *                 given, on an existing map, only those are regenerated and the rest of
  *                 the map is kept (src/pipeline/map_refresh.c)
+ *   map-unit      a survey larger than this (m) is mapped in work units of this edge and
+ *                 merged, in bounded memory (src/pipeline/map_units.c); none: in memory
  *
  * Values as text: numbers in C syntax ("2.5"), booleans "on"/"off" (also true/false, yes/no,
  * 1/0), choices by their name ("smooth", "15000"), a LIMIT as a number or "none". ih_params_command() renders the
@@ -100,6 +103,8 @@ typedef struct ih_params {
   int water_lakes;          /* 0 / 1: lakes without returns (water.h, src/water/wat_gaps.c) */
   double water_lake_spread; /* m */
   double water_lake_min_area; /* m² */
+  int water_shallow;          /* 0 / 1: shallow water, 302 (water.h, src/water/wat_shallow.c) */
+  double water_shallow_share;
   int intensity;            /* 0 / 1: the intensity filter (include/isohyp/intensity.h) */
   double intensity_min, intensity_max; /* the file's intensity units */
   int intensity_symbol;     /* 301, 302, 401 or 403 */
@@ -114,6 +119,7 @@ typedef struct ih_params {
   ih_param_files vector;   /* the user's vector files (include/isohyp/vector.h) */
   int layers;              /* bit set of the map's layers (omap.h IH_MAP_LAYER_*): the ones a
                               run makes; on an existing map only these are regenerated */
+  double map_unit;         /* m; INFINITY: none, one map in memory (mapmaker.h map_unit) */
 } ih_params;
 
 typedef enum ih_param_type {

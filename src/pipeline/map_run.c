@@ -29,6 +29,7 @@
 #include "pipeline/map_layers.h"
 #include "pipeline/map_refresh.h"
 #include "pipeline/map_render.h"
+#include "pipeline/map_units.h"
 
 void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   memset(o, 0, sizeof *o);
@@ -49,6 +50,7 @@ void ih_mapmaker_options_default(ih_mapmaker_options *o) {
   o->templates = 1;
   o->layers = IH_MAP_LAYERS_ALL;
   o->point_cache = 1;
+  o->map_unit = 1000;
 }
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s) {
@@ -250,16 +252,22 @@ static ih_status add_vegetation(ih_map *map, const ih_veg_polygons *vp,
   return st;
 }
 
-/* The water (301; left out when the symbol set has no 301). */
+/* The water (301, and 302 for the shallow water's cls 3; left out when the symbol set has
+ * no such symbol). */
 static ih_status add_water(ih_map *map, const ih_veg_polygons *wp, const ih_symbol_set *symbols,
                            ih_error *err) {
   ih_symbol_info si;
   ih_error e2 = {0};
-  if (!wp->count || ih_symbol_set_find(symbols, "301", &si, &e2) != IH_OK) return IH_OK;
+  if (!wp->count) return IH_OK;
+  const int has301 = ih_symbol_set_find(symbols, "301", &si, &e2) == IH_OK;
+  const int has302 = ih_symbol_set_find(symbols, "302", &si, &e2) == IH_OK;
   ih_map_vertex *buf = NULL;
   size_t cap = 0;
   ih_status st = IH_OK;
-  for (size_t k = 0; k < wp->count && !st; k++) st = add_polygon(map, "301", &wp->items[k], &buf, &cap, err);
+  for (size_t k = 0; k < wp->count && !st; k++) {
+    const int sh = wp->items[k].cls == 3;
+    if (sh ? has302 : has301) st = add_polygon(map, sh ? "302" : "301", &wp->items[k], &buf, &cap, err);
+  }
   free(buf);
   return st;
 }
@@ -394,8 +402,9 @@ static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
   }
 }
 
-/* With a core (a plan's work unit): areas and cliffs cut at it (OGR's intersection), points
- * kept where it holds them; contours and their cartography were cut before (map run). */
+/* With a core (a plan's work unit): areas cut at it (OGR's intersection), points kept
+ * where it holds them; contours, their cartography and cliffs were cut before (map run,
+ * ih_relief_cliffs_core). */
 static int in_core(const double *core, double x, double y) {
   return !core || (x >= core[0] && x < core[2] && y >= core[1] && y < core[3]);
 }
@@ -485,7 +494,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     size_t kw = k - veg->count, ki = kw - wat->count;
     const ih_veg_polygon *p = k < veg->count ? &veg->items[k] : kw < wat->count ? &wat->items[kw] : &ins->items[ki];
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
-    OGR_F_SetFieldString(feat, 0, k < veg->count ? ih_veg_code(p->cls) : kw < wat->count ? "301" : ins_code);
+    OGR_F_SetFieldString(feat, 0, k < veg->count ? ih_veg_code(p->cls) : kw < wat->count ? (p->cls == 3 ? "302" : "301") : ins_code);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbPolygon);
     const double *xy = p->xy;
     for (size_t r = 0; r < p->rings; r++) {
@@ -568,7 +577,7 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGR_F_SetFieldDouble(feat, 1, l->height);
     OGRGeometryH g = OGR_G_CreateGeometry(wkbLineString);
     for (size_t v = 0; v < l->n; v++) OGR_G_AddPoint_2D(g, l->xy[2 * v], l->xy[2 * v + 1]);
-    if ((g = core_cut(g, box))) {
+    if ((g = strcmp(l->code, "601") ? g : core_cut(g, box))) { /* cliffs: cut at the core already */
       OGR_F_SetGeometryDirectly(feat, g);
       if (OGR_L_CreateFeature(layer, feat) != OGRERR_NONE)
         st = ih_fail(err, IH_ERR_IO, "%s: writing a feature failed", path);
@@ -638,6 +647,7 @@ static ih_status refresh_merge(ih__map_refresh *ref, const char *t_omap, unsigne
   s->refreshed = 1;
   s->refresh_kept = rs.kept;
   s->refresh_removed = rs.removed;
+  s->refresh_templates = rs.templates_linked;
   s->objects = rs.added;
   return IH_OK;
 }
@@ -690,6 +700,54 @@ static void end_point_cache(ih_las_cache **pc, ih_las_cache *prev, ih_mapmaker_s
   *pc = NULL;
 }
 
+/* Step 1 from a DEM the caller already made (o->dem_given): the same budget checks and
+ * mosaic as a built one (mosaic_begin, as one tile over the raster), its cells copied. */
+static ih_status given_dem(const ih_mapmaker_options *o, mosaic *m, ih_dem_summary *s, ih_error *err) {
+  const ih_raster *r = o->dem_given;
+  const ih_dem_summary *g = o->dem_given_summary;
+  if (!g || !r->z || r->nx < 2 || r->ny < 2 || !(r->dx > 0) || fabs(r->dx - r->dy) > 1e-9 * r->dx)
+    return ih_fail(err, IH_ERR_ARG, "the given DEM: %zu x %zu cells of %g x %g%s", r->nx, r->ny, r->dx, r->dy,
+                   g ? "" : ", without its summary");
+  *s = *g;
+  s->crs_wkt = NULL;
+  const char *wkt = g->crs_wkt ? g->crs_wkt : r->crs_wkt;
+  if (wkt && !(s->crs_wkt = strdup(wkt))) return ih_fail(err, IH_ERR_NOMEM, "out of memory");
+  size_t side = r->nx > r->ny ? r->nx : r->ny;
+  ih_dem_summary plan = *s;
+  plan.tiles = 1;
+  plan.tile_min_i = plan.tile_min_j = plan.tile_max_i = plan.tile_max_j = 0;
+  plan.tile_cells = (int)side;
+  plan.res_units = r->dx;
+  plan.tile_size_units = (double)side * r->dx;
+  plan.origin_x = r->x0;
+  plan.origin_y = r->y0 - plan.tile_size_units;
+  plan.has_data_box = 1; /* the mosaic is the raster's cells, not the tile's square */
+  plan.data_box[0] = r->x0, plan.data_box[1] = r->y0 - (double)r->ny * r->dy;
+  plan.data_box[2] = r->x0 + (double)r->nx * r->dx, plan.data_box[3] = r->y0;
+  ih_status st = mosaic_begin(m, &plan, err);
+  if (st) return st;
+  if (m->r.nx != r->nx || m->r.ny != r->ny)
+    return ih_fail(err, IH_ERR_ARG, "the given DEM: a mosaic of %zu x %zu cells for %zu x %zu", m->r.nx,
+                   m->r.ny, r->nx, r->ny);
+  m->full_nx = r->nx, m->full_ny = r->ny;
+  for (size_t k = 0; k < r->nx * r->ny; k++) m->r.z[k] = ih_raster_missing(r, r->z[k]) ? NAN : r->z[k];
+  return IH_OK;
+}
+
+/* The cells where no contours are drawn (o->out_blank): the water's (and its margin) and
+ * the vector water's, blanked by the same two steps that blank the method's surface. */
+static ih_status blank_cells(const ih_raster *dem, const ih_wat_set *wat, const ih_vec_set *vec,
+                             ih_raster *out, ih_error *err) {
+  ih_status st = ih_raster_alloc(out, dem->nx, dem->ny, dem->x0, dem->y0, dem->dx, dem->dy, dem->crs_wkt, err);
+  if (st) return st;
+  memset(out->z, 0, out->nx * out->ny * sizeof *out->z);
+  if (wat->mask)
+    for (size_t k = 0; k < out->nx * out->ny; k++)
+      if (wat->mask[k]) out->z[k] = NAN;
+  if (vec->count && (st = ih_vec_blank(vec, "301", out, NULL, err))) ih_raster_free(out);
+  return st;
+}
+
 ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
                           const ih_mapmaker_options *o, ih_mapmaker_summary *s, ih_error *err) {
   ih_status st;
@@ -723,17 +781,20 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
 #define LAYER(k) ((L >> IH_MAP_LAYER_##k) & 1u)
   ih__map_refresh ref = {0};
   const int refresh = o->refresh && o->out_omap && access(o->out_omap, F_OK) == 0;
-  if (L != IH_MAP_LAYERS_ALL && o->out_geojson) {
-    s->refused = 1;
-    return ih_fail(err, IH_ERR_ARG, "--layers: the GeoJSON (--geojson) holds the whole map: make it "
-                   "with a run of every layer");
+  if (!refresh) { /* a survey larger than map_unit: in work units, merged (map_units.c) */
+    int in_units = 0;
+    st = ih__map_units_run(inputs, n_inputs, o, s, &in_units, err);
+    if (in_units || st) return st;
   }
   if (refresh && (st = ih__map_refresh_open(o->out_omap, &ref, err))) return st;
   const int do_veg = o->vegetation && LAYER(VEGETATION), do_bld = o->buildings && LAYER(BUILDINGS);
   const int do_wat = o->water && (LAYER(WATER) || LAYER(CONTOURS)); /* no contours in water */
   /* the intensity filter's areas belong to the layer of the symbol they are written as */
   const int int_layer = ih_map_layer_of(o->intensity_symbol);
-  const int do_intensity = o->intensity && int_layer >= 0 && ((L >> int_layer) & 1u);
+  const int int_water = !strcmp(o->intensity_symbol, "301") || !strcmp(o->intensity_symbol, "302");
+  const int int_drawn = int_layer >= 0 && ((L >> int_layer) & 1u);
+  /* as water they also keep contours out (ih_int_blank), so they run for the contours too */
+  const int do_intensity = o->intensity && int_layer >= 0 && (int_drawn || (int_water && LAYER(CONTOURS)));
   const int do_method = LAYER(CONTOURS) || LAYER(BOULDERS) || o->out_surface; /* boulders: clear of knolls */
 
   /* Where each stage ends on the progress bar (per mille: read, grid, method, contours,
@@ -778,7 +839,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
   dopt.progress_read = (ih_progress){stage_cb, &p_read};
   dopt.progress_grid = (ih_progress){stage_cb, &p_grid};
   ih_dem_callbacks cb = {mosaic_begin, mosaic_tile};
-  st = ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
+  st = o->dem_given ? given_dem(o, &m, &s->dem, err) : ih_dem_build(inputs, n_inputs, &dopt, &cb, &m, &s->dem, err);
   if (st) {
     s->refused = st == IH_ERR_ARG && (m.over_budget || strstr(err->message, "memory budget"));
     goto out;
@@ -833,10 +894,13 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     double tw = ih_now_seconds();
     ih_wat_options wo = o->wat;
     wo.threads = o->dem.threads;
+    wo.lake_block_cells = m.tile_cells; /* the lakes' density per DEM tile: alike in every unit */
     if ((st = ih_wat_run(inputs, n_inputs, &m.r, u2m, &wo, &wat, err))) goto out;
     s->water_areas = wat.polygons.count;
     s->water_returns = wat.class9;
     s->water_area_m2 = wat.area_m2;
+    s->shallow_areas = wat.shallow_areas;
+    s->shallow_area_m2 = wat.shallow_area_m2;
     s->lakes = wat.lakes;
     s->gaps_not_level = wat.gaps_not_level;
     for (size_t k = 0; k < wat.lakes; k++) {
@@ -910,6 +974,7 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     goto out;
   }
 
+  if (o->out_blank && (st = blank_cells(&m.r, &wat, &vec, o->out_blank, err))) goto out;
   if (!do_method) goto relief; /* --layers without contours or boulders */
   st = ih_raster_alloc(&method_r, m.r.nx, m.r.ny, m.r.x0, m.r.y0, m.r.dx, m.r.dy, m.r.crs_wkt, err);
   if (st) goto out;
@@ -944,6 +1009,9 @@ ih_status ih_mapmaker_run(const char *const *inputs, size_t n_inputs,
     for (size_t k = 0; k < method_r.nx * method_r.ny; k++)
       if (wat.mask[k]) method_r.z[k] = NAN;
   if (vec.count && (st = ih_vec_blank(&vec, "301", &method_r, NULL, err))) goto out; /* nor in vector water */
+  if (int_water && ins.count && /* nor in the intensity filter's water, with the lidar water's margin */
+      (st = ih_int_blank(&ins, (int)ceil(o->inten.simplify / u2m / m.r.dx) + 1, &method_r, NULL, err)))
+    goto out;
   const ih_raster *A = &method_r;
   s->seconds_method = ih_now_seconds() - t1;
   if (progress(o, E[2])) {
@@ -1030,7 +1098,8 @@ relief:;
     ro.cliff_large /= u2m;
     ro.cliff_reach /= u2m;
     ro.cliff_min_length /= u2m;
-    if ((st = ih_relief_cliffs(&m.r, &ro, &rs, err))) goto out;
+    if ((st = o->has_core ? ih_relief_cliffs_core(&m.r, &ro, o->core, &rs, err) : ih_relief_cliffs(&m.r, &ro, &rs, err)))
+      goto out;
     for (size_t k = 0; k < rs.count; k++) {
       s->cliffs++;
       s->impassable_cliffs += !strcmp(rs.lines[k].code, "201");
@@ -1071,7 +1140,7 @@ relief:;
   if (st) goto out;
   if ((st = ih_map_new(&map, err)) || (st = add_vegetation(map, &veg, symbols, err)) ||
       (LAYER(WATER) && (st = add_water(map, &wat.polygons, symbols, err))) ||
-      (do_intensity && (st = add_intensity(map, &ins, o->intensity_symbol, symbols, err))) ||
+      (do_intensity && int_drawn && (st = add_intensity(map, &ins, o->intensity_symbol, symbols, err))) ||
       (st = add_buildings(map, &bld, symbols, err)) ||
       (st = add_vector(map, &vec, symbols, L, err)) ||
       (LAYER(CONTOURS) && (st = add_features(map, &cs, err))))
@@ -1126,9 +1195,11 @@ relief:;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
   ih__map_templates tpl = {0};
-  /* a unit (o->out_omap NULL) has no map to link them to; a refreshed map keeps its own */
-  if (o->templates && o->out_omap && !refresh) {
-    if ((st = ih__map_templates_write(o->out_omap, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
+  /* a unit (o->out_omap NULL) has no map to link them to; a refreshed map gets those of
+   * its refreshed layers anew, the others stay (map_templates.c) */
+  const unsigned tpl_kinds = refresh ? ih__map_templates_of_layers(L) : IH_TPL_ALL;
+  if (o->templates && o->out_omap && tpl_kinds) {
+    if ((st = ih__map_templates_write(o->out_omap, tpl_kinds, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
                                       &tpl, err))) {
       ih__output_set_abort(&outs);
       goto out;
@@ -1139,6 +1210,10 @@ relief:;
   }
   const char *t_surface = NULL;
   ih_map *merged = NULL; /* a refreshed map's objects, for the picture */
+  /* --geojson with --layers: the run's GeoJSON to a temporary, then the named layers' of
+   * it merged with the other layers of the one there (map_refresh_geojson.c) */
+  const int gj_part = o->out_geojson && (refresh || L != IH_MAP_LAYERS_ALL);
+  ih__temp_file gj_run = {0};
   if (!(st = o->out_omap ? ih__output_set_add(&outs, o->out_omap, &t_omap, err) : IH_OK) &&
       !(st = o->out_geojson ? ih__output_set_add(&outs, o->out_geojson, &t_geojson, err) : IH_OK) &&
       !(st = o->out_dem ? ih__output_set_add(&outs, o->out_dem, &t_dem, err) : IH_OK) &&
@@ -1146,8 +1221,12 @@ relief:;
       !(st = o->out_surface ? ih__output_set_add(&outs, o->out_surface, &t_surface, err) : IH_OK) &&
       !(st = t_omap ? ih_omap_write(t_omap, map, &oo, err) : IH_OK) &&
       !(st = refresh ? refresh_merge(&ref, t_omap, L, s, t_png ? &merged : NULL, err) : IH_OK) &&
-      !(st = t_geojson ? write_geojson(t_geojson, &cs, &veg, &wat.polygons, &ins, o->intensity_symbol, &bld, &vec, &rs, s->dem.crs_wkt,
+      !(st = gj_part ? ih__temp_file_begin(&gj_run, o->out_geojson, err) : IH_OK) &&
+      !(st = t_geojson ? write_geojson(gj_part ? gj_run.path : t_geojson, &cs, &veg, &wat.polygons, &ins, o->intensity_symbol, &bld, &vec, &rs, s->dem.crs_wkt,
                                        o->has_core ? o->core : NULL, &s->geojson_objects, err) : IH_OK) &&
+      !(st = gj_part ? ih__map_refresh_geojson(refresh ? o->out_geojson : NULL, gj_run.path, L, t_geojson,
+                                               o->out_geojson, s->dem.crs_wkt, &s->geojson_kept,
+                                               &s->geojson_objects, err) : IH_OK) &&
       !(st = t_dem ? ih_raster_write_geotiff(t_dem, &m.r, err) : IH_OK) &&
       !(st = t_surface ? ih_raster_write_geotiff(t_surface, &method_r, err) : IH_OK) &&
       !(st = t_png ? render_png(t_png, &m.r, u2m, merged ? merged : map, o, g.grivation, m.budget, &s->seconds_png, err)
@@ -1155,6 +1234,8 @@ relief:;
     st = ih__output_set_commit(&outs, err);
   else
     ih__output_set_abort(&outs);
+  if (gj_part && gj_run.path[0]) ih__temp_file_discard(&gj_run);
+  if (gj_part && !st) s->geojson_objects += s->geojson_kept;
   ih_map_free(merged);
   if (st) goto out;
   s->seconds_write = ih_now_seconds() - t4;
