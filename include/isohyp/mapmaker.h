@@ -128,6 +128,24 @@ typedef struct ih_mapmaker_options {
                                   must be this run's; out_png then draws the refreshed map
                                   (its kept objects too). out_geojson is refused with
                                   layers other than all */
+  int point_cache;             /* 1 (default): each lidar input decoded once, its points kept
+                                  for the later passes in a temporary file beside the output
+                                  (las_cache.h); 0: every pass decodes it (for tests and
+                                  benchmarks; the outputs are the same bytes) */
+  /* optional: the DEM already made from these inputs by ih_dem_build at dem.res (the web
+   * app's preview window, src/server/dem_source.c), used for step 1 instead of building
+   * it again: the run copies its cells (z in the CRS's units, NaN where none) and takes the
+   * CRS, units and kind from dem_given_summary (crs_wkt, or the raster's; unit_to_metre,
+   * unit_name; has_data_box 1 when the inputs are rasters, 0 for lidar). dem.area and
+   * dem.polygon are not used then; the points' passes (vegetation, buildings, water) still
+   * read the inputs, on its grid. NULL: the DEM is built */
+  const struct ih_raster *dem_given;
+  const ih_dem_summary *dem_given_summary;
+  /* optional: where the run draws no contours (water from class 9 and the lakes, vector
+   * water; step 2): on return a raster on the DEM's grid, NaN at the blanked cells and 0
+   * elsewhere (the caller frees it, ih_raster_free), for a caller that draws contours of
+   * its own on that grid (the web app's preview). NULL: not made */
+  struct ih_raster *out_blank;
   double map_unit;             /* metres (CRS units); lidar inputs whose bounds exceed it on
                                   a side are mapped in work units of this edge and merged
                                   (src/pipeline/map_units.c); INFINITY: always in memory.
@@ -160,7 +178,9 @@ typedef struct ih_mapmaker_summary {
                                     class 6 in the inputs, roofs (buildings.h) */
   size_t roof_returns;         /* IH_BLD_ROOFS: single returns on the roofs found */
   double seconds_buildings;
-  size_t water_areas;          /* 301 areas written */
+  size_t water_areas;          /* 301 and 302 areas written */
+  size_t shallow_areas;        /* of them, 302 shallow water (water.h) */
+  double shallow_area_m2;
   size_t water_returns;        /* class 9 returns seen */
   double water_area_m2;
   double seconds_water;
@@ -179,6 +199,10 @@ typedef struct ih_mapmaker_summary {
   size_t vector_replaced_buildings, vector_replaced_water; /* lidar 521 / 301 areas dropped
                                   for the vector ones they overlap */
   double seconds_vector;
+  size_t lidar_decodes;        /* passes that decoded a lidar input (las_cache.h): one a
+                                  file with point_cache on */
+  size_t lidar_cache_served;   /* passes that streamed the points from the cache */
+  uint64_t lidar_cache_bytes;  /* the cache's temporary file at its largest */
   size_t basemap_contours;     /* 101.2 helper lines written */
   size_t templates;            /* template GeoTIFFs written and linked */
   double declination, convergence, grivation; /* degrees, as written */

@@ -77,6 +77,7 @@ static int unit_cb(void *user, uint64_t done, uint64_t total) {
 
 int ih__map_units_apply(const char *const *inputs, size_t n, const ih_mapmaker_options *o) {
   if (o->has_core || !(o->map_unit > 0) || isinf(o->map_unit) || !o->out_omap) return 0;
+  if (o->dem_given || o->out_blank) return 0; /* the page's preview: its own window */
   if (o->dem.polygon || o->dem.area.kind != IH_DEM_AREA_NONE) return 0;
   if (o->out_png || o->out_dem || o->out_surface || (o->out_geojson && !ends_with(o->out_geojson, ".gpkg")))
     return 0;
