@@ -216,7 +216,8 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     s->dem.res_m = p.res;
     if (o->templates)
       snprintf(s->dem.warnings, sizeof s->dem.warnings,
-               "%s: no templates: a map in %zu work units (map-unit %g m) has no whole-area rasters to link",
+               "%s: no templates: a map in %zu work units (map-unit %g m) has no whole-area rasters to link "
+               "(--map-unit none maps it in memory, with its templates)",
                o->out_omap, p.n_units, o->map_unit);
     if (o->progress.fn) o->progress.fn(o->progress.user, 1000, 1000);
   }
