@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "geojson_areas.h"
 #include "demo/terrain_internal.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
@@ -58,38 +59,9 @@ static GDALDatasetH run(const char *dir, const char *las, const char *tag, int l
 }
 
 static OGRGeometryH areas(GDALDatasetH v, const char *code) {
-  OGRLayerH layer = GDALDatasetGetLayer(v, 0);
   char f[64];
   snprintf(f, sizeof f, "code = '%s'", code);
-  OGR_L_SetAttributeFilter(layer, f);
-  OGR_L_ResetReading(layer);
-  OGRGeometryH w = OGR_G_CreateGeometry(wkbMultiPolygon);
-  OGRFeatureH ft;
-  while ((ft = OGR_L_GetNextFeature(layer))) {
-    OGR_G_AddGeometry(w, OGR_F_GetGeometryRef(ft));
-    OGR_F_Destroy(ft);
-  }
-  return w;
-}
-
-static size_t contour_vertices_in(GDALDatasetH v, OGRGeometryH w) {
-  OGRLayerH layer = GDALDatasetGetLayer(v, 0);
-  OGR_L_SetAttributeFilter(layer, "code IN ('101', '102', '103')");
-  OGR_L_ResetReading(layer);
-  size_t in = 0;
-  OGRFeatureH f;
-  OGRGeometryH pt = OGR_G_CreateGeometry(wkbPoint);
-  while ((f = OGR_L_GetNextFeature(layer))) {
-    OGRGeometryH g = OGR_F_GetGeometryRef(f);
-    int n = g ? OGR_G_GetPointCount(g) : 0;
-    for (int k = 0; k < n; k++) {
-      OGR_G_SetPoint_2D(pt, 0, OGR_G_GetX(g, k), OGR_G_GetY(g, k));
-      in += OGR_G_Contains(w, pt) != 0;
-    }
-    OGR_F_Destroy(f);
-  }
-  OGR_G_DestroyGeometry(pt);
-  return in;
+  return geojson_areas(v, f);
 }
 
 typedef int (*truth_fn)(const ih_demo_terrain *t, double x, double y);
@@ -170,7 +142,7 @@ int main(void) {
   compare(t, &to, w, ih_demo_terrain_is_water, &iou, &rec, &prec);
   printf("dark lake: 301 IoU %.3f (recall %.3f, precision %.3f)\n", iou, rec, prec);
   CHECK_MSG(iou >= 0.8, "IoU %.3f", iou);
-  size_t in_on = contour_vertices_in(v, w);
+  size_t in_on = geojson_contour_vertices_in(v, w);
   printf("dark lake: %zu contour vertices inside the 301 areas\n", in_on);
   CHECK(in_on == 0);
   GDALClose(v);
@@ -184,7 +156,7 @@ int main(void) {
   OGRGeometryH w0 = areas(v, "301");
   CHECK(OGR_G_GetGeometryCount(w0) == 0);
   OGR_G_DestroyGeometry(w0);
-  size_t in_off = contour_vertices_in(v, w);
+  size_t in_off = geojson_contour_vertices_in(v, w);
   printf("dark lake, lakes off: no 301, %zu contour vertices where the lake is\n", in_off);
   GDALClose(v);
   OGR_G_DestroyGeometry(w);
@@ -207,7 +179,7 @@ int main(void) {
   printf("... against the stream bed outside the thickets: recall %.3f\n", rec2);
   CHECK_MSG(rec2 >= 0.9, "recall %.3f", rec2);
   /* written as water, the areas keep contours out as the lidar's water does */
-  size_t in_int = contour_vertices_in(v, w);
+  size_t in_int = geojson_contour_vertices_in(v, w);
   printf("intensity as 302: %zu contour vertices inside its areas\n", in_int);
   CHECK(in_int == 0);
   GDALClose(v);
@@ -216,7 +188,7 @@ int main(void) {
   CHECK(v != NULL);
   if (!v) return check_summary();
   ih_mapmaker_summary_free(&s);
-  size_t in_int0 = contour_vertices_in(v, w);
+  size_t in_int0 = geojson_contour_vertices_in(v, w);
   printf("intensity off: %zu contour vertices where its 302 areas were\n", in_int0);
   CHECK(in_int0 > 0);
   OGR_G_DestroyGeometry(w);

@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "geojson_areas.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 
@@ -42,38 +43,6 @@ static GDALDatasetH run(const char *dir, const char *las, const char *tag, int s
   return GDALOpenEx(gj, GDAL_OF_VECTOR, NULL, NULL, NULL);
 }
 
-static OGRGeometryH areas(GDALDatasetH v, const char *filter) {
-  OGRLayerH layer = GDALDatasetGetLayer(v, 0);
-  OGR_L_SetAttributeFilter(layer, filter);
-  OGR_L_ResetReading(layer);
-  OGRGeometryH w = OGR_G_CreateGeometry(wkbMultiPolygon);
-  OGRFeatureH ft;
-  while ((ft = OGR_L_GetNextFeature(layer))) {
-    OGR_G_AddGeometry(w, OGR_F_GetGeometryRef(ft));
-    OGR_F_Destroy(ft);
-  }
-  return w;
-}
-
-static size_t contour_vertices_in(GDALDatasetH v, OGRGeometryH w) {
-  OGRLayerH layer = GDALDatasetGetLayer(v, 0);
-  OGR_L_SetAttributeFilter(layer, "code IN ('101', '102', '103')");
-  OGR_L_ResetReading(layer);
-  size_t in = 0;
-  OGRFeatureH f;
-  OGRGeometryH pt = OGR_G_CreateGeometry(wkbPoint);
-  while ((f = OGR_L_GetNextFeature(layer))) {
-    OGRGeometryH g = OGR_F_GetGeometryRef(f);
-    int n = g ? OGR_G_GetPointCount(g) : 0;
-    for (int k = 0; k < n; k++) {
-      OGR_G_SetPoint_2D(pt, 0, OGR_G_GetX(g, k), OGR_G_GetY(g, k));
-      in += OGR_G_Contains(w, pt) != 0;
-    }
-    OGR_F_Destroy(f);
-  }
-  OGR_G_DestroyGeometry(pt);
-  return in;
-}
 
 enum { SHALLOW, DEEP, LAKE };
 
@@ -137,7 +106,7 @@ int main(void) {
          s.shallow_areas, s.shallow_area_m2, s.water_area_m2);
   CHECK(s.shallow_areas >= 1);
   ih_mapmaker_summary_free(&s);
-  OGRGeometryH w302 = areas(v, "code = '302'"), w301 = areas(v, "code = '301'"), wall = areas(v, "code IN ('301', '302')");
+  OGRGeometryH w302 = geojson_areas(v, "code = '302'"), w301 = geojson_areas(v, "code = '301'"), wall = geojson_areas(v, "code IN ('301', '302')");
   size_t nt;
   double i302 = iou_of(t, lake, w302, SHALLOW, &nt);
   printf("reed margin: 302 IoU %.3f against the margin under %.1f m deep (%.0f m² of truth)\n", i302,
@@ -149,7 +118,7 @@ int main(void) {
   double iall = iou_of(t, lake, wall, LAKE, NULL);
   printf("reed margin: 301 + 302 IoU %.3f against the whole lake\n", iall);
   CHECK_MSG(iall >= 0.8, "water IoU %.3f", iall);
-  size_t in302 = contour_vertices_in(v, w302);
+  size_t in302 = geojson_contour_vertices_in(v, w302);
   printf("reed margin: %zu contour vertices inside the 302 areas\n", in302);
   CHECK(in302 == 0);
   OGR_G_DestroyGeometry(w302);
@@ -170,10 +139,10 @@ int main(void) {
   printf("open margin: %zu water areas, %zu shallow\n", s.water_areas, s.shallow_areas);
   CHECK(s.shallow_areas == 0 && s.water_areas >= 1);
   ih_mapmaker_summary_free(&s);
-  w302 = areas(v, "code = '302'");
+  w302 = geojson_areas(v, "code = '302'");
   CHECK(OGR_G_GetGeometryCount(w302) == 0);
   OGR_G_DestroyGeometry(w302);
-  w301 = areas(v, "code = '301'");
+  w301 = geojson_areas(v, "code = '301'");
   iall = iou_of(t, lake, w301, LAKE, NULL);
   printf("open margin: 301 IoU %.3f against the whole lake\n", iall);
   CHECK_MSG(iall >= 0.8, "301 IoU %.3f", iall);
@@ -184,7 +153,7 @@ int main(void) {
   if (!v) return check_summary();
   CHECK(s.shallow_areas == 0);
   ih_mapmaker_summary_free(&s);
-  w302 = areas(v, "code = '302'");
+  w302 = geojson_areas(v, "code = '302'");
   CHECK(OGR_G_GetGeometryCount(w302) == 0);
   OGR_G_DestroyGeometry(w302);
   GDALClose(v);
