@@ -97,6 +97,10 @@ typedef struct ih_mapmaker_options {
                                   MAP.canopy.tif and MAP.vegdensity.tif, beside the map
                                   (MAP: out_omap without .omap), part of its output set and
                                   linked as georeferenced templates (map_templates.c) */
+  const char *templates_dir;   /* with out_omap NULL (a work unit, src/cluster/unit_run.c):
+                                  the template GeoTIFFs as DIR/KIND.tif in this folder, cut
+                                  at `core` with has_core, linked nowhere (the merge
+                                  mosaics them); NULL: none without out_omap */
   double basemap;              /* > 0: the base map (thesis fig. 5.10): raw contours of the
                                   true DEM at this interval (m), as hidden non-printing
                                   helper lines 101.2; 0 none (default) */

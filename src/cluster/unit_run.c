@@ -12,7 +12,12 @@
  * (each through its own temporary, base/output_set.h), unit.json last, and the folder is
  * renamed to units/NAME, which is atomic on POSIX file systems. A unit is done iff
  * units/NAME/unit.json exists; a done unit is skipped. Temporaries of dead processes (a
- * kill -9) are removed when the unit is run again. Same bytes every time: the GeoPackage's
+ * kill -9) are removed when the unit is run again. Beside objects.gpkg and surface.tif (its
+ * extent) the unit holds the template GeoTIFFs of the map options (templates on: KIND.tif,
+ * src/pipeline/map_templates.c) cut at its core, whose DEM cells see their real neighbours
+ * in the overlap, so hillshade and slope at the core's edge are the whole map's; and with
+ * out_dem (a map in units with --dem, src/pipeline/map_units.c) dem.tif over its extent.
+ * Same bytes every time: the GeoPackage's
  * gpkg_contents.last_change is GDAL's "current date", fixed here through GDAL's
  * OGR_CURRENT_DATE configuration option (GDAL's GPKG driver documentation); GeoTIFF has no
  * date unless one is set; unit.log holds counts, no times; unit.json's wall_s, cpu_s and
@@ -155,14 +160,20 @@ ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id, const 
     else pathf(slot, 4096, "%s/%s", dir, in);
     inputs[k] = slot;
   }
-  char gpkg[4096], tif[4096];
+  char gpkg[4096], tif[4096], demtif[4096];
   pathf(gpkg, sizeof gpkg, "%s/objects.gpkg", tmp);
   pathf(tif, sizeof tif, "%s/surface.tif", tmp);
+  pathf(demtif, sizeof demtif, "%s/dem.tif", tmp);
   ih_mapmaker_options o = *mo;
   o.out_omap = NULL;
   o.out_geojson = gpkg;
   o.out_surface = tif;
-  o.out_dem = NULL;
+  /* the true DEM over the extent, when the map asks for one (map_units.c's --dem): the
+   * merge mosaics the cores' cells, as it does the surfaces */
+  o.out_dem = mo->out_dem ? demtif : NULL;
+  /* the template GeoTIFFs, cut at the core (map_templates.c): hillshade.tif, slope.tif,
+   * canopy.tif, vegdensity.tif, which the merge mosaics and links */
+  o.templates_dir = mo->templates ? tmp : NULL;
   o.out_png = NULL;
   o.dem.polygon = NULL;
   o.dem.area = (ih_dem_area_shape){.kind = IH_DEM_AREA_BOX,

@@ -1195,17 +1195,20 @@ relief:;
   ih__output_set_init(&outs);
   const char *t_omap = NULL, *t_geojson = NULL, *t_dem = NULL, *t_png = NULL;
   ih__map_templates tpl = {0};
-  /* a unit (o->out_omap NULL) has no map to link them to; a refreshed map gets those of
-   * its refreshed layers anew, the others stay (map_templates.c) */
+  /* a unit (o->out_omap NULL) has no map to link them to: it writes them cut at its core
+   * into o->templates_dir, for the merge to mosaic; a refreshed map gets those of its
+   * refreshed layers anew, the others stay (map_templates.c) */
   const unsigned tpl_kinds = refresh ? ih__map_templates_of_layers(L) : IH_TPL_ALL;
-  if (o->templates && o->out_omap && tpl_kinds) {
-    if ((st = ih__map_templates_write(o->out_omap, tpl_kinds, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs,
-                                      &tpl, err))) {
+  if (o->templates && (o->out_omap || o->templates_dir) && tpl_kinds) {
+    if ((st = ih__map_templates_write(o->out_omap, o->templates_dir, o->has_core && !o->out_omap ? o->core : NULL,
+                                      tpl_kinds, &m.r, &veg_r, ih_crs_wkt(crs), o->dem.threads, &outs, &tpl, err))) {
       ih__output_set_abort(&outs);
       goto out;
     }
-    oo.templates = tpl.items;
-    oo.ntemplates = tpl.count;
+    if (o->out_omap) {
+      oo.templates = tpl.items;
+      oo.ntemplates = tpl.count;
+    }
     s->templates = tpl.count;
   }
   const char *t_surface = NULL;

@@ -24,6 +24,14 @@
  * to the map and by its absolute path, as Mapper itself writes them. Written through GDAL into temporaries of
  * the map's output set (base/output_set.h): all outputs or none.
  *
+ * A work unit of a plan (src/cluster/unit_run.c: no .omap, a core) writes the same
+ * rasters as DIR/KIND.tif in its folder, cut to the cells of each grid that meet its core
+ * (ih__grid_window: a core edge between cells keeps the cell it cuts, which the neighbour
+ * keeps too, with the same value); its DEM reaches beyond the core by the plan's overlap,
+ * so the hillshade and slope of a core's edge cells see their real neighbours. The merge
+ * (src/cluster/merge_rasters.c) mosaics them into MAP.KIND.tif and links them by the
+ * names and paths made here (ih__map_template_path, ih__map_templates_link).
+ *
  * `--layers` on an existing map (map_refresh.c) writes only the templates of the layers it
  * regenerates (ih__map_templates_of_layers): hillshade and slope with the contours, cliffs
  * or boulders, canopy height and vegetation density with the vegetation; the others stay
@@ -48,40 +56,65 @@
 
 static const char *const KIND[IH_TPL_COUNT] = {"hillshade", "slope", "canopy", "vegdensity"};
 
-/* MAP.KIND.tif beside out_omap (MAP: out_omap without a .omap / .xmap extension). */
-static ih_status template_path(const char *out_omap, int kind, char *buf, size_t size, ih_error *err) {
-  size_t n = strlen(out_omap);
-  if (n > 5 && (!strcmp(out_omap + n - 5, ".omap") || !strcmp(out_omap + n - 5, ".xmap"))) n -= 5;
-  int w = snprintf(buf, size, "%.*s.%s.tif", (int)n, out_omap, KIND[kind]);
-  if (w < 0 || (size_t)w >= size) return ih_fail(err, IH_ERR_ARG, "%s: the path is too long", out_omap);
+const char *ih__map_template_kind(int kind) { return kind >= 0 && kind < IH_TPL_COUNT ? KIND[kind] : "?"; }
+
+ih_status ih__map_template_path(const char *out_omap, const char *dir, int kind, char *buf, size_t size,
+                                ih_error *err) {
+  int w;
+  if (out_omap) {
+    size_t n = strlen(out_omap);
+    if (n > 5 && (!strcmp(out_omap + n - 5, ".omap") || !strcmp(out_omap + n - 5, ".xmap"))) n -= 5;
+    w = snprintf(buf, size, "%.*s.%s.tif", (int)n, out_omap, ih__map_template_kind(kind));
+  } else {
+    w = snprintf(buf, size, "%s/%s.tif", dir ? dir : ".", ih__map_template_kind(kind));
+  }
+  if (w < 0 || (size_t)w >= size)
+    return ih_fail(err, IH_ERR_ARG, "%s: the path is too long", out_omap ? out_omap : dir ? dir : ".");
   return IH_OK;
 }
 
-/* gray + alpha bytes (nx * ny each) as a GeoTIFF at tmp (final: the name for messages) */
+void ih__grid_window(double x0, double y0, double dx, double dy, size_t nx, size_t ny, const double *box,
+                     size_t win[4]) {
+  win[0] = win[1] = 0;
+  win[2] = nx;
+  win[3] = ny;
+  if (!box) return;
+  const double e = 1e-6;
+  double c[4] = {floor((box[0] - x0) / dx + e), floor((y0 - box[3]) / dy + e), ceil((box[2] - x0) / dx - e),
+                 ceil((y0 - box[1]) / dy - e)};
+  const double lim[4] = {(double)nx, (double)ny, (double)nx, (double)ny};
+  for (int k = 0; k < 4; k++) win[k] = c[k] <= 0 ? 0 : c[k] >= lim[k] ? (size_t)lim[k] : (size_t)c[k];
+}
+
+/* the window win (ih__grid_window) of gray + alpha bytes (rows of nx each) as a GeoTIFF at
+ * tmp (final: the name for messages); x0, y0 the grid's north-west corner */
 static ih_status write_gray_alpha(const char *tmp, const char *final, const uint8_t *gray,
-                                  const uint8_t *alpha, size_t nx, size_t ny, double x0, double y0,
+                                  const uint8_t *alpha, size_t nx, const size_t win[4], double x0, double y0,
                                   double dx, double dy, const char *crs_wkt, ih_error *err) {
+  const size_t wx = win[2] - win[0], wy = win[3] - win[1];
   GDALAllRegister();
   GDALDriverH drv = GDALGetDriverByName("GTiff");
   if (!drv) return ih_fail(err, IH_ERR_UNSUPPORTED, "%s: GDAL has no GTiff driver", final);
-  if (nx > INT32_MAX || ny > INT32_MAX) return ih_fail(err, IH_ERR_ARG, "%s: too large", final);
+  if (nx > INT32_MAX || wy > INT32_MAX) return ih_fail(err, IH_ERR_ARG, "%s: too large", final);
   char **opts = NULL;
   opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
   opts = CSLSetNameValue(opts, "PHOTOMETRIC", "MINISBLACK");
   opts = CSLSetNameValue(opts, "ALPHA", "YES"); /* band 2: unassociated alpha */
   opts = CSLSetNameValue(opts, "TILED", "YES");
   CPLErrorReset();
-  GDALDatasetH ds = GDALCreate(drv, tmp, (int)nx, (int)ny, 2, GDT_Byte, opts);
+  GDALDatasetH ds = GDALCreate(drv, tmp, (int)wx, (int)wy, 2, GDT_Byte, opts);
   CSLDestroy(opts);
   if (!ds) return ih_fail(err, IH_ERR_IO, "%s: cannot create it (GDAL: %s)", final, CPLGetLastErrorMsg());
-  double gt[6] = {x0, dx, 0, y0, 0, -dy};
+  double gt[6] = {x0 + (double)win[0] * dx, dx, 0, y0 - (double)win[1] * dy, 0, -dy};
   ih_status st = IH_OK;
   if (GDALSetGeoTransform(ds, gt) != CE_None || (crs_wkt && GDALSetProjection(ds, crs_wkt) != CE_None))
     st = ih_fail(err, IH_ERR_IO, "%s: cannot set its georeferencing (GDAL: %s)", final, CPLGetLastErrorMsg());
   const uint8_t *band[2] = {gray, alpha};
   for (int b = 0; b < 2 && !st; b++) {
     GDALRasterBandH h = GDALGetRasterBand(ds, b + 1);
-    if (GDALRasterIO(h, GF_Write, 0, 0, (int)nx, (int)ny, (void *)band[b], (int)nx, (int)ny, GDT_Byte, 0, 0) != CE_None)
+    const uint8_t *first = band[b] + win[1] * nx + win[0]; /* rows of nx bytes: line spacing nx */
+    if (GDALRasterIO(h, GF_Write, 0, 0, (int)wx, (int)wy, (void *)first, (int)wx, (int)wy, GDT_Byte, 1,
+                     (int)nx) != CE_None)
       st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", final, CPLGetLastErrorMsg());
   }
   CPLErrorReset();
@@ -154,9 +187,19 @@ unsigned ih__map_templates_of_layers(unsigned layers) {
   return k;
 }
 
-ih_status ih__map_templates_write(const char *out_omap, unsigned kinds, const ih_raster *dem,
-                                  const ih_veg_rasters *veg, const char *crs_wkt, int threads,
-                                  ih__output_set *outs, ih__map_templates *t, ih_error *err) {
+void ih__map_templates_link(ih__map_templates *t, const char *final, int kind) {
+  if (t->count >= IH_TPL_COUNT) return;
+  const char *slash = strrchr(final, '/');
+  snprintf(t->names[t->count], IH_PATH_MAX, "%s", slash ? slash + 1 : final);
+  absolute(final, t->abs[t->count]);
+  t->items[t->count] = (ih_omap_template){t->names[t->count], t->abs[t->count][0] ? t->abs[t->count] : NULL,
+                                          kind == IH_TPL_HILLSHADE};
+  t->count++;
+}
+
+ih_status ih__map_templates_write(const char *out_omap, const char *dir, const double *core, unsigned kinds,
+                                  const ih_raster *dem, const ih_veg_rasters *veg, const char *crs_wkt,
+                                  int threads, ih__output_set *outs, ih__map_templates *t, ih_error *err) {
   memset(t, 0, sizeof *t);
   int nk = veg && veg->nx && veg->ny && veg->canopy && veg->n_below ? IH_TPL_COUNT : IH_TPL_CANOPY;
   size_t most = dem->nx * dem->ny;
@@ -167,21 +210,21 @@ ih_status ih__map_templates_write(const char *out_omap, unsigned kinds, const ih
   char final[IH_PATH_MAX];
   for (int k = 0; k < nk && !st; k++) {
     if (!(kinds & (1u << k))) continue;
+    const int on_dem = k <= IH_TPL_SLOPE;
+    size_t win[4];
+    if (on_dem) ih__grid_window(dem->x0, dem->y0, dem->dx, dem->dy, dem->nx, dem->ny, core, win);
+    else ih__grid_window(veg->x0, veg->y0, veg->cell, veg->cell, veg->nx, veg->ny, core, win);
+    if (win[0] >= win[2] || win[1] >= win[3]) continue; /* the core holds none of its cells */
     const char *tmp;
-    if ((st = template_path(out_omap, k, final, sizeof final, err))) break;
+    if ((st = ih__map_template_path(out_omap, dir, k, final, sizeof final, err))) break;
     if ((st = ih__output_set_add(outs, final, &tmp, err))) break;
     if ((st = fill(k, dem, veg, threads, g, a, err))) break;
-    if (k <= IH_TPL_SLOPE)
-      st = write_gray_alpha(tmp, final, g, a, dem->nx, dem->ny, dem->x0, dem->y0, dem->dx, dem->dy, crs_wkt, err);
+    if (on_dem)
+      st = write_gray_alpha(tmp, final, g, a, dem->nx, win, dem->x0, dem->y0, dem->dx, dem->dy, crs_wkt, err);
     else
-      st = write_gray_alpha(tmp, final, g, a, veg->nx, veg->ny, veg->x0, veg->y0, veg->cell, veg->cell, crs_wkt, err);
+      st = write_gray_alpha(tmp, final, g, a, veg->nx, win, veg->x0, veg->y0, veg->cell, veg->cell, crs_wkt, err);
     if (st) break;
-    const char *slash = strrchr(final, '/');
-    snprintf(t->names[t->count], IH_PATH_MAX, "%s", slash ? slash + 1 : final);
-    absolute(final, t->abs[t->count]);
-    t->items[t->count] = (ih_omap_template){t->names[t->count], t->abs[t->count][0] ? t->abs[t->count] : NULL,
-                                            k == IH_TPL_HILLSHADE};
-    t->count++;
+    ih__map_templates_link(t, final, k);
   }
   free(g);
   free(a);

@@ -5,7 +5,8 @@
 # run once uninterrupted (reference); then, in a copy of the plan, the same unit is started
 # and killed with SIGKILL after a delay of 3, 10, 25, 45, 70 and 110 % of the reference's wall time, 6
 # times; after each kill units/NAME is either absent or complete (unit.json there), and a
-# rerun gives objects.gpkg, surface.tif and unit.log byte-identical to the reference
+# rerun gives objects.gpkg, surface.tif, unit.log and the template GeoTIFFs (hillshade.tif,
+# slope.tif, canopy.tif, vegdensity.tif) byte-identical to the reference
 # (cmp), unit.json equal but for its measurements, no temporaries left. A done unit is
 # skipped (its files untouched), and --wave W --array-index K / $SLURM_ARRAY_TASK_ID pick
 # the K-th unit of wave W by id.
@@ -23,7 +24,7 @@ check "$ISOHYP" run ref/PLAN.json --unit $U --threads 2
 t1=$(date +%s.%N)
 wall=$(python3 -c "print($t1 - $t0)")
 same() { # the unit in run/ equals the reference
-  for f in objects.gpkg surface.tif unit.log; do cmp -s "ref/units/$name/$f" "run/units/$name/$f" || { echo "differs: $f" >&2; return 1; }; done
+  for f in objects.gpkg surface.tif unit.log hillshade.tif slope.tif canopy.tif vegdensity.tif; do cmp -s "ref/units/$name/$f" "run/units/$name/$f" || { echo "differs: $f" >&2; return 1; }; done
   python3 - "ref/units/$name/unit.json" "run/units/$name/unit.json" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
