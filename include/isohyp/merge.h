@@ -17,7 +17,10 @@
  *   - clips everything to `polygon` when given;
  *   - georeferences each map at its centre: the merged area (the inputs' bounds within
  *     the units' cores, within the polygon's bounds) or each sheet; declination by the
- *     WMM there, as `isohyp map` does (include/isohyp/georef.h).
+ *     WMM there, as `isohyp map` does (include/isohyp/georef.h);
+ *   - mosaics the units' rasters (src/cluster/merge_rasters.c, through GDAL, streamed):
+ *     the template GeoTIFFs, over the merged area (or each sheet, within the area: the
+ *     cells that meet it), linked in the map; on request the DEM and the surface.
  * Outputs are written atomically, all of them or none (src/base/output_set.c).
  */
 #ifndef ISOHYP_MERGE_H
@@ -55,6 +58,14 @@ typedef struct ih_merge_options {
   const ih_wmm_model *wmm;    /* NULL: declination_deg as given */
   double declination_deg;
   double join_tol;            /* metres; 0: 0.001 */
+  int templates;              /* default 1: with an .omap output, each template GeoTIFF the
+                                 units hold (units/NAME/hillshade.tif, slope.tif, canopy.tif,
+                                 vegdensity.tif, cut at their cores) mosaicked into
+                                 OUT.KIND.tif beside each map (a sheet's cut to its sheet)
+                                 and linked in it as isohyp map links its own; 0: none */
+  const char *out_dem;        /* NULL or a GeoTIFF: the units' dem.tif (the true DEM, float32)
+                                 mosaicked over their cores */
+  const char *out_surface;    /* NULL or a GeoTIFF: the units' surface.tif mosaicked */
 } ih_merge_options;
 
 typedef struct ih_merge_summary {
@@ -67,9 +78,10 @@ typedef struct ih_merge_summary {
   double center_x, center_y;  /* reference point of the (whole-area) map */
   double declination, grivation;
   double height_m;            /* mean surface height used for the elevation factor */
+  size_t templates;           /* template GeoTIFFs written and linked (all sheets) */
 } ih_merge_summary;
 
-/* Defaults: scale 15000, north lines on, join_tol 0.001; the rest zero/NULL. */
+/* Defaults: scale 15000, north lines on, join_tol 0.001, templates on; the rest zero/NULL. */
 void ih_merge_options_default(ih_merge_options *o);
 
 /* The file of sheet (row r from the north, column c from the west) of out: OUT_r_c.omap

@@ -1,6 +1,6 @@
 /* src/cli/cmd_merge.c: `isohyp merge PLAN.json -o OUT.omap|OUT.gpkg [--polygon F]
- * [--sheet WxH]`: the finished work units of a plan (docs/cluster.md) joined into one map
- * (include/isohyp/merge.h). The plan is read with the server's strict JSON parser
+ * [--sheet WxH] [--templates on|off]`: the finished work units of a plan (docs/cluster.md)
+ * joined into one map (include/isohyp/merge.h), with the units' template GeoTIFFs. The plan is read with the server's strict JSON parser
  * (src/server/json.c); the library gets the units' folders and cores. */
 #define _DEFAULT_SOURCE
 #include <getopt.h>
@@ -13,6 +13,7 @@
 #include "cli/cli.h"
 #include "cli/cli_wmm.h"
 #include "isohyp/merge.h"
+#include "isohyp/options.h"
 #include "server/json.h"
 
 static void help(void) {
@@ -35,6 +36,11 @@ static void help(void) {
          "  --date D             map date for the magnetic declination: YYYY-MM-DD or 2027.5 (default today)\n"
          "  --wmm FILE           World Magnetic Model coefficients (default: see isohyp magnetic --help)\n"
          "  --declination D      use this declination (degrees east) instead of the model\n"
+         "  --templates on|off   the units' template GeoTIFFs (hillshade, slope, canopy height,\n"
+         "                       vegetation density: isohyp map's templates option, which the\n"
+         "                       plan's units were run with) mosaicked as OUT.KIND.tif beside the\n"
+         "                       .omap (each sheet's cut to its sheet) and linked as georeferenced\n"
+         "                       templates; on unless off here, made only of what the units hold\n"
          "  -h, --help           this help\n"
          "The scale and north lines are the plan's options (scale, north-lines).\n"
          "Exit status: 0 ok, 1 failed (missing units, unreadable files), 2 usage error.\n",
@@ -182,14 +188,15 @@ static int plan_read(const char *path, plan *p) {
   return 0;
 }
 
-enum { O_POLYGON = 256, O_SHEET, O_SYMBOLS, O_DATE, O_WMM, O_DECL };
+enum { O_POLYGON = 256, O_SHEET, O_SYMBOLS, O_DATE, O_WMM, O_DECL, O_TEMPLATES };
 
 int cmd_merge(int argc, char **argv) {
   static const struct option longs[] = {
       {"output", required_argument, 0, 'o'},      {"polygon", required_argument, 0, O_POLYGON},
       {"sheet", required_argument, 0, O_SHEET},   {"symbols", required_argument, 0, O_SYMBOLS},
       {"date", required_argument, 0, O_DATE},     {"wmm", required_argument, 0, O_WMM},
-      {"declination", required_argument, 0, O_DECL}, {"help", no_argument, 0, 'h'},
+      {"declination", required_argument, 0, O_DECL}, {"templates", required_argument, 0, O_TEMPLATES},
+      {"help", no_argument, 0, 'h'},
       {0, 0, 0, 0}};
   ih_merge_options o;
   ih_merge_options_default(&o);
@@ -220,6 +227,14 @@ int cmd_merge(int argc, char **argv) {
         return cli_usage_error("merge", "--declination wants degrees");
       o.declination_deg = dv;
       have_decl = 1;
+      break;
+    }
+    case O_TEMPLATES: { /* the options table's templates: its values and parser */
+      ih_params pt;
+      ih_params_default(&pt);
+      ih_error e = {0};
+      if (ih_param_set_text(&pt, "templates", optarg, &e)) return cli_usage_error("merge", "%s", e.message);
+      o.templates = pt.templates;
       break;
     }
     case 'h': help(); return IH_EXIT_OK;
@@ -285,5 +300,6 @@ int cmd_merge(int argc, char **argv) {
          "%.2f°, grivation %.2f°\n",
          o.out, s.objects, s.sheets, s.sheets == 1 ? "" : "s", s.area[0], s.area[1], s.area[2], s.area[3], s.center_x,
          s.center_y, s.height_m, s.declination, s.grivation);
+  if (s.templates) printf("%s: %zu templates beside it, mosaics of the units'\n", o.out, s.templates);
   return IH_EXIT_OK;
 }

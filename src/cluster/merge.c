@@ -1,9 +1,11 @@
 /* src/cluster/merge.c: `isohyp merge` (include/isohyp/merge.h): the units of a plan read
  * (merge_read.c), their lines joined across core edges (merge_join.c), their cut areas
  * dissolved, everything clipped to the polygon, and one map written, or one per sheet,
- * each georeferenced at its own centre (merge_write.c). The dissolve and the clips are
- * GEOS's, through OGR (OGR_G_UnionCascaded, OGR_G_Intersection), as the rest of isohyp
- * uses GEOS. */
+ * each georeferenced at its own centre (merge_write.c), with the units' template GeoTIFFs
+ * mosaicked over it beside it and linked (merge_rasters.c; their names and links are
+ * isohyp map's, src/pipeline/map_templates.c), all through one output set (all or
+ * none). The dissolve and the clips are GEOS's, through OGR (OGR_G_UnionCascaded,
+ * OGR_G_Intersection), as the rest of isohyp uses GEOS. */
 #define _DEFAULT_SOURCE
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +19,7 @@
 
 #include "base/output_set.h"
 #include "cluster/merge_internal.h"
+#include "pipeline/map_layers.h"
 #include "isohyp/georef.h"
 #include "isohyp/merge.h"
 #include "isohyp/omap.h"
@@ -28,6 +31,7 @@ void ih_merge_options_default(ih_merge_options *o) {
   o->scale = 15000;
   o->north_lines = 1;
   o->join_tol = 0.001;
+  o->templates = 1;
 }
 
 int ih_merge_sheet_path(const char *out, int r, int c, char *buf, size_t size) {
@@ -201,6 +205,39 @@ static ih_status add_north_lines(ih__mobjs *objs, const double box[4], const ih_
   return st;
 }
 
+/* The window of mosaic m that meets box as the GeoTIFF `final`, a member of outs;
+ * *written 0 when no cell of m meets box (nothing added). */
+static ih_status add_raster(ih__output_set *outs, const ih__mmosaic *m, const double box[4], const char *final,
+                            int *written, ih_error *err) {
+  size_t win[4];
+  *written = 0;
+  ih__grid_window(m->x0, m->y0, m->dx, m->dy, m->nx, m->ny, box, win);
+  if (win[0] >= win[2] || win[1] >= win[3]) return IH_OK;
+  const char *tmp;
+  ih_status st = ih__output_set_add(outs, final, &tmp, err);
+  if (!st) st = ih__merge_mosaic_write(m, win, tmp, final, err);
+  *written = !st;
+  return st;
+}
+
+/* The templates of the map map_path over box: each kind the units have (tpl[k].vrt), as
+ * MAP.KIND.tif beside it in outs, listed in t for the map to link, in the order of
+ * isohyp map's */
+static ih_status add_templates(ih__output_set *outs, const ih__mmosaic *tpl, const char *map_path,
+                               const double box[4], ih__map_templates *t, ih_error *err) {
+  memset(t, 0, sizeof *t);
+  ih_status st = IH_OK;
+  for (int k = 0; k < IH_TPL_COUNT && !st; k++) {
+    if (!tpl[k].vrt) continue;
+    char final[IH_PATH_MAX];
+    int w = 0;
+    if (!(st = ih__map_template_path(map_path, NULL, k, final, sizeof final, err)) &&
+        !(st = add_raster(outs, &tpl[k], box, final, &w, err)) && w)
+      ih__map_templates_link(t, final, k);
+  }
+  return st;
+}
+
 static ih_status georef_at(const ih_merge_options *o, double cx, double cy, double h, ih_georef *g, ih_error *err) {
   ih_georef_params gp = {.scale = o->scale, .epsg = o->epsg, .center_x = cx, .center_y = cy, .height_m = h,
                          .decimal_year = o->decimal_year, .wmm = o->wmm, .declination_deg = o->declination_deg};
@@ -233,6 +270,8 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
   ih__mobjs objs = {0}, clipped = {0};
   OGRGeometryH poly = NULL;
   double (*cores)[4] = NULL;
+  ih__mmosaic tpl_m[IH_TPL_COUNT] = {{0}}, dem_m = {0}, surf_m = {0};
+  ih__map_templates *tpls = NULL; /* one map's templates (each sheet's in turn) */
   st = o->symbols ? ih_symbol_set_load(o->symbols, &symbols, err) : ih_symbol_set_isom2017(o->scale, &symbols, err);
   if (st) return st;
   if ((st = ih__merge_read_units(&oo, symbols, &u, err))) goto out;
@@ -313,18 +352,50 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
 
   char notes[256];
   snprintf(notes, sizeof notes, "Made by isohyp merge from %zu work units.", o->nunits);
+  /* the units' rasters: the templates (an .omap links them), the DEM and surface asked for */
+  for (int k = 0; k < IH_TPL_COUNT && !st && o->templates && !gpkg; k++) {
+    char file[64];
+    snprintf(file, sizeof file, "%s.tif", ih__map_template_kind(k));
+    st = ih__merge_mosaic_open(o, file, &tpl_m[k], err);
+  }
+  if (!st && o->out_dem) st = ih__merge_mosaic_open(o, "dem.tif", &dem_m, err);
+  if (!st && o->out_surface) st = ih__merge_mosaic_open(o, "surface.tif", &surf_m, err);
+  if (st) goto out;
+  if ((o->out_dem && !dem_m.vrt) || (o->out_surface && !surf_m.vrt)) {
+    st = ih_fail(err, IH_ERR_EMPTY, "%s: no unit has a %s to mosaic", o->out_dem && !dem_m.vrt ? o->out_dem : o->out_surface,
+                 o->out_dem && !dem_m.vrt ? "dem.tif" : "surface.tif");
+    goto out;
+  }
+  if (!(tpls = calloc(1, sizeof *tpls))) {
+    st = ih_fail(err, IH_ERR_NOMEM, "merge: out of memory");
+    goto out;
+  }
   ih__output_set outs;
   ih__output_set_init(&outs);
+  int wd = 0, ws = 0; /* the DEM and the surface: the whole area, one file each */
+  if ((o->out_dem && (st = add_raster(&outs, &dem_m, area, o->out_dem, &wd, err))) ||
+      (o->out_surface && (st = add_raster(&outs, &surf_m, area, o->out_surface, &ws, err))) ||
+      (((o->out_dem && !wd) || (o->out_surface && !ws)) &&
+       (st = ih_fail(err, IH_ERR_EMPTY, "%s: the units' cells do not meet the merged area",
+                     o->out_dem && !wd ? o->out_dem : o->out_surface)))) {
+    ih__output_set_abort(&outs);
+    goto out;
+  }
   if (!sheets) {
     const char *tmp = NULL;
-    if (o->north_lines && (st = add_north_lines(&objs, area, &g, poly, err))) goto out;
-    if (!(st = ih__output_set_add(&outs, o->out, &tmp, err)) &&
+    if (o->north_lines && (st = add_north_lines(&objs, area, &g, poly, err))) {
+      ih__output_set_abort(&outs);
+      goto out;
+    }
+    if (!(st = gpkg ? IH_OK : add_templates(&outs, tpl_m, o->out, area, tpls, err)) &&
+        !(st = ih__output_set_add(&outs, o->out, &tmp, err)) &&
         !(st = gpkg ? ih__merge_write_gpkg(tmp, &objs, o->epsg, o->crs_wkt, &s->objects, err)
-                    : ih__merge_write_omap(tmp, &objs, symbols, &g, notes, &s->objects, err)))
+                    : ih__merge_write_omap(tmp, &objs, symbols, &g, notes, tpls->items, tpls->count, &s->objects,
+                                           err)))
       st = ih__output_set_commit(&outs, err);
     else
       ih__output_set_abort(&outs);
-    if (!st) s->sheets = 1;
+    if (!st) s->sheets = 1, s->templates = tpls->count;
     goto out;
   }
   /* sheets, from the area's north-west corner */
@@ -334,6 +405,7 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
   if (rows < 1) rows = 1;
   if ((double)cols * (double)rows > 100000) {
     st = ih_fail(err, IH_ERR_ARG, "merge: %ld x %ld sheets of %g x %g m: too many", rows, cols, W, H);
+    ih__output_set_abort(&outs);
     goto out;
   }
   for (long r = 0; r < rows && !st; r++)
@@ -354,10 +426,12 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
         size_t written = 0;
         if (!(st = georef_at(o, 0.5 * (rect[0] + rect[2]), 0.5 * (rect[1] + rect[3]), s->height_m, &sg, err)) &&
             !(st = o->north_lines ? add_north_lines(&sh, ext, &sg, nclip, err) : IH_OK) &&
+            !(st = add_templates(&outs, tpl_m, path, ext, tpls, err)) &&
             !(st = ih__output_set_add(&outs, path, &tmp, err)) &&
-            !(st = ih__merge_write_omap(tmp, &sh, symbols, &sg, sn, &written, err))) {
+            !(st = ih__merge_write_omap(tmp, &sh, symbols, &sg, sn, tpls->items, tpls->count, &written, err))) {
           s->objects += written;
           s->sheets++;
+          s->templates += tpls->count;
         }
         if (nclip != box && nclip) OGR_G_DestroyGeometry(nclip);
       }
@@ -367,6 +441,10 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
   if (!st) st = ih__output_set_commit(&outs, err);
   else ih__output_set_abort(&outs);
 out:
+  for (int k = 0; k < IH_TPL_COUNT; k++) ih__merge_mosaic_free(&tpl_m[k]);
+  ih__merge_mosaic_free(&dem_m);
+  ih__merge_mosaic_free(&surf_m);
+  free(tpls);
   if (poly) OGR_G_DestroyGeometry(poly);
   ih__mobjs_free(&objs);
   ih__mobjs_free(&clipped);

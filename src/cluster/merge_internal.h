@@ -98,6 +98,28 @@ void ih__munits_free(ih__munits *u);
 struct ih_georef;
 ih_status ih__merge_write_omap(const char *path, const ih__mobjs *objs,
                                const struct ih_symbol_set *symbols, const struct ih_georef *g,
-                               const char *notes, size_t *written, ih_error *err);
+                               const char *notes, const ih_omap_template *templates,
+                               size_t ntemplates, size_t *written, ih_error *err);
 ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg,
                                const char *crs_wkt, size_t *written, ih_error *err);
+
+/* ---- the units' rasters as one mosaic (merge_rasters.c) ---- */
+
+typedef struct ih__mmosaic {
+  char *vrt;             /* the VRT's XML text; NULL: no unit has the file */
+  size_t tiles;          /* units in it */
+  double x0, y0, dx, dy; /* its grid: north-west corner, cell */
+  size_t nx, ny;
+  int bytes;             /* gray + alpha bytes (a template); else one float32 band */
+} ih__mmosaic;
+
+/* The mosaic of the units' `file` (units/NAME/FILE: "hillshade.tif", "surface.tif", ...),
+ * each cut at its core (ih__grid_window), on the first unit's grid. m->vrt NULL when no
+ * unit has it. IH_ERR_FORMAT naming the file when a unit's file is not a north-up raster
+ * like the first unit's (bands, type, cell). */
+ih_status ih__merge_mosaic_open(const ih_merge_options *o, const char *file, ih__mmosaic *m, ih_error *err);
+/* The window win (columns win[0]..win[2), rows win[1]..win[3) of m's grid) of the mosaic,
+ * streamed into a GeoTIFF at tmp (final: the name for messages). */
+ih_status ih__merge_mosaic_write(const ih__mmosaic *m, const size_t win[4], const char *tmp, const char *final,
+                                 ih_error *err);
+void ih__merge_mosaic_free(ih__mmosaic *m);

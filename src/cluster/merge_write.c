@@ -1,7 +1,8 @@
 /* src/cluster/merge_write.c: the merge's outputs: the objects through isohyp's map model
  * and .omap writer (include/isohyp/omap.h), or a GeoPackage of every object in the layout
  * of isohyp map --geojson (layer "map": code, level, angle_deg; closed contours as
- * polygons), written with OGR. Both write where they are told (the caller's temporaries:
+ * polygons), written with OGR. The .omap links the mosaicked templates it is given
+ * (merge.c, merge_rasters.c) as isohyp map links its own. Both write where they are told (the caller's temporaries:
  * src/base/output_set.c). */
 #include <math.h>
 #include <stdlib.h>
@@ -92,7 +93,8 @@ static ih_status add_geom(ih_map *map, const ih__mobj *o, OGRGeometryH g, vbuf *
 }
 
 ih_status ih__merge_write_omap(const char *path, const ih__mobjs *objs, const ih_symbol_set *symbols,
-                               const ih_georef *g, const char *notes, size_t *written, ih_error *err) {
+                               const ih_georef *g, const char *notes, const ih_omap_template *templates,
+                               size_t ntemplates, size_t *written, ih_error *err) {
   ih_map *map = NULL;
   vbuf b = {0};
   size_t added = 0;
@@ -103,7 +105,8 @@ ih_status ih__merge_write_omap(const char *path, const ih__mobjs *objs, const ih
     for (size_t k = 0; k < objs->n && !st; k++)
       if (objs->v[k].kind == order[pass])
         st = add_geom(map, &objs->v[k], objs->v[k].g, &b, &added, err);
-  ih_omap_options oo = {.georef = g, .symbols = symbols, .notes = notes};
+  ih_omap_options oo = {.georef = g, .symbols = symbols, .notes = notes, .templates = templates,
+                        .ntemplates = ntemplates};
   if (!st) st = ih_omap_write(path, map, &oo, err);
   free(b.v);
   ih_map_free(map);
