@@ -245,6 +245,10 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
            o->out_omap, o->scale, s.epsg, s.dem.res_m, s.units, o->map_unit, s.objects, s.merged_lines,
            s.merged_joins, s.merged_areas, s.declination, s.grivation, s.unit_peak_rss_kib / 1024.0);
     if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
+    if (s.templates) /* the units' template GeoTIFFs, mosaicked by the merge */
+      printf("%s: %zu templates (hillshade, slope%s) beside it, mosaics of the units'\n", o->out_omap, s.templates,
+             s.templates > 2 ? ", canopy height, vegetation density" : "");
+    if (o->out_dem) printf("%s: the DEM, a mosaic of the units'\n", o->out_dem);
     fprintf(stderr, "isohyp: times: units %.2fs, merge %.2fs\n", s.seconds_dem, s.seconds_write);
     ih_mapmaker_summary_free(&s);
     return IH_EXIT_OK;

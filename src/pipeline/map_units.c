@@ -79,8 +79,7 @@ int ih__map_units_apply(const char *const *inputs, size_t n, const ih_mapmaker_o
   if (o->has_core || !(o->map_unit > 0) || isinf(o->map_unit) || !o->out_omap) return 0;
   if (o->dem_given || o->out_blank) return 0; /* the page's preview: its own window */
   if (o->dem.polygon || o->dem.area.kind != IH_DEM_AREA_NONE) return 0;
-  if (o->out_png || o->out_dem || o->out_surface || (o->out_geojson && !ends_with(o->out_geojson, ".gpkg")))
-    return 0;
+  if (o->out_png || (o->out_geojson && !ends_with(o->out_geojson, ".gpkg"))) return 0;
   if (o->layers && (o->layers & IH_MAP_LAYERS_ALL) != IH_MAP_LAYERS_ALL) return 0;
   if (!n) return 0;
   for (size_t k = 0; k < n; k++)
@@ -194,10 +193,14 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     double tw = ih_now_seconds();
     if (o->out_geojson) {
       mo.out = o->out_geojson;
+      mo.templates = 0;
       st = ih_merge_run(&mo, &ms, err);
     }
-    if (!st) {
+    if (!st) { /* the map, its templates (the units' mosaics), and the DEM and surface asked for */
       mo.out = o->out_omap;
+      mo.templates = o->templates;
+      mo.out_dem = o->out_dem;
+      mo.out_surface = o->out_surface;
       st = ih_merge_run(&mo, &ms, err);
       if (st && o->out_geojson) unlink(o->out_geojson); /* all or nothing */
     }
@@ -214,11 +217,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     s->convergence = ms.declination - ms.grivation; /* grivation = declination - convergence */
     s->epsg = p.epsg;
     s->dem.res_m = p.res;
-    if (o->templates)
-      snprintf(s->dem.warnings, sizeof s->dem.warnings,
-               "%s: no templates: a map in %zu work units (map-unit %g m) has no whole-area rasters to link "
-               "(--map-unit none maps it in memory, with its templates)",
-               o->out_omap, p.n_units, o->map_unit);
+    s->templates = ms.templates;
     if (o->progress.fn) o->progress.fn(o->progress.user, 1000, 1000);
   }
   struct rusage ru;
