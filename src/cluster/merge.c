@@ -205,13 +205,16 @@ static ih_status add_north_lines(ih__mobjs *objs, const double box[4], const ih_
   return st;
 }
 
-/* The window of mosaic m that meets box as the GeoTIFF `final`, a member of outs;
- * *written 0 when no cell of m meets box (nothing added). */
+/* The window of mosaic m that holds box (ih__grid_window) as the GeoTIFF `final`, a
+ * member of outs; *written 0 when no cell of m does (nothing added). box is taken closed
+ * on its east edge too: a return on the inputs' maximum x (which the headers' bounds hold)
+ * is in the cell east of that edge when it is a cell edge, and that cell is kept. */
 static ih_status add_raster(ih__output_set *outs, const ih__mmosaic *m, const double box[4], const char *final,
                             int *written, ih_error *err) {
   size_t win[4];
   *written = 0;
-  ih__grid_window(m->x0, m->y0, m->dx, m->dy, m->nx, m->ny, box, win);
+  const double closed[4] = {box[0], box[1], box[2] + 1e-3 * m->dx, box[3]};
+  ih__grid_window(m->x0, m->y0, m->dx, m->dy, m->nx, m->ny, closed, win);
   if (win[0] >= win[2] || win[1] >= win[3]) return IH_OK;
   const char *tmp;
   ih_status st = ih__output_set_add(outs, final, &tmp, err);

@@ -32,11 +32,15 @@ ih_status ih__map_template_path(const char *out_omap, const char *dir, int kind,
                                 ih_error *err);
 
 /* The cells of a north-up grid (north-west corner x0, y0; cells dx by dy; nx by ny) that
- * meet the inside of box (minx, miny, maxx, maxy), or all of them when box is NULL:
- * columns win[0]..win[2) and rows from the north win[1]..win[3), clamped to the grid
- * (empty when win[0] >= win[2] or win[1] >= win[3]). A box edge within 1e-6 cells of a
- * cell edge is on it; a cell that the box only partly covers is in the window. One rule
- * for the units' tiles (map_templates.c) and the merge's mosaics (merge_rasters.c). */
+ * hold a point of box (minx, miny, maxx, maxy; half-open, [minx, maxx) x [miny, maxy), as
+ * a unit's core), or all of them when box is NULL: columns win[0]..win[2) and rows from
+ * the north win[1]..win[3), clamped to the grid (empty when win[0] >= win[2] or
+ * win[1] >= win[3]). A cell holds [x0 + c dx, x0 + (c + 1) dx) x (y0 - (r + 1) dy,
+ * y0 - r dy], the vegetation counters' binning (src/vegetation/veg_rasters.c): a cell
+ * that the box only partly covers is in the window, and so is the row just below the
+ * box's south edge when that edge is a cell edge (within 1e-6 cells); such a row or
+ * column is in both neighbours' windows. One rule for the units' tiles (map_templates.c)
+ * and the merge's mosaics (merge_rasters.c, merge.c). */
 void ih__grid_window(double x0, double y0, double dx, double dy, size_t nx, size_t ny, const double *box,
                      size_t win[4]);
 

@@ -80,8 +80,11 @@ void ih__grid_window(double x0, double y0, double dx, double dy, size_t nx, size
   win[3] = ny;
   if (!box) return;
   const double e = 1e-6;
+  /* a cell holds [x0 + c dx, x0 + (c + 1) dx) x (y0 - (r + 1) dy, y0 - r dy]: a point on
+   * the box's south edge (which the half-open box holds) is in the row below that edge
+   * when the edge is a cell edge */
   double c[4] = {floor((box[0] - x0) / dx + e), floor((y0 - box[3]) / dy + e), ceil((box[2] - x0) / dx - e),
-                 ceil((y0 - box[1]) / dy - e)};
+                 floor((y0 - box[1]) / dy + e) + 1};
   const double lim[4] = {(double)nx, (double)ny, (double)nx, (double)ny};
   for (int k = 0; k < 4; k++) win[k] = c[k] <= 0 ? 0 : c[k] >= lim[k] ? (size_t)lim[k] : (size_t)c[k];
 }
