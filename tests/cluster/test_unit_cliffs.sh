@@ -15,6 +15,8 @@
 # the one-machine map's per code (0.5 %) with no sliver and no more boundary along the
 # interior unit edges than the one-machine map has there; the same for the water (301):
 # the lake's area, cut by the edge, must come out of the units as on the one machine.
+# Merged to an .omap, the map links the units' four template GeoTIFFs, mosaicked beside it
+# (their values: tests/map/test_map_units_templates.sh).
 . "$(dirname "$0")/../lib.sh"
 for t in ogr2ogr gdallocationinfo python3; do
   command -v $t >/dev/null || { echo "FAIL: $t is missing (scripts/install-deps.sh installs it)" >&2; exit 1; }
@@ -59,6 +61,10 @@ for w in 0 1 2 3; do # wave by wave, as a cluster would
 done
 check test "$(ls units/*/unit.json | wc -l)" -eq "$n"
 check "$ISOHYP" merge PLAN.json -o merged.gpkg
+# the units' template GeoTIFFs: mosaicked beside a merged .omap and linked in it
+check "$ISOHYP" merge PLAN.json -o merged.omap
+for k in hillshade slope canopy vegdensity; do check [ -s merged.$k.tif ]; done
+check [ "$(grep -o 'type="GdalTemplate"' merged.omap | wc -l)" = 4 ]
 python3 "$IH_SOURCE/tests/cluster/check_cliffs.py" PLAN.json whole.gpkg merged.gpkg whole_dem.tif | tee check.txt
 check test "${PIPESTATUS[0]}" -eq 0
 finish

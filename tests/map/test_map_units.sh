@@ -7,7 +7,9 @@
 #      The 600 m map's peak RSS (/usr/bin/time -v) must be within 10 % + 8 MiB of the
 #      300 m map's (one unit's extent is the same 365 m square of data in both), and below
 #      the in-memory map of the same 600 m (--map-unit none), whose rasters grow with the
-#      area (about 90 bytes a m², bench/bench_map_area.sh);
+#      area (about 90 bytes a m², bench/bench_map_area.sh); templates on, so the units'
+#      template GeoTIFFs and the merge's mosaics of them (streamed through GDAL's block
+#      cache, src/cluster/merge_rasters.c) are in the peaks;
 #   2. seamless, as the one-machine map: the 300 m survey in 4 units (--geojson .gpkg)
 #      against its in-memory map, by tests/cluster/check_merge.py "run", the tolerances
 #      of the Slurm end-to-end test (contour count and length per level and area per
@@ -26,7 +28,7 @@ done
 cd "$TMP"
 check "$ISOHYP" demo -o demo --size 300 --density 2 >/dev/null
 check python3 "$HERE/las_tile.py" demo/demo.las big.las 2 300
-OPTS=(--declination 0 --res 0.5 --bezier-error 0 --templates=off --threads 2)
+OPTS=(--declination 0 --res 0.5 --bezier-error 0 --threads 2)
 peak() { # NAME ARGS...: runs isohyp map, prints its peak RSS in KiB
   local name=$1
   shift
@@ -41,6 +43,7 @@ c=$(peak m600 big.las -o m600.omap --map-unit none)
 echo "peak RSS: 300 m in units $((a / 1024)) MiB, 600 m in units $((b / 1024)) MiB, 600 m in memory $((c / 1024)) MiB"
 check grep -q "mapped in 4 work units of 250 m" u300.log
 check grep -q "mapped in 9 work units of 250 m" u600.log
+check grep -q "4 templates" u600.log # the merge's mosaics, in the peak above
 check python3 -c "import sys; a, b = int(sys.argv[1]), int(sys.argv[2]); sys.exit(0 if a > 0 and b <= 1.10 * a + 8192 else 1)" "$a" "$b"
 check python3 -c "import sys; b, c = int(sys.argv[1]), int(sys.argv[2]); sys.exit(0 if b > 0 and c > b else 1)" "$b" "$c"
 check test -s u600.omap
@@ -75,5 +78,6 @@ check test $? -eq 0
 check python3 "$HERE/../cluster/check_merge.py" plan/PLAN.json whole.csv merged.csv run
 # ---- 3. unchanged where small --------------------------------------------------------------
 check "$ISOHYP" map demo/demo.las -o d300.omap "${OPTS[@]}" >d300.log 2>&1
-check cmp -s d300.omap m300.omap
+# (the maps link their templates by their own names: d300.hillshade.tif, m300.hillshade.tif)
+check cmp -s <(sed 's/d300\./m300./g' d300.omap) m300.omap
 finish
