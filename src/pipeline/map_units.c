@@ -17,12 +17,16 @@
  *
  * The units live in a hidden folder beside out_omap (.NAME.units-PID: the output's disk,
  * not /tmp, since the units' surfaces are 4 bytes a cell), removed at the end, success or
- * not. Not in units, so mapped in memory as before: DEM inputs (the plan reads LAS
- * headers), a refresh of an existing map (--layers), a polygon or in-memory area, and the
- * outputs the merge does not make (--png, --dem, a surface, a GeoJSON that is not .gpkg).
- * The template GeoTIFFs are whole-area rasters: a map in units has none (the summary's
- * warnings say so). The DEM cell with res auto is the plan's, from the headers' density of
- * all returns (ih_plan_build), not the ground points' density the in-memory map measures.
+ * not. The template GeoTIFFs (templates on) are each unit's, cut at its core
+ * (src/cluster/unit_run.c, src/pipeline/map_templates.c), mosaicked by the merge into
+ * MAP.KIND.tif and linked in the map (src/cluster/merge_rasters.c), streamed through GDAL,
+ * so they hold no whole-area raster either; so are out_dem (--dem: the units' dem.tif) and
+ * out_surface (the units' surface.tif), all in the map's output set. Not in units, so
+ * mapped in memory as before: DEM inputs (the plan reads LAS headers), a refresh of an
+ * existing map (--layers), a polygon or in-memory area, and the outputs the merge does not
+ * make (--png, a GeoJSON that is not .gpkg). The DEM cell with res auto is the plan's,
+ * from the headers' density of all returns (ih_plan_build), not the ground points'
+ * density the in-memory map measures.
  * Written here, not taken from a library: the pieces are isohyp's own (plan, unit, merge).
  */
 #define _DEFAULT_SOURCE
