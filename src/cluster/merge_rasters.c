@@ -12,7 +12,7 @@
  * the whole VRT (or a sheet's window of it) into a deflate-compressed, tiled GeoTIFF
  * (BIGTIFF=IF_SAFER), gray + alpha bytes for a template, float32 with NaN as no data for
  * surface and DEM. GDAL streams that copy through its block cache, in swaths, so the
- * mosaic is never held whole: the cache is held at 64 MiB (or less, when it was set lower)
+ * mosaic is never held whole: the cache is held at 16 MiB (or less, when it was set lower)
  * while it runs. The mosaic's grid is the first unit's (plan order); the units of a plan
  * share the DEM's fixed tile grid, so their cells fall on it. A cell that two cores share
  * (a core edge that is not on a cell edge) is in both units' windows with the same value
@@ -242,9 +242,12 @@ ih_status ih__merge_mosaic_write(const ih__mmosaic *m, const size_t win[4], cons
   ih_status st = IH_OK;
   if (!to) st = ih_fail(err, IH_ERR_ARG, "%s: GDAL refuses the copy's options (%s)", final, CPLGetLastErrorMsg());
   /* bounded memory: GDAL's block cache (default 5 % of the physical memory) held at
-   * 64 MiB while the copy streams; process-wide, as GDAL's cache is, and set back after */
+   * 16 MiB while the copy streams (at 64 MiB the cache filled: a 1600 m map in units
+   * peaked 21 MiB above --templates=off, at 16 MiB 3 MiB, no slower;
+   * bench/bench_map_area.sh --compare templates); process-wide, as GDAL's cache is, and
+   * set back after */
   GIntBig cache = GDALGetCacheMax64();
-  if (!st && cache > ((GIntBig)64 << 20)) GDALSetCacheMax64((GIntBig)64 << 20);
+  if (!st && cache > ((GIntBig)16 << 20)) GDALSetCacheMax64((GIntBig)16 << 20);
   int usage = 0;
   GDALDatasetH out = st ? NULL : GDALTranslate(tmp, vrt, to, &usage);
   if (!st && !out) st = ih_fail(err, IH_ERR_IO, "%s: writing the mosaic failed (GDAL: %s)", final, CPLGetLastErrorMsg());

@@ -205,8 +205,25 @@ ih_status ih__map_templates_write(const char *out_omap, const char *dir, const d
                                   int threads, ih__output_set *outs, ih__map_templates *t, ih_error *err) {
   memset(t, 0, sizeof *t);
   int nk = veg && veg->nx && veg->ny && veg->canopy && veg->n_below ? IH_TPL_COUNT : IH_TPL_CANOPY;
-  size_t most = dem->nx * dem->ny;
   if (!(kinds & IH_TPL_ALL)) return IH_OK;
+  /* with a core, hillshade and slope of the core's cells and one more on each side (their
+   * 3 x 3 neighbours), not of the whole DEM: the same values, a unit's work on its core */
+  ih_raster sub = {0};
+  size_t dw[4];
+  ih__grid_window(dem->x0, dem->y0, dem->dx, dem->dy, dem->nx, dem->ny, core, dw);
+  if (core && dw[0] < dw[2] && dw[1] < dw[3]) {
+    size_t c0 = dw[0] ? dw[0] - 1 : 0, r0 = dw[1] ? dw[1] - 1 : 0;
+    size_t c1 = dw[2] < dem->nx ? dw[2] + 1 : dw[2], r1 = dw[3] < dem->ny ? dw[3] + 1 : dw[3];
+    ih_status sst = ih_raster_alloc(&sub, c1 - c0, r1 - r0, dem->x0 + (double)c0 * dem->dx,
+                                    dem->y0 - (double)r0 * dem->dy, dem->dx, dem->dy, NULL, err);
+    if (sst) return sst;
+    sub.has_nodata = dem->has_nodata;
+    sub.nodata = dem->nodata;
+    for (size_t r = r0; r < r1; r++)
+      memcpy(sub.z + (r - r0) * sub.nx, dem->z + r * dem->nx + c0, sub.nx * sizeof *sub.z);
+    dem = &sub;
+  }
+  size_t most = dem->nx * dem->ny;
   if (nk == IH_TPL_COUNT && veg->nx * veg->ny > most) most = veg->nx * veg->ny;
   uint8_t *g = malloc(most), *a = malloc(most);
   ih_status st = g && a ? IH_OK : ih_fail(err, IH_ERR_NOMEM, "templates: out of memory");
@@ -231,5 +248,6 @@ ih_status ih__map_templates_write(const char *out_omap, const char *dir, const d
   }
   free(g);
   free(a);
+  ih_raster_free(&sub);
   return st;
 }
