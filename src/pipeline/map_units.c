@@ -24,7 +24,10 @@
  * out_surface (the units' surface.tif), all in the map's output set. Not in units, so
  * mapped in memory as before: DEM inputs (the plan reads LAS headers), a refresh of an
  * existing map (--layers), a polygon or in-memory area, and the outputs the merge does not
- * make (--png, a GeoJSON that is not .gpkg). The DEM cell with res auto is the plan's,
+ * make (--png, a GeoJSON that is not .gpkg); and a survey one of whose units has too few
+ * points to grid a DEM tile (IH_ERR_EMPTY from the unit: before, the whole map failed
+ * there, where the in-memory map grids the tiles that have points; a unit run by
+ * `isohyp run` still fails). The DEM cell with res auto is the plan's,
  * from the headers' density of all returns (ih_plan_build), not the ground points'
  * density the in-memory map measures.
  * Written here, not taken from a library: the pieces are isohyp's own (plan, unit, merge).
@@ -165,6 +168,16 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
 #endif
     }
   s->seconds_dem = ih_now_seconds() - t0; /* the units' whole runs */
+  if (st == IH_ERR_EMPTY) {
+    /* a unit of too few points to grid one DEM tile (a sparse survey: the headers' bounds
+     * are wide, the points few), which the whole survey's DEM may still grid: mapped in
+     * memory instead, which either makes the map or says why not */
+    ih_plan_free(&p);
+    remove_tree(dir);
+    s->unit_peak_rss_kib = 0;
+    *done = 0;
+    return IH_OK;
+  }
 
   /* the merge: a GeoPackage first (when asked), then the map, which is the run's result */
   ih_merge_unit *mu = st ? NULL : calloc(p.n_units, sizeof *mu);
