@@ -36,6 +36,11 @@ int cli_outputs_check(const char *cmd, const char *const *inputs, size_t n_input
  * serve). A signal that was ignored (nohup) stays ignored. */
 void cli_install_signal_cleanup(void);
 
+/* Fix the allocator's mmap threshold at 1 MiB (glibc; elsewhere nothing), so that the freed
+ * rasters of one map or work unit go back to the system rather than fragment the heap
+ * (src/cli/cli_alloc.c has the measurements). main.c, once, for the commands that map. */
+void cli_tune_allocator(void);
+
 /* Strict number parsing: the whole string must be a number; returns 0 on success. */
 /* Bounded work before any (include/isohyp/cost.h): the levels base + k·interval in the
  * DEM's heights (interval 0: not checked) and the DEM's cells against the memory budget

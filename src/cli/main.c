@@ -61,6 +61,9 @@ int main(int argc, char **argv) {
   for (size_t i = 0; i < sizeof commands / sizeof *commands; i++)
     if (!strcmp(argv[1], commands[i].name)) {
       if (commands[i].run != cmd_serve) cli_install_signal_cleanup();
+      if (commands[i].run == cmd_map || commands[i].run == cmd_demo || commands[i].run == cmd_run ||
+          commands[i].run == cmd_serve)
+        cli_tune_allocator(); /* the commands that run maps (ih_mapmaker_run, ih_unit_run) */
       return commands[i].run(argc - 1, argv + 1);
     }
   fprintf(stderr, "isohyp: unknown command '%s'\n\n", argv[1]);

@@ -37,9 +37,6 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 #include "base/ih_base.h"
 #include "isohyp/cluster.h"
@@ -134,14 +131,8 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     ih_plan_free(&p);
     return st;
   }
-#ifdef __GLIBC__
-  /* glibc raises its mmap threshold to the largest block freed (up to 32 MiB), so a unit's
-   * rasters, freed, come back from the heap for the next unit and fragment it: the units'
-   * peak rose by ~35 MiB over a lone unit's (800 m demo, 400 m units: 145 against 108 MiB
-   * with the threshold fixed). A fixed 1 MiB threshold (which ends the raising) maps every
-   * raster on its own and unmaps it when freed; process-wide, as mallopt is. */
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
-#endif
+  /* the peak stays one unit's when the program fixes the allocator's mmap threshold
+   * (src/cli/cli_alloc.c): a process-wide setting, the program's, not set here */
   double t0 = ih_now_seconds();
   ih_mapmaker_options uo = *o;
   uo.dem.res = p.res; /* every unit the same cells */
@@ -157,9 +148,6 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
       ih_unit_result r;
       st = ih_unit_run(&p, plan_path, id, &uo, 1, &r, err);
       if (!st && r.peak_rss_kib > s->unit_peak_rss_kib) s->unit_peak_rss_kib = r.peak_rss_kib;
-#ifdef __GLIBC__
-      malloc_trim(0); /* the unit's freed rasters back to the system, not left fragmented */
-#endif
     }
   s->seconds_dem = ih_now_seconds() - t0; /* the units' whole runs */
 
