@@ -147,21 +147,6 @@ static int pid_alive(long pid) {
   return kill((pid_t)pid, 0) == 0 || errno != ESRCH;
 }
 
-static void remove_tree_one_level(const char *path) {
-  if (unlink(path) == 0 || (errno != EISDIR && errno != EPERM)) return;
-  DIR *d = opendir(path);
-  if (d) {
-    struct dirent *e;
-    char full[IH_PATH_MAX];
-    while ((e = readdir(d)))
-      if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") &&
-          snprintf(full, sizeof full, "%s/%s", path, e->d_name) < (int)sizeof full)
-        unlink(full);
-    closedir(d);
-  }
-  rmdir(path);
-}
-
 int ih__temp_sweep(const char *final_path) {
   const char *slash = strrchr(final_path, '/');
   size_t dir_len = slash ? (size_t)(slash - final_path) : 0;
@@ -185,7 +170,47 @@ int ih__temp_sweep(const char *final_path) {
     size_t root_len = temp_root(e->d_name, &pid);
     if (root_len != base_len || strncmp(e->d_name + 1, base, base_len) || pid_alive(pid)) continue;
     if (snprintf(full, sizeof full, "%s/%s", dir, e->d_name) >= (int)sizeof full) continue;
-    remove_tree_one_level(full);
+    ih__remove_tree(full);
+    removed++;
+  }
+  closedir(d);
+  return removed;
+}
+
+void ih__remove_tree(const char *path) {
+  struct stat sb;
+  if (lstat(path, &sb)) return;
+  if (!S_ISDIR(sb.st_mode)) {
+    unlink(path);
+    return;
+  }
+  DIR *d = opendir(path);
+  if (d) {
+    struct dirent *e;
+    char full[IH_PATH_MAX];
+    while ((e = readdir(d)))
+      if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") &&
+          snprintf(full, sizeof full, "%s/%s", path, e->d_name) < (int)sizeof full)
+        ih__remove_tree(full);
+    closedir(d);
+  }
+  rmdir(path);
+}
+
+int ih__sweep_dead(const char *dir, const char *prefix) {
+  DIR *d = opendir(dir);
+  if (!d) return 0;
+  size_t pl = strlen(prefix);
+  int removed = 0;
+  struct dirent *e;
+  char full[IH_PATH_MAX];
+  while ((e = readdir(d))) {
+    const char *q = e->d_name + pl;
+    if (strncmp(e->d_name, prefix, pl) || !*q || strspn(q, "0123456789") != strlen(q)) continue;
+    long pid = strtol(q, NULL, 10);
+    if (pid <= 0 || pid_alive(pid) || snprintf(full, sizeof full, "%s/%s", dir, e->d_name) >= (int)sizeof full)
+      continue;
+    ih__remove_tree(full);
     removed++;
   }
   closedir(d);

@@ -51,6 +51,16 @@ void ih__temp_file_discard(ih__temp_file *t);                    /* unlink */
  * exist. Returns how many were removed. */
 int ih__temp_sweep(const char *final_path);
 
+/* Remove path and, when it is a folder, everything below it (links are removed, not
+ * followed). Quiet: what cannot be removed stays. */
+void ih__remove_tree(const char *path);
+/* Remove the entries of dir named prefix followed by a PID (decimal digits and nothing
+ * after them) whose process no longer exists (kill(PID, 0) fails with ESRCH; this
+ * process counts as alive), folders with all below them: the private folders a kill -9
+ * left (a unit's .NAME.tmp-PID, src/cluster/unit_run.c; a map's .NAME.units-PID,
+ * src/pipeline/map_units.c). Returns how many were removed. */
+int ih__sweep_dead(const char *dir, const char *prefix);
+
 /* Several outputs committed together. */
 typedef struct ih__output_set {
   struct ih__output_item **items;

@@ -22,7 +22,6 @@
 #include <dirent.h>
 #include <errno.h>
 #include <stdarg.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +33,7 @@
 #include <cpl_conv.h>
 
 #include "base/ih_base.h"
+#include "base/output_set.h"
 #include "ih_version.h"
 #include "isohyp/cluster.h"
 #include "server/json.h"
@@ -74,27 +74,6 @@ static void remove_folder(const char *dir) {
   rmdir(dir);
 }
 
-/* The temporaries .NAME.tmp-PID of processes that are gone. */
-static void sweep(const char *units_dir, const char *name) {
-  DIR *d = opendir(units_dir);
-  if (!d) return;
-  char prefix[64];
-  snprintf(prefix, sizeof prefix, ".%s.tmp-", name);
-  size_t pl = strlen(prefix);
-  struct dirent *e;
-  char p[4096];
-  while ((e = readdir(d))) {
-    if (strncmp(e->d_name, prefix, pl)) continue;
-    char *end;
-    long pid = strtol(e->d_name + pl, &end, 10);
-    if (*end || pid <= 0) continue;
-    if (pid != (long)getpid() && (kill((pid_t)pid, 0) == 0 || errno != ESRCH)) continue;
-    pathf(p, sizeof p, "%s/%s", units_dir, e->d_name);
-    remove_folder(p);
-  }
-  closedir(d);
-}
-
 static ih_status write_text(const char *path, const char *text, ih_error *err) {
   FILE *f = fopen(path, "wb");
   size_t n = strlen(text);
@@ -132,7 +111,9 @@ ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id, const 
   }
   if (mkdir(units_dir, 0777) && errno != EEXIST)
     return ih_fail(err, IH_ERR_IO, "%s: cannot make the folder: %s", units_dir, strerror(errno));
-  sweep(units_dir, u->name);
+  char prefix[300];
+  snprintf(prefix, sizeof prefix, ".%s.tmp-", u->name);
+  ih__sweep_dead(units_dir, prefix); /* the temporaries of processes that are gone */
   if (stat(final, &sb) == 0) /* a folder without unit.json is no unit: not ours to keep */
     remove_folder(final);
   pathf(tmp, sizeof tmp, "%s/.%s.tmp-%ld", units_dir, u->name, (long)getpid());

@@ -39,6 +39,7 @@
 #include <unistd.h>
 
 #include "base/ih_base.h"
+#include "base/output_set.h"
 #include "isohyp/cluster.h"
 #include "isohyp/mapmaker.h"
 #include "isohyp/merge.h"
@@ -126,6 +127,10 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     return IH_OK; /* small: in memory, the map as it always was */
   }
   *done = 1;
+  char parent[4096], prefix[300];
+  snprintf(parent, sizeof parent, "%.*s", dl, dpart);
+  snprintf(prefix, sizeof prefix, ".%s.units-", base);
+  ih__sweep_dead(parent, prefix); /* the units' folders of earlier runs that were killed */
   if (mkdir(dir, 0777)) {
     st = ih_fail(err, IH_ERR_IO, "%s: cannot make the folder of the map's units: %s", dir, strerror(errno));
     ih_plan_free(&p);
