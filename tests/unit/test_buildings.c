@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/buildings.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
@@ -91,21 +92,17 @@ static void test_square(void) {
 }
 
 static void test_demo(int unclassified) {
-  char dir[] = "/tmp/ih_bld_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "bld", 0)) return;
+  ih_demo_terrain *t = fx.t;
   ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
   char las[512], omap[512], gj[512];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
-  snprintf(omap, sizeof omap, "%s/demo.omap", dir);
-  snprintf(gj, sizeof gj, "%s/demo.geojson", dir);
+  demo_fixture_path(&fx, "demo.omap", omap, sizeof omap);
+  demo_fixture_path(&fx, "demo.geojson", gj, sizeof gj);
   ih_demo_points_options po;
   ih_demo_points_options_default(&po);
   po.unclassified_roofs = unclassified;
-  CHECK(ih_demo_write_las(t, las, &po, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", &po, las, sizeof las);
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
   mo.out_omap = omap;
@@ -156,11 +153,7 @@ static void test_demo(int unclassified) {
     }
     GDALClose(v);
   }
-  unlink(las);
-  unlink(omap);
-  unlink(gj);
-  rmdir(dir);
-  ih_demo_terrain_free(t);
+  demo_fixture_close(&fx);
 }
 
 int main(void) {

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 
@@ -77,22 +78,17 @@ static void objs_free(objs *o) {
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_demgiven_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "demgiven", 250)) return check_summary();
+  const char *dir = fx.dir;
   ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  to.width = to.height = 250;
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
   char las[600], omap1[600], omap2[600], gj1[600], gj2[600], tif[600];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
   snprintf(omap1, sizeof omap1, "%s/built.omap", dir);
   snprintf(omap2, sizeof omap2, "%s/given.omap", dir);
   snprintf(gj1, sizeof gj1, "%s/built.geojson", dir);
   snprintf(gj2, sizeof gj2, "%s/given.geojson", dir);
   snprintf(tif, sizeof tif, "%s/built.tif", dir);
-  CHECK(ih_demo_write_las(t, las, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", NULL, las, sizeof las);
   GDALAllRegister();
   const char *in[] = {las};
 
@@ -178,9 +174,6 @@ int main(void) {
   ih_raster_free(&blank);
   ih_mapmaker_summary_free(&s1);
   ih_mapmaker_summary_free(&s2);
-  ih_demo_terrain_free(t);
-  char cmd[700];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  CHECK(system(cmd) == 0);
+  CHECK(demo_fixture_close(&fx) == 0);
   return check_summary();
 }

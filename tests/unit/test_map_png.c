@@ -34,6 +34,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 #include "base/ih_base.h"
@@ -255,16 +256,14 @@ static double stripe_period(const pic *p, const ih_demo_terrain *t, int code, do
 int main(void) {
   check_table();
 
-  char dir[] = "/tmp/ih_png_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "png", 0)) return check_summary();
+  const char *dir = fx.dir;
+  const ih_demo_terrain *t = fx.t;
+  const ih_demo_terrain_options to = fx.to;
   ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
   char las[512], png[512], tif[512];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
-  CHECK(ih_demo_write_las(t, las, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", NULL, las, sizeof las);
   GDALAllRegister();
 
   /* 2. 1:15000, 600 dpi */
@@ -453,9 +452,6 @@ int main(void) {
     CHECK(access(png, F_OK) != 0);
   }
 
-  ih_demo_terrain_free(t);
-  char cmd[600];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  demo_fixture_close(&fx);
   return check_summary();
 }

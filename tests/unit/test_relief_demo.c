@@ -26,6 +26,7 @@
 #include <ogr_api.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 
@@ -130,14 +131,13 @@ static ih_status run(const char *las, const char *dir, const char *tag, int reli
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_relief_XXXXXX";
-  if (!mkdtemp(dir)) return 1;
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "relief", 0)) return 1;
+  const char *dir = fx.dir;
+  const ih_demo_terrain *t = fx.t;
   char las[4096];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
   ih_error err = {0};
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(NULL, &t, &err) == IH_OK);
-  CHECK(ih_demo_write_las(t, las, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", NULL, las, sizeof las);
   const ih_demo_cliff *truth;
   size_t nt = ih_demo_terrain_cliffs(t, &truth);
   CHECK(nt == 2);
@@ -305,9 +305,6 @@ int main(void) {
   free(L), free(L0);
   ih_mapmaker_summary_free(&s);
   ih_mapmaker_summary_free(&s0);
-  ih_demo_terrain_free(t);
-  char cmd[4200];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd)) fprintf(stderr, "could not remove %s\n", dir);
+  demo_fixture_close(&fx);
   return check_summary();
 }

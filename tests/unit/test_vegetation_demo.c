@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/demo.h"
 #include "isohyp/las_writer.h"
 #include "isohyp/mapmaker.h"
@@ -38,23 +39,23 @@ typedef struct result {
   int ok;
 } result;
 
-static void run(const char *dir, double size, double density, result *res) {
+static void run(double size, double density, result *res) {
   memset(res, 0, sizeof *res);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "vegdemo", size)) {
+    demo_fixture_close(&fx);
+    return;
+  }
+  const ih_demo_terrain *t = fx.t;
+  const ih_demo_terrain_options to = fx.to;
   ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  to.width = to.height = size;
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
-  if (!t) return;
   char las[512], omap[512], gj[512];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
-  snprintf(omap, sizeof omap, "%s/demo.omap", dir);
-  snprintf(gj, sizeof gj, "%s/demo.geojson", dir);
+  demo_fixture_path(&fx, "demo.omap", omap, sizeof omap);
+  demo_fixture_path(&fx, "demo.geojson", gj, sizeof gj);
   ih_demo_points_options po;
   ih_demo_points_options_default(&po);
   po.density = density;
-  CHECK(ih_demo_write_las(t, las, &po, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", &po, las, sizeof las);
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
   mo.out_omap = omap;
@@ -65,7 +66,7 @@ static void run(const char *dir, double size, double density, result *res) {
   CHECK_MSG(st == IH_OK, "%s", err.message);
   ih_mapmaker_summary_free(&s);
   if (st) {
-    ih_demo_terrain_free(t);
+    demo_fixture_close(&fx);
     return;
   }
   /* rasterise the GeoJSON's areas by their code at 1 m */
@@ -133,10 +134,7 @@ static void run(const char *dir, double size, double density, result *res) {
     }
     free(xml);
   }
-  unlink(las);
-  unlink(omap);
-  unlink(gj);
-  ih_demo_terrain_free(t);
+  demo_fixture_close(&fx);
 }
 
 static void report(const char *what, const result *r) {
@@ -165,16 +163,18 @@ static ih_status ground_only(void *user, const ih_point *pts, size_t n, ih_error
   return st;
 }
 
-static void test_ground_only(const char *dir) {
+static void test_ground_only(void) {
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "vegground", 150)) {
+    demo_fixture_close(&fx);
+    return;
+  }
+  const ih_demo_terrain *t = fx.t;
+  const ih_demo_terrain_options to = fx.to;
   ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  to.width = to.height = 150;
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
   char las[512], omap[512];
-  snprintf(las, sizeof las, "%s/ground.las", dir);
-  snprintf(omap, sizeof omap, "%s/ground.omap", dir);
+  demo_fixture_path(&fx, "ground.las", las, sizeof las);
+  demo_fixture_path(&fx, "ground.omap", omap, sizeof omap);
   ih_las_writer_options wo;
   ih_las_writer_options_default(&wo);
   wo.offset[0] = 500000;
@@ -196,24 +196,20 @@ static void test_ground_only(const char *dir) {
   CHECK(s.contours > 0);
   printf("ground only: %s\n", s.veg_note);
   ih_mapmaker_summary_free(&s);
-  unlink(las);
-  unlink(omap);
-  ih_demo_terrain_free(t);
+  demo_fixture_close(&fx);
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_vegdemo_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
   result a, lo, hi;
-  run(dir, 400, 10, &a);
+  run(400, 10, &a);
   CHECK(a.ok);
   report("400 m, 10 pts/m2, IoU", &a);
   for (size_t k = 0; k < NPLANTED; k++)
     CHECK_MSG(a.iou[PLANTED[k] - 400] >= 0.8, "%d: IoU %.3f", PLANTED[k], a.iou[PLANTED[k] - 400]);
   CHECK_MSG(a.stray <= 0.02, "%.3f of the map in classes not planted", a.stray);
 
-  run(dir, 400, 4, &lo);
-  run(dir, 400, 16, &hi);
+  run(400, 4, &lo);
+  run(400, 16, &hi);
   CHECK(lo.ok && hi.ok);
   report("400 m, 4 pts/m2, IoU", &lo);
   report("400 m, 16 pts/m2, IoU", &hi);
@@ -226,7 +222,6 @@ int main(void) {
   double g_hi = hi.area_ha[6] + hi.area_ha[8] + hi.area_ha[10];
   printf("green area: %.3f ha at 4 pts/m2, %.3f ha at 16 pts/m2\n", g_lo, g_hi);
   CHECK_MSG(g_hi <= 1.1 * g_lo && g_lo <= 1.1 * g_hi, "green %.3f ha vs %.3f ha", g_lo, g_hi);
-  test_ground_only(dir);
-  rmdir(dir);
+  test_ground_only();
   return check_summary();
 }

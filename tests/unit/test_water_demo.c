@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 
@@ -63,16 +64,13 @@ static size_t contour_vertices_in(GDALDatasetH v, OGRGeometryH w) {
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_wat_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
-  ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "wat", 0)) return check_summary();
+  const char *dir = fx.dir;
+  const ih_demo_terrain *t = fx.t;
+  const ih_demo_terrain_options to = fx.to;
   char las[512];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
-  CHECK(ih_demo_write_las(t, las, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", NULL, las, sizeof las);
   GDALAllRegister();
   GDALDatasetH v = run(dir, las, "on");
   CHECK(v != NULL);
@@ -112,9 +110,6 @@ int main(void) {
   CHECK(in_on == 0);
   GDALClose(v);
   OGR_G_DestroyGeometry(w);
-  ih_demo_terrain_free(t);
-  char cmd[600];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  demo_fixture_close(&fx);
   return check_summary();
 }

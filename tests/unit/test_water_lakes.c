@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "geojson_areas.h"
 #include "demo/terrain_internal.h"
 #include "isohyp/demo.h"
@@ -108,21 +109,17 @@ static void compare(const ih_demo_terrain *t, const ih_demo_terrain_options *to,
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_lakes_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
-  ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "lakes", 0)) return check_summary();
+  const char *dir = fx.dir;
+  const ih_demo_terrain *t = fx.t;
+  const ih_demo_terrain_options to = fx.to;
   char dry[512], wet[512];
-  snprintf(dry, sizeof dry, "%s/dark_lake.las", dir);
-  snprintf(wet, sizeof wet, "%s/demo.las", dir);
   ih_demo_points_options po;
   ih_demo_points_options_default(&po);
   po.lake_no_returns = 1;
-  CHECK(ih_demo_write_las(t, dry, &po, NULL, NULL, &err) == IH_OK);
-  CHECK(ih_demo_write_las(t, wet, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "dark_lake.las", &po, dry, sizeof dry);
+  demo_fixture_las(&fx, "demo.las", NULL, wet, sizeof wet);
   GDALAllRegister();
   double iou, rec, prec;
 
@@ -194,9 +191,6 @@ int main(void) {
   OGR_G_DestroyGeometry(w);
   GDALClose(v);
 
-  ih_demo_terrain_free(t);
-  char cmd[600];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  demo_fixture_close(&fx);
   return check_summary();
 }

@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "geojson_areas.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
@@ -74,27 +75,25 @@ static double iou_of(const ih_demo_terrain *t, const ih_demo_feature *lake, OGRG
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_shallow_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
-  ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "shallow", 0)) return check_summary();
+  const char *dir = fx.dir;
+  const ih_demo_terrain *t = fx.t;
   const ih_demo_feature *f = NULL, *lake = NULL;
   size_t nf = ih_demo_terrain_features(t, &f);
   for (size_t k = 0; k < nf; k++)
     if (f[k].kind == IH_DEMO_LAKE) lake = &f[k];
   CHECK(lake != NULL);
-  if (!lake) return check_summary();
+  if (!lake) {
+    demo_fixture_close(&fx);
+    return check_summary();
+  }
   char reeds[512], plain[512];
-  snprintf(reeds, sizeof reeds, "%s/reeds.las", dir);
-  snprintf(plain, sizeof plain, "%s/demo.las", dir);
   ih_demo_points_options po;
   ih_demo_points_options_default(&po);
   po.reed_margin = 1;
-  CHECK(ih_demo_write_las(t, reeds, &po, NULL, NULL, &err) == IH_OK);
-  CHECK(ih_demo_write_las(t, plain, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "reeds.las", &po, reeds, sizeof reeds);
+  demo_fixture_las(&fx, "demo.las", NULL, plain, sizeof plain);
   GDALAllRegister();
 
   /* 1. the reed margin */
@@ -158,9 +157,6 @@ int main(void) {
   OGR_G_DestroyGeometry(w302);
   GDALClose(v);
 
-  ih_demo_terrain_free(t);
-  char cmd[600];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  demo_fixture_close(&fx);
   return check_summary();
 }
