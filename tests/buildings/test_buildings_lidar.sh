@@ -15,14 +15,7 @@
 # cover its class 6 buildings with IoU >= 0.85 (GEOS through OGR's SQLite dialect): the
 # producer's classification is the independent reference. Skips without Mapper unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 buildings() { # "COUNT WORST_CORNER_DEG" of the 521 areas of a GeoJSON
   /usr/bin/python3 - "$1" <<'PY'
 import json, math, sys

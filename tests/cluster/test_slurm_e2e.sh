@@ -30,18 +30,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 TIMEOUT=${IH_SLURM_TEST_TIMEOUT:-240} # seconds a chain may take
 [ -n "${IH_KEEP_TMP:-}" ] && { trap - EXIT; echo "TMP=$TMP (kept)"; }
 
-need_slurm() { # as tests/cluster/test_slurm_local.sh
-  if eval "$(bash "$HERE/../../scripts/slurm-local.sh" env 2>/dev/null)" &&
-     timeout 10 scontrol ping 2>/dev/null | grep -q 'is UP'; then
-    return 0
-  fi
-  if [ "${CI:-}" = true ]; then
-    echo "FATAL: no local Slurm answers and CI=true (bash scripts/slurm-local.sh start)" >&2
-    exit 1
-  fi
-  echo "SKIP: no local Slurm (bash scripts/slurm-local.sh start)" >&2
-  exit 77
-}
+source "$HERE/slurm_lib.sh"
 need_shared
 need_slurm
 for t in ogr2ogr python3 Mapper Xvfb xdotool import; do
@@ -53,28 +42,7 @@ L=$SHARED/data/lidar
 L1=$(cd "$L" && pwd)/lasR_bcts_1.laz L2=$(cd "$L" && pwd)/lasR_bcts_2.laz
 OPTS=(--method smooth --interval 1 --bezier-error 0 --declination 0)
 
-pending() { squeue -h -o %A -j "$(awk '{print $2}' "$1/slurm/jobs.txt" | paste -sd,)" 2>/dev/null; }
-wait_chain() { # PLANDIR: until no job of its jobs.txt is queued or running
-  local t0=$SECONDS
-  while [ -n "$(pending "$1")" ]; do
-    if [ $((SECONDS - t0)) -gt "$TIMEOUT" ]; then
-      fail "the chain of $1 did not finish within $TIMEOUT s"
-      squeue >&2
-      scancel $(awk '{print $2}' "$1/slurm/jobs.txt") 2>/dev/null
-      return 1
-    fi
-    sleep 0.5
-  done
-}
-states() { # "JOBID STATE" of every job (every array task) of a jobs.txt
-  local id
-  for id in $(awk '{print $2}' "$1/slurm/jobs.txt"); do
-    scontrol -o show job "$id" | sed -E 's/^JobId=([0-9]+) .*JobState=([A-Z_]+) .*/\1 \2/'
-  done
-}
-count() { grep -c "$1" "$2" || true; }
 dump_logs() { local f; for f in "$1"/logs/*.out; do echo "---- ${f##*/}" >&2; tail -n 20 "$f" >&2; done; }
-unit_names() { python3 -c 'import json,sys; print(" ".join(u["name"] for u in json.load(open(sys.argv[1]))["units"]))' "$1/plan.json"; }
 plan_and_scripts() { # DIR [slurm option...]: the plan and its scripts
   local d=$1; shift
   mkdir -p "$d"

@@ -28,43 +28,11 @@ RUNNER=$HERE/standin_isohyp.py
 FIXTURE=$HERE/plan_fixture.py
 TIMEOUT=${IH_SLURM_TEST_TIMEOUT:-180} # seconds a chain may take
 
-need_slurm() {
-  if eval "$(bash "$HERE/../../scripts/slurm-local.sh" env 2>/dev/null)" &&
-     timeout 10 scontrol ping 2>/dev/null | grep -q 'is UP'; then
-    return 0
-  fi
-  if [ "${CI:-}" = true ]; then
-    echo "FATAL: no local Slurm answers and CI=true (bash scripts/slurm-local.sh start)" >&2
-    exit 1
-  fi
-  echo "SKIP: no local Slurm (bash scripts/slurm-local.sh start)" >&2
-  exit 77
-}
+source "$HERE/slurm_lib.sh"
 need_slurm
 command -v python3 >/dev/null || { echo "FAIL: python3 is missing" >&2; exit 1; }
 PART=$(sinfo -h -o %R | head -n 1)
 
-# ids of jobs.txt still known to squeue
-pending() { squeue -h -o %A -j "$(awk '{print $2}' "$1/slurm/jobs.txt" | paste -sd,)" 2>/dev/null; }
-wait_chain() { # PLANDIR: until no job of its jobs.txt is queued or running
-  local t0=$SECONDS
-  while [ -n "$(pending "$1")" ]; do
-    if [ $((SECONDS - t0)) -gt "$TIMEOUT" ]; then
-      fail "the chain of $1 did not finish within $TIMEOUT s"
-      squeue >&2
-      scancel $(awk '{print $2}' "$1/slurm/jobs.txt") 2>/dev/null
-      return 1
-    fi
-    sleep 0.5
-  done
-}
-# the states of every job (every array task) of a jobs.txt, one a line: "JOBID STATE"
-states() {
-  local id
-  for id in $(awk '{print $2}' "$1/slurm/jobs.txt"); do
-    scontrol -o show job "$id" | sed -E 's/^JobId=([0-9]+) .*JobState=([A-Z_]+) .*/\1 \2/'
-  done
-}
 setup() { # NAME [OPTION...]: a plan and its scripts in a fresh folder; prints the folder
   local d="$TMP/$1 run%1"
   shift
@@ -74,7 +42,6 @@ setup() { # NAME [OPTION...]: a plan and its scripts in a fresh folder; prints t
     --time 5 --merge-out "$d/merged.txt" "$@" 2>/dev/null || fail "isohyp slurm $d"
   echo "$d"
 }
-unit_names() { python3 -c 'import json,sys; print(" ".join(u["name"] for u in json.load(open(sys.argv[1]))["units"]))' "$1/plan.json"; }
 contract_complete() { # PLANDIR: every unit done, no temporaries, the merge written, logs kept
   local d=$1 n
   for n in $(unit_names "$d"); do check test -f "$d/units/$n/unit.json"; done
@@ -83,7 +50,6 @@ contract_complete() { # PLANDIR: every unit done, no temporaries, the merge writ
   check test "$(ls "$d/logs" | grep -c '^wave-[0-9-]*\.out$')" -eq 9
   check test -f "$d/logs/merge.out"
 }
-count() { grep -c "$1" "$2" || true; } # PATTERN FILE
 dump() { # PLANDIR STATES: what happened, when a run went wrong
   echo "---- $1: job states" >&2; cat "$2" >&2
   echo "---- standin-runs.log" >&2; cat "$1/standin-runs.log" >&2

@@ -11,9 +11,7 @@ source "$(dirname "$0")/../lib.sh"
 HERE=$(cd "$(dirname "$0")" && pwd)
 SL=$HERE/../../scripts/slurm-local.sh
 if [ "$(id -u)" -ne 0 ] || ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
-  if [ "${CI:-}" = true ]; then echo "FATAL: needs root, slurm-wlm and munge (CI=true)" >&2; exit 1; fi
-  echo "SKIP: needs root, slurm-wlm and munge (scripts/install-deps.sh)" >&2
-  exit 77
+  missing "root, slurm-wlm or munge" "scripts/install-deps.sh"
 fi
 export ISOHYP_SLURM_DIR=$TMP/slurm
 export SLURM_CONF=$ISOHYP_SLURM_DIR/slurm.conf

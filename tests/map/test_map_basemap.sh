@@ -9,19 +9,9 @@
 #     every object unchanged (check_omap.sh, roundtrip_omap.sh, compare_omap.py).
 # Skips (77) where gdal_contour, python3-gdal, Mapper, Xvfb, xdotool or ImageMagick are missing, unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
 HERE=$(cd "$(dirname "$0")" && pwd)
-for t in gdal_contour Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
-if ! /usr/bin/python3 -c 'from osgeo import ogr' 2>/dev/null; then
-  if [ "${CI:-}" = true ]; then echo "FATAL: python3-gdal missing and CI=true" >&2; exit 1; fi
-  echo "SKIP: python3-gdal is not installed" >&2; exit 77
-fi
+need_mapper gdal_contour import /usr/bin/python3
+need_python python3-gdal 'from osgeo import ogr'
 cd "$TMP"
 "$ISOHYP" demo -o demo --size 300 --density 4 > demo.log 2>&1 || { cat demo.log; fail "isohyp demo"; finish; }
 check "$ISOHYP" map demo/demo.las -o b.omap --dem b.dem.tif --basemap 1 --templates=off --declination 0 > b.log 2>&1

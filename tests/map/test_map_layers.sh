@@ -21,15 +21,8 @@
 #     picture (python3-gdal compares them), an edited one's shows the edits.
 # Skips (77) where Mapper, Xvfb, xdotool or ImageMagick are missing, unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$(cd "$SHARED/tools/mapper" && pwd)
 HERE=$(cd "$(dirname "$0")" && pwd)
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 VEG=401,402,403,404,405,406,407,408,409,410
 cd "$TMP"
 "$ISOHYP" demo -o demo --size 300 --density 4 > demo.log 2>&1 || { cat demo.log; fail "isohyp demo"; finish; }

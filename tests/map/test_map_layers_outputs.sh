@@ -26,19 +26,9 @@
 #     every file as it was, with no temporary.
 # Skips (77) where Mapper, Xvfb, xdotool or python3-gdal are missing, unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
 HERE=$(cd "$(dirname "$0")" && pwd)
-for t in Mapper Xvfb xdotool /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
-if ! /usr/bin/python3 -c 'from osgeo import gdal, osr' 2>/dev/null; then
-  if [ "${CI:-}" = true ]; then echo "FATAL: python3-gdal missing and CI=true" >&2; exit 1; fi
-  echo "SKIP: python3-gdal is not installed" >&2; exit 77
-fi
+need_mapper /usr/bin/python3
+need_python python3-gdal 'from osgeo import gdal, osr'
 CHK() { /usr/bin/python3 "$HERE/layers_outputs_check.py" "$@"; }
 VEG=401,402,403,404,405,406,407,408,409,410
 CL=101,101.1,102,103,103.1,109,110,111,201,202,204,205

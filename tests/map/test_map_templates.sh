@@ -21,19 +21,9 @@
 #     map and no temporary.
 # Skips (77) where Mapper, Xvfb, xdotool, ImageMagick or python3-gdal are missing, unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
 HERE=$(cd "$(dirname "$0")" && pwd)
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
-if ! /usr/bin/python3 -c 'from osgeo import gdal; import numpy' 2>/dev/null; then
-  if [ "${CI:-}" = true ]; then echo "FATAL: python3-gdal missing and CI=true" >&2; exit 1; fi
-  echo "SKIP: python3-gdal is not installed" >&2; exit 77
-fi
+need_mapper import /usr/bin/python3
+need_python python3-gdal 'from osgeo import gdal; import numpy'
 mapper_check() { # FILE PNG: check_omap.sh's exit, once more on its timeout (3), from /
   local rc
   (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 40) > "$2.log" 2>&1; rc=$?

@@ -14,14 +14,7 @@
 #     neither repaired nor normalised anything.
 # Skips (77) where Mapper, Xvfb, xdotool or ImageMagick are missing, unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 : "${IH_BUILD:?IH_BUILD must name the build folder}"
 check "$IH_BUILD/tests/test_omap" --samples "$TMP"
 

@@ -13,15 +13,8 @@
 # 3. Both maps open in OpenOrienteering Mapper 0.9.5 without a warning and come back
 #    unchanged from Mapper's re-save (../shared/tools/mapper).
 . "$(dirname "$0")/../lib.sh"
-need_shared
 L=$SHARED/data/lidar
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 
 "$ISOHYP" map "$L/ign_lidarhd_tile_thinned.laz" -o "$TMP/ign.omap" --geojson "$TMP/ign.geojson" >"$TMP/ign.out" 2>"$TMP/ign.err"
 check [ $? -eq 0 ]

@@ -11,14 +11,7 @@
 # And --vegetation=off leaves the areas out. Needs Mapper, Xvfb, xdotool, ImageMagick
 # (skips without them, fails under CI=true).
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 classes() { # the vegetation codes of a GeoJSON and their areas (m²), one "code area" a line
   /usr/bin/python3 - "$1" <<'PY'
 import json, sys

@@ -17,10 +17,7 @@
 need_shared
 D=$SHARED/data/lidar
 THIN=$(dirname "$0")/../dem/thin_las.py
-if ! command -v python3 >/dev/null 2>&1; then
-  if [ "${CI:-}" = true ]; then echo "FATAL: python3 missing and CI=true" >&2; exit 1; fi
-  echo "SKIP: python3 is not installed" >&2; exit 77
-fi
+need_tool python3
 # (the map prints its lakes line only when it found a lake or a gap it left out)
 lakes() { x=$(sed -n 's/.*: \([0-9]*\) lakes without returns.*/\1/p' "$1" | head -1); echo "${x:-0}"; }
 notlevel() { x=$(sed -n 's/.* \([0-9]*\) enclosed gaps without returns not level.*/\1/p' "$1" | head -1); echo "${x:-0}"; }

@@ -8,14 +8,7 @@
 # control: with --water=off, lasR_Topography.las has contour vertices inside the same
 # areas (so the check can fail). Skips without Mapper unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 water() { # "AREAS CONTOUR_VERTICES_INSIDE": the 301 areas of $1, the contours of ${2:-$1}
   /usr/bin/python3 - "$@" <<'PY'
 import json, sys

@@ -13,14 +13,7 @@
 #      0.9.5 without a warning (check_omap.sh), with its 302 areas.
 # Skips without Mapper unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 areas() { # "AREA301 AREA302 N302 CONTOUR_VERTICES_IN_302" of the GeoJSON $1 (m²)
   /usr/bin/python3 - "$1" <<'PY'
 import json, sys

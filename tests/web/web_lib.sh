@@ -1,12 +1,6 @@
 # tests/web/web_lib.sh: sourced by the web tests after tests/lib.sh: node, and
 # playwright-core from tests/web/package-lock.json (npm ci when node_modules is missing).
 WEB_DIR=$(cd "$(dirname "$0")" && pwd)
-need_tool() {
-  if ! command -v "$1" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $1 is missing and CI=true" >&2; exit 1; fi
-    echo "SKIP: $1 is missing (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-}
 need_node_modules() {
   need_tool node
   need_tool npm
