@@ -2,48 +2,21 @@
 # tests/cluster/test_unit_memory.sh: a unit's peak memory does not grow with the size of
 # its input file beyond the unit (issue 14, "peak memory per unit is flat"). A 600 m
 # `isohyp demo` survey (2 points per m²), and a 1200 m file made of it and three copies
-# shifted by 600 m east and/or north (one LAS file, 4 times the points, written here from
-# the demo's records). The same 100 m unit, [500200, 500300] × [6400200, 6400300], whose
-# DEM gathers points only from the first copy, is run from a plan of each file (--res 0.5
-# fixed, so that both have the same DEM cells): its peak RSS (/usr/bin/time -v, and
-# unit.json's peak_rss_kib) from the large file must be within 10 % + 4 MiB of the one
-# from the small file, and its objects.gpkg and surface.tif the same bytes (the unit sees
-# the same points). Before the reader's box filter (ih_las_restrict) the DEM binned every
-# point of the file and the large file's unit needed ~4 times the point memory.
+# shifted by 600 m east and/or north (one LAS file, 4 times the points, written from the
+# demo's records by tests/map/las_tile.py). The same 100 m unit, [500200, 500300] ×
+# [6400200, 6400300], whose DEM gathers points only from the first copy, is run from a
+# plan of each file (--res 0.5 fixed, so that both have the same DEM cells): its peak RSS
+# (/usr/bin/time -v, and unit.json's peak_rss_kib) from the large file must be within
+# 10 % + 4 MiB of the one from the small file, and its objects.gpkg and surface.tif the
+# same bytes (the unit sees the same points). Before the reader's box filter
+# (ih_las_restrict) the DEM binned every point of the file and the large file's unit
+# needed ~4 times the point memory.
 . "$(dirname "$0")/../lib.sh"
+HERE=$(cd "$(dirname "$0")" && pwd)
 command -v /usr/bin/time >/dev/null || { fail "/usr/bin/time is missing (Debian package time)"; finish; }
 cd "$TMP"
 check "$ISOHYP" demo -o demo --size 600 --density 2 >/dev/null
-python3 - demo/demo.las big.las <<'PY' || fail "could not write the 2 x 2 file"
-import struct, sys
-from array import array
-src, dst = sys.argv[1:]
-b = open(src, "rb").read()
-off = struct.unpack_from("<I", b, 96)[0]
-fmt, rl = b[104], struct.unpack_from("<H", b, 105)[0]
-n = struct.unpack_from("<I", b, 107)[0]
-assert fmt == 1 and rl == 28, (fmt, rl)   # LAS 1.2 format 1: 7 little-endian 32-bit words
-sx, sy = struct.unpack_from("<dd", b, 131)
-maxx, minx, maxy, miny = struct.unpack_from("<dddd", b, 179)
-recs = array("i", b[off:off + n * rl])
-assert sys.byteorder == "little"
-parts = []
-for dx, dy in ((0, 0), (600, 0), (0, 600), (600, 600)):
-    a = array("i", recs)
-    ix, iy = round(dx / sx), round(dy / sy)
-    a[0::7] = array("i", (v + ix for v in recs[0::7]))
-    a[1::7] = array("i", (v + iy for v in recs[1::7]))
-    parts.append(a.tobytes())
-h = bytearray(b[:off])
-struct.pack_into("<I", h, 107, 4 * n)
-by_return = struct.unpack_from("<5I", b, 111)
-struct.pack_into("<5I", h, 111, *(4 * c for c in by_return))
-struct.pack_into("<dddd", h, 179, maxx + 600, minx, maxy + 600, miny)
-with open(dst, "wb") as f:
-    f.write(h)
-    for p in parts:
-        f.write(p)
-PY
+check python3 "$HERE/../map/las_tile.py" demo/demo.las big.las 2 600
 mkdir small large
 check "$ISOHYP" plan demo/demo.las -o small/PLAN.json --unit 100 --res 0.5 --declination 0 >/dev/null
 check "$ISOHYP" plan big.las -o large/PLAN.json --unit 100 --res 0.5 --declination 0 >/dev/null

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """tests/map/las_tile.py SRC.las DST.las K STEP: a larger survey from a small one, for the
-memory tests: K x K copies of SRC's point records, shifted by multiples of STEP metres east
-and north, in one LAS file (SRC's header with the point count, the counts by return and
-the bounds updated). SRC must be LAS 1.2 point format 1 (isohyp demo's), little-endian."""
+memory tests (tests/map/test_map_units.sh, tests/cluster/test_unit_memory.sh): K x K
+copies of SRC's point records, shifted by multiples of STEP metres east and north, in one
+LAS file (SRC's header with the point count, the counts by return and the bounds
+updated). SRC must be LAS 1.2 point format 1 (isohyp demo's), little-endian."""
 import struct, sys
 from array import array
 
