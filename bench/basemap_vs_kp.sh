@@ -15,20 +15,12 @@
 #      vegetation.png | the difference picture, each scaled to 300 px high (ImageMagick's
 #      convert), labelled, as a palette PNG (well under 300 KB).
 # IMG defaults to docs/img of the repository; SCRATCH to ${TMPDIR:-/tmp}/isohyp-basemap-kp.
-set -euo pipefail
+. "$(dirname "$0")/lib.sh"
 root=$(cd "$(dirname "$0")/.." && pwd)
 [[ $# -ge 1 && $1 != -* ]] || { sed -n '2p' "$0" | sed 's/^# //' >&2; exit 2; }
 kp=$1; shift
 build=$root/build scratch=${TMPDIR:-/tmp}/isohyp-basemap-kp img=$root/docs/img files=""
-while [[ $# -gt 0 ]]; do
-  case $1 in
-    --build) build=$2; shift 2 ;;
-    --scratch) scratch=$2; shift 2 ;;
-    --img) img=$2; shift 2 ;;
-    --files) files=$2; shift 2 ;;
-    *) sed -n '2p' "$0" | sed 's/^# //' >&2; exit 2 ;;
-  esac
-done
+bench_options "$(sed -n '2p' "$0" | sed 's/^# //')" build scratch img files -- "$@"
 isohyp=$build/isohyp
 [[ -x $isohyp ]] || { echo "basemap_vs_kp.sh: $isohyp missing: bash scripts/build.sh build" >&2; exit 1; }
 command -v convert >/dev/null || { echo "basemap_vs_kp.sh: ImageMagick's convert missing" >&2; exit 1; }

@@ -6,12 +6,10 @@
 # `isohyp points --class 2` (text, as gdal_grid reads them); isohyp's time includes
 # decoding the LAZ, binning, ghost points and masks, gdal_grid's only its own work on
 # the exported points.
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-5}
-SHARED=${IH_SHARED:-../shared}
 f=$SHARED/data/lidar/lasR_bcts_1.laz
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 ./build/isohyp dem "$f" -o "$tmp/ref.tif" 2>/dev/null
 read -r ox oy nx ny < <(gdalinfo "$tmp/ref.tif" | awk -F'[(,) ]+' '/^Origin/{ox=$3; oy=$4} /^Size is/{nx=$3; ny=$4} END{print ox, oy, nx, ny}')
 x1=$(awk -v a="$ox" -v n="$nx" 'BEGIN{printf "%.3f", a + n * 0.5}')

@@ -3,10 +3,9 @@
 # laz-perf side by side in one run on the largest shared LAZ files; prints the medians
 # and the ratios isohyp / laz-perf. Needs a release build in build/ (scripts/build.sh)
 # and node + npm (laz-perf is installed from the npm registry into build/bench-node/).
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-5}
-SHARED=${IH_SHARED:-../shared}
 files=("$SHARED/data/lidar/lasR_bcts_2.laz" "$SHARED/data/lidar/lasR_bcts_1.laz"
        "$SHARED/data/lidar/pdal_las_with_several_extra_byte_bloc.laz"
        "$SHARED/data/lidar/pdal_autzen_trim.laz")

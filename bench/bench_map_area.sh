@@ -9,21 +9,10 @@
 # Medians of --runs runs (/usr/bin/time: user + system CPU, maximum resident set size).
 # Both with --declination 0 and the default options otherwise (templates on: a map in
 # units has none, which the table says).
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
 build=build scratch= sizes="200 400 800 1600" density=2 runs=3 unit=1000 before=
-while [ $# -gt 0 ]; do
-  case $1 in
-    --build) build=$2; shift 2 ;;
-    --scratch) scratch=$2; shift 2 ;;
-    --sizes) sizes=$2; shift 2 ;;
-    --density) density=$2; shift 2 ;;
-    --runs) runs=$2; shift 2 ;;
-    --unit) unit=$2; shift 2 ;;
-    --before) before=$2; shift 2 ;;
-    *) echo "bench_map_area.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
+bench_options "$(sed -n '2,3p' "$0" | sed 's/^# //')" build scratch sizes density runs unit before -- "$@"
+cd "$(dirname "$0")/.."
 bin=$build/isohyp
 command -v /usr/bin/time >/dev/null || { echo "bench_map_area.sh: /usr/bin/time is missing (Debian package time)" >&2; exit 1; }
 [ -n "$scratch" ] || { scratch=$(mktemp -d); trap 'rm -rf "$scratch"' EXIT; }

@@ -6,27 +6,16 @@
 # side by side. Issue 12 item 7: the map held about 114 bytes a cell (the whole-DEM
 # smoothing's scratch, about 100 bytes a cell); now a bounded working set (512² blocks)
 # plus the DEM mosaic and the method's result (4 + 4 bytes a cell).
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 build=${1:-build}
 before=${2:-}
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-peak() { # prints "wall_s peak_kib" of the command
-  python3 - "$@" <<'PY'
-import resource, subprocess, sys, time
-t = time.monotonic()
-r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-w = time.monotonic() - t
-if r.returncode: sys.exit(r.stderr.decode())
-print("%.2f %d" % (w, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss))
-PY
-}
 printf '| area | cells | binary | peak RSS | bytes a cell | wall |\n|---|---|---|---|---|---|\n'
 for n in 1000 2000 4000; do
   "$build/bench/bench_mkdem" "$tmp/d.tif" "$n" 0.5
   km2=$(awk -v n="$n" 'BEGIN{printf "%.2f", n*n*0.25/1e6}')
   for bin in ${before:+"$before"} "$build/isohyp"; do
-    read -r w kib < <(peak "$bin" map "$tmp/d.tif" --declination 0 -o "$tmp/m.omap")
+    read -r w kib < <(wall_rss "$bin" map "$tmp/d.tif" --declination 0 -o "$tmp/m.omap")
     printf '| %s km² | %d² | %s | %.0f MiB | %.1f | %s s |\n' "$km2" "$n" "$bin" \
       "$(awk -v k="$kib" 'BEGIN{print k/1024}')" "$(awk -v k="$kib" -v n="$n" 'BEGIN{print k*1024/(n*n)}')" "$w"
   done

@@ -5,12 +5,10 @@
 # run alternately, the ratio of the medians, and the median of the picture stage's own
 # time as the command reports it ("picture N s" of its times line), with the picture's
 # pixels and bytes. Not a test.
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-5}
-SHARED=${IH_SHARED:-../shared}
 f=${2:-$SHARED/data/lidar/lasR_bcts_1.laz}
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 wall() { # wall time of the command; its stderr (the times line) appended to $tmp/err
   python3 - "$@" <<'PY'
 import subprocess, sys, time

@@ -6,12 +6,10 @@
 # (1201 x 1201 cells), for raw, smooth, naive and optimize. Needs a build in build/
 # (scripts/build.sh), node and gdal_translate. Not a test: timings on a shared machine are
 # indications only.
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-5}
-SHARED=${IH_SHARED:-../shared}
 dem=$SHARED/data/dem/alsroads_j5gr_dtm_north.tif
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 gdal_translate -q -tr 0.5 0.5 -r bilinear "$dem" "$tmp/dtm_0.5m.tif"
 node bench/bench_preview.mjs ./build/isohyp "$dem" 2 2 "$runs"
 node bench/bench_preview.mjs ./build/isohyp "$tmp/dtm_0.5m.tif" 2 2 "$runs"

@@ -7,11 +7,10 @@
 # two side by side: each case's median before and after, and after / before. Needs a build
 # in build/ (scripts/build.sh) and node. Not a test: timings on a shared machine are
 # indications.
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-5}
 base=${2:-}
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 ./build/isohyp demo -o "$tmp/demo" > /dev/null
 if [ -n "$base" ]; then
   echo "before: $base"

@@ -11,19 +11,12 @@
 # shared machine the CPU seconds are the fairer measure; the load average is printed).
 # FILE defaults to ../shared/data/lidar/lasR_bcts_1.laz (issue 13's speed file). Runs with
 # nice -n 10; nothing is written in the repository (a temporary folder).
-set -euo pipefail
+. "$(dirname "$0")/lib.sh"
 root=$(cd "$(dirname "$0")/.." && pwd)
 runs=5 build=$root/build file=$root/../shared/data/lidar/lasR_bcts_1.laz
 layers="vegetation contours water cliffs buildings contours,cliffs,boulders"
-while [[ $# -gt 0 ]]; do
-  case $1 in
-    --runs) runs=$2; shift 2 ;;
-    --build) build=$(cd "$2" && pwd); shift 2 ;;
-    --file) file=$2; shift 2 ;;
-    --layers) layers=$2; shift 2 ;;
-    *) sed -n '2p' "$0" | sed 's/^# //' >&2; exit 2 ;;
-  esac
-done
+bench_options "$(sed -n '2p' "$0" | sed 's/^# //')" runs build file layers -- "$@"
+build=$(cd "$build" && pwd)
 isohyp=$build/isohyp
 [[ -x $isohyp ]] || { echo "bench_refresh.sh: $isohyp missing: bash scripts/build.sh build" >&2; exit 1; }
 [[ -x /usr/bin/time ]] || { echo "bench_refresh.sh: /usr/bin/time (GNU time) missing" >&2; exit 1; }

@@ -5,12 +5,10 @@
 # them off (--cliffs=off --boulders=off --north-lines=off: today's contour-only map), run
 # alternately, the ratio of the medians, and the relief stage's own time as the command
 # reports it. Not a test.
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-7}
-SHARED=${IH_SHARED:-../shared}
 f=${2:-$SHARED/data/lidar/lasR_bcts_1.laz}
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 wall() {
   python3 - "$@" <<'PY'
 import subprocess, sys, time

@@ -4,12 +4,10 @@
 # overlap) on 1 thread with the default options, with 10 iterations, with WhiteboxTools'
 # filter 11, and the whole grid on 1 thread and on all cores. Needs a build in build/
 # (scripts/build.sh) and gdal_translate (to cut raw float32 windows into a temporary folder).
-set -euo pipefail
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/lib.sh"
+bench_init
 runs=${1:-11}
-SHARED=${IH_SHARED:-../shared}
 dem=$SHARED/data/dem/alsroads_j5gr_dtm_north.tif
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 gdal_translate -q -of ENVI -ot Float32 -srcwin 300 300 284 284 "$dem" "$tmp/tile.raw"
 gdal_translate -q -of ENVI -ot Float32 "$dem" "$tmp/full.raw"
 b=./build/bench/bench_smooth
