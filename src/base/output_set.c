@@ -147,36 +147,6 @@ static int pid_alive(long pid) {
   return kill((pid_t)pid, 0) == 0 || errno != ESRCH;
 }
 
-int ih__temp_sweep(const char *final_path) {
-  const char *slash = strrchr(final_path, '/');
-  size_t dir_len = slash ? (size_t)(slash - final_path) : 0;
-  const char *base = slash ? slash + 1 : final_path;
-  char dir[IH_PATH_MAX];
-  if (!*base || dir_len >= sizeof dir) return 0;
-  if (slash) {
-    memcpy(dir, final_path, dir_len ? dir_len : 1);
-    dir[dir_len ? dir_len : 1] = '\0';
-  } else {
-    strcpy(dir, ".");
-  }
-  DIR *d = opendir(dir);
-  if (!d) return 0;
-  size_t base_len = strlen(base);
-  int removed = 0;
-  struct dirent *e;
-  char full[IH_PATH_MAX];
-  while ((e = readdir(d))) {
-    long pid = 0;
-    size_t root_len = temp_root(e->d_name, &pid);
-    if (root_len != base_len || strncmp(e->d_name + 1, base, base_len) || pid_alive(pid)) continue;
-    if (snprintf(full, sizeof full, "%s/%s", dir, e->d_name) >= (int)sizeof full) continue;
-    ih__remove_tree(full);
-    removed++;
-  }
-  closedir(d);
-  return removed;
-}
-
 void ih__remove_tree(const char *path) {
   struct stat sb;
   if (lstat(path, &sb)) return;
@@ -197,17 +167,18 @@ void ih__remove_tree(const char *path) {
   rmdir(path);
 }
 
-int ih__sweep_dead(const char *dir, const char *prefix) {
+/* The PID in an entry's name that marks it as one of ours (0: not one), by its pattern. */
+typedef long (*entry_pid_fn)(const char *name, const void *pattern);
+
+/* Remove the entries of dir whose PID (by entry_pid) is no longer a process. */
+static int sweep_dir(const char *dir, entry_pid_fn entry_pid, const void *pattern) {
   DIR *d = opendir(dir);
   if (!d) return 0;
-  size_t pl = strlen(prefix);
   int removed = 0;
   struct dirent *e;
   char full[IH_PATH_MAX];
   while ((e = readdir(d))) {
-    const char *q = e->d_name + pl;
-    if (strncmp(e->d_name, prefix, pl) || !*q || strspn(q, "0123456789") != strlen(q)) continue;
-    long pid = strtol(q, NULL, 10);
+    long pid = entry_pid(e->d_name, pattern);
     if (pid <= 0 || pid_alive(pid) || snprintf(full, sizeof full, "%s/%s", dir, e->d_name) >= (int)sizeof full)
       continue;
     ih__remove_tree(full);
@@ -216,6 +187,41 @@ int ih__sweep_dead(const char *dir, const char *prefix) {
   closedir(d);
   return removed;
 }
+
+/* A temporary of the file named base (ih__temp_name's form). */
+static long temp_pid(const char *name, const void *pattern) {
+  const char *base = pattern;
+  size_t base_len = strlen(base);
+  long pid = 0;
+  if (temp_root(name, &pid) != base_len || strncmp(name + 1, base, base_len)) return 0;
+  return pid;
+}
+
+int ih__temp_sweep(const char *final_path) {
+  const char *slash = strrchr(final_path, '/');
+  size_t dir_len = slash ? (size_t)(slash - final_path) : 0;
+  const char *base = slash ? slash + 1 : final_path;
+  char dir[IH_PATH_MAX];
+  if (!*base || dir_len >= sizeof dir) return 0;
+  if (slash) {
+    memcpy(dir, final_path, dir_len ? dir_len : 1);
+    dir[dir_len ? dir_len : 1] = '\0';
+  } else {
+    strcpy(dir, ".");
+  }
+  return sweep_dir(dir, temp_pid, base);
+}
+
+/* prefix followed by a PID and nothing else. */
+static long prefix_pid(const char *name, const void *pattern) {
+  const char *prefix = pattern;
+  size_t pl = strlen(prefix);
+  const char *q = name + pl;
+  if (strncmp(name, prefix, pl) || !*q || strspn(q, "0123456789") != strlen(q) || strlen(q) > 18) return 0;
+  return strtol(q, NULL, 10);
+}
+
+int ih__sweep_dead(const char *dir, const char *prefix) { return sweep_dir(dir, prefix_pid, prefix); }
 
 /* ---- output sets ---------------------------------------------------------------------- */
 
