@@ -3,7 +3,8 @@
  * test_map_dem_given.c, test_map_png.c, test_relief_demo.c, test_vegetation_demo.c,
  * test_water_demo.c, test_water_lakes.c, test_water_shallow.c): a fresh temporary folder,
  * the terrain (include/isohyp/demo.h) and its points written as LAS files in that folder,
- * then the terrain freed and the folder removed. Each step is CHECKed (tests/check.h).
+ * then the terrain freed and the folder removed; and a map run of such a file to a
+ * GeoJSON read back through GDAL. Each step is CHECKed (tests/check.h).
  * Test-only, header-only (static functions); the truth the tests compare with is the
  * terrain's own closed form, not anything read back from here. */
 #ifndef IH_TEST_DEMO_FIXTURE_H
@@ -12,8 +13,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include <gdal.h>
+
 #include "check.h"
 #include "isohyp/demo.h"
+#include "isohyp/mapmaker.h"
 
 typedef struct demo_fixture {
   char dir[64];               /* /tmp/ih_TAG_XXXXXX, made by demo_fixture_open */
@@ -55,6 +59,24 @@ static inline int demo_fixture_las(const demo_fixture *f, const char *name, cons
   ih_status st = ih_demo_write_las(f->t, path, po, NULL, NULL, &err);
   CHECK_MSG(st == IH_OK, "%s: %s", path, err.message);
   return st == IH_OK ? 0 : -1;
+}
+
+/* The map of las with the options mo (its outputs set here: dir/TAG.omap and
+ * dir/TAG.geojson), its summary into s (the caller frees it); the run CHECKed. The GeoJSON
+ * as a GDAL vector dataset (the caller closes it), NULL when it cannot be opened. */
+static inline GDALDatasetH demo_map_geojson(const char *dir, const char *las, const char *tag, ih_mapmaker_options *mo,
+                                            ih_mapmaker_summary *s) {
+  char omap[512], gj[512];
+  snprintf(omap, sizeof omap, "%s/%s.omap", dir, tag);
+  snprintf(gj, sizeof gj, "%s/%s.geojson", dir, tag);
+  mo->out_omap = omap;
+  mo->out_geojson = gj;
+  ih_error err = {0};
+  const char *in[] = {las};
+  CHECK_MSG(ih_mapmaker_run(in, 1, mo, s, &err) == IH_OK, "%s", err.message);
+  mo->out_omap = mo->out_geojson = NULL;
+  GDALAllRegister();
+  return GDALOpenEx(gj, GDAL_OF_VECTOR, NULL, NULL, NULL);
 }
 
 /* Free the terrain and remove the folder with all in it. 0 when the folder is gone. */

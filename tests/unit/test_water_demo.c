@@ -23,21 +23,14 @@
 
 /* Map the demo; returns the GeoJSON dataset (caller closes). */
 static GDALDatasetH run(const char *dir, const char *las, const char *tag) {
-  char omap[512], gj[512];
-  snprintf(omap, sizeof omap, "%s/%s.omap", dir, tag);
-  snprintf(gj, sizeof gj, "%s/%s.geojson", dir, tag);
-  ih_error err = {0};
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
-  mo.out_omap = omap;
-  mo.out_geojson = gj;
   mo.vegetation = 0;
   ih_mapmaker_summary s;
-  const char *in[] = {las};
-  CHECK_MSG(ih_mapmaker_run(in, 1, &mo, &s, &err) == IH_OK, "%s", err.message);
+  GDALDatasetH v = demo_map_geojson(dir, las, tag, &mo, &s);
   CHECK_MSG(s.water_areas >= 1 && s.water_returns > 0, "%zu areas", s.water_areas);
   ih_mapmaker_summary_free(&s);
-  return GDALOpenEx(gj, GDAL_OF_VECTOR, NULL, NULL, NULL);
+  return v;
 }
 
 /* Contour vertices (101-103) inside the geometry w. */

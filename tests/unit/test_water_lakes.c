@@ -37,14 +37,8 @@
 
 static GDALDatasetH run(const char *dir, const char *las, const char *tag, int lakes, int intensity,
                         ih_mapmaker_summary *s) {
-  char omap[512], gj[512];
-  snprintf(omap, sizeof omap, "%s/%s.omap", dir, tag);
-  snprintf(gj, sizeof gj, "%s/%s.geojson", dir, tag);
-  ih_error err = {0};
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
-  mo.out_omap = omap;
-  mo.out_geojson = gj;
   mo.vegetation = 0;
   mo.templates = 0;
   mo.wat.lakes = lakes;
@@ -54,9 +48,7 @@ static GDALDatasetH run(const char *dir, const char *las, const char *tag, int l
     mo.inten.hi = 27000;
     snprintf(mo.intensity_symbol, sizeof mo.intensity_symbol, "302");
   }
-  const char *in[] = {las};
-  CHECK_MSG(ih_mapmaker_run(in, 1, &mo, s, &err) == IH_OK, "%s", err.message);
-  return GDALOpenEx(gj, GDAL_OF_VECTOR, NULL, NULL, NULL);
+  return demo_map_geojson(dir, las, tag, &mo, s);
 }
 
 static OGRGeometryH areas(GDALDatasetH v, const char *code) {

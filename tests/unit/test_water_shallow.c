@@ -27,21 +27,13 @@
 #include "isohyp/mapmaker.h"
 
 static GDALDatasetH run(const char *dir, const char *las, const char *tag, int shallow, ih_mapmaker_summary *s) {
-  char omap[512], gj[512];
-  snprintf(omap, sizeof omap, "%s/%s.omap", dir, tag);
-  snprintf(gj, sizeof gj, "%s/%s.geojson", dir, tag);
-  ih_error err = {0};
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
-  mo.out_omap = omap;
-  mo.out_geojson = gj;
   mo.vegetation = 0;
   mo.buildings = 0;
   mo.templates = 0;
   mo.wat.shallow = shallow;
-  const char *in[] = {las};
-  CHECK_MSG(ih_mapmaker_run(in, 1, &mo, s, &err) == IH_OK, "%s", err.message);
-  return GDALOpenEx(gj, GDAL_OF_VECTOR, NULL, NULL, NULL);
+  return demo_map_geojson(dir, las, tag, &mo, s);
 }
 
 
