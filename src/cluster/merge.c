@@ -179,7 +179,8 @@ static ih_status clip_objs(const ih__mobjs *in, OGRGeometryH clip, const double 
         r = NULL;
       }
     }
-    if (r) st = ih__mobjs_push(out, o->code, o->level, o->angle_rad, o->kind, r, err);
+    if (r && !(st = ih__mobjs_push(out, o->code, o->level, o->angle_rad, o->kind, r, err)))
+      out->v[out->n - 1].higher = o->higher; /* GEOS's overlay keeps a line's direction */
   }
   return st;
 }
@@ -252,8 +253,9 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
   s->rings_closed = js.closed;
   s->lines_out = njoined;
   for (size_t k = 0; k < njoined && !st; k++)
-    st = ih__mobjs_push(&objs, joined[k].code, joined[k].level, 0, joined[k].closed ? IH__MK_RING : IH__MK_LINE,
-                        line_geom(joined[k].xy, joined[k].n), err);
+    if (!(st = ih__mobjs_push(&objs, joined[k].code, joined[k].level, 0, joined[k].closed ? IH__MK_RING : IH__MK_LINE,
+                              line_geom(joined[k].xy, joined[k].n), err)))
+      objs.v[objs.n - 1].higher = joined[k].higher;
   /* areas */
   for (size_t k = 0; k < u.whole.n; k++) s->areas_in += u.whole.v[k].kind == IH__MK_AREA;
   s->areas_in += u.cut_areas.n;
@@ -264,6 +266,7 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
   for (size_t k = 0; k < u.whole.n && !st; k++) { /* move the whole objects over */
     ih__mobj *w = &u.whole.v[k];
     st = ih__mobjs_push(&objs, w->code, w->level, w->angle_rad, w->kind, w->g, err);
+    if (!st) objs.v[objs.n - 1].higher = w->higher;
     w->g = NULL;
   }
   if (st) goto out;

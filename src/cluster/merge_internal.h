@@ -16,6 +16,8 @@ typedef struct ih__mline {
   size_t unit;   /* index into the cores */
   size_t n;      /* vertices, >= 2 */
   double *xy;    /* 2n values; owned by the caller */
+  int higher;    /* 1: a contour whose unit declared its direction (contour.h, "higher"),
+                    read as "right" (a "left" piece is reversed when read); 0: none */
 } ih__mline;
 
 /* A joined line: a chain of pieces, closed (last vertex == first) when the chain closes. */
@@ -23,6 +25,7 @@ typedef struct ih__mjoined {
   char code[IH_MAP_CODE_MAX];
   double level;
   int closed;
+  int higher;    /* its pieces' (they join only when they agree): higher ground on the right */
   size_t n;
   double *xy;    /* malloc'd, 2n values */
 } ih__mjoined;
@@ -35,7 +38,9 @@ typedef struct ih__mjoin_stats {
 
 /* Join the pieces: an end of one and an end of another (or the other end of the same
  * piece), same code, levels equal within 1e-9 (cliffs, 201 and 202: any level, and only
- * an end to a start, so that the downhill side stays on the right), both within tol of a core edge of their
+ * an end to a start, so that the downhill side stays on the right; contours with a
+ * declared direction, higher == 1: only an end to a start of another such piece, so that
+ * the higher side stays on the right and the joined line keeps the declaration), both within tol of a core edge of their
  * unit's core (cores[unit]: minx, miny, maxx, maxy), within tol of each other. Each end
  * joins at most once: the nearest partner first, a partner of another unit before one of
  * the same unit, ties by index (deterministic). Pieces are walked in index order; a piece
@@ -60,6 +65,8 @@ typedef struct ih__mobj {
   char code[IH_MAP_CODE_MAX];
   double level, angle_rad;
   ih__mkind kind;
+  int higher;       /* LINE, RING: a contour with higher ground on its right, declared as
+                       such by the writers (contour.h, IH_CONTOUR_HIGHER_FIELD); 0: not */
   OGRGeometryH g;   /* owned: Point, LineString (closed for RING) or Polygon */
 } ih__mobj;
 
@@ -93,7 +100,7 @@ ih_status ih__merge_read_units(const ih_merge_options *o, const struct ih_symbol
 void ih__munits_free(ih__munits *u);
 
 /* Write the objects as an .omap georeferenced at (cx, cy) (merge_write.c), or as a
- * GeoPackage of every object (layer "map": code, level, angle_deg, as isohyp map
+ * GeoPackage of every object (layer "map": code, level, angle_deg, higher, as isohyp map
  * --geojson writes it). */
 struct ih_georef;
 ih_status ih__merge_write_omap(const char *path, const ih__mobjs *objs,

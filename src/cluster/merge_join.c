@@ -63,8 +63,12 @@ static void end_xy(const ih__mline *in, size_t e, double *x, double *y) {
  * compared. */
 static int is_cliff(const ih__mline *a) { return !strcmp(a->code, "201") || !strcmp(a->code, "202"); }
 
+/* Lines whose side matters: cliffs, and contours with a declared direction (higher ground
+ * on the right): joined end to start only, chains walked from their first piece's start. */
+static int directed(const ih__mline *a) { return is_cliff(a) || a->higher; }
+
 static int same_kind(const ih__mline *a, const ih__mline *b) {
-  if (strcmp(a->code, b->code)) return 0;
+  if (strcmp(a->code, b->code) || a->higher != b->higher) return 0;
   return is_cliff(a) || fabs(a->level - b->level) <= 1e-9 * (1 + fabs(a->level));
 }
 
@@ -133,7 +137,7 @@ ih_status ih__merge_join(const ih__mline *in, size_t n, const double (*cores)[4]
           if (ends[j].end <= ends[i].end) continue; /* each pair once */
           const ih__mline *a = &in[ends[i].end / 2], *b = &in[ends[j].end / 2];
           if (!same_kind(a, b)) continue;
-          if (is_cliff(a) && ends[i].end % 2 == ends[j].end % 2) continue; /* start to start: ticks would flip */
+          if (directed(a) && ends[i].end % 2 == ends[j].end % 2) continue; /* start to start: the sides would flip */
           double d = hypot(ends[i].x - ends[j].x, ends[i].y - ends[j].y);
           if (d > tol) continue;
           if (ncand == capcand) {
@@ -162,7 +166,7 @@ ih_status ih__merge_join(const ih__mline *in, size_t n, const double (*cores)[4]
       int rev;
       if (pass == 1) rev = 0;
       else if (link[2 * p] == SIZE_MAX) rev = 0;
-      else if (link[2 * p + 1] == SIZE_MAX && !is_cliff(&in[p])) rev = 1; /* a cliff's chain starts at its start */
+      else if (link[2 * p + 1] == SIZE_MAX && !directed(&in[p])) rev = 1; /* a directed chain starts at its start */
       else continue;
       if (nres == capres) {
         size_t nc = capres ? 2 * capres : 256;
@@ -175,6 +179,7 @@ ih_status ih__merge_join(const ih__mline *in, size_t n, const double (*cores)[4]
       memset(o, 0, sizeof *o);
       memcpy(o->code, in[p].code, sizeof o->code);
       o->level = in[p].level;
+      o->higher = in[p].higher;
       size_t cap = 0, q = p;
       int first = 1;
       for (;;) {

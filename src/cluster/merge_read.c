@@ -2,17 +2,21 @@
  * sorted into line pieces, areas cut at the unit's core and whole objects, and the mean
  * height of the units' surface.tif over their cores (for the elevation factor of the
  * georeferencing, as isohyp map takes the DEM's mean). The folder layout is the one of
- * docs/cluster.md (the issue-14 contract). */
+ * docs/cluster.md (the issue-14 contract). A contour's declared direction (field "higher",
+ * contour.h IH_CONTOUR_HIGHER_FIELD, which isohyp map writes on every contour line) is
+ * kept: "left" lines are reversed as they are read, and carry "right" from then on. */
 #define _DEFAULT_SOURCE
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 #include <cpl_error.h>
 
 #include "cluster/merge_internal.h"
+#include "isohyp/contour.h"
 #include "isohyp/merge.h"
 #include "isohyp/omap.h"
 
@@ -54,7 +58,7 @@ void ih__munits_free(ih__munits *u) {
   memset(u, 0, sizeof *u);
 }
 
-static ih_status push_piece(ih__munits *u, const char *code, double level, size_t unit,
+static ih_status push_piece(ih__munits *u, const char *code, double level, size_t unit, int higher,
                             OGRGeometryH line, ih_error *err) {
   int n = OGR_G_GetPointCount(line);
   if (n < 2) return IH_OK;
@@ -70,11 +74,13 @@ static ih_status push_piece(ih__munits *u, const char *code, double level, size_
   snprintf(p->code, sizeof p->code, "%s", code);
   p->level = level;
   p->unit = unit;
+  p->higher = higher != 0;
   p->n = (size_t)n;
   if (!(p->xy = malloc(2 * p->n * sizeof *p->xy))) return ih_fail(err, IH_ERR_NOMEM, "merge: out of memory");
   for (int i = 0; i < n; i++) {
-    p->xy[2 * i] = OGR_G_GetX(line, i);
-    p->xy[2 * i + 1] = OGR_G_GetY(line, i);
+    int v = higher < 0 ? n - 1 - i : i; /* declared "left": turned to "right" */
+    p->xy[2 * i] = OGR_G_GetX(line, v);
+    p->xy[2 * i + 1] = OGR_G_GetY(line, v);
   }
   u->npieces++;
   return IH_OK;
@@ -87,9 +93,24 @@ static int reaches_edge(OGRGeometryH g, const double c[4], double tol) {
   return e.MinX <= c[0] + tol || e.MaxX >= c[2] - tol || e.MinY <= c[1] + tol || e.MaxY >= c[3] - tol;
 }
 
-/* One geometry of a feature (a part of a multi-geometry), sorted by type. */
+/* A closed line (a ring of a contour) as a whole object; higher: its declared direction
+ * (+1 right, -1 left: reversed, 0 none). */
+static ih_status push_ring(ih__munits *u, const char *code, double level, int higher, OGRGeometryH ring,
+                           ih_error *err) {
+  OGRGeometryH l = OGR_G_CreateGeometry(wkbLineString);
+  for (int i = 0, n = OGR_G_GetPointCount(ring); i < n; i++) { /* declared "left": turned */
+    int v = higher < 0 ? n - 1 - i : i;
+    OGR_G_AddPoint_2D(l, OGR_G_GetX(ring, v), OGR_G_GetY(ring, v));
+  }
+  ih_status st = ih__mobjs_push(&u->whole, code, level, 0, IH__MK_RING, l, err);
+  if (!st) u->whole.v[u->whole.n - 1].higher = higher != 0;
+  return st;
+}
+
+/* One geometry of a feature (a part of a multi-geometry), sorted by type; higher: the
+ * feature's declared direction (+1 "right", -1 "left", 0 none). */
 static ih_status take(ih__munits *u, const ih_merge_options *o, size_t unit, const char *code,
-                      double level, double angle_rad, ih_symbol_type type, OGRGeometryH g,
+                      double level, double angle_rad, int higher, ih_symbol_type type, OGRGeometryH g,
                       const char *path, ih_error *err) {
   OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(g));
   const double *core = o->units[unit].core;
@@ -101,19 +122,16 @@ static ih_status take(ih__munits *u, const ih_merge_options *o, size_t unit, con
   case wkbLinearRing: {
     if (type == IH_SYMBOL_POINT || type == IH_SYMBOL_AREA) return IH_OK; /* a clip's edge */
     int n = OGR_G_GetPointCount(g);
-    if (n >= 4 && OGR_G_GetX(g, 0) == OGR_G_GetX(g, n - 1) && OGR_G_GetY(g, 0) == OGR_G_GetY(g, n - 1)) {
-      OGRGeometryH l = OGR_G_ForceToLineString(OGR_G_Clone(g));
-      return ih__mobjs_push(&u->whole, code, level, 0, IH__MK_RING, l, err);
-    }
-    return push_piece(u, code, level, unit, g, err);
+    if (n >= 4 && OGR_G_GetX(g, 0) == OGR_G_GetX(g, n - 1) && OGR_G_GetY(g, 0) == OGR_G_GetY(g, n - 1))
+      return push_ring(u, code, level, higher, g, err);
+    return push_piece(u, code, level, unit, higher, g, err);
   }
   case wkbPolygon:
     if (type == IH_SYMBOL_POINT) return IH_OK;
     if (type == IH_SYMBOL_LINE) { /* a closed contour as the map's GeoPackage writes it */
       OGRGeometryH ring = OGR_G_GetGeometryRef(g, 0);
       if (!ring || OGR_G_GetPointCount(ring) < 4) return IH_OK;
-      OGRGeometryH l = OGR_G_ForceToLineString(OGR_G_Clone(ring));
-      return ih__mobjs_push(&u->whole, code, level, 0, IH__MK_RING, l, err);
+      return push_ring(u, code, level, higher, ring, err);
     }
     if (OGR_G_IsEmpty(g)) return IH_OK;
     return ih__mobjs_push(reaches_edge(g, core, o->join_tol) ? &u->cut_areas : &u->whole, code,
@@ -124,7 +142,7 @@ static ih_status take(ih__munits *u, const ih_merge_options *o, size_t unit, con
   case wkbGeometryCollection: {
     ih_status st = IH_OK;
     for (int i = 0; i < OGR_G_GetGeometryCount(g) && !st; i++)
-      st = take(u, o, unit, code, level, angle_rad, type, OGR_G_GetGeometryRef(g, i), path, err);
+      st = take(u, o, unit, code, level, angle_rad, higher, type, OGR_G_GetGeometryRef(g, i), path, err);
     return st;
   }
   default:
@@ -145,7 +163,8 @@ static ih_status read_objects(ih__munits *u, const ih_merge_options *o, size_t u
   if (!layer) layer = GDALDatasetGetLayerCount(ds) > 0 ? GDALDatasetGetLayer(ds, 0) : NULL;
   OGRFeatureDefnH defn = layer ? OGR_L_GetLayerDefn(layer) : NULL;
   int fcode = defn ? OGR_FD_GetFieldIndex(defn, "code") : -1, flevel = defn ? OGR_FD_GetFieldIndex(defn, "level") : -1,
-      fangle = defn ? OGR_FD_GetFieldIndex(defn, "angle_deg") : -1;
+      fangle = defn ? OGR_FD_GetFieldIndex(defn, "angle_deg") : -1,
+      fhigher = defn ? OGR_FD_GetFieldIndex(defn, IH_CONTOUR_HIGHER_FIELD) : -1;
   if (!layer || fcode < 0) {
     GDALClose(ds);
     return ih_fail(err, IH_ERR_FORMAT, "%s: no layer \"map\" with a \"code\" field (unit %s)", path,
@@ -173,7 +192,12 @@ static ih_status read_objects(ih__munits *u, const ih_merge_options *o, size_t u
           u->level_sum += level;
           u->level_n += 1;
         }
-        st = take(u, o, unit, code, level, angle, si.type, g, path, err);
+        const char *h = fhigher >= 0 && OGR_F_IsFieldSetAndNotNull(f, fhigher) ? OGR_F_GetFieldAsString(f, fhigher) : "";
+        int higher = si.type != IH_SYMBOL_LINE                       ? 0
+                     : !strcasecmp(h, IH_CONTOUR_HIGHER_RIGHT) ? 1
+                     : !strcasecmp(h, "left")                  ? -1
+                                                               : 0;
+        st = take(u, o, unit, code, level, angle, higher, si.type, g, path, err);
       }
     }
     OGR_F_Destroy(f);

@@ -1,7 +1,8 @@
 /* src/cluster/merge_write.c: the merge's outputs: the objects through isohyp's map model
  * and .omap writer (include/isohyp/omap.h), or a GeoPackage of every object in the layout
- * of isohyp map --geojson (layer "map": code, level, angle_deg; closed contours as
- * polygons), written with OGR. Both write where they are told (the caller's temporaries:
+ * of isohyp map --geojson (layer "map": code, level, angle_deg, and "higher": "right" on
+ * the contour lines whose units declared it, contour.h; closed contours as polygons, their
+ * ring in the line's order), written with OGR. Both write where they are told (the caller's temporaries:
  * src/base/output_set.c). */
 #include <math.h>
 #include <stdlib.h>
@@ -11,6 +12,7 @@
 #include <ogr_srs_api.h>
 
 #include "cluster/merge_internal.h"
+#include "isohyp/contour.h"
 #include "isohyp/georef.h"
 #include "isohyp/omap.h"
 
@@ -127,6 +129,7 @@ static ih_status gpkg_feature(OGRLayerH layer, const ih__mobj *o, OGRGeometryH g
   OGRFeatureH f = OGR_F_Create(OGR_L_GetLayerDefn(layer));
   OGR_F_SetFieldString(f, 0, o->code);
   OGR_F_SetFieldDouble(f, 1, o->level);
+  if (o->higher && (o->kind == IH__MK_LINE || o->kind == IH__MK_RING)) OGR_F_SetFieldString(f, 3, IH_CONTOUR_HIGHER_RIGHT);
   OGRGeometryH out;
   if (t == wkbPoint) {
     out = OGR_G_Clone(g);
@@ -173,13 +176,15 @@ ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg
   if (!layer) st = ih_fail(err, IH_ERR_IO, "%s: cannot create the layer (GDAL: %s)", path, CPLGetLastErrorMsg());
   if (!st) {
     OGRFieldDefnH fc = OGR_Fld_Create("code", OFTString), fl = OGR_Fld_Create("level", OFTReal),
-                  fa = OGR_Fld_Create("angle_deg", OFTReal);
+                  fa = OGR_Fld_Create("angle_deg", OFTReal), fh = OGR_Fld_Create(IH_CONTOUR_HIGHER_FIELD, OFTString);
     OGR_L_CreateField(layer, fc, 1);
     OGR_L_CreateField(layer, fl, 1);
     OGR_L_CreateField(layer, fa, 1);
+    OGR_L_CreateField(layer, fh, 1);
     OGR_Fld_Destroy(fc);
     OGR_Fld_Destroy(fl);
     OGR_Fld_Destroy(fa);
+    OGR_Fld_Destroy(fh);
     GDALDatasetStartTransaction(ds, 0);
     static const ih__mkind order[] = {IH__MK_AREA, IH__MK_RING, IH__MK_LINE, IH__MK_POINT};
     for (int pass = 0; pass < 4 && !st; pass++)

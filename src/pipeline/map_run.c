@@ -382,7 +382,13 @@ static size_t drop_overlapped_water(ih_veg_polygons *w, const ih_vec_set *v) {
 }
 
 /* ---- every object as GeoJSON, or GeoPackage by the .gpkg extension (Bézier segments
- * flattened to 8 chords each) -------------------------------------------------------- */
+ * flattened to 8 chords each). Fields: code, level, angle_deg, and on every contour line
+ * (101, 102, 103; closed ones as polygons, whose ring keeps the line's vertex order) the
+ * declared direction "higher": "right" (contour.h, IH_CONTOUR_HIGHER_FIELD), as `isohyp
+ * contours` writes it: the lines are the contour stage's isolines of the method's surface
+ * (higher ground on the right, contour.h), cut, simplified and fitted by the cartography
+ * without being turned (carto.h), so `isohyp score` keeps them as they are. (The base
+ * map's 101.2 helper contours are in the .omap only.) ------------------------------------ */
 
 static void flatten(const ih_carto_feature *f, OGRGeometryH line) {
   for (size_t v = 0; v < f->n;) {
@@ -471,13 +477,15 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
   OGRLayerH layer = GDALDatasetCreateLayer(ds, "map", srs, wkbUnknown, NULL);
   if (srs) OSRDestroySpatialReference(srs);
   OGRFieldDefnH fc = OGR_Fld_Create("code", OFTString), fl = OGR_Fld_Create("level", OFTReal),
-                fa = OGR_Fld_Create("angle_deg", OFTReal);
+                fa = OGR_Fld_Create("angle_deg", OFTReal), fh = OGR_Fld_Create(IH_CONTOUR_HIGHER_FIELD, OFTString);
   OGR_L_CreateField(layer, fc, 1);
   OGR_L_CreateField(layer, fl, 1);
   OGR_L_CreateField(layer, fa, 1);
+  OGR_L_CreateField(layer, fh, 1);
   OGR_Fld_Destroy(fc);
   OGR_Fld_Destroy(fl);
   OGR_Fld_Destroy(fa);
+  OGR_Fld_Destroy(fh);
   OGRGeometryH box = NULL;
   if (core) {
     OGRGeometryH ring = OGR_G_CreateGeometry(wkbLinearRing);
@@ -549,6 +557,9 @@ static ih_status write_geojson(const char *path, const ih_carto_set *cs, const i
     OGRFeatureH feat = OGR_F_Create(OGR_L_GetLayerDefn(layer));
     OGR_F_SetFieldString(feat, 0, f->code);
     OGR_F_SetFieldDouble(feat, 1, f->level);
+    if (f->geom != IH_CARTO_POINT &&
+        (f->kind == IH_CARTO_CONTOUR || f->kind == IH_CARTO_INDEX_CONTOUR || f->kind == IH_CARTO_FORM_LINE))
+      OGR_F_SetFieldString(feat, 3, IH_CONTOUR_HIGHER_RIGHT);
     OGRGeometryH g;
     if (f->geom == IH_CARTO_POINT) {
       g = OGR_G_CreateGeometry(wkbPoint);
