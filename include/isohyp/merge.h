@@ -1,5 +1,6 @@
 /* isohyp/merge.h: `isohyp merge`: the work units of a plan (issue 14, docs/cluster.md)
- * joined into one map: an .omap (or one per map sheet) or a GeoPackage of every layer.
+ * joined into one map: an .omap (or one per map sheet) or a GeoPackage or GeoJSON of
+ * every layer (the layout of isohyp map --geojson).
  *
  * Each unit's folder holds objects.gpkg (layer "map": code, level, angle_deg; the plan's
  * CRS) whose lines are cut at the unit's core box and whose areas are cut at the core.
@@ -42,10 +43,10 @@ typedef struct ih_merge_options {
   const ih_merge_unit *units;
   size_t nunits;
   int epsg;                   /* the plan's CRS (required: the georeferencing needs it) */
-  const char *crs_wkt;        /* written to a GeoPackage; may be NULL (then from epsg) */
+  const char *crs_wkt;        /* written to a GeoPackage / GeoJSON; may be NULL (then from epsg) */
   const double *input_bounds; /* ninputs boxes minx, miny, maxx, maxy: the data's extent */
   size_t ninputs;
-  const char *out;            /* .omap or .gpkg; with sheets: OUT_r_c.omap */
+  const char *out;            /* .omap, .gpkg or .geojson (.json); with sheets: OUT_r_c.omap */
   const char *polygon;        /* NULL or an OGR-readable polygon file: clip to it */
   double sheet_w, sheet_h;    /* > 0: one .omap per sheet of this size, metres on the ground */
   unsigned scale;             /* 15000 or 10000 (the plan's "scale") */

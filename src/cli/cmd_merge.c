@@ -1,4 +1,4 @@
-/* src/cli/cmd_merge.c: `isohyp merge PLAN.json -o OUT.omap|OUT.gpkg [--polygon F]
+/* src/cli/cmd_merge.c: `isohyp merge PLAN.json -o OUT.omap|OUT.gpkg|OUT.geojson [--polygon F]
  * [--sheet WxH]`: the finished work units of a plan (docs/cluster.md) joined into one map
  * (include/isohyp/merge.h). The plan is read with the server's strict JSON parser
  * (src/server/json.c); the library gets the units' folders and cores. */
@@ -18,15 +18,15 @@
 static void help(void) {
   ih_merge_options d;
   ih_merge_options_default(&d);
-  printf("Usage: isohyp merge PLAN.json -o OUT.omap|OUT.gpkg [options]\n\n"
+  printf("Usage: isohyp merge PLAN.json -o OUT.omap|OUT.gpkg|OUT.geojson [options]\n\n"
          "Join the finished work units of a plan (isohyp plan, isohyp run) into one map. Lines\n"
          "that meet at a unit edge (same code and level, ends within %g mm) become one object,\n"
          "chains that close become rings; areas cut at unit edges are dissolved (GEOS union).\n"
          "The map is georeferenced, with the declination of the World Magnetic Model, at the\n"
          "centre of the merged area. Refused (exit 1, nothing written) while any unit is\n"
          "missing or incomplete.\n\n"
-         "  -o, --output FILE    OUT.omap (OpenOrienteering Mapper) or OUT.gpkg (every layer, no\n"
-         "                       size limit) (required)\n"
+         "  -o, --output FILE    OUT.omap (OpenOrienteering Mapper), OUT.gpkg or OUT.geojson (every\n"
+         "                       layer, no size limit, as isohyp map --geojson writes it) (required)\n"
          "  --polygon FILE       clip the merged map to this polygon (any OGR vector file)\n"
          "  --sheet WxH          one .omap per map sheet of W x H metres on the ground, from the\n"
          "                       area's north-west corner: OUT_ROW_COL.omap, each georeferenced\n"
@@ -227,11 +227,13 @@ int cmd_merge(int argc, char **argv) {
     }
   }
   if (optind != argc - 1) return cli_usage_error("merge", "wants one PLAN.json");
-  if (!o.out) return cli_usage_error("merge", "wants -o OUT.omap or -o OUT.gpkg");
+  if (!o.out) return cli_usage_error("merge", "wants -o OUT.omap, -o OUT.gpkg or -o OUT.geojson");
   size_t ol = strlen(o.out);
   int gpkg = ol > 5 && !strcasecmp(o.out + ol - 5, ".gpkg"), omap = ol > 5 && !strcasecmp(o.out + ol - 5, ".omap");
-  if (!gpkg && !omap) return cli_usage_error("merge", "-o wants a file ending in .omap or .gpkg");
-  if (gpkg && o.sheet_w > 0) return cli_usage_error("merge", "--sheet makes .omap files (a GeoPackage has no size limit)");
+  int geojson = (ol > 8 && !strcasecmp(o.out + ol - 8, ".geojson")) || (ol > 5 && !strcasecmp(o.out + ol - 5, ".json"));
+  if (!gpkg && !omap && !geojson) return cli_usage_error("merge", "-o wants a file ending in .omap, .gpkg or .geojson");
+  if ((gpkg || geojson) && o.sheet_w > 0)
+    return cli_usage_error("merge", "--sheet makes .omap files (a GeoPackage or GeoJSON has no size limit)");
   const char *plan_path = argv[optind];
   const char *ins[4] = {plan_path, o.polygon, o.symbols, wmm_path};
   const char *outs[1] = {o.out};

@@ -213,13 +213,15 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
   if (!s) s = &dummy;
   memset(s, 0, sizeof *s);
   if (!o || !o->out || !o->units || !o->nunits) return ih_fail(err, IH_ERR_ARG, "merge: no units or no output");
-  int gpkg = ends_with(o->out, ".gpkg");
-  if (!gpkg && !ends_with(o->out, ".omap"))
-    return ih_fail(err, IH_ERR_ARG, "%s: the output must be an .omap or a .gpkg", o->out);
+  int gpkg = ends_with(o->out, ".gpkg"), geojson = ends_with(o->out, ".geojson") || ends_with(o->out, ".json");
+  if (!gpkg && !geojson && !ends_with(o->out, ".omap"))
+    return ih_fail(err, IH_ERR_ARG, "%s: the output must be an .omap, a .gpkg or a .geojson", o->out);
   int sheets = o->sheet_w > 0 || o->sheet_h > 0;
   if (sheets && !(o->sheet_w > 0 && o->sheet_h > 0 && isfinite(o->sheet_w) && isfinite(o->sheet_h)))
     return ih_fail(err, IH_ERR_ARG, "merge: a sheet needs a width and a height > 0");
-  if (sheets && gpkg) return ih_fail(err, IH_ERR_ARG, "%s: sheets are .omap files (a GeoPackage has no size limit)", o->out);
+  if (sheets && (gpkg || geojson))
+    return ih_fail(err, IH_ERR_ARG, "%s: sheets are .omap files (a %s has no size limit)", o->out,
+                   gpkg ? "GeoPackage" : "GeoJSON");
   if (o->epsg <= 0) return ih_fail(err, IH_ERR_CRS, "merge: the plan has no EPSG code: a map must be georeferenced");
   double tol = o->join_tol > 0 ? o->join_tol : 0.001;
   ih_merge_options oo = *o;
@@ -322,8 +324,9 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
     const char *tmp = NULL;
     if (o->north_lines && (st = add_north_lines(&objs, area, &g, poly, err))) goto out;
     if (!(st = ih__output_set_add(&outs, o->out, &tmp, err)) &&
-        !(st = gpkg ? ih__merge_write_gpkg(tmp, &objs, o->epsg, o->crs_wkt, &s->objects, err)
-                    : ih__merge_write_omap(tmp, &objs, symbols, &g, notes, &s->objects, err)))
+        !(st = gpkg      ? ih__merge_write_gpkg(tmp, &objs, o->epsg, o->crs_wkt, &s->objects, err)
+               : geojson ? ih__merge_write_geojson(tmp, &objs, o->epsg, o->crs_wkt, &s->objects, err)
+                         : ih__merge_write_omap(tmp, &objs, symbols, &g, notes, &s->objects, err)))
       st = ih__output_set_commit(&outs, err);
     else
       ih__output_set_abort(&outs);

@@ -100,11 +100,13 @@ ih_status ih__merge_read_units(const ih_merge_options *o, const struct ih_symbol
 void ih__munits_free(ih__munits *u);
 
 /* Write the objects as an .omap georeferenced at (cx, cy) (merge_write.c), or as a
- * GeoPackage of every object (layer "map": code, level, angle_deg, higher, as isohyp map
- * --geojson writes it). */
+ * GeoPackage or GeoJSON of every object (layer "map": code, level, angle_deg, higher, as
+ * isohyp map --geojson writes it). */
 struct ih_georef;
 ih_status ih__merge_write_omap(const char *path, const ih__mobjs *objs,
                                const struct ih_symbol_set *symbols, const struct ih_georef *g,
                                const char *notes, size_t *written, ih_error *err);
 ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg,
                                const char *crs_wkt, size_t *written, ih_error *err);
+ih_status ih__merge_write_geojson(const char *path, const ih__mobjs *objs, int epsg,
+                                  const char *crs_wkt, size_t *written, ih_error *err);

@@ -1,8 +1,11 @@
 /* src/cluster/merge_write.c: the merge's outputs: the objects through isohyp's map model
- * and .omap writer (include/isohyp/omap.h), or a GeoPackage of every object in the layout
- * of isohyp map --geojson (layer "map": code, level, angle_deg, and "higher": "right" on
- * the contour lines whose units declared it, contour.h; closed contours as polygons, their
- * ring in the line's order), written with OGR. Both write where they are told (the caller's temporaries:
+ * and .omap writer (include/isohyp/omap.h), or a GeoPackage or GeoJSON of every object in
+ * the layout of isohyp map --geojson (layer "map": code, level, angle_deg, and "higher":
+ * "right" on the contour lines whose units declared it, contour.h; closed contours as
+ * polygons, their ring in the line's order), written with OGR's GPKG or GeoJSON driver.
+ * The GeoJSON is the in-memory map's (src/pipeline/map_run.c write_geojson): the same
+ * driver with its defaults, coordinates in the map's CRS (not RFC 7946's WGS84; GDAL
+ * names the CRS in the "crs" member), the same fields. Both write where they are told (the caller's temporaries:
  * src/base/output_set.c). */
 #include <math.h>
 #include <stdlib.h>
@@ -156,10 +159,10 @@ static ih_status gpkg_feature(OGRLayerH layer, const ih__mobj *o, OGRGeometryH g
   return st;
 }
 
-ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg, const char *crs_wkt,
-                               size_t *written, ih_error *err) {
+static ih_status write_vector(const char *path, int gpkg, const ih__mobjs *objs, int epsg, const char *crs_wkt,
+                              size_t *written, ih_error *err) {
   GDALAllRegister();
-  GDALDriverH drv = GDALGetDriverByName("GPKG");
+  GDALDriverH drv = GDALGetDriverByName(gpkg ? "GPKG" : "GeoJSON");
   GDALDatasetH ds = drv ? GDALCreate(drv, path, 0, 0, 0, GDT_Unknown, NULL) : NULL;
   if (!ds) return ih_fail(err, IH_ERR_IO, "%s: cannot create (GDAL: %s)", path, CPLGetLastErrorMsg());
   OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
@@ -169,7 +172,7 @@ ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg
     srs = NULL;
   }
   const char *lco[] = {"SPATIAL_INDEX=YES", NULL};
-  OGRLayerH layer = GDALDatasetCreateLayer(ds, "map", srs, wkbUnknown, (char **)lco);
+  OGRLayerH layer = GDALDatasetCreateLayer(ds, "map", srs, wkbUnknown, gpkg ? (char **)lco : NULL);
   if (srs) OSRDestroySpatialReference(srs);
   ih_status st = IH_OK;
   size_t added = 0;
@@ -185,12 +188,12 @@ ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg
     OGR_Fld_Destroy(fl);
     OGR_Fld_Destroy(fa);
     OGR_Fld_Destroy(fh);
-    GDALDatasetStartTransaction(ds, 0);
+    if (gpkg) GDALDatasetStartTransaction(ds, 0); /* GeoJSON has none: written as it goes */
     static const ih__mkind order[] = {IH__MK_AREA, IH__MK_RING, IH__MK_LINE, IH__MK_POINT};
     for (int pass = 0; pass < 4 && !st; pass++)
       for (size_t k = 0; k < objs->n && !st; k++)
         if (objs->v[k].kind == order[pass]) st = gpkg_feature(layer, &objs->v[k], objs->v[k].g, path, &added, err);
-    if (GDALDatasetCommitTransaction(ds) != OGRERR_NONE && !st)
+    if (gpkg && GDALDatasetCommitTransaction(ds) != OGRERR_NONE && !st)
       st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", path, CPLGetLastErrorMsg());
   }
   CPLErrorReset();
@@ -199,4 +202,14 @@ ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg
     st = ih_fail(err, IH_ERR_IO, "%s: writing failed (GDAL: %s)", path, CPLGetLastErrorMsg());
   if (!st && written) *written = added;
   return st;
+}
+
+ih_status ih__merge_write_gpkg(const char *path, const ih__mobjs *objs, int epsg, const char *crs_wkt,
+                               size_t *written, ih_error *err) {
+  return write_vector(path, 1, objs, epsg, crs_wkt, written, err);
+}
+
+ih_status ih__merge_write_geojson(const char *path, const ih__mobjs *objs, int epsg, const char *crs_wkt,
+                                  size_t *written, ih_error *err) {
+  return write_vector(path, 0, objs, epsg, crs_wkt, written, err);
 }

@@ -19,7 +19,8 @@
  * not /tmp, since the units' surfaces are 4 bytes a cell), removed at the end, success or
  * not. Not in units, so mapped in memory as before: DEM inputs (the plan reads LAS
  * headers), a refresh of an existing map (--layers), a polygon or in-memory area, and the
- * outputs the merge does not make (--png, --dem, a surface, a GeoJSON that is not .gpkg).
+ * outputs the merge does not make (--png, --dem, a surface, a GeoJSON named other than
+ * .gpkg, .geojson or .json).
  * The template GeoTIFFs are whole-area rasters: a map in units has none (the summary's
  * warnings say so). The DEM cell with res auto is the plan's, from the headers' density of
  * all returns (ih_plan_build), not the ground points' density the in-memory map measures.
@@ -79,7 +80,9 @@ int ih__map_units_apply(const char *const *inputs, size_t n, const ih_mapmaker_o
   if (o->has_core || !(o->map_unit > 0) || isinf(o->map_unit) || !o->out_omap) return 0;
   if (o->dem_given || o->out_blank) return 0; /* the page's preview: its own window */
   if (o->dem.polygon || o->dem.area.kind != IH_DEM_AREA_NONE) return 0;
-  if (o->out_png || o->out_dem || o->out_surface || (o->out_geojson && !ends_with(o->out_geojson, ".gpkg")))
+  if (o->out_png || o->out_dem || o->out_surface ||
+      (o->out_geojson && !ends_with(o->out_geojson, ".gpkg") && !ends_with(o->out_geojson, ".geojson") &&
+       !ends_with(o->out_geojson, ".json")))
     return 0;
   if (o->layers && (o->layers & IH_MAP_LAYERS_ALL) != IH_MAP_LAYERS_ALL) return 0;
   if (!n) return 0;
