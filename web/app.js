@@ -21,6 +21,7 @@
   const state = {
     files: [], options: [], values: {}, file: null, tile: null, tiles: null,
     area: null, preview: null, previewCount: 0, lastResult: null, generate: false, styles: {},
+    symbolFactor: {}, // scale -> the factor of the symbols' mm there (/api/styles "scales")
   };
   const $ = (sel) => document.querySelector(sel);
   const el = (tag, attrs, ...kids) => {
@@ -116,10 +117,12 @@
   const MM = 6;
   /* The area patterns of the table (ISOM 2017-2 407/409 undergrowth stripes, 402/404 dots
    * in open land), as SVG patterns in ground size: the part's spacing, width and size are
-   * mm of paper, 15 m on the ground a mm at 1:15000 and at 1:10000 (whose symbols are 150 %),
-   * drawn at the zoom's metres per pixel (Web Mercator at the map's latitude); stripes run
-   * along magnetic north, the dot grid turned 45 deg from it, as src/pipeline/map_render.c
-   * draws them (the page's up is true north: turned by the declination the map run used). */
+   * mm of paper, 15 m on the ground a mm at 1:15000 and at 1:10000 (whose symbols are 150 %:
+   * the factor of /api/styles "scales"), drawn at the zoom's metres per pixel (Web Mercator
+   * at the map's latitude); turned from magnetic north by the part's turn_deg (stripes
+   * along it, the dot grid 45 deg), both from src/map/isom_style.c as
+   * src/pipeline/map_render.c draws them (the page's up is true north: turned by the
+   * declination the map run used). */
   const SVGNS = 'http://www.w3.org/2000/svg';
   const patternDefs = (() => {
     const svg = document.createElementNS(SVGNS, 'svg');
@@ -135,7 +138,7 @@
   })();
   const patternView = { declination: 0, scale: 15000 };
   const patternOf = (parts) => parts.find((q) => q.kind === 'stripes' || q.kind === 'dots');
-  function groundPerMm() { return patternView.scale / 1000 * (Number(patternView.scale) === 10000 ? 1.5 : 1); }
+  function groundPerMm() { return patternView.scale / 1000 * (state.symbolFactor[Number(patternView.scale)] || 1); }
   function metresPerPixel() {
     const lat = map.getCenter().lat * Math.PI / 180;
     return 40075016.686 * Math.cos(lat) / Math.pow(2, map.getZoom() + 8);
@@ -153,7 +156,7 @@
       if (!pat) continue;
       const fill = st.parts.find((q) => q.kind === 'fill');
       const sp = pat.spacing * px;
-      const turn = patternView.declination + (pat.kind === 'dots' ? 45 : 0);
+      const turn = patternView.declination + (pat.turn_deg || 0);
       const p = svgEl('pattern', { id: 'isom-pat-' + code, patternUnits: 'userSpaceOnUse', width: sp, height: sp,
         patternTransform: 'rotate(' + turn + ')', 'data-spacing-px': sp, 'data-turn': turn });
       if (fill) p.append(svgEl('rect', { x: 0, y: 0, width: sp, height: sp, fill: fill.rgb }));
@@ -728,6 +731,7 @@
       const [, opts, area, st, styles] = await Promise.all([loadFiles(), api('/api/options'), api('/api/area'), api('/api/status'), api('/api/styles')]);
       state.styles = {};
       for (const st1 of styles.styles) state.styles[st1.code] = st1;
+      for (const s1 of styles.scales || []) state.symbolFactor[s1.scale] = s1.factor;
       // file options (vector) are the server's own: isohyp serve --vector FILE, not a form field
       state.options = opts.options.filter((o) => o.type !== 'files' && o.type !== 'names');
       renderParams();

@@ -72,6 +72,7 @@
 
 #include "base/ih_base.h"
 #include "map/map_internal.h"
+#include "map/isom_style.h"
 
 enum { C_BLACK, C_WHITE_RAIL, C_BLUE, C_BROWN, C_BROWN50, C_BLUE_AREA, C_BLUE50, C_WHITE_GREEN, C_GREEN, C_GREEN60,
        C_GREEN30, C_GREEN_UNDER, C_WHITE_YELLOW, C_YELLOW, C_YELLOW50, NCOLORS };
@@ -491,11 +492,8 @@ static char *railway(const gen *g, int id) {
 
 ih_status ih_symbol_set_isom2017(unsigned scale, ih_symbol_set **out, ih_error *err) {
   gen g;
-  if (scale == 15000)
-    g.f = 1.0;
-  else if (scale == 10000)
-    g.f = 1.5;
-  else
+  g.f = ih__isom_symbol_factor(scale); /* src/map/isom_style.h: 1 at 1:15000, 1.5 at 1:10000 */
+  if (!(g.f > 0))
     return ih_fail(err, IH_ERR_UNSUPPORTED,
                    "ISOM 2017-2 symbols are defined for 1:15000 and 1:10000, not 1:%u", scale);
   char name[48];

@@ -127,3 +127,19 @@ size_t ih__isom_styles(const ih_isom_style **out) {
   *out = STYLES;
   return sizeof STYLES / sizeof STYLES[0];
 }
+
+/* ISOM 2017-2, "map scale": 1:15000, and 1:10000 with every dimension at 150 %. */
+static const ih_isom_scale SCALES[] = {{15000, 1.0}, {10000, 1.5}};
+
+size_t ih__isom_scales(const ih_isom_scale **out) {
+  *out = SCALES;
+  return sizeof SCALES / sizeof SCALES[0];
+}
+
+double ih__isom_symbol_factor(unsigned scale) {
+  for (size_t k = 0; k < sizeof SCALES / sizeof SCALES[0]; k++)
+    if (SCALES[k].scale == scale) return SCALES[k].factor;
+  return 0;
+}
+
+double ih__isom_pattern_turn_deg(ih_isom_part_kind kind) { return kind == IH_PART_DOTS ? 45.0 : 0.0; }

@@ -76,7 +76,23 @@ const ih_isom_style *ih__isom_style(const char *code);
  * later): black 0.10 mm lines and outlines, point: a black dot 0.3 mm, so that nothing of
  * the map is left out of the picture. */
 const ih_isom_style *ih__isom_style_fallback(int point);
-/* The whole table (for tests). */
+/* The whole table (for tests, and the page's /api/styles). */
 size_t ih__isom_styles(const ih_isom_style **out);
+
+/* The scales ISOM 2017-2 defines and the factor of the symbols' millimetres at each: 1 at
+ * 1:15000, 1.5 at 1:10000 (every dimension 150 %). The one place of that factor: the
+ * .omap symbol set (src/map/isom.c), the picture (src/pipeline/map_render.c) and the
+ * page (/api/styles "scales", web/app.js) take it from here. */
+typedef struct ih_isom_scale {
+  unsigned scale;
+  double factor;
+} ih_isom_scale;
+size_t ih__isom_scales(const ih_isom_scale **out);
+/* The factor at a scale (above), 0 when ISOM defines no such scale. */
+double ih__isom_symbol_factor(unsigned scale);
+/* The turn of an area pattern from magnetic north, degrees clockwise: 45 for the dot grid
+ * (IH_PART_DOTS), 0 for the stripes (along magnetic north) and everything else. The
+ * picture and the page (/api/styles "turn_deg" of a pattern part) both draw with it. */
+double ih__isom_pattern_turn_deg(ih_isom_part_kind kind);
 
 #endif

@@ -30,7 +30,7 @@
 typedef struct view {
   double x0, y0;   /* ground of the picture's top-left corner */
   double px_per_u; /* picture pixels per ground unit */
-  double mm;       /* pixels per paper millimetre of the symbols (x1.5 at 1:10000) */
+  double mm;       /* pixels per paper millimetre of the symbols (x ih__isom_symbol_factor) */
   double griv;     /* radians: magnetic north, clockwise from the picture's up */
   int w, h;
 } view;
@@ -98,7 +98,7 @@ static void area_pattern(cairo_t *c, const view *v, const ih_map_object *o, cons
   cairo_set_fill_rule(c, CAIRO_FILL_RULE_EVEN_ODD);
   cairo_clip(c);
   double sp = pt->spacing * v->mm;
-  double turn = v->griv + (pt->kind == IH_PART_DOTS ? IH_PI / 4 : 0);
+  double turn = v->griv + ih__isom_pattern_turn_deg(pt->kind) * IH_PI / 180;
   double cs = cos(turn), sn = sin(turn);
   double cx = 0.5 * (b[0] + b[2]), cy = 0.5 * (b[1] + b[3]);
   double r = 0.5 * hypot(b[2] - b[0], b[3] - b[1]) + sp;
@@ -441,8 +441,9 @@ ih_status ih__mapmaker_render_png(const char *path, const ih_raster *dem, double
     i1 = dem->nx - 1;
     j1 = dem->ny - 1;
   }
-  view v = {.x0 = dem->x0 + i0 * dem->dx, .y0 = dem->y0 - j0 * dem->dy,
-            .mm = dpi / 25.4 * (scale == 10000 ? 1.5 : 1.0), .griv = grivation_deg * IH_PI / 180};
+  const double sym = ih__isom_symbol_factor(scale); /* 1.5 at 1:10000 (isom_style.h) */
+  view v = {.x0 = dem->x0 + i0 * dem->dx, .y0 = dem->y0 - j0 * dem->dy, .mm = dpi / 25.4 * (sym > 0 ? sym : 1.0),
+            .griv = grivation_deg * IH_PI / 180};
   v.px_per_u = dpi / 25.4 * 1000.0 / scale * u2m; /* 1 ground metre = 1000/scale paper mm */
   ih_status st = ih__mapmaker_png_size(path, (i1 - i0 + 1) * dem->dx * u2m, (j1 - j0 + 1) * dem->dy * u2m,
                                        scale, dpi, shade, budget, &v.w, &v.h, NULL, err);

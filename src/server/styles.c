@@ -1,6 +1,7 @@
 /* src/server/styles.c: GET /api/styles (styles.h): the ISOM 2017-2 drawing table of
  * src/map/isom_style.c as JSON, so that the page's layers use the map picture's colours
- * and patterns rather than a copy of them. */
+ * and patterns rather than a copy of them: also each pattern part's turn from magnetic
+ * north ("turn_deg") and the symbols' factor at each ISOM scale ("scales"). */
 #include "server/styles.h"
 
 #include <math.h>
@@ -55,9 +56,21 @@ char *styles_json(void) {
       json_w_kv_num(&w, "spacing", p->spacing);
       json_w_kv_num(&w, "dash", p->dash);
       json_w_kv_num(&w, "gap", p->gap);
+      if (p->kind == IH_PART_STRIPES || p->kind == IH_PART_DOTS)
+        json_w_kv_num(&w, "turn_deg", ih__isom_pattern_turn_deg(p->kind));
       json_w_object_end(&w);
     }
     json_w_array_end(&w);
+    json_w_object_end(&w);
+  }
+  json_w_array_end(&w);
+  json_w_key(&w, "scales");
+  json_w_array(&w);
+  const ih_isom_scale *sc = NULL;
+  for (size_t k = 0, m = ih__isom_scales(&sc); k < m; k++) {
+    json_w_object(&w);
+    json_w_kv_num(&w, "scale", sc[k].scale);
+    json_w_kv_num(&w, "factor", sc[k].factor);
     json_w_object_end(&w);
   }
   json_w_array_end(&w);

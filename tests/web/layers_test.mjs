@@ -244,6 +244,14 @@ try {
   const st = Object.fromEntries(styles.styles.map((x) => [x.code, x]));
   for (const code of ['301', '401', '405', '406', '521', '201', '202', '204', '601'])
     check(st[code] && st[code].parts.length > 0, 'a style for ' + code);
+  // the symbols' factor at each scale (ISOM 2017-2: 1:10000 at 150 % of 1:15000), which the
+  // page takes from here rather than from a copy of its own
+  const factor = Object.fromEntries((styles.scales || []).map((x) => [x.scale, x.factor]));
+  check(factor[15000] === 1 && factor[10000] === 1.5, 'the scales of /api/styles: ' + JSON.stringify(styles.scales));
+  for (const code of ['407', '409', '402', '404']) {
+    const pat = (st[code] ? st[code].parts : []).find((q) => q.kind === 'stripes' || q.kind === 'dots');
+    check(pat && pat.turn_deg === (pat.kind === 'dots' ? 45 : 0), `${code}: a pattern turned ${pat && pat.turn_deg} deg`);
+  }
 
   // ---- a preview with the layers ----
   r = await request(s, 'GET', '/api/files', { headers: T });
@@ -425,6 +433,9 @@ try {
       }, img.toString('base64'));
       // Web Mercator metres per pixel at the square's latitude, and 15 m a mm of the symbols
       const mpp = 2 * Math.PI * 6378137 * Math.cos(sq.lat * Math.PI / 180) / (256 * 2 ** 18);
+      // ISOM 2017-2: dots in a grid turned 45 deg from magnetic north, stripes along it; the
+      // served style must say so (/api/styles turn_deg, the page's and the picture's one source)
+      check(pat.turn_deg === (pat.kind === 'dots' ? 45 : 0), `${code}: the style's turn_deg ${pat.turn_deg}`);
       const spPx = pat.spacing * 15 / mpp, turn = d.layers_declination + (pat.kind === 'dots' ? 45 : 0);
       const ink = [];
       for (let y = 0; y < 96; y++)
