@@ -96,7 +96,8 @@ double ih_plan_whole_ring(const ih_mapmaker_options *o);
 /* Read the headers of paths[0..n) (LAS/LAZ/COPC; no points are read) and lay out the
  * units. Refused (IH_ERR_ARG / IH_ERR_CRS / IH_ERR_IO, the message names the file): an
  * unreadable header, a file without CRS unless po->crs, files of different CRSs, a
- * geographic CRS, no input, empty bounds. */
+ * geographic CRS or one whose coordinates are not metres (feet: the overlaps are metres),
+ * no input, empty bounds. */
 ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_options *po,
                         ih_plan *out, ih_error *err);
 /* Add a map option (name, value), copied; a name already there is replaced. */

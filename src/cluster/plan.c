@@ -348,6 +348,12 @@ ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_option
   if (!st && ih_crs_is_geographic(crs))
     st = ih_fail(err, IH_ERR_CRS, "%s: the CRS %s is geographic: units are laid out in metres, reproject the files",
                  user ? "--crs" : first_crs_file, ih_crs_name(crs));
+  /* units, overlaps, rings kept whole and the DEM cell are metres, the cores are the
+   * CRS's coordinates: a CRS in feet would get overlaps 3.28 times too short */
+  if (!st && fabs(ih_crs_unit_to_metre(crs) - 1.0) > 1e-9)
+    st = ih_fail(err, IH_ERR_CRS, "%s: the CRS %s has its coordinates in %s, not metres: work units are laid out in "
+                 "metres; reproject the files to a metric CRS (e.g. PDAL's filters.reprojection)",
+                 user ? "--crs" : first_crs_file, ih_crs_name(crs), ih_crs_unit_name(crs));
   if (!st) {
     p->epsg = ih_crs_epsg(crs);
     const char *wkt = ih_crs_wkt(crs);

@@ -56,9 +56,9 @@ for f in laspy_file_with_both_wkt_and_geotiff_vlrs.las pdal_las_with_several_ext
   [ "$rc" -eq 0 ] || cat "$TMP/mapper" >&2
 done
 # In memory (--map-unit none), so that the run's summary has the stages' notes: a map in
-# work units prints the merge's counts only, and pdal_autzen_trim.laz's 1177 ft would be
-# split (map-unit is compared with the headers' bounds in the CRS's units). These runs were
-# in memory before only because a --geojson other than .gpkg could not be merged.
+# work units prints the merge's counts only. These runs were in memory before only because
+# a --geojson other than .gpkg could not be merged. (pdal_autzen_trim.laz, in feet, is
+# mapped in memory anyway: work units need a CRS in metres, src/cluster/plan.c.)
 for f in lasR_bcts_1.laz lasR_bcts_2.laz lidR_Megaplot.laz pdal_autzen_trim.laz; do
   crs=()
   [ "$f" = pdal_autzen_trim.laz ] && crs=(--crs EPSG:2994) # its WKT has no EPSG code (MANIFEST.tsv)

@@ -4,8 +4,8 @@
 # 179..226), the grid cells [i·U, (i+1)·U) x [j·U, (j+1)·U) that the bounds meet, each unit's
 # files (bounds meeting the core grown by the overlap), its 8-neighbours and its wave
 # (i mod 2) + 2 (j mod 2). Then the refusals, each before anything is written: a file without
-# CRS (accepted with --crs), files of two CRSs, an unreadable header, a geographic CRS; and a
-# folder as input, plan options stored by name and parsed back by `isohyp run`.
+# CRS (accepted with --crs), files of two CRSs, an unreadable header, a geographic CRS, a CRS
+# in feet; and a folder as input, plan options stored by name and parsed back by `isohyp run`.
 . "$(dirname "$0")/../lib.sh"
 need_shared
 L=$SHARED/data/lidar
@@ -77,6 +77,11 @@ check test ! -e r3.json
 $MK geo.las 4326 10 50 0.01
 "$ISOHYP" plan geo.las -o r4.json 2>err.txt; check test $? -eq 1
 check grep -q "geographic" err.txt
+# a CRS in feet (EPSG:2992, Oregon Lambert, international feet): the overlaps are metres
+$MK feet.las 2992 7600000 700000 4000
+"$ISOHYP" plan feet.las -o r6.json 2>err.txt; check test $? -eq 1
+check grep -q "feet.las: the CRS .* not metres" err.txt
+check test ! -e r6.json
 "$ISOHYP" plan tiles -o r5.json --polygon x.geojson 2>/dev/null; check test $? -eq 2
 "$ISOHYP" plan tiles -o r5.json --unit 10 2>err.txt; check test $? -eq 1 # the overlap does not fit
 check grep -q "larger --unit" err.txt
