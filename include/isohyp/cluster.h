@@ -132,6 +132,10 @@ typedef struct ih_unit_result {
   double wall_s, cpu_s;
   long peak_rss_kib;
   size_t objects;
+  /* what the unit's map run said (its summary's DEM warnings, one per line, and why it has
+   * no vegetation), for the caller to pass on: `isohyp map` in units (map_units.c) */
+  char warnings[2048];
+  char veg_note[512];
 } ih_unit_result;
 
 /* Run unit `id` of plan p (read from the file plan_path): mo are the map options (the

@@ -244,6 +244,7 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
            "%zu lines (%zu joins at unit edges), %zu areas; declination %.2f°, grivation %.2f°; peak RSS %.0f MiB\n",
            o->out_omap, o->scale, s.epsg, s.dem.res_m, s.units, o->map_unit, s.objects, s.merged_lines,
            s.merged_joins, s.merged_areas, s.declination, s.grivation, s.unit_peak_rss_kib / 1024.0);
+    if (s.veg_note[0]) printf("isohyp: %s\n", s.veg_note);
     if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
     fprintf(stderr, "isohyp: times: units %.2fs, merge %.2fs\n", s.seconds_dem, s.seconds_write);
     ih_mapmaker_summary_free(&s);

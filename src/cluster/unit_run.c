@@ -214,6 +214,8 @@ ih_status ih_unit_run(const ih_plan *p, const char *plan_path, size_t id, const 
   getrusage(RUSAGE_SELF, &ru);
   res->peak_rss_kib = ru.ru_maxrss;
   res->objects = s.geojson_objects;
+  snprintf(res->warnings, sizeof res->warnings, "%s", s.dem.warnings);
+  snprintf(res->veg_note, sizeof res->veg_note, "%s", s.veg_note);
 
   char log[2048];
   snprintf(log, sizeof log,

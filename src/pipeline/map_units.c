@@ -64,6 +64,36 @@ static int rm_entry(const char *path, const struct stat *sb, int flag, struct FT
 
 static void remove_tree(const char *dir) { nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS); }
 
+/* line (of a unit's warnings) onto the map's, unless the map's hold it already: units
+ * say the same things of the same files */
+static void add_line_once(char *all, size_t cap, const char *line, size_t len) {
+  size_t have = strlen(all);
+  for (const char *q = all; *q;) {
+    const char *e = strchr(q, '\n');
+    size_t l = e ? (size_t)(e - q) : strlen(q);
+    if (l == len && !memcmp(q, line, len)) return;
+    q += l + (e != NULL);
+  }
+  if (have + len + 2 > cap) return;
+  memcpy(all + have, line, len);
+  all[have + len] = '\n';
+  all[have + len + 1] = '\0';
+}
+
+/* what a unit's run said, onto the map's summary; veg_units counts the units that had no
+ * vegetation to map (the map has none only when every unit had none) */
+static void gather_notes(ih_mapmaker_summary *s, const ih_unit_result *r, size_t *veg_units) {
+  for (const char *q = r->warnings; *q;) {
+    const char *e = strchr(q, '\n');
+    size_t l = e ? (size_t)(e - q) : strlen(q);
+    if (l) add_line_once(s->dem.warnings, sizeof s->dem.warnings, q, l);
+    q += l + (e != NULL);
+  }
+  if (r->veg_note[0]) {
+    if (!(*veg_units)++) snprintf(s->veg_note, sizeof s->veg_note, "%s", r->veg_note);
+  }
+}
+
 typedef struct unit_progress {
   const ih_mapmaker_options *o;
   size_t k, n; /* unit k of n; the merge is the last 5 % */
@@ -151,7 +181,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
   uo.dem.resample = 1;
   unit_progress up = {o, 0, p.n_units};
   uo.progress = (ih_progress){unit_cb, &up};
-  size_t k = 0;
+  size_t k = 0, veg_units = 0;
   for (int w = 0; w < 4 && !st; w++) /* the waves in order: earlier neighbours are finished */
     for (size_t i = 0; !st; i++) {
       size_t id = ih_plan_wave_unit(&p, w, i);
@@ -160,6 +190,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
       ih_unit_result r;
       st = ih_unit_run(&p, plan_path, id, &uo, 1, &r, err);
       if (!st && r.peak_rss_kib > s->unit_peak_rss_kib) s->unit_peak_rss_kib = r.peak_rss_kib;
+      if (!st) gather_notes(s, &r, &veg_units);
 #ifdef __GLIBC__
       malloc_trim(0); /* the unit's freed rasters back to the system, not left fragmented */
 #endif
@@ -217,6 +248,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     s->convergence = ms.declination - ms.grivation; /* grivation = declination - convergence */
     s->epsg = p.epsg;
     s->dem.res_m = p.res;
+    if (veg_units < p.n_units) s->veg_note[0] = '\0'; /* some unit has vegetation */
     if (o->templates)
       snprintf(s->dem.warnings, sizeof s->dem.warnings,
                "%s: no templates: a map in %zu work units (map-unit %g m) has no whole-area rasters to link "
