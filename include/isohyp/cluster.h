@@ -96,7 +96,8 @@ double ih_plan_whole_ring(const ih_mapmaker_options *o);
 /* Read the headers of paths[0..n) (LAS/LAZ/COPC; no points are read) and lay out the
  * units. Refused (IH_ERR_ARG / IH_ERR_CRS / IH_ERR_IO, the message names the file): an
  * unreadable header, a file without CRS unless po->crs, files of different CRSs, a
- * geographic CRS, no input, empty bounds. */
+ * geographic CRS or one whose coordinates are not metres (feet: the overlaps are metres),
+ * no input, empty bounds. */
 ih_status ih_plan_build(const char *const *paths, size_t n, const ih_plan_options *po,
                         ih_plan *out, ih_error *err);
 /* Add a map option (name, value), copied; a name already there is replaced. */
@@ -131,6 +132,10 @@ typedef struct ih_unit_result {
   double wall_s, cpu_s;
   long peak_rss_kib;
   size_t objects;
+  /* what the unit's map run said (its summary's DEM warnings, one per line, and why it has
+   * no vegetation), for the caller to pass on: `isohyp map` in units (map_units.c) */
+  char warnings[2048];
+  char veg_note[512];
 } ih_unit_result;
 
 /* Run unit `id` of plan p (read from the file plan_path): mo are the map options (the
