@@ -24,7 +24,7 @@
  * out_surface (the units' surface.tif), all in the map's output set. Not in units, so
  * mapped in memory as before: DEM inputs (the plan reads LAS headers), a refresh of an
  * existing map (--layers), a polygon or in-memory area, and the outputs the merge does not
- * make (--png, a GeoJSON that is not .gpkg); and a survey one of whose units has too few
+ * make (--png, a GeoJSON named other than .gpkg, .geojson or .json); and a survey one of whose units has too few
  * points to grid a DEM tile (IH_ERR_EMPTY from the unit: before, the whole map failed
  * there, where the in-memory map grids the tiles that have points; a unit run by
  * `isohyp run` still fails). The DEM cell with res auto is the plan's,
@@ -44,11 +44,9 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 #include "base/ih_base.h"
+#include "base/output_set.h"
 #include "isohyp/cluster.h"
 #include "isohyp/mapmaker.h"
 #include "isohyp/merge.h"
@@ -70,6 +68,36 @@ static int rm_entry(const char *path, const struct stat *sb, int flag, struct FT
 
 static void remove_tree(const char *dir) { nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS); }
 
+/* line (of a unit's warnings) onto the map's, unless the map's hold it already: units
+ * say the same things of the same files */
+static void add_line_once(char *all, size_t cap, const char *line, size_t len) {
+  size_t have = strlen(all);
+  for (const char *q = all; *q;) {
+    const char *e = strchr(q, '\n');
+    size_t l = e ? (size_t)(e - q) : strlen(q);
+    if (l == len && !memcmp(q, line, len)) return;
+    q += l + (e != NULL);
+  }
+  if (have + len + 2 > cap) return;
+  memcpy(all + have, line, len);
+  all[have + len] = '\n';
+  all[have + len + 1] = '\0';
+}
+
+/* what a unit's run said, onto the map's summary; veg_units counts the units that had no
+ * vegetation to map (the map has none only when every unit had none) */
+static void gather_notes(ih_mapmaker_summary *s, const ih_unit_result *r, size_t *veg_units) {
+  for (const char *q = r->warnings; *q;) {
+    const char *e = strchr(q, '\n');
+    size_t l = e ? (size_t)(e - q) : strlen(q);
+    if (l) add_line_once(s->dem.warnings, sizeof s->dem.warnings, q, l);
+    q += l + (e != NULL);
+  }
+  if (r->veg_note[0]) {
+    if (!(*veg_units)++) snprintf(s->veg_note, sizeof s->veg_note, "%s", r->veg_note);
+  }
+}
+
 typedef struct unit_progress {
   const ih_mapmaker_options *o;
   size_t k, n; /* unit k of n; the merge is the last 5 % */
@@ -86,7 +114,10 @@ int ih__map_units_apply(const char *const *inputs, size_t n, const ih_mapmaker_o
   if (o->has_core || !(o->map_unit > 0) || isinf(o->map_unit) || !o->out_omap) return 0;
   if (o->dem_given || o->out_blank) return 0; /* the page's preview: its own window */
   if (o->dem.polygon || o->dem.area.kind != IH_DEM_AREA_NONE) return 0;
-  if (o->out_png || (o->out_geojson && !ends_with(o->out_geojson, ".gpkg"))) return 0;
+  if (o->out_png ||
+      (o->out_geojson && !ends_with(o->out_geojson, ".gpkg") && !ends_with(o->out_geojson, ".geojson") &&
+       !ends_with(o->out_geojson, ".json")))
+    return 0;
   if (o->layers && (o->layers & IH_MAP_LAYERS_ALL) != IH_MAP_LAYERS_ALL) return 0;
   if (!n) return 0;
   for (size_t k = 0; k < n; k++)
@@ -135,26 +166,24 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     return IH_OK; /* small: in memory, the map as it always was */
   }
   *done = 1;
+  char parent[4096], prefix[300];
+  snprintf(parent, sizeof parent, "%.*s", dl, dpart);
+  snprintf(prefix, sizeof prefix, ".%s.units-", base);
+  ih__sweep_dead(parent, prefix); /* the units' folders of earlier runs that were killed */
   if (mkdir(dir, 0777)) {
     st = ih_fail(err, IH_ERR_IO, "%s: cannot make the folder of the map's units: %s", dir, strerror(errno));
     ih_plan_free(&p);
     return st;
   }
-#ifdef __GLIBC__
-  /* glibc raises its mmap threshold to the largest block freed (up to 32 MiB), so a unit's
-   * rasters, freed, come back from the heap for the next unit and fragment it: the units'
-   * peak rose by ~35 MiB over a lone unit's (800 m demo, 400 m units: 145 against 108 MiB
-   * with the threshold fixed). A fixed 1 MiB threshold (which ends the raising) maps every
-   * raster on its own and unmaps it when freed; process-wide, as mallopt is. */
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
-#endif
+  /* the peak stays one unit's when the program fixes the allocator's mmap threshold
+   * (src/cli/cli_alloc.c): a process-wide setting, the program's, not set here */
   double t0 = ih_now_seconds();
   ih_mapmaker_options uo = *o;
   uo.dem.res = p.res; /* every unit the same cells */
   uo.dem.resample = 1;
   unit_progress up = {o, 0, p.n_units};
   uo.progress = (ih_progress){unit_cb, &up};
-  size_t k = 0;
+  size_t k = 0, veg_units = 0;
   for (int w = 0; w < 4 && !st; w++) /* the waves in order: earlier neighbours are finished */
     for (size_t i = 0; !st; i++) {
       size_t id = ih_plan_wave_unit(&p, w, i);
@@ -163,9 +192,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
       ih_unit_result r;
       st = ih_unit_run(&p, plan_path, id, &uo, 1, &r, err);
       if (!st && r.peak_rss_kib > s->unit_peak_rss_kib) s->unit_peak_rss_kib = r.peak_rss_kib;
-#ifdef __GLIBC__
-      malloc_trim(0); /* the unit's freed rasters back to the system, not left fragmented */
-#endif
+      if (!st) gather_notes(s, &r, &veg_units);
     }
   s->seconds_dem = ih_now_seconds() - t0; /* the units' whole runs */
   if (st == IH_ERR_EMPTY) {
@@ -235,6 +262,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     s->epsg = p.epsg;
     s->dem.res_m = p.res;
     s->templates = ms.templates;
+    if (veg_units < p.n_units) s->veg_note[0] = '\0'; /* some unit has vegetation */
     if (o->progress.fn) o->progress.fn(o->progress.user, 1000, 1000);
   }
   struct rusage ru;

@@ -15,14 +15,7 @@
 # cover its class 6 buildings with IoU >= 0.85 (GEOS through OGR's SQLite dialect): the
 # producer's classification is the independent reference. Skips without Mapper unless CI=true.
 . "$(dirname "$0")/../lib.sh"
-need_shared
-TOOLS=$SHARED/tools/mapper
-for t in Mapper Xvfb xdotool import /usr/bin/python3; do
-  if ! command -v "$t" >/dev/null 2>&1; then
-    if [ "${CI:-}" = true ]; then echo "FATAL: $t missing and CI=true (scripts/install-deps.sh)" >&2; exit 1; fi
-    echo "SKIP: $t is not installed (scripts/install-deps.sh installs it)" >&2; exit 77
-  fi
-done
+need_mapper import /usr/bin/python3
 buildings() { # "COUNT WORST_CORNER_DEG" of the 521 areas of a GeoJSON
   /usr/bin/python3 - "$1" <<'PY'
 import json, math, sys
@@ -55,11 +48,15 @@ for f in laspy_file_with_both_wkt_and_geotiff_vlrs.las pdal_las_with_several_ext
   check [ "$rc" -eq 0 ]
   [ "$rc" -eq 0 ] || cat "$TMP/mapper" >&2
 done
+# In memory (--map-unit none), so that the run's summary has the stages' notes: a map in
+# work units prints the merge's counts only. These runs were in memory before only because
+# a --geojson other than .gpkg could not be merged. (pdal_autzen_trim.laz, in feet, is
+# mapped in memory anyway: work units need a CRS in metres, src/cluster/plan.c.)
 for f in lasR_bcts_1.laz lasR_bcts_2.laz lidR_Megaplot.laz pdal_autzen_trim.laz; do
   crs=()
   [ "$f" = pdal_autzen_trim.laz ] && crs=(--crs EPSG:2994) # its WKT has no EPSG code (MANIFEST.tsv)
   "$ISOHYP" map "$SHARED/data/lidar/$f" "${crs[@]}" -o "$TMP/b.omap" --geojson "$TMP/b.geojson" \
-    --vegetation=off --templates=off >"$TMP/out" 2>&1
+    --vegetation=off --templates=off --map-unit none >"$TMP/out" 2>&1
   check [ $? -eq 0 ]
   read -r n worst < <(buildings "$TMP/b.geojson")
   echo "$f: $n buildings; $(grep -o 'buildings from flat roofs.*' "$TMP/out")"

@@ -17,26 +17,20 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "demo_fixture.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 
 /* Map the demo; returns the GeoJSON dataset (caller closes). */
 static GDALDatasetH run(const char *dir, const char *las, const char *tag) {
-  char omap[512], gj[512];
-  snprintf(omap, sizeof omap, "%s/%s.omap", dir, tag);
-  snprintf(gj, sizeof gj, "%s/%s.geojson", dir, tag);
-  ih_error err = {0};
   ih_mapmaker_options mo;
   ih_mapmaker_options_default(&mo);
-  mo.out_omap = omap;
-  mo.out_geojson = gj;
   mo.vegetation = 0;
   ih_mapmaker_summary s;
-  const char *in[] = {las};
-  CHECK_MSG(ih_mapmaker_run(in, 1, &mo, &s, &err) == IH_OK, "%s", err.message);
+  GDALDatasetH v = demo_map_geojson(dir, las, tag, &mo, &s);
   CHECK_MSG(s.water_areas >= 1 && s.water_returns > 0, "%zu areas", s.water_areas);
   ih_mapmaker_summary_free(&s);
-  return GDALOpenEx(gj, GDAL_OF_VECTOR, NULL, NULL, NULL);
+  return v;
 }
 
 /* Contour vertices (101-103) inside the geometry w. */
@@ -63,16 +57,13 @@ static size_t contour_vertices_in(GDALDatasetH v, OGRGeometryH w) {
 }
 
 int main(void) {
-  char dir[] = "/tmp/ih_wat_XXXXXX";
-  CHECK(mkdtemp(dir) != NULL);
-  ih_error err = {0};
-  ih_demo_terrain_options to;
-  ih_demo_terrain_options_default(&to);
-  ih_demo_terrain *t = NULL;
-  CHECK(ih_demo_terrain_new(&to, &t, &err) == IH_OK);
+  demo_fixture fx;
+  if (demo_fixture_open(&fx, "wat", 0)) return check_summary();
+  const char *dir = fx.dir;
+  const ih_demo_terrain *t = fx.t;
+  const ih_demo_terrain_options to = fx.to;
   char las[512];
-  snprintf(las, sizeof las, "%s/demo.las", dir);
-  CHECK(ih_demo_write_las(t, las, NULL, NULL, NULL, &err) == IH_OK);
+  demo_fixture_las(&fx, "demo.las", NULL, las, sizeof las);
   GDALAllRegister();
   GDALDatasetH v = run(dir, las, "on");
   CHECK(v != NULL);
@@ -112,9 +103,6 @@ int main(void) {
   CHECK(in_on == 0);
   GDALClose(v);
   OGR_G_DestroyGeometry(w);
-  ih_demo_terrain_free(t);
-  char cmd[600];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  demo_fixture_close(&fx);
   return check_summary();
 }
