@@ -20,8 +20,9 @@
 #   5. the same plan in a second folder: one unit of wave 1 is killed with kill -9 while it
 #      runs (its temporary folder exists, its unit.json does not), so its task FAILS and
 #      the later waves and the merge are cancelled; the generated submit.sh is run again
-#      and finishes the run. Every unit's objects.gpkg, surface.tif and unit.log and the
-#      merged map.omap are byte-identical (cmp) to those of the uninterrupted run.
+#      and finishes the run. Every unit's objects.gpkg, surface.tif, unit.log and template
+#      GeoTIFFs, the merged templates and the merged map.omap (but for the folder in its
+#      templates' absolute paths) are byte-identical (cmp) to those of the uninterrupted run.
 # Polylines (--bezier-error 0), as tests/cluster/test_unit_seams.sh: with Bézier curves the
 # ends still join, but a cut piece's fit is not the whole line's fit, and the lengths per
 # level then differ by up to 0.55 % (docs/cluster.md), over the 0.5 % limit.
@@ -136,10 +137,15 @@ grep -vq ' COMPLETED$' "$TMP/statesB2" && { cat "$TMP/statesB2" >&2; dump_logs "
 complete "$B"
 same=0
 for u in $(unit_names "$A"); do
-  for f in objects.gpkg surface.tif unit.log; do
+  for f in objects.gpkg surface.tif unit.log hillshade.tif slope.tif canopy.tif vegdensity.tif; do
     if cmp "$A/units/$u/$f" "$B/units/$u/$f"; then same=$((same + 1)); else fail "units/$u/$f differs"; fi
   done
 done
-echo "identical unit files after the kill and the resumption: $same of $((3 * n))"
-check cmp "$A/map.omap" "$B/map.omap"
+echo "identical unit files after the kill and the resumption: $same of $((7 * n))"
+# the maps link their templates by relative and by absolute path (as Mapper writes them):
+# the same but for the folder
+check test -n "$(grep -F "$A/map.hillshade.tif" "$A/map.omap")"
+sed "s|$A/|$B/|g" "$A/map.omap" >"$TMP/mapA.omap"
+check cmp "$TMP/mapA.omap" "$B/map.omap"
+for k in hillshade slope canopy vegdensity; do check cmp "$A/map.$k.tif" "$B/map.$k.tif"; done
 finish
