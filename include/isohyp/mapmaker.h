@@ -227,6 +227,7 @@ typedef struct ih_mapmaker_summary {
                                   (map_units.c); the per-stage counts above are then 0 */
   long unit_peak_rss_kib;      /* the process's peak RSS after the last unit */
   size_t merged_lines, merged_joins, merged_areas; /* the merge's (merge.h) */
+  char merged_codes[1024];     /* the merged objects by ISOM code (ih_merge_codes_text) */
 } ih_mapmaker_summary;
 
 void ih_mapmaker_summary_free(ih_mapmaker_summary *s);

@@ -80,7 +80,18 @@ typedef struct ih_merge_summary {
   double declination, grivation;
   double height_m;            /* mean surface height used for the elevation factor */
   size_t templates;           /* template GeoTIFFs written and linked (all sheets) */
+  /* the merged objects by ISOM code (after the polygon's clip, the north lines apart), in
+   * the order of the codes (strcmp); codes past the 64th are not counted */
+  struct {
+    char code[16]; /* IH_MAP_CODE_MAX */
+    size_t n;
+  } codes[64];
+  size_t ncodes;
 } ih_merge_summary;
+
+/* s's objects by code as text, "101 412, 102 80, 201 3" (ISOM code, count), into buf
+ * (truncated at size); "" when there are none. */
+void ih_merge_codes_text(const ih_merge_summary *s, char *buf, size_t size);
 
 /* Defaults: scale 15000, north lines on, join_tol 0.001, templates on; the rest zero/NULL. */
 void ih_merge_options_default(ih_merge_options *o);

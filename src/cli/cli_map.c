@@ -244,6 +244,7 @@ int cli_map_execute(const char *const *inputs, size_t n, ih_mapmaker_options *o,
            "%zu lines (%zu joins at unit edges), %zu areas; declination %.2f°, grivation %.2f°; peak RSS %.0f MiB\n",
            o->out_omap, o->scale, s.epsg, s.dem.res_m, s.units, o->map_unit, s.objects, s.merged_lines,
            s.merged_joins, s.merged_areas, s.declination, s.grivation, s.unit_peak_rss_kib / 1024.0);
+    if (s.merged_codes[0]) printf("%s: objects by ISOM code: %s\n", o->out_omap, s.merged_codes);
     if (s.veg_note[0]) printf("isohyp: %s\n", s.veg_note);
     if (o->out_geojson) printf("%s: every object with its ISOM code\n", o->out_geojson);
     if (s.templates) /* the units' template GeoTIFFs, mosaicked by the merge */

@@ -302,6 +302,9 @@ int cmd_merge(int argc, char **argv) {
          "%.2f°, grivation %.2f°\n",
          o.out, s.objects, s.sheets, s.sheets == 1 ? "" : "s", s.area[0], s.area[1], s.area[2], s.area[3], s.center_x,
          s.center_y, s.height_m, s.declination, s.grivation);
+  char codes[1024];
+  ih_merge_codes_text(&s, codes, sizeof codes);
+  if (codes[0]) printf("%s: objects by ISOM code: %s\n", o.out, codes);
   if (s.templates) printf("%s: %zu templates beside it, mosaics of the units'\n", o.out, s.templates);
   return IH_EXIT_OK;
 }

@@ -34,6 +34,20 @@ void ih_merge_options_default(ih_merge_options *o) {
   o->templates = 1;
 }
 
+static int code_cmp(const void *a, const void *b) { /* by code: "101" < "101.1" < "102" */
+  return strcmp((const char *)a, (const char *)b); /* code is the struct's first member */
+}
+
+void ih_merge_codes_text(const ih_merge_summary *s, char *buf, size_t size) {
+  size_t len = 0;
+  if (size) buf[0] = '\0';
+  for (size_t c = 0; c < s->ncodes && len + 1 < size; c++) {
+    int w = snprintf(buf + len, size - len, "%s%s %zu", c ? ", " : "", s->codes[c].code, s->codes[c].n);
+    if (w < 0) break;
+    len += (size_t)w;
+  }
+}
+
 int ih_merge_sheet_path(const char *out, int r, int c, char *buf, size_t size) {
   const char *slash = strrchr(out, '/'), *dot = strrchr(out, '.');
   if (!dot || (slash && dot < slash)) dot = out + strlen(out);
@@ -345,6 +359,14 @@ ih_status ih_merge_run(const ih_merge_options *o, ih_merge_summary *s, ih_error 
     objs = clipped;
     memset(&clipped, 0, sizeof clipped);
   }
+  for (size_t k = 0; k < objs.n; k++) { /* the objects by code, for the summary */
+    size_t c = 0;
+    while (c < s->ncodes && strcmp(s->codes[c].code, objs.v[k].code)) c++;
+    if (c == s->ncodes && c < sizeof s->codes / sizeof s->codes[0])
+      snprintf(s->codes[s->ncodes++].code, sizeof s->codes[0].code, "%s", objs.v[k].code);
+    if (c < s->ncodes) s->codes[c].n++;
+  }
+  qsort(s->codes, s->ncodes, sizeof s->codes[0], code_cmp);
   if (!(area[2] > area[0] && area[3] > area[1])) {
     st = ih_fail(err, IH_ERR_EMPTY, "merge: the units%s do not cover the data", o->polygon ? " within the polygon" : "");
     goto out;

@@ -256,6 +256,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
     s->merged_lines = ms.lines_out;
     s->merged_joins = ms.joins;
     s->merged_areas = ms.areas_out;
+    ih_merge_codes_text(&ms, s->merged_codes, sizeof s->merged_codes);
     s->declination = ms.declination;
     s->grivation = ms.grivation;
     s->convergence = ms.declination - ms.grivation; /* grivation = declination - convergence */

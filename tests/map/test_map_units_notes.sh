@@ -6,7 +6,8 @@
 # dropped here with Python's struct, LAS 1.2 §2.5), mapped with --map-unit 250 (4 units)
 # and in memory (--map-unit none): both maps are made, neither has a vegetation area
 # (401-410 in the GeoJSON), and both say "no returns above the ground", once; the whole
-# demo in units has vegetation and no such note (the note only when every unit had none).
+# demo in units has vegetation and no such note (the note only when every unit had none),
+# and its summary's objects by ISOM code are those of its .omap.
 . "$(dirname "$0")/../lib.sh"
 command -v python3 >/dev/null || { fail "python3 is missing"; finish; }
 cd "$TMP"
@@ -39,4 +40,17 @@ check [ $? -eq 0 ]
 check grep -q "mapped in 4 work units" outd.txt
 check [ "$(grep -c 'no returns above the ground' outd.txt)" -eq 0 ]
 check [ "$(vegareas d.geojson)" -gt 0 ]
+# the merged objects by ISOM code that the summary prints, against the .omap's objects
+# counted here by their symbols' codes (the north lines, 601, apart)
+check python3 - d.omap "$(sed -n 's/.*objects by ISOM code: //p' outd.txt)" <<'PY'
+import collections, sys, xml.etree.ElementTree as ET
+NS = "{http://openorienteering.org/apps/mapper/xml/v2}"
+root = ET.parse(sys.argv[1]).getroot()
+code = {s.get("id"): s.get("code") for s in root.iter(NS + "symbol") if s.get("id") is not None}
+objs = [o for part in root.iter(NS + "part") for o in part.iter(NS + "object")]  # the map's, not the symbols'
+have = collections.Counter(code[o.get("symbol")] for o in objs if code[o.get("symbol")] != "601")
+said = {c: int(n) for c, n in (kv.split() for kv in sys.argv[2].split(", "))} if sys.argv[2] else {}
+assert said and said == dict(have), (said, dict(have))
+print("objects by code as printed:", sys.argv[2])
+PY
 finish
