@@ -23,6 +23,27 @@ need_mapper() { # [TOOL...]: the shared data, TOOLS (its tools/mapper: check_oma
   TOOLS=$(cd "$SHARED/tools/mapper" 2>/dev/null && pwd) || TOOLS=$SHARED/tools/mapper
   need_tool Mapper Xvfb xdotool "$@"
 }
+mapper_check() { # FILE PNG: check_omap.sh's exit (once more on its timeout, 3), run from /;
+  # its output in PNG.log
+  local rc
+  (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 40) > "$2.log" 2>&1; rc=$?
+  [ $rc -eq 3 ] && { (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 60) > "$2.log" 2>&1; rc=$?; }
+  echo $rc
+}
+mapper_templates_shown() { # MAP.omap N: a copy of MAP with its N templates all shown
+  # (MAP.all.omap, left there) opens in Mapper and each is loaded. A template Mapper cannot
+  # read is reported by GDAL on Mapper's stderr (its error dialog comes too late for
+  # check_omap.sh's window watch), so the load is judged by check_omap.sh's exit and by that
+  # stderr. Counts its passes and fails.
+  local all=${1%.omap}.all.omap rc
+  case $all in /*) ;; *) all=$PWD/$all ;; esac # check_omap.sh runs from /
+  sed 's|<ref template="\([0-9]*\)" opacity="1"/>|<ref template="\1" visible="true" opacity="0.5"/>|g' "$1" > "$all"
+  check [ "$(grep -o 'visible="true" opacity="0.5"' "$all" | wc -l)" = "$2" ]
+  rc=$(mapper_check "$all" "$all.png")
+  [ "$rc" = 0 ] && pass || { fail "check_omap.sh of $1 with every template shown: exit $rc"; cat "$all.png.log" >&2; }
+  check grep -q "^mapper stderr:" "$all.png.log"
+  grep -q "ERROR" "$all.png.log" && { fail "Mapper reported an error loading a template of $1"; cat "$all.png.log" >&2; } || pass
+}
 PASS=0; FAIL=0
 pass() { PASS=$((PASS+1)); }
 fail() { FAIL=$((FAIL+1)); echo "FAIL: $*" >&2; }

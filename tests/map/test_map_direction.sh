@@ -16,11 +16,8 @@
 . "$(dirname "$0")/../lib.sh"
 HERE=$(cd "$(dirname "$0")" && pwd)
 PY=/usr/bin/python3
-for t in ogr2ogr "$PY"; do
-  command -v "$t" >/dev/null || { fail "$t is missing (Debian packages gdal-bin, python3)"; finish; }
-done
-"$PY" -c 'from osgeo import gdal, ogr; import numpy' 2>/dev/null ||
-  { fail "python3-gdal or python3-numpy is missing (scripts/install-deps.sh)"; finish; }
+need_tool ogr2ogr "$PY"
+need_python "python3-gdal or python3-numpy" 'from osgeo import gdal, ogr; import numpy'
 cd "$TMP"
 check "$ISOHYP" demo -o demo --size 300 --density 2 >/dev/null
 OPTS=(--declination 0 --res 0.5 --interval 2 --form-lines --templates=off --threads 2)

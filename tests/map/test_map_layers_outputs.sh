@@ -71,12 +71,8 @@ CHK linked out/m.omap hillshade slope canopy vegdensity && pass || fail "templat
 check no_temps out
 
 # 3. Mapper opens the refreshed map with its four templates shown
-sed 's|<ref template="\([0-9]\)" opacity="1"/>|<ref template="\1" visible="true" opacity="0.5"/>|g' out/m.omap > out/all.omap
-check [ "$(grep -o 'visible="true" opacity="0.5"' out/all.omap | wc -l)" = 4 ]
-rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/all.omap" "$TMP/all.png" 40) > all.log 2>&1 || rc=$?
-if [ $rc -eq 3 ]; then rc=0; (cd / && bash "$TOOLS/check_omap.sh" "$TMP/out/all.omap" "$TMP/all.png" 60) > all.log 2>&1 || rc=$?; fi
-[ $rc -eq 0 ] && ! grep -q ERROR all.log && pass || { fail "Mapper on the refreshed map with its templates: exit $rc"; cat all.log >&2; }
-rm out/all.omap
+mapper_templates_shown out/m.omap 4
+rm -f out/m.all.omap out/m.all.omap.png*
 
 # 4. a map without templates gets the vegetation ones linked; no GeoJSON there: the layer only
 check M -o off/m.omap --templates=off > off0.log 2>&1

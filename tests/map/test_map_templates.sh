@@ -24,12 +24,6 @@
 HERE=$(cd "$(dirname "$0")" && pwd)
 need_mapper import /usr/bin/python3
 need_python python3-gdal 'from osgeo import gdal; import numpy'
-mapper_check() { # FILE PNG: check_omap.sh's exit, once more on its timeout (3), from /
-  local rc
-  (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 40) > "$2.log" 2>&1; rc=$?
-  [ $rc -eq 3 ] && { (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 60) > "$2.log" 2>&1; rc=$?; }
-  echo $rc
-}
 cd "$TMP"
 "$ISOHYP" demo -o demo --size 300 --density 4 > demo.log 2>&1 || { cat demo.log; fail "isohyp demo"; finish; }
 mkdir out
@@ -41,24 +35,12 @@ check /usr/bin/python3 "$HERE/templates_check.py" out/m.omap out/m.dem.tif 2 4
 # Mapper: opens it, hillshade shown
 rc=$(mapper_check "$TMP/out/m.omap" "$TMP/m.png")
 [ "$rc" = 0 ] && pass || { fail "check_omap.sh m.omap: exit $rc"; cat "$TMP/m.png.log" >&2; }
-# all four visible: each is loaded. A template Mapper cannot read is reported by GDAL on
-# Mapper's stderr (its error dialog comes too late for check_omap.sh's window watch), so
-# the load is judged by check_omap.sh's exit and by that stderr
-/usr/bin/python3 - out/m.omap out/all.omap <<'PY'
-import sys, re
-s = open(sys.argv[1]).read()
-s = re.sub(r'<ref template="(\d+)" opacity="1"/>', r'<ref template="\1" visible="true" opacity="0.5"/>', s)
-open(sys.argv[2], 'w').write(s)
-PY
-check [ "$(grep -o 'visible="true" opacity="0.5"' out/all.omap | wc -l)" = 4 ]
-rc=$(mapper_check "$TMP/out/all.omap" "$TMP/all.png")
-[ "$rc" = 0 ] && pass || { fail "check_omap.sh with every template visible: exit $rc"; cat "$TMP/all.png.log" >&2; }
-check grep -q "^mapper stderr:" all.png.log
-grep -q "ERROR" all.png.log && { fail "Mapper reported an error loading a template"; cat all.png.log >&2; } || pass
+# all four shown: each is loaded (tests/lib.sh)
+mapper_templates_shown out/m.omap 4
 # moved with its GeoTIFFs to a folder where the absolute paths do not lead: found by relpath
 mkdir moved lone broken
 cp out/m.*.tif moved/
-sed 's| path="[^"]*/| path="/nonexistent/|' out/all.omap > moved/all.omap
+sed 's| path="[^"]*/| path="/nonexistent/|' out/m.all.omap > moved/all.omap
 check [ "$(grep -c 'path="/nonexistent/' moved/all.omap)" = 4 ]
 rc=$(mapper_check "$TMP/moved/all.omap" "$TMP/moved.png")
 [ "$rc" = 0 ] && ! grep -q ERROR moved.png.log && pass || { fail "a moved map: check_omap.sh exit $rc"; cat "$TMP/moved.png.log" >&2; }

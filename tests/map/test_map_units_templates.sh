@@ -34,12 +34,6 @@ if ! /usr/bin/python3 -c 'from osgeo import gdal; import numpy' 2>/dev/null; the
   if [ "${CI:-}" = true ]; then echo "FATAL: python3-gdal missing and CI=true" >&2; exit 1; fi
   echo "SKIP: python3-gdal is not installed" >&2; exit 77
 fi
-mapper_check() { # FILE PNG: check_omap.sh's exit, once more on its timeout (3), from /
-  local rc
-  (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 40) > "$2.log" 2>&1; rc=$?
-  [ $rc -eq 3 ] && { (cd / && bash "$TOOLS/check_omap.sh" "$1" "$2" 60) > "$2.log" 2>&1; rc=$?; }
-  echo $rc
-}
 cd "$TMP"
 "$ISOHYP" demo -o demo --size 300 --density 2 > demo.log 2>&1 || { cat demo.log; fail "isohyp demo"; finish; }
 OPTS=(--declination 0 --threads 2)
@@ -55,18 +49,8 @@ check "$ISOHYP" map demo/demo.las -o u75/u.omap --dem u75/u.dem.tif --map-unit 2
 check "$ISOHYP" map demo/demo.las -o m75/m.omap --dem m75/m.dem.tif --map-unit none --res 0.75 "${OPTS[@]}" > m75.log 2>&1
 check /usr/bin/python3 "$HERE/units_templates_check.py" u75/u m75/m
 
-# Mapper: every template visible, each loaded
-/usr/bin/python3 - u/u.omap u/all.omap <<'PY'
-import sys, re
-s = open(sys.argv[1]).read()
-s = re.sub(r'<ref template="(\d+)" opacity="1"/>', r'<ref template="\1" visible="true" opacity="0.5"/>', s)
-open(sys.argv[2], 'w').write(s)
-PY
-check [ "$(grep -o 'visible="true" opacity="0.5"' u/all.omap | wc -l)" = 4 ]
-rc=$(mapper_check "$TMP/u/all.omap" "$TMP/all.png")
-[ "$rc" = 0 ] && pass || { fail "check_omap.sh of the merged map with every template visible: exit $rc"; cat "$TMP/all.png.log" >&2; }
-check grep -q "^mapper stderr:" all.png.log
-grep -q "ERROR" all.png.log && { fail "Mapper reported an error loading a template"; cat all.png.log >&2; } || pass
+# Mapper: every template shown, each loaded (tests/lib.sh)
+mapper_templates_shown u/u.omap 4
 
 # the Slurm path: plan, run wave by wave, merge
 mkdir p
