@@ -14,6 +14,7 @@
 #     middle of its steep slope removed (thin_las.py --gap): an enclosed gap that the
 #     stage must see and judge not level ("gaps not level" >= 1), not a lake.
 . "$(dirname "$0")/../lib.sh"
+export WATER_PY="$(cd "$(dirname "$0")" && pwd)" # tests/water/geojson_water.py
 need_shared
 D=$SHARED/data/lidar
 THIN=$(dirname "$0")/../dem/thin_las.py
@@ -23,27 +24,12 @@ lakes() { x=$(sed -n 's/.*: \([0-9]*\) lakes without returns.*/\1/p' "$1" | head
 notlevel() { x=$(sed -n 's/.* \([0-9]*\) enclosed gaps without returns not level.*/\1/p' "$1" | head -1); echo "${x:-0}"; }
 water() { # "AREA_M2 CONTOUR_VERTICES_INSIDE" of a GeoJSON in metres
   python3 - "$1" <<'PY'
-import json, sys
-def inside(x, y, ring):
-    c = False
-    for k in range(len(ring) - 1):
-        (x1, y1), (x2, y2) = ring[k][:2], ring[k + 1][:2]
-        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
-            c = not c
-    return c
-def area(ring):
-    return abs(sum(ring[k][0] * ring[k + 1][1] - ring[k + 1][0] * ring[k][1] for k in range(len(ring) - 1))) / 2
-feats = json.load(open(sys.argv[1]))['features']
+import sys, os; sys.path.insert(0, os.environ["WATER_PY"])
+from geojson_water import *
+feats = features(sys.argv[1])
 polys = [f['geometry']['coordinates'] for f in feats if f['properties']['code'] == '301']
-a = sum(area(p[0]) - sum(area(h) for h in p[1:]) for p in polys)
-n_in = 0
-for f in feats:
-    if f['properties']['code'] not in ('101', '102', '103'):
-        continue
-    g = f['geometry']
-    for part in [g['coordinates']] if g['type'] == 'LineString' else g['coordinates']:
-        n_in += sum(any(inside(p[0], p[1], r[0]) and not any(inside(p[0], p[1], h) for h in r[1:]) for r in polys)
-                    for p in part)
+a = sum(poly_area(p) for p in polys)
+n_in = contour_vertices_in(feats, polys)
 print(int(a), n_in)
 PY
 }

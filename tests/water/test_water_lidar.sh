@@ -8,28 +8,14 @@
 # control: with --water=off, lasR_Topography.las has contour vertices inside the same
 # areas (so the check can fail). Skips without Mapper unless CI=true.
 . "$(dirname "$0")/../lib.sh"
+export WATER_PY="$(cd "$(dirname "$0")" && pwd)" # tests/water/geojson_water.py
 need_mapper import /usr/bin/python3
 water() { # "AREAS CONTOUR_VERTICES_INSIDE": the 301 areas of $1, the contours of ${2:-$1}
   /usr/bin/python3 - "$@" <<'PY'
-import json, sys
-def inside(x, y, ring):
-    c = False
-    for k in range(len(ring) - 1):
-        (x1, y1), (x2, y2) = ring[k][:2], ring[k + 1][:2]
-        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
-            c = not c
-    return c
-def in_poly(x, y, rings):
-    return inside(x, y, rings[0]) and not any(inside(x, y, h) for h in rings[1:])
-polys = [f['geometry']['coordinates'] for f in json.load(open(sys.argv[1]))['features']
-         if f['properties']['code'] == '301']
-n_in = 0
-for f in json.load(open(sys.argv[-1]))['features']:
-    if f['properties']['code'] not in ('101', '102', '103'):
-        continue
-    g = f['geometry']
-    for part in [g['coordinates']] if g['type'] == 'LineString' else g['coordinates']:
-        n_in += sum(any(in_poly(p[0], p[1], r) for r in polys) for p in part)
+import sys, os; sys.path.insert(0, os.environ["WATER_PY"])
+from geojson_water import *
+polys = [f['geometry']['coordinates'] for f in features(sys.argv[1]) if f['properties']['code'] == '301']
+n_in = contour_vertices_in(features(sys.argv[-1]), polys)
 print(len(polys), n_in)
 PY
 }

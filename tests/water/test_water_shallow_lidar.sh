@@ -13,38 +13,16 @@
 #      0.9.5 without a warning (check_omap.sh), with its 302 areas.
 # Skips without Mapper unless CI=true.
 . "$(dirname "$0")/../lib.sh"
+export WATER_PY="$(cd "$(dirname "$0")" && pwd)" # tests/water/geojson_water.py
 need_mapper import /usr/bin/python3
 areas() { # "AREA301 AREA302 N302 CONTOUR_VERTICES_IN_302" of the GeoJSON $1 (m²)
   /usr/bin/python3 - "$1" <<'PY'
-import json, sys
-def ring_area(r):
-    return abs(sum(r[k][0] * r[k + 1][1] - r[k + 1][0] * r[k][1] for k in range(len(r) - 1))) / 2
-def poly_area(rings):
-    return ring_area(rings[0]) - sum(ring_area(h) for h in rings[1:])
-def inside(x, y, ring):
-    c = False
-    for k in range(len(ring) - 1):
-        (x1, y1), (x2, y2) = ring[k][:2], ring[k + 1][:2]
-        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
-            c = not c
-    return c
-feats = json.load(open(sys.argv[1]))['features']
-a = {'301': 0.0, '302': 0.0}
-p302 = []
-for f in feats:
-    c, g = f['properties']['code'], f['geometry']
-    if c in a and g['type'] == 'Polygon':
-        a[c] += poly_area(g['coordinates'])
-        if c == '302':
-            p302.append(g['coordinates'])
-n_in = 0
-for f in feats:
-    if f['properties']['code'] not in ('101', '102', '103') or not p302:
-        continue
-    g = f['geometry']
-    for part in [g['coordinates']] if g['type'] == 'LineString' else g['coordinates']:
-        n_in += sum(any(inside(p[0], p[1], r[0]) and not any(inside(p[0], p[1], h) for h in r[1:])
-                        for r in p302) for p in part)
+import sys, os; sys.path.insert(0, os.environ["WATER_PY"])
+from geojson_water import *
+feats = features(sys.argv[1])
+a = {c: sum(poly_area(r) for r in polygons(feats, c)) for c in ('301', '302')}
+p302 = polygons(feats, '302')
+n_in = contour_vertices_in(feats, p302)
 print('%.0f %.0f %d %d' % (a['301'], a['302'], len(p302), n_in))
 PY
 }
