@@ -1,5 +1,6 @@
 /* tests/unit/geojson_areas.h: reading a map's GeoJSON back through OGR for the tests that
- * check areas against planted truth (test_water_lakes.c, test_water_shallow.c): the union
+ * check areas against planted truth (test_water_demo.c, test_water_lakes.c,
+ * test_water_shallow.c): the union
  * of the features an attribute filter picks, and how many contour vertices (101-103) lie
  * inside an area. Test-only; GDAL/OGR are the independent reader. */
 #ifndef IH_TEST_GEOJSON_AREAS_H
@@ -25,12 +26,13 @@ static inline OGRGeometryH geojson_areas(GDALDatasetH v, const char *filter) {
   return w;
 }
 
-/* How many vertices of the contour lines (codes 101, 102, 103) lie inside w. */
-static inline size_t geojson_contour_vertices_in(GDALDatasetH v, OGRGeometryH w) {
+/* How many vertices of the contour lines (codes 101, 102, 103) lie inside w; *all (when
+ * not NULL) gets how many there are in all. */
+static inline size_t geojson_contour_vertices_in(GDALDatasetH v, OGRGeometryH w, size_t *all) {
   OGRLayerH layer = GDALDatasetGetLayer(v, 0);
   OGR_L_SetAttributeFilter(layer, "code IN ('101', '102', '103')");
   OGR_L_ResetReading(layer);
-  size_t in = 0;
+  size_t in = 0, n_all = 0;
   OGRFeatureH f;
   OGRGeometryH pt = OGR_G_CreateGeometry(wkbPoint);
   while ((f = OGR_L_GetNextFeature(layer))) {
@@ -39,10 +41,12 @@ static inline size_t geojson_contour_vertices_in(GDALDatasetH v, OGRGeometryH w)
     for (int k = 0; k < n; k++) {
       OGR_G_SetPoint_2D(pt, 0, OGR_G_GetX(g, k), OGR_G_GetY(g, k));
       in += OGR_G_Contains(w, pt) != 0;
+      n_all++;
     }
     OGR_F_Destroy(f);
   }
   OGR_G_DestroyGeometry(pt);
+  if (all) *all = n_all;
   return in;
 }
 

@@ -18,6 +18,7 @@
 
 #include "check.h"
 #include "demo_fixture.h"
+#include "geojson_areas.h"
 #include "isohyp/demo.h"
 #include "isohyp/mapmaker.h"
 
@@ -33,29 +34,6 @@ static GDALDatasetH run(const char *dir, const char *las, const char *tag) {
   return v;
 }
 
-/* Contour vertices (101-103) inside the geometry w. */
-static size_t contour_vertices_in(GDALDatasetH v, OGRGeometryH w) {
-  OGRLayerH layer = GDALDatasetGetLayer(v, 0);
-  OGR_L_SetAttributeFilter(layer, "code IN ('101', '102', '103')");
-  OGR_L_ResetReading(layer);
-  size_t in = 0, all = 0;
-  OGRFeatureH f;
-  OGRGeometryH pt = OGR_G_CreateGeometry(wkbPoint);
-  while ((f = OGR_L_GetNextFeature(layer))) {
-    OGRGeometryH g = OGR_F_GetGeometryRef(f);
-    int n = g ? OGR_G_GetPointCount(g) : 0;
-    for (int k = 0; k < n; k++) {
-      OGR_G_SetPoint_2D(pt, 0, OGR_G_GetX(g, k), OGR_G_GetY(g, k));
-      in += OGR_G_Contains(w, pt) != 0;
-      all++;
-    }
-    OGR_F_Destroy(f);
-  }
-  OGR_G_DestroyGeometry(pt);
-  CHECK(all > 0);
-  return in;
-}
-
 int main(void) {
   demo_fixture fx;
   if (demo_fixture_open(&fx, "wat", 0)) return check_summary();
@@ -68,14 +46,7 @@ int main(void) {
   GDALDatasetH v = run(dir, las, "on");
   CHECK(v != NULL);
   if (!v) return check_summary();
-  OGRLayerH layer = GDALDatasetGetLayer(v, 0);
-  OGR_L_SetAttributeFilter(layer, "code = '301'");
-  OGRGeometryH w = OGR_G_CreateGeometry(wkbMultiPolygon);
-  OGRFeatureH f;
-  while ((f = OGR_L_GetNextFeature(layer))) {
-    OGR_G_AddGeometry(w, OGR_F_GetGeometryRef(f));
-    OGR_F_Destroy(f);
-  }
+  OGRGeometryH w = geojson_areas(v, "code = '301'");
   CHECK(OGR_G_GetGeometryCount(w) >= 1);
   /* IoU on 0.5 m samples over the whole tile where either says water */
   size_t inter = 0, uni = 0, truth = 0;
@@ -98,7 +69,8 @@ int main(void) {
   printf("lake: %.0f m² planted, IoU %.3f\n", truth * 0.25, iou);
   CHECK(truth > 0);
   CHECK_MSG(iou >= 0.8, "IoU %.3f", iou);
-  size_t in_on = contour_vertices_in(v, w);
+  size_t all = 0, in_on = geojson_contour_vertices_in(v, w, &all);
+  CHECK(all > 0);
   printf("contour vertices inside 301: %zu with water on\n", in_on);
   CHECK(in_on == 0);
   GDALClose(v);

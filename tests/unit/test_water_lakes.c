@@ -131,7 +131,7 @@ int main(void) {
   compare(t, &to, w, ih_demo_terrain_is_water, &iou, &rec, &prec);
   printf("dark lake: 301 IoU %.3f (recall %.3f, precision %.3f)\n", iou, rec, prec);
   CHECK_MSG(iou >= 0.8, "IoU %.3f", iou);
-  size_t in_on = geojson_contour_vertices_in(v, w);
+  size_t in_on = geojson_contour_vertices_in(v, w, NULL);
   printf("dark lake: %zu contour vertices inside the 301 areas\n", in_on);
   CHECK(in_on == 0);
   GDALClose(v);
@@ -145,7 +145,7 @@ int main(void) {
   OGRGeometryH w0 = areas(v, "301");
   CHECK(OGR_G_GetGeometryCount(w0) == 0);
   OGR_G_DestroyGeometry(w0);
-  size_t in_off = geojson_contour_vertices_in(v, w);
+  size_t in_off = geojson_contour_vertices_in(v, w, NULL);
   printf("dark lake, lakes off: no 301, %zu contour vertices where the lake is\n", in_off);
   GDALClose(v);
   OGR_G_DestroyGeometry(w);
@@ -168,7 +168,7 @@ int main(void) {
   printf("... against the stream bed outside the thickets: recall %.3f\n", rec2);
   CHECK_MSG(rec2 >= 0.9, "recall %.3f", rec2);
   /* written as water, the areas keep contours out as the lidar's water does */
-  size_t in_int = geojson_contour_vertices_in(v, w);
+  size_t in_int = geojson_contour_vertices_in(v, w, NULL);
   printf("intensity as 302: %zu contour vertices inside its areas\n", in_int);
   CHECK(in_int == 0);
   GDALClose(v);
@@ -177,7 +177,7 @@ int main(void) {
   CHECK(v != NULL);
   if (!v) return check_summary();
   ih_mapmaker_summary_free(&s);
-  size_t in_int0 = geojson_contour_vertices_in(v, w);
+  size_t in_int0 = geojson_contour_vertices_in(v, w, NULL);
   printf("intensity off: %zu contour vertices where its 302 areas were\n", in_int0);
   CHECK(in_int0 > 0);
   OGR_G_DestroyGeometry(w);

@@ -109,7 +109,7 @@ int main(void) {
   double iall = iou_of(t, lake, wall, LAKE, NULL);
   printf("reed margin: 301 + 302 IoU %.3f against the whole lake\n", iall);
   CHECK_MSG(iall >= 0.8, "water IoU %.3f", iall);
-  size_t in302 = geojson_contour_vertices_in(v, w302);
+  size_t in302 = geojson_contour_vertices_in(v, w302, NULL);
   printf("reed margin: %zu contour vertices inside the 302 areas\n", in302);
   CHECK(in302 == 0);
   OGR_G_DestroyGeometry(w302);
