@@ -35,7 +35,6 @@
 #define _DEFAULT_SOURCE
 #define _XOPEN_SOURCE 700
 #include <errno.h>
-#include <ftw.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,16 +56,6 @@ static int ends_with(const char *s, const char *ext) {
   size_t n = strlen(s), m = strlen(ext);
   return n > m && !strcasecmp(s + n - m, ext);
 }
-
-static int rm_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw) {
-  (void)sb;
-  (void)flag;
-  (void)ftw;
-  remove(path);
-  return 0;
-}
-
-static void remove_tree(const char *dir) { nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS); }
 
 /* line (of a unit's warnings) onto the map's, unless the map's hold it already: units
  * say the same things of the same files */
@@ -200,7 +189,7 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
      * are wide, the points few), which the whole survey's DEM may still grid: mapped in
      * memory instead, which either makes the map or says why not */
     ih_plan_free(&p);
-    remove_tree(dir);
+    ih__remove_tree(dir);
     s->unit_peak_rss_kib = 0;
     *done = 0;
     return IH_OK;
@@ -273,6 +262,6 @@ ih_status ih__map_units_run(const char *const *inputs, size_t n, const ih_mapmak
   free(mdirs);
   free(bounds);
   ih_plan_free(&p);
-  remove_tree(dir);
+  ih__remove_tree(dir);
   return st;
 }
